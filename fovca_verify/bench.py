@@ -1,0 +1,81 @@
+"""Throughput measurements (``fovca bench``): kernel and reference engine, in one run.
+
+Figures are aircraft-steps per second (one aircraft advanced by one time step). The kernel
+is single-threaded, so its figures are per core. Compilation (or loading numba's on-disk
+cache) is timed separately and excluded from the throughput.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .controller import paper_law
+from .kernel import simulate_batch
+from .params import Params
+from .scenarios import Scenario, fig5_scenario, swarm
+from .simulate import simulate
+
+
+def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return (
+        np.array([s.q0 for s in scenarios]),
+        np.array([s.theta0 for s in scenarios]),
+        np.array([s.dest for s in scenarios]),
+    )
+
+
+def _best_of(repeats: int, work: Callable[[], object]) -> float:
+    """Shortest wall time of ``repeats`` runs (the least disturbed by a shared machine)."""
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        work()
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
+def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
+    """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
+    params = Params()
+    n2_runs, n2_steps = (100, 360) if quick else (1000, 3600)
+    n10_runs, n10_steps = (10, 100) if quick else (100, 1000)
+    ref_steps = 200 if quick else 3600
+
+    start = time.perf_counter()
+    simulate_batch(*_stack([fig5_scenario(0, 0)]), 2, params, paper_law)
+    first_call = time.perf_counter() - start
+
+    fig5 = _stack([fig5_scenario(0, i) for i in range(n2_runs)])
+    t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
+    swarms = _stack([swarm(10, 0, i, params) for i in range(n10_runs)])
+    t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law))
+    reference = fig5_scenario(0, 0, steps=ref_steps)
+    t_ref = _best_of(1, lambda: simulate(reference, paper_law))
+
+    n2_rate = n2_runs * n2_steps * 2 / t_n2
+    ref_rate = ref_steps * 2 / t_ref
+    return {
+        "kernel_n2_aircraft_steps_per_s": n2_rate,
+        "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,
+        "reference_n2_aircraft_steps_per_s": ref_rate,
+        "kernel_speedup_over_reference": n2_rate / ref_rate,
+        "kernel_first_call_s": first_call,
+        "workloads": {
+            "kernel_n2": f"{n2_runs} Fig. 5 encounters x {n2_steps} steps, best of {repeats}",
+            "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}",
+            "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
+        },
+        "threads": 1,
+        "quick": quick,
+        "machine": {
+            "cpus": os.cpu_count(),
+            "python": platform.python_version(),
+            "processor": platform.machine(),
+        },
+    }

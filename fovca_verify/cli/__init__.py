@@ -1,0 +1,51 @@
+"""The ``fovca`` command. Exit codes: 0 all held, 1 something failed, 2 bad usage or input."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from typing import NoReturn
+
+from ..params import ParamError
+from ..scenarios import ScenarioError
+from ..simulate import ControllerError
+from . import bench, simulate
+from .common import InputError
+
+SUBCOMMANDS = (simulate, bench)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (``fovca: error: ...``) and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        raise SystemExit(2)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="fovca", description=__doc__)
+    from .. import __version__
+
+    parser.add_argument("--version", action="version", version=f"fovca-verify {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in SUBCOMMANDS:
+        command = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        module.add_arguments(command)
+        command.set_defaults(run=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        code: int = args.run(args)
+    except (InputError, ParamError, ScenarioError, ControllerError) as exc:
+        sys.stderr.write(f"fovca {args.command}: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"fovca {args.command}: interrupted\n")
+        return 130
+    return code

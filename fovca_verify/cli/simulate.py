@@ -1,0 +1,85 @@
+"""``fovca simulate``: run one scenario, print its closest approach, draw it."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..scenarios import EXAMPLES, Scenario, example
+from ..simulate import simulate
+from .common import (
+    InputError,
+    add_controller_option,
+    add_param_option,
+    load_controller,
+    print_json,
+    resolve_params,
+)
+
+NAME = "simulate"
+HELP = "run one scenario (a JSON file or a built-in example) and report its closest approach"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    source = parser.add_mutually_exclusive_group(required=True)
+    source.add_argument("scenario", nargs="?", help="scenario JSON file")
+    source.add_argument("--example", choices=sorted(EXAMPLES), help="a built-in scenario")
+    add_controller_option(parser)
+    add_param_option(parser)
+    parser.add_argument("--plot", metavar="PNG", help="write top view, side view, separation")
+    parser.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def run(args: argparse.Namespace) -> int:
+    base = Scenario.load(args.scenario) if args.scenario else example(args.example)
+    params = resolve_params(base.params, args.param)
+    scenario = base.with_params(params) if params != base.params else base
+    controller = load_controller(args.controller)
+    if args.plot and not args.plot.endswith(".png"):
+        raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
+    trace = simulate(scenario, controller)
+    summary = trace.summary()
+    if args.plot:
+        from ..plots import save_figure, trace_figure
+
+        try:
+            save_figure(
+                trace_figure(trace, title=f"{scenario.name or 'scenario'} — {trace.controller}"),
+                args.plot,
+            )
+        except OSError as exc:
+            raise InputError(f"--plot {args.plot!r}: cannot be written ({exc.strerror})") from None
+    violated = [h.name for h in params.hypotheses_violated()]
+    if args.json:
+        print_json(
+            {
+                "scenario": scenario.name,
+                "controller": trace.controller,
+                "n_aircraft": scenario.n_aircraft,
+                "steps": scenario.steps,
+                "dt": params.dt,
+                **summary.to_dict(),
+                "collision": summary.min_gap < 0,
+                "hypotheses_violated": violated,
+            }
+        )
+    else:
+        i, j = summary.pair
+        print(
+            f"scenario   {scenario.name or args.scenario}: {scenario.n_aircraft} aircraft, "
+            f"{scenario.steps} steps of {params.dt:g} s, controller {trace.controller}"
+        )
+        print(
+            f"closest    {summary.min_separation:.6g} between aircraft {i} and {j} at "
+            f"t = {summary.min_separation_time:.6g} s "
+            f"(2r = {2 * params.r:g}; gap {summary.min_gap:+.6g})"
+        )
+        print(f"turn rate  RMS {summary.rms_turn_rate:.6g} rad/s")
+        print(
+            f"status     {summary.status} after {summary.steps_done} steps"
+            + ("  — COLLISION" if summary.min_gap < 0 else "")
+        )
+        held = "all of the paper hold" if not violated else "violated: " + ", ".join(violated)
+        print(f"hypotheses {held}")
+        if args.plot:
+            print(f"plot       {args.plot}")
+    return 1 if summary.min_gap < 0 or summary.status == "nonfinite" else 0

@@ -1,0 +1,139 @@
+"""Sensing geometry: range, bearing (eq. 3), barrier weights (eqs. 7–10), angle wrapping.
+
+All functions are vectorised with numpy. Pairwise arrays are indexed ``[i, j]`` = "as seen by
+aircraft i, about aircraft j"; the diagonal ``i == j`` carries no meaning and gets weight 0.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .params import HALF_PI, Params
+
+Array = NDArray[np.float64]
+BearingMode = Literal["faithful", "printed"]
+BEARING_MODES: tuple[BearingMode, ...] = ("faithful", "printed")
+TWO_PI = 2.0 * math.pi
+
+
+def wrap_angle(angle: ArrayLike) -> Array:
+    """Wrap angles to ``(-pi, pi]``; the tie-break sends ``+-pi`` to ``+pi``.
+
+    The paper (Sec. II) keeps every angle in ``[-pi, pi]`` without saying where ``+-pi`` goes.
+    ``(a + pi) % 2pi - pi`` would send ``+pi`` to ``-pi``; a head-on encounter sits exactly
+    there, so the choice is fixed here: ``pi - ((pi - a) mod 2pi)``, which maps both ``pi`` and
+    ``-pi`` to ``+pi`` (a heading error of exactly half a turn turns left, ``u > 0``).
+    Angles already in ``(-pi, pi]`` are returned unchanged (no rounding).
+    """
+    a = np.asarray(angle, dtype=np.float64)
+    m = np.mod(math.pi - a, TWO_PI)
+    # np.mod of a tiny negative number rounds up to exactly 2 pi: that is 0 (mod 2 pi).
+    m = np.where(m >= TWO_PI, 0.0, m)
+    inside = (a > -math.pi) & (a <= math.pi)
+    return np.asarray(np.where(inside, a, math.pi - m), dtype=np.float64)
+
+
+def heading_vectors(theta: ArrayLike) -> Array:
+    """Unit horizontal heading ``[cos theta, sin theta, 0]`` per aircraft, shape ``(N, 3)``."""
+    t = np.asarray(theta, dtype=np.float64)
+    return np.stack([np.cos(t), np.sin(t), np.zeros_like(t)], axis=-1)
+
+
+def angle_between(a: ArrayLike, b: ArrayLike) -> Array:
+    """Angle in ``[0, pi]`` between vectors along the last axis: ``atan2(|a x b|, a . b)``.
+
+    Unlike ``arccos`` of a normalised dot product, this stays accurate for nearly parallel
+    and nearly opposite vectors and needs no clipping.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    cross = np.linalg.norm(np.cross(a, b), axis=-1)
+    return np.asarray(np.arctan2(cross, np.sum(a * b, axis=-1)), dtype=np.float64)
+
+
+def pair_offsets(q: ArrayLike) -> tuple[Array, Array]:
+    """Offsets ``q_j - q_i`` (shape ``(N, N, 3)``) and centre distances ``||q_i - q_j||``."""
+    q = np.asarray(q, dtype=np.float64)
+    offsets = q[None, :, :] - q[:, None, :]
+    return offsets, np.linalg.norm(offsets, axis=-1)
+
+
+def surface_gap(distance: ArrayLike, params: Params) -> Array:
+    """Range ``d_ij = ||q_i - q_j|| - 2r`` (Sec. II): the gap between the collision spheres."""
+    return np.asarray(distance, dtype=np.float64) - 2.0 * params.r
+
+
+def bearing(q: ArrayLike, theta: ArrayLike, mode: BearingMode = "faithful") -> Array:
+    """Bearing ``lambda_ij`` of aircraft j from aircraft i (eq. 3), shape ``(N, N)``.
+
+    Eq. (3) as printed is ``arccos([cos th_i, sin th_i, 0] . (q_i - q_j) / ||q_i - q_j||)``,
+    which measures the angle to the point *behind* aircraft i: it is ``pi`` minus the angle of
+    Fig. 1. The faithful reading (default, ``mode="faithful"``) is the angle between i's
+    heading and the direction *to* j, ``q_j - q_i``, as drawn in Fig. 1; ``mode="printed"``
+    gives the literal formula. Both use the atan2 form of :func:`angle_between`.
+    """
+    offsets, _ = pair_offsets(q)
+    if mode == "printed":
+        offsets = -offsets
+    elif mode != "faithful":
+        raise ValueError(f"bearing mode {mode!r}: must be one of {BEARING_MODES}")
+    headings = heading_vectors(theta)
+    lam = angle_between(headings[:, None, :], offsets)
+    np.fill_diagonal(lam, 0.0)
+    return lam
+
+
+def barrier(a: ArrayLike) -> Array:
+    """Barrier ``beta(a)`` (eq. 9) with ``f(a) = 3a^2 - 2a^3`` (eq. 10).
+
+    ``beta = 0`` for ``a < 0``, ``f(a)`` for ``0 <= a < 1`` and ``1`` otherwise. NaN stays NaN.
+    """
+    a = np.asarray(a, dtype=np.float64)
+    ramp = a * a * (3.0 - 2.0 * a)
+    out = np.where(a < 0.0, 0.0, np.where(a < 1.0, ramp, 1.0))
+    return np.asarray(np.where(np.isnan(a), np.nan, out), dtype=np.float64)
+
+
+def range_weight(gap: ArrayLike, params: Params) -> Array:
+    """``beta_d = beta((R_s - d_ij) / (R_s - R_a))`` (eq. 7)."""
+    gap = np.asarray(gap, dtype=np.float64)
+    return barrier((params.R_s - gap) / (params.R_s - params.R_a))
+
+
+def angle_weight(lam: ArrayLike, params: Params) -> Array:
+    """``beta_a = beta((alpha_s - |lambda_ij|) / (alpha_s - pi/2))`` (eq. 8).
+
+    Eq. (8) needs ``alpha_s > pi/2`` (its denominator is the width of the ramp). Beyond that
+    hypothesis the printed formula would weigh targets *outside* the field of view; the model
+    keeps the sensor's meaning instead, taking the limit of a vanishing ramp: a step,
+    ``beta_a = 1`` for ``|lambda| < alpha_s`` and ``0`` otherwise.
+    """
+    lam = np.abs(np.asarray(lam, dtype=np.float64))
+    width = params.alpha_s - HALF_PI
+    if width > 0.0:
+        return barrier((params.alpha_s - lam) / width)
+    return np.where(lam < params.alpha_s, 1.0, 0.0)
+
+
+def sensing_weights(
+    q: ArrayLike, theta: ArrayLike, params: Params, mode: BearingMode = "faithful"
+) -> tuple[Array, Array, Array]:
+    """Pairwise weights ``beta_a * beta_d`` (eqs. 7–8), bearings and gaps, each ``(N, N)``.
+
+    The diagonal weight is 0: an aircraft does not avoid itself.
+    """
+    _, distance = pair_offsets(q)
+    gap = surface_gap(distance, params)
+    lam = bearing(q, theta, mode)
+    weights = angle_weight(lam, params) * range_weight(gap, params)
+    np.fill_diagonal(weights, 0.0)
+    return weights, lam, gap
+
+
+def in_field_of_view(lam: ArrayLike, params: Params) -> NDArray[np.bool_]:
+    """Whether j lies inside i's field of view, ``|lambda_ij| <= alpha_s`` (Sec. II)."""
+    return np.asarray(np.abs(np.asarray(lam, dtype=np.float64)) <= params.alpha_s)

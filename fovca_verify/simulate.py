@@ -1,0 +1,243 @@
+"""Rollouts: the generic engine (any controller -> full :class:`Trace`) and batch dispatch.
+
+Integration is forward Euler at the scenario's ``dt`` (Sec. VI simulated with 0.05 s), on
+eq. (1) with the commands of the current state:
+``q += dt (v cos th, v sin th, l)``, ``th += dt u``, then ``th`` is wrapped to ``(-pi, pi]``.
+Within a step every aircraft moves on a straight segment, so the closest approach of a pair
+inside a step is exact for the integrated trajectory (:func:`closest_approach`).
+
+A run stops early when a sampled state has touching collision spheres (``status="contact"``;
+the law is singular there) or when a command is NaN/inf (``status="nonfinite"``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .controller import Commands, Controller, PaperLaw
+from .geometry import Array, sensing_weights, wrap_angle
+from .kernel import STATUS_NAMES, BatchResult, simulate_batch
+from .params import Params
+from .scenarios import Scenario
+
+
+class ControllerError(RuntimeError):
+    """A controller raised or returned something that is not a valid ``Commands``."""
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What one run came to: the closest approach, the turn-rate effort and the status."""
+
+    min_gap: float
+    """Minimum of ``||q_i - q_j|| - 2r`` (negative: the collision spheres overlapped)."""
+    min_separation: float
+    """Minimum centre-to-centre distance ``||q_i - q_j||`` (collision below ``2r``)."""
+    min_separation_time: float
+    pair: tuple[int, int]
+    rms_turn_rate: float
+    status: str
+    steps_done: int
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "min_separation": self.min_separation,
+            "min_gap": self.min_gap,
+            "min_separation_time": self.min_separation_time,
+            "pair": list(self.pair),
+            "rms_turn_rate": self.rms_turn_rate,
+            "status": self.status,
+            "steps_done": self.steps_done,
+        }
+
+
+def closest_approach(q: Array) -> tuple[Array, Array]:
+    """Closest centre distance of each pair along each step's segment.
+
+    ``q`` has shape ``(T+1, N, 3)``. Returns ``(distance, fraction)`` of shape ``(T, P)`` for
+    the ``P = N(N-1)/2`` pairs ``i < j`` in ``np.triu_indices`` order; ``fraction`` in
+    ``[0, 1]`` places the minimum inside the step. The relative motion within a step is linear,
+    so the minimum of ``|p0 + s (p1 - p0)|`` over ``s in [0, 1]`` is exact.
+    """
+    i, j = np.triu_indices(q.shape[1], k=1)
+    rel = q[:, j, :] - q[:, i, :]  # (T+1, P, 3)
+    start, step = rel[:-1], rel[1:] - rel[:-1]
+    length2 = np.sum(step * step, axis=-1)
+    along = -np.sum(start * step, axis=-1)
+    safe = np.where(length2 > 0.0, length2, 1.0)
+    fraction = np.where(length2 > 0.0, np.clip(along / safe, 0.0, 1.0), 0.0)
+    nearest = start + fraction[..., None] * step
+    return np.linalg.norm(nearest, axis=-1), fraction
+
+
+@dataclass(frozen=True)
+class Trace:
+    """A full rollout: states at ``T+1`` times, commands and sensing at the ``T`` steps.
+
+    ``weights[k, i, j]`` is ``beta_a * beta_d`` (eqs. 7–8) and ``bearings[k, i, j]`` the
+    faithful ``lambda_ij`` (eq. 3, angle to j from i's heading), both from the physical sensor
+    model, whatever the controller does with them.
+    """
+
+    times: Array
+    q: Array
+    theta: Array
+    u: Array
+    l: Array
+    v: Array
+    weights: Array
+    bearings: Array
+    params: Params
+    status: str
+    controller: str
+
+    @property
+    def steps_done(self) -> int:
+        return int(self.u.shape[0])
+
+    def pair_gaps(self) -> tuple[Array, Array]:
+        """Per-step closest gap ``distance - 2r`` and its time, shape ``(T, P)`` each."""
+        distance, fraction = closest_approach(self.q)
+        times = (np.arange(distance.shape[0])[:, None] + fraction) * self.params.dt
+        return distance - 2.0 * self.params.r, times
+
+    def summary(self) -> RunSummary:
+        i, j = np.triu_indices(self.q.shape[1], k=1)
+        start = np.linalg.norm(self.q[0, j] - self.q[0, i], axis=-1) - 2.0 * self.params.r
+        best_pair = int(np.argmin(start))
+        best, best_time = float(start[best_pair]), 0.0
+        if self.steps_done:
+            gaps, times = self.pair_gaps()
+            k, pair = np.unravel_index(np.argmin(gaps), gaps.shape)
+            if gaps[k, pair] < best:
+                best, best_time, best_pair = float(gaps[k, pair]), float(times[k, pair]), int(pair)
+        rms = float(np.sqrt(np.mean(self.u**2))) if self.steps_done else 0.0
+        return RunSummary(
+            min_gap=best,
+            min_separation=best + 2.0 * self.params.r,
+            min_separation_time=best_time,
+            pair=(int(i[best_pair]), int(j[best_pair])),
+            rms_turn_rate=rms,
+            status=self.status,
+            steps_done=self.steps_done,
+        )
+
+
+def _checked_commands(
+    controller: Controller, q: Array, theta: Array, dest: Array, params: Params
+) -> Commands:
+    n = len(theta)
+    try:
+        out = controller(q.copy(), theta.copy(), dest, params)
+        commands = Commands(*(np.asarray(x, dtype=np.float64) for x in out))
+    except Exception as exc:
+        raise ControllerError(
+            f"controller raised {type(exc).__name__}: {exc} "
+            f"at q={q.tolist()}, theta={theta.tolist()}"
+        ) from exc
+    for name, value in zip(Commands._fields, commands, strict=True):
+        if value.shape != (n,):
+            raise ControllerError(
+                f"controller returned {name} of shape {value.shape}, expected ({n},)"
+            )
+    return commands
+
+
+def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
+    """Roll out ``scenario`` with any controller on the generic engine (forward Euler)."""
+    params, dt, n = scenario.params, scenario.params.dt, scenario.n_aircraft
+    q = scenario.q0.astype(np.float64).copy()
+    theta = scenario.theta0.astype(np.float64).copy()
+    qs, thetas, commands, weights, bearings = [q.copy()], [theta.copy()], [], [], []
+    status = "ok"
+    i, j = np.triu_indices(n, k=1)
+    for _ in range(scenario.steps):
+        cmd = _checked_commands(controller, q, theta, scenario.dest, params)
+        if not all(np.all(np.isfinite(x)) for x in cmd):
+            status = "nonfinite"
+            break
+        w, lam, _ = sensing_weights(q, theta, params)
+        q = q + dt * np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
+        theta = wrap_angle(theta + dt * cmd.u)
+        qs.append(q.copy())
+        thetas.append(theta.copy())
+        commands.append(cmd)
+        weights.append(w)
+        bearings.append(lam)
+        if np.any(np.linalg.norm(q[j] - q[i], axis=-1) - 2.0 * params.r <= 0.0):
+            status = "contact"
+            break
+    steps_done = len(commands)
+    stacked = [np.array([c[k] for c in commands]).reshape(steps_done, n) for k in range(3)]
+    return Trace(
+        times=np.arange(steps_done + 1, dtype=np.float64) * dt,
+        q=np.array(qs),
+        theta=np.array(thetas),
+        u=stacked[0],
+        l=stacked[1],
+        v=stacked[2],
+        weights=np.array(weights).reshape(steps_done, n, n),
+        bearings=np.array(bearings).reshape(steps_done, n, n),
+        params=params,
+        status=status,
+        controller=controller_name(controller),
+    )
+
+
+def controller_name(controller: object) -> str:
+    """A readable name for a controller (the law's name, or the callable's import path)."""
+    if isinstance(controller, PaperLaw):
+        return controller.name
+    module = getattr(controller, "__module__", None) or type(controller).__module__
+    qualname = getattr(controller, "__qualname__", None) or type(controller).__qualname__
+    return f"{module}:{qualname}"
+
+
+def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:
+    """:class:`RunSummary` per run of a kernel batch."""
+    return [
+        RunSummary(
+            min_gap=float(result.min_gap[b]),
+            min_separation=float(result.min_gap[b] + 2.0 * params[b].r),
+            min_separation_time=float(result.min_time[b]),
+            pair=(int(result.pair[b, 0]), int(result.pair[b, 1])),
+            rms_turn_rate=float(result.rms_u[b]),
+            status=STATUS_NAMES[int(result.status[b])],
+            steps_done=int(result.steps_done[b]),
+        )
+        for b in range(len(params))
+    ]
+
+
+def summarize_scenarios(
+    scenarios: Sequence[Scenario], controller: Controller = PaperLaw()
+) -> list[RunSummary]:
+    """Summaries of many scenarios: on the kernel for built-in laws, else the generic engine.
+
+    The kernel path batches scenarios that share their aircraft count and step count.
+    """
+    if not isinstance(controller, PaperLaw):
+        return [simulate(s, controller).summary() for s in scenarios]
+    out: list[RunSummary | None] = [None] * len(scenarios)
+    groups: dict[tuple[int, int], list[int]] = {}
+    for index, s in enumerate(scenarios):
+        groups.setdefault((s.n_aircraft, s.steps), []).append(index)
+    for (_, steps), members in groups.items():
+        chosen = [scenarios[m] for m in members]
+        result = simulate_batch(
+            np.array([s.q0 for s in chosen]),
+            np.array([s.theta0 for s in chosen]),
+            np.array([s.dest for s in chosen]),
+            steps,
+            [s.params for s in chosen],
+            controller,
+        )
+        for m, summary in zip(
+            members, batch_summaries(result, [s.params for s in chosen]), strict=True
+        ):
+            out[m] = summary
+    return [s for s in out if s is not None]
