@@ -19,6 +19,9 @@ from .controller import paper_law
 from .kernel import simulate_batch
 from .params import Params
 from .scenarios import Scenario, fig5_scenario, swarm
+from .search.evaluate import Evaluator
+from .search.falsifiers import hypothesis_search
+from .search.spaces import PairSpace
 from .simulate import simulate
 
 
@@ -52,22 +55,31 @@ def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     first_call = time.perf_counter() - start
 
     fig5 = _stack([fig5_scenario(0, i) for i in range(n2_runs)])
-    t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
+    t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False))
+    t_n2_monitored = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
     swarms = _stack([swarm(10, 0, i, params) for i in range(n10_runs)])
     t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law))
     reference = fig5_scenario(0, 0, steps=ref_steps)
     t_ref = _best_of(1, lambda: simulate(reference, paper_law))
+    examples = 100 if quick else 2000
+    evaluator = Evaluator(PairSpace(steps=1000), paper_law, "separation")
+    t_hyp = _best_of(1, lambda: hypothesis_search(evaluator, examples, seed=0))
 
     n2_rate = n2_runs * n2_steps * 2 / t_n2
     ref_rate = ref_steps * 2 / t_ref
     return {
         "kernel_n2_aircraft_steps_per_s": n2_rate,
+        "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,
         "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,
+        "hypothesis_examples_per_s": examples / t_hyp,
         "reference_n2_aircraft_steps_per_s": ref_rate,
         "kernel_speedup_over_reference": n2_rate / ref_rate,
         "kernel_first_call_s": first_call,
         "workloads": {
-            "kernel_n2": f"{n2_runs} Fig. 5 encounters x {n2_steps} steps, best of {repeats}",
+            "kernel_n2": f"{n2_runs} Fig. 5 encounters x {n2_steps} steps, best of {repeats}, "
+            "separation only",
+            "kernel_n2_monitored": "the same, folding all four property margins",
+            "hypothesis": f"{examples} hypothesis examples, pair space, 2 aircraft x 1000 steps",
             "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
         },

@@ -43,6 +43,10 @@ PARAM_COLUMNS = (
 )  # fmt: skip
 (_VP, _VM, _ALPHA, _R, _RA, _RS, _KA, _KZ, _KNAV, _KAVOID, _RHO, _DT, _KYAW) = range(13)
 
+# Properties whose margins the kernel folds, in this column order (see properties.py).
+KERNEL_PROPERTIES = ("separation", "blind-approach", "input-bounds", "turn-bound")
+_P_SEPARATION, _P_BLIND, _P_INPUT, _P_TURN = range(4)
+
 # Law flags: [kind (0 paper, 1 baseline2d), printed bearing, saturate vertical, wrap error].
 _KIND, _PRINTED, _SATURATE, _WRAP = range(4)
 _TWO_PI = 2.0 * math.pi
@@ -70,7 +74,7 @@ def param_matrix(params: Params | Sequence[Params], batch: int) -> np.ndarray:
     return np.array([[getattr(p, c) for c in PARAM_COLUMNS] for p in rows], dtype=np.float64)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _wrap(a: float) -> float:
     # Same convention as geometry.wrap_angle: (-pi, pi], +-pi -> +pi, inside left unchanged.
     if -math.pi < a <= math.pi:
@@ -81,7 +85,7 @@ def _wrap(a: float) -> float:
     return math.pi - m
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _barrier(a: float) -> float:
     if a < 0.0:
         return 0.0
@@ -92,66 +96,76 @@ def _barrier(a: float) -> float:
     return a  # NaN
 
 
-@njit(cache=True, error_model="numpy")
-def _commands(q, theta, dest, p, flags, cos_th, sin_th, u, l, v):
-    """Write the commands of every aircraft into u, l, v (eqs. 3–15)."""
-    n = theta.shape[0]
-    paper = flags[_KIND] == 0
-    sign = -1.0 if flags[_PRINTED] == 1 else 1.0
+@njit(cache=True, error_model="numpy", inline="always")
+def _weight(dx, dy, dz, gap, c, s, sign, p):
+    """``beta_a * beta_d`` of j seen from i (eqs. 7–8); (dx, dy, dz) = q_j - q_i."""
+    beta_d = _barrier((p[_RS] - gap) / (p[_RS] - p[_RA]))  # eq. 7
+    if beta_d == 0.0:
+        return 0.0
     alpha = p[_ALPHA]
     width = alpha - _HALF_PI
+    dot = sign * (c * dx + s * dy)  # |h_i| |q_j - q_i| cos(lambda), eq. 3
+    if width > 0.0 and dot >= 0.0:
+        return beta_d  # lambda <= pi/2: the ramp argument of eq. 8 is >= 1
+    cz = c * dy - s * dx  # |h_i x (q_j - q_i)|^2 = dz^2 + cz^2 (h_i is a horizontal unit vector)
+    lam = math.atan2(math.sqrt((s * dz) ** 2 + (c * dz) ** 2 + cz * cz), dot)
+    if width > 0.0:
+        return _barrier((alpha - lam) / width) * beta_d  # eq. 8
+    return beta_d if lam < alpha else 0.0  # alpha_s <= pi/2: a step (see geometry)
+
+
+@njit(cache=True, error_model="numpy")
+def _sense(q, cos_th, sin_th, p, sign, weights, gaps):
+    """Fill the pairwise weights (eqs. 7–8) and surface gaps ``d_ij`` of one state."""
+    n = q.shape[0]
     two_r = 2.0 * p[_R]
-    climb = max(math.sin(alpha - _HALF_PI - p[_RHO]), 0.0)
+    for i in range(n):
+        weights[i, i] = 0.0
+        gaps[i, i] = 0.0
+        for j in range(n):
+            if j != i:
+                dx = q[j, 0] - q[i, 0]
+                dy = q[j, 1] - q[i, 1]
+                dz = q[j, 2] - q[i, 2]
+                gap = math.sqrt(dx * dx + dy * dy + dz * dz) - two_r
+                gaps[i, j] = gap
+                weights[i, j] = _weight(dx, dy, dz, gap, cos_th[i], sin_th[i], sign, p)
+
+
+@njit(cache=True, error_model="numpy")
+def _commands(q, theta, dest, p, flags, cos_th, sin_th, weights, gaps, u, l, v):
+    """Write the commands of every aircraft into u, l, v (eqs. 3–15).
+
+    Also leaves the law's own weights and the gaps in ``weights`` and ``gaps``.
+    """
+    n = theta.shape[0]
+    paper = flags[_KIND] == 0
+    _sense(q, cos_th, sin_th, p, -1.0 if flags[_PRINTED] == 1 else 1.0, weights, gaps)
+    two_r = 2.0 * p[_R]
+    climb = max(math.sin(p[_ALPHA] - _HALF_PI - p[_RHO]), 0.0)
     l_max = p[_VP] * climb
     if paper:
         k_pi_vmax = p[_KYAW] * math.pi * math.sqrt(p[_VP] * p[_VP] + l_max * l_max)
     else:
         k_pi_vmax = math.pi * p[_VP]
     for i in range(n):
-        c = cos_th[i]
-        s = sin_th[i]
         w_max = 0.0
         ax = 0.0
         ay = 0.0
         az = 0.0
         yaw_sum = 0.0
         for j in range(n):
-            if j == i:
-                continue
-            dx = q[j, 0] - q[i, 0]
-            dy = q[j, 1] - q[i, 1]
-            dz = q[j, 2] - q[i, 2]
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            gap = dist - two_r
-            beta_d = _barrier((p[_RS] - gap) / (p[_RS] - p[_RA]))  # eq. 7
-            if beta_d == 0.0:
-                continue
-            dot = sign * (c * dx + s * dy)
-            if width > 0.0:  # eq. 8
-                if dot >= 0.0:
-                    beta_a = 1.0  # lambda <= pi/2: the ramp argument is >= 1
-                else:
-                    cx = s * dz
-                    cy = -c * dz
-                    cz = c * dy - s * dx
-                    lam = math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), dot)
-                    beta_a = _barrier((alpha - lam) / width)
-            else:
-                cx = s * dz
-                cy = -c * dz
-                cz = c * dy - s * dx
-                lam = math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), dot)
-                beta_a = 1.0 if lam < alpha else 0.0
-            w = beta_a * beta_d
+            w = weights[i, j]
             if w == 0.0:
                 continue
-            if w > w_max:
-                w_max = w
+            w_max = max(w_max, w)
+            gap = gaps[i, j]
             if paper:
+                dist = gap + two_r
                 scale = w * p[_KAVOID] / (gap * gap * dist)  # w * grad of eq. 5
-                ax += scale * dx
-                ay += scale * dy
-                az += scale * dz
+                ax += scale * (q[j, 0] - q[i, 0])
+                ay += scale * (q[j, 1] - q[i, 1])
+                az += scale * (q[j, 2] - q[i, 2])
             yaw_sum += w / gap
         nav = 2.0 * p[_KNAV] * (1.0 - w_max)  # eqs. 4 and 6
         tx = -(nav * (q[i, 0] - dest[i, 0]) + ax)
@@ -174,10 +188,63 @@ def _commands(q, theta, dest, p, flags, cos_th, sin_th, u, l, v):
         u[i] = p[_KA] * (1.0 - w_max) * err - k_pi_vmax * yaw_sum  # eq. 15
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _worse(margins, times, where, prop, value, t, i, j):
+    if value < margins[prop]:
+        margins[prop] = value
+        times[prop] = t
+        where[prop, 0] = i
+        where[prop, 1] = j
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _check_state(
+    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where
+):
+    """Fold the property margins of one sampled state and its commands into run b.
+
+    blind-approach: for each pair where neither field of view holds the other
+    (``lambda > alpha_s`` both ways, faithful eq. 3), the range rate
+    ``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / |q_i - q_j|``, must be >= 0 (Prop. 1).
+    input-bounds: ``v - v_minus``, ``v_plus - v``, ``l_sat(v) - |l|`` (eqs. 2, 12) and
+    ``pi - |theta|``. turn-bound: where ``beta_a beta_d = 1`` (physical sensor),
+    ``-u_i d_ij / (2 pi v_max) - 1 >= 0`` (eq. 21 with eq. 15's 2 pi).
+    """
+    n = q.shape[0]
+    cos_alpha, climb, two_pi_vmax = consts[0], consts[1], consts[2]
+    two_r = 2.0 * p[_R]
+    for i in range(n):
+        low = min(v[i] - p[_VM], p[_VP] - v[i], v[i] * climb - abs(l[i]), math.pi - abs(theta[i]))
+        _worse(margins, times, where, _P_INPUT, low, t, i, i)
+        for j in range(n):
+            if j == i:
+                continue
+            if weights[i, j] == 1.0:
+                rel = -u[i] * gaps[i, j] / two_pi_vmax - 1.0
+                _worse(margins, times, where, _P_TURN, rel, t, i, j)
+            if j > i:
+                dx = q[j, 0] - q[i, 0]
+                dy = q[j, 1] - q[i, 1]
+                dz = q[j, 2] - q[i, 2]
+                dist = gaps[i, j] + two_r
+                i_blind = cos_th[i] * dx + sin_th[i] * dy < cos_alpha * dist
+                j_blind = -(cos_th[j] * dx + sin_th[j] * dy) < cos_alpha * dist
+                if i_blind and j_blind:
+                    rate = (
+                        -(
+                            dx * (v[i] * cos_th[i] - v[j] * cos_th[j])
+                            + dy * (v[i] * sin_th[i] - v[j] * sin_th[j])
+                            + dz * (l[i] - l[j])
+                        )
+                        / dist
+                    )
+                    _worse(margins, times, where, _P_BLIND, rate, t, i, j)
+
+
 @njit(cache=True, error_model="numpy")
 def _run_batch(
-    q0, theta0, dest, steps, params, flags,
-    final_q, final_theta, min_gap, min_time, pair, rms_u, status, steps_done,
+    q0, theta0, dest, steps, params, flags, monitor,
+    final_q, final_theta, rms_u, status, steps_done, margins, times, where,
 ):  # fmt: skip
     batch, n = theta0.shape
     q = np.empty((n, 3))
@@ -187,32 +254,42 @@ def _run_batch(
     u = np.empty(n)
     l = np.empty(n)
     v = np.empty(n)
+    weights = np.empty((n, n))
+    gaps = np.empty((n, n))
+    physical = np.empty((n, n))
     prev = np.empty((n, 3))
+    printed = flags[_PRINTED] == 1
+    consts = np.empty(3)
+    run_margins = np.empty(margins.shape[1])  # this run's, folded locally then stored
+    run_times = np.empty(margins.shape[1])
+    run_where = np.empty((margins.shape[1], 2), dtype=np.int64)
     for b in range(batch):
         p = params[b]
         dt = p[_DT]
         two_r = 2.0 * p[_R]
+        consts[0] = math.cos(p[_ALPHA])
+        consts[1] = max(math.sin(p[_ALPHA] - _HALF_PI - p[_RHO]), 0.0)
+        consts[2] = 2.0 * math.pi * math.sqrt(p[_VP] ** 2 + (p[_VP] * consts[1]) ** 2)
         q[:, :] = q0[b]
         theta[:] = theta0[b]
-        best = np.inf
-        best_t = 0.0
-        best_i = 0
-        best_j = 1
+        run_margins[:] = np.inf
+        run_times[:] = 0.0
+        run_where[:, :] = 0
+        run_where[_P_SEPARATION, 1] = 1
         sum_u2 = 0.0
         code = STATUS_OK
         for i in range(n):  # gap at t = 0
             for j in range(i + 1, n):
                 g = math.sqrt(np.sum((q[j] - q[i]) ** 2)) - two_r
-                if g < best:
-                    best, best_i, best_j = g, i, j
-        if best <= 0.0:
+                _worse(run_margins, run_times, run_where, _P_SEPARATION, g, 0.0, i, j)
+        if run_margins[_P_SEPARATION] <= 0.0:
             code = STATUS_CONTACT
         k = 0
         while k < steps and code == STATUS_OK:
             for i in range(n):
                 cos_th[i] = math.cos(theta[i])
                 sin_th[i] = math.sin(theta[i])
-            _commands(q, theta, dest[b], p, flags, cos_th, sin_th, u, l, v)
+            _commands(q, theta, dest[b], p, flags, cos_th, sin_th, weights, gaps, u, l, v)
             finite = True
             for i in range(n):
                 if not (math.isfinite(u[i]) and math.isfinite(l[i]) and math.isfinite(v[i])):
@@ -220,6 +297,13 @@ def _run_batch(
             if not finite:
                 code = STATUS_NONFINITE
                 break
+            if monitor:
+                sensed = weights
+                if printed:  # the properties speak of the physical sensor, not the law's reading
+                    _sense(q, cos_th, sin_th, p, 1.0, physical, gaps)
+                    sensed = physical
+                _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
+                             consts, run_margins, run_times, run_where)  # fmt: skip
             prev[:, :] = q
             for i in range(n):  # forward Euler on eq. 1
                 q[i, 0] += dt * v[i] * cos_th[i]
@@ -244,20 +328,20 @@ def _run_batch(
                     my = p0y + frac * ey
                     mz = p0z + frac * ez
                     g = math.sqrt(mx * mx + my * my + mz * mz) - two_r
-                    if g < best:
-                        best, best_t, best_i, best_j = g, (k + frac) * dt, i, j
+                    _worse(
+                        run_margins, run_times, run_where, _P_SEPARATION, g, (k + frac) * dt, i, j
+                    )
                     end = math.sqrt((ex + p0x) ** 2 + (ey + p0y) ** 2 + (ez + p0z) ** 2)
                     if end - two_r <= 0.0:
                         touching = True
             k += 1
             if touching:
                 code = STATUS_CONTACT
+        margins[b] = run_margins
+        times[b] = run_times
+        where[b] = run_where
         final_q[b] = q
         final_theta[b] = theta
-        min_gap[b] = best
-        min_time[b] = best_t
-        pair[b, 0] = best_i
-        pair[b, 1] = best_j
         rms_u[b] = math.sqrt(sum_u2 / (n * k)) if k > 0 else 0.0
         status[b] = code
         steps_done[b] = k
@@ -265,14 +349,16 @@ def _run_batch(
 
 @dataclass(frozen=True)
 class BatchResult:
-    """Per-run summaries of a batch; every array has the batch as its first axis."""
+    """Per-run results of a batch; every array has the batch as its first axis.
 
-    min_gap: Array
-    """Minimum of ``||q_i - q_j|| - 2r`` over the run and all pairs (negative: collision)."""
-    min_time: Array
-    """Time of that minimum (inside a step, not only at samples)."""
-    pair: np.ndarray
-    """The pair ``(i, j)``, ``i < j``, of that minimum, shape ``(B, 2)``."""
+    ``margins[:, k]`` is the margin of property ``KERNEL_PROPERTIES[k]`` (negative: violated;
+    ``inf``: the property never applied), ``times[:, k]`` when it was worst and
+    ``where[:, k]`` the pair ``(i, j)`` (or the aircraft ``(i, i)``).
+    """
+
+    margins: Array
+    times: Array
+    where: np.ndarray
     rms_u: Array
     """RMS of the yaw-rate command over all aircraft and steps run."""
     status: np.ndarray
@@ -280,6 +366,23 @@ class BatchResult:
     steps_done: np.ndarray
     final_q: Array
     final_theta: Array
+
+    @property
+    def min_gap(self) -> Array:
+        """Minimum of ``||q_i - q_j|| - 2r`` over the run and all pairs (inside steps)."""
+        return self.margins[:, _P_SEPARATION]
+
+    @property
+    def min_time(self) -> Array:
+        return self.times[:, _P_SEPARATION]
+
+    @property
+    def pair(self) -> np.ndarray:
+        return self.where[:, _P_SEPARATION]
+
+    def margin(self, name: str) -> Array:
+        """The margins of one property by name (one of ``KERNEL_PROPERTIES``)."""
+        return self.margins[:, KERNEL_PROPERTIES.index(name)]
 
 
 def simulate_batch(
@@ -289,10 +392,12 @@ def simulate_batch(
     steps: int,
     params: Params | Sequence[Params] = Params(),
     law: PaperLaw = PaperLaw(),
+    monitor: bool = True,
 ) -> BatchResult:
     """Run B encounters of N aircraft with a built-in law; shapes (B,N,3), (B,N), (B,N,3).
 
-    ``params`` is one :class:`Params` for every run or one per run.
+    ``params`` is one :class:`Params` for every run or one per run. With ``monitor=False``
+    only the separation margin is computed (the others stay ``inf``), which is faster.
     """
     q0 = np.ascontiguousarray(q0, dtype=np.float64)
     theta0 = np.ascontiguousarray(theta0, dtype=np.float64)
@@ -307,10 +412,11 @@ def simulate_batch(
         )
     if steps < 0:
         raise ValueError(f"steps={steps}: must be >= 0")
+    k = len(KERNEL_PROPERTIES)
     result = BatchResult(
-        min_gap=np.empty(batch),
-        min_time=np.empty(batch),
-        pair=np.empty((batch, 2), dtype=np.int64),
+        margins=np.empty((batch, k)),
+        times=np.empty((batch, k)),
+        where=np.empty((batch, k, 2), dtype=np.int64),
         rms_u=np.empty(batch),
         status=np.empty(batch, dtype=np.int64),
         steps_done=np.empty(batch, dtype=np.int64),
@@ -318,9 +424,9 @@ def simulate_batch(
         final_theta=np.empty((batch, n)),
     )
     _run_batch(
-        q0, theta0, dest, int(steps), param_matrix(params, batch), law_flags(law),
-        result.final_q, result.final_theta, result.min_gap, result.min_time, result.pair,
-        result.rms_u, result.status, result.steps_done,
+        q0, theta0, dest, int(steps), param_matrix(params, batch), law_flags(law), monitor,
+        result.final_q, result.final_theta, result.rms_u, result.status, result.steps_done,
+        result.margins, result.times, result.where,
     )  # fmt: skip
     return result
 
@@ -335,6 +441,7 @@ def kernel_commands(
     u, l, v = np.empty(n), np.empty(n), np.empty(n)
     _commands(
         q, theta, np.ascontiguousarray(dest, dtype=np.float64), param_matrix(params, 1)[0],
-        law_flags(law), np.cos(theta), np.sin(theta), u, l, v,
+        law_flags(law), np.cos(theta), np.sin(theta), np.empty((n, n)), np.empty((n, n)),
+        u, l, v,
     )  # fmt: skip
     return Commands(u=u, l=l, v=v)

@@ -157,7 +157,8 @@ class Params:
                 "margin-angle-positive",
                 "eqs. 12-13",
                 f"rho > 0 (rho={self.rho!r})",
-                "l_sat reaches or exceeds v sin(alpha_s - pi/2)",
+                "l_sat reaches v sin(alpha_s - pi/2); eq. 19's chain fails, though Prop. 1 "
+                "itself holds down to rho* (see fovca prove, P1-boundary)",
             )
             if self.rho <= 0
             else None,

@@ -16,8 +16,13 @@ from .files import atomic_write_bytes
 from .simulate import Trace
 
 
-def trace_figure(trace: Trace, title: str = "") -> plt.Figure:
-    """Top view (x-y), side view (x-z) and pairwise centre distance over time, 2r marked."""
+def trace_figure(
+    trace: Trace, title: str = "", mark: tuple[float, str] | None = None
+) -> plt.Figure:
+    """Top view (x-y), side view (x-z) and pairwise centre distance over time, 2r marked.
+
+    ``mark=(time, label)`` draws a vertical line at a moment of interest (a violation).
+    """
     summary = trace.summary()
     fig, (top, side, sep) = plt.subplots(1, 3, figsize=(16, 5), constrained_layout=True)
     colors = plt.get_cmap("tab10")
@@ -51,6 +56,8 @@ def trace_figure(trace: Trace, title: str = "") -> plt.Figure:
         textcoords="offset points",
         xytext=(8, 8),
     )
+    if mark is not None:
+        sep.axvline(mark[0], color="purple", ls=":", label=mark[1])
     sep.set(title="separation ||q_i - q_j||", xlabel="time", ylabel="distance", ylim=(0, None))
     sep.legend(loc="best", fontsize=8)
     fig.suptitle(title or f"{trace.controller}: status {trace.status}")

@@ -7,13 +7,15 @@ import sys
 from collections.abc import Sequence
 from typing import NoReturn
 
+from ..loading import ControllerLoadError
 from ..params import ParamError
+from ..report import CounterexampleError
 from ..scenarios import ScenarioError
 from ..simulate import ControllerError
-from . import bench, simulate
+from . import bench, fuzz, mutants, prove, replay, simulate
 from .common import InputError
 
-SUBCOMMANDS = (simulate, bench)
+SUBCOMMANDS = (simulate, prove, fuzz, replay, mutants, bench)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -42,7 +44,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         code: int = args.run(args)
-    except (InputError, ParamError, ScenarioError, ControllerError) as exc:
+    except (InputError, ParamError, ScenarioError, ControllerError, ControllerLoadError,
+            CounterexampleError) as exc:
         sys.stderr.write(f"fovca {args.command}: error: {exc}\n")
         return 2
     except KeyboardInterrupt:

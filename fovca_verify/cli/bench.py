@@ -24,17 +24,16 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result)
         return 0
-    print(
-        f"kernel N=2   {result['kernel_n2_aircraft_steps_per_s']:.3e} aircraft-steps/s  "
-        f"({result['workloads']['kernel_n2']})"
-    )
-    print(
-        f"kernel N=10  {result['kernel_n10_aircraft_steps_per_s']:.3e} aircraft-steps/s  "
-        f"({result['workloads']['kernel_n10']})"
-    )
-    print(
-        f"reference    {result['reference_n2_aircraft_steps_per_s']:.3e} aircraft-steps/s  "
-        f"(kernel is {result['kernel_speedup_over_reference']:.0f}x faster, same run)"
-    )
+    rows = [
+        ("kernel N=2", "kernel_n2_aircraft_steps_per_s", "aircraft-steps/s", "kernel_n2"),
+        ("  monitored", "kernel_n2_monitored_aircraft_steps_per_s", "aircraft-steps/s",
+         "kernel_n2_monitored"),
+        ("kernel N=10", "kernel_n10_aircraft_steps_per_s", "aircraft-steps/s", "kernel_n10"),
+        ("reference", "reference_n2_aircraft_steps_per_s", "aircraft-steps/s", "reference_n2"),
+        ("hypothesis", "hypothesis_examples_per_s", "examples/s", "hypothesis"),
+    ]  # fmt: skip
+    for label, key, unit, workload in rows:
+        print(f"{label:12s} {result[key]:.3e} {unit:16s} ({result['workloads'][workload]})")
+    print(f"kernel/reference {result['kernel_speedup_over_reference']:.0f}x (same run)")
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")
     return 0

@@ -3,55 +3,19 @@
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
-import os
 import sys
 from typing import Any
 
-from ..controller import Controller, PaperLaw, baseline_2d, paper_law
+from ..loading import load_controller
 from ..params import Params, params_with
 
-BUILTIN_CONTROLLERS: dict[str, PaperLaw] = {"paper": paper_law, "baseline2d": baseline_2d}
+__all__ = ["InputError", "add_controller_option", "add_param_option", "load_controller",
+           "print_json", "resolve_params"]  # fmt: skip
 
 
 class InputError(ValueError):
     """Bad usage or bad input: reported as one line, exit code 2."""
-
-
-def load_controller(spec: str) -> Controller:
-    """A controller from ``paper``, ``baseline2d`` or an import path ``package.module:name``.
-
-    The current directory is importable, as a user running ``fovca`` next to their own module
-    expects.
-    """
-    if spec in BUILTIN_CONTROLLERS:
-        return BUILTIN_CONTROLLERS[spec]
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr:
-        raise InputError(
-            f"--controller {spec!r}: expected 'package.module:name' or one of "
-            f"{', '.join(BUILTIN_CONTROLLERS)}"
-        )
-    if os.getcwd() not in sys.path:
-        sys.path.insert(0, os.getcwd())
-    try:
-        module = importlib.import_module(module_name)
-    except Exception as exc:  # an import error or an error inside the user's module
-        raise InputError(
-            f"--controller {spec!r}: cannot import {module_name!r} ({type(exc).__name__}: {exc})"
-        ) from None
-    obj: Any = module
-    for part in attr.split("."):
-        if not hasattr(obj, part):
-            raise InputError(
-                f"--controller {spec!r}: module {module_name!r} has no attribute {attr!r}"
-            )
-        obj = getattr(obj, part)
-    if not callable(obj):
-        raise InputError(f"--controller {spec!r}: {attr!r} is not callable")
-    controller: Controller = obj
-    return controller
 
 
 def add_param_option(parser: argparse.ArgumentParser) -> None:

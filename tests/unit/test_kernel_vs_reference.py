@@ -46,3 +46,21 @@ def test_rollouts_agree(scenario, law):
             batch.min_time[0], summary.min_separation_time, rtol=1e-9, atol=1e-9
         )
         assert tuple(batch.pair[0]) == summary.pair
+
+
+@given(strategies.scenarios(max_steps=40), laws)
+def test_property_margins_agree(scenario, law):
+    from fovca_verify.properties import batch_margins, trace_margins
+
+    reference = trace_margins(simulate(scenario, law))
+    batch = simulate_batch(
+        scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
+        scenario.params, law,
+    )  # fmt: skip
+    compiled = batch_margins(batch, 0)
+    for name, ref in reference.items():
+        fast = compiled[name]
+        assert ref.applied == fast.applied, name
+        if ref.applied:
+            np.testing.assert_allclose(fast.value, ref.value, rtol=1e-9, atol=1e-9)
+            assert fast.violated == ref.violated or abs(ref.value + ref.tolerance) < 1e-9

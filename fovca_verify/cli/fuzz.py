@@ -1,0 +1,127 @@
+"""``fovca fuzz``: search a space for violations of a property; write replayable reports."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from ..loading import controller_spec
+from ..mutants import MUTANTS
+from ..params import Params
+from ..properties import PROPERTIES
+from ..search.campaign import FuzzConfig, fuzz
+from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
+from ..search.spaces import SPACES, ParamRange, make_space
+from ..triage import fmt_margin
+from .common import InputError, add_param_option, load_controller, print_json, resolve_params
+
+NAME = "fuzz"
+HELP = "search for counterexamples to a property; write them as replayable reports"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--property", default="separation", choices=list(PROPERTIES))
+    parser.add_argument("--space", default="pair", choices=list(SPACES))
+    parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
+    parser.add_argument("--budget", type=int, default=10_000, help="simulations (default 10000)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--min-gap", type=float, help="pair: smallest initial gap (default 2)")
+    parser.add_argument("--max-gap", type=float, help="pair: largest initial gap (default 20)")
+    parser.add_argument("--fleet", type=int, help="swarm: number of aircraft (default 4)")
+    parser.add_argument(
+        "--shared-destination",
+        action="store_true",
+        help="swarm: every aircraft bound for one point",
+    )
+    parser.add_argument("--steps", type=int, help="steps per simulation (space default)")
+    who = parser.add_mutually_exclusive_group()
+    who.add_argument(
+        "--controller",
+        default="paper",
+        metavar="SPEC",
+        help="paper (default), baseline2d, or package.module:name",
+    )
+    who.add_argument("--mutant", choices=list(MUTANTS), help="a planted fault of the paper's law")
+    add_param_option(parser)
+    parser.add_argument(
+        "--search-param",
+        action="append",
+        default=[],
+        metavar="NAME=LO:HI",
+        help="also search a parameter over [LO, HI]; repeatable",
+    )
+    parser.add_argument("--max-reports", type=int, default=3, help="findings written (default 3)")
+    parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--json", action="store_true", help="print summary.json")
+
+
+def writable_dir(path: str) -> Path:
+    """``path`` as a directory that can be written (created if need be), else InputError."""
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out {path!r}: cannot be created ({exc.strerror})") from None
+    if not out.is_dir() or not os.access(out, os.W_OK):
+        raise InputError(f"--out {path!r}: is not a writable directory")
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    for name in ("budget", "max_reports"):
+        if getattr(args, name) < 1:
+            raise InputError(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
+    if args.steps is not None and args.steps < 1:
+        raise InputError(f"--steps {args.steps}: must be >= 1")
+    mutant = MUTANTS[args.mutant] if args.mutant else None
+    base = resolve_params(mutant.params() if mutant else Params(), args.param)
+    controller = mutant.law if mutant else load_controller(args.controller)
+    ranges = tuple(ParamRange.parse(text, base) for text in args.search_param)
+    space = make_space(
+        args.space,
+        base=base,
+        search_params=ranges,
+        steps=args.steps,
+        min_gap=args.min_gap,
+        max_gap=args.max_gap,
+        fleet=args.fleet,
+        shared_destination=args.shared_destination or None,
+    )
+    spec = controller_spec(
+        controller,
+        None if mutant or args.controller in ("paper", "baseline2d") else args.controller,
+    )
+    out = writable_dir(args.out)
+    config = FuzzConfig(
+        space=space,
+        controller=controller,
+        controller_spec=spec,
+        property=args.property,
+        method=args.method,
+        budget=args.budget,
+        seed=args.seed,
+        mutant=args.mutant,
+        max_reports=args.max_reports,
+        triage=not args.no_triage,
+    )
+    summary = fuzz(config, out)
+    if args.json:
+        print_json(summary)
+    else:
+        found = summary["counterexamples"]
+        print(
+            f"{args.property} on {args.space}: {summary['simulations']} simulations "
+            f"({args.method}, seed {args.seed}), best margin {fmt_margin(summary['best_margin'])}"
+        )
+        if found:
+            print(
+                f"COUNTEREXAMPLES: first at simulation {summary['first_counterexample_at']}; "
+                f"{len(found)} written to {out}/"
+            )
+            for name in found:
+                print(f"  fovca replay {out / name}")
+        else:
+            print(f"nothing found; summary in {out}/summary.md")
+    return 1 if summary["counterexamples"] else 0

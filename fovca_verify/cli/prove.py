@@ -1,0 +1,52 @@
+"""``fovca prove``: the proof ledger of Propositions 1 and 2, one obligation a line."""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+
+from .common import add_param_option, print_json, resolve_params
+
+NAME = "prove"
+HELP = (
+    "check the proof obligations of Props. 1-2 (exit 1 if any is refuted); with --param, "
+    "check the hypotheses and the propositions for those values"
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_param_option(parser)
+    parser.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def _table(rows: list[tuple[str, str, str, str]], width: int) -> str:
+    heads = ("id", "equations", "status", "evidence")
+    w = [max(len(h), *(len(r[k]) for r in rows)) for k, h in enumerate(heads[:3])]
+    room = max(width - sum(w) - 6, 40)
+    lines = ["  ".join(h.ljust(n) for h, n in zip(heads[:3], w, strict=True)) + "  evidence"]
+    for row in rows:
+        evidence = row[3] if len(row[3]) <= room else row[3][: room - 3] + "..."
+        cells = "  ".join(c.ljust(n) for c, n in zip(row[:3], w, strict=True))
+        lines.append(f"{cells}  {evidence}")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..params import Params
+    from ..symbolic import any_refuted, ledger
+
+    params = resolve_params(Params(), args.param) if args.param else None
+    entries = ledger(params)
+    if args.json:
+        print_json([e.to_dict() for e in entries])
+    else:
+        # On a terminal the evidence is cut to the width; piped, every line is whole.
+        width = shutil.get_terminal_size().columns if sys.stdout.isatty() else 0
+        rows = [(e.id, e.equations, str(e.status), e.evidence) for e in entries]
+        print(_table(rows, width if width > 100 else 1_000_000))
+        counts: dict[str, int] = {}
+        for e in entries:
+            counts[str(e.status)] = counts.get(str(e.status), 0) + 1
+        print("summary: " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+    return 1 if any_refuted(entries) else 0

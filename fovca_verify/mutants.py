@@ -1,0 +1,90 @@
+"""Named planted faults of the paper's law: the toolkit's own self-test.
+
+A search that cannot find these cannot be trusted to find real faults. Each mutant is the
+paper's law with one fault, plus the property it is expected to break; all run on the kernel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from .controller import PaperLaw
+from .params import Params
+from .search.spaces import PairSpace
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    description: str
+    law: PaperLaw = PaperLaw()
+    param_changes: dict[str, Any] = field(default_factory=dict)
+    breaks: str = "separation"
+    """The property this fault is expected to violate."""
+    space_options: dict[str, Any] = field(default_factory=dict)
+    """Options of the ``pair`` space under which it is hunted (e.g. a smaller initial gap)."""
+    killable: bool = True
+    """False for a fault that no search here makes break its property (an equivalent mutant
+    for that property); ``why`` says what was tried."""
+    why: str = ""
+
+    def params(self, base: Params = Params()) -> Params:
+        return base.replace(**self.param_changes) if self.param_changes else base
+
+    def space(self, base: Params = Params(), **options: Any) -> PairSpace:
+        """The ``pair`` space this mutant is hunted in."""
+        return PairSpace(base=self.params(base), **{**self.space_options, **options})
+
+
+MUTANTS: dict[str, Mutant] = {
+    m.name: m
+    for m in [
+        Mutant(
+            "printed-eq3",
+            "eq. 3 as printed: the bearing of the point behind the aircraft",
+            PaperLaw(bearing="printed"),
+        ),
+        Mutant(
+            "yaw-gain-pi",
+            "the yaw-avoidance gain of the earlier work: pi instead of 2 pi",
+            param_changes={"k_yaw": 1.0},
+            breaks="turn-bound",
+        ),
+        Mutant(
+            "yaw-gain-tenth", "a tenth of eq. 15's yaw-avoidance gain", param_changes={"k_yaw": 0.2}
+        ),
+        Mutant(
+            "no-saturation",
+            "no vertical saturation: eq. 14 without l_sat",
+            PaperLaw(saturate_vertical=False),
+            breaks="input-bounds",
+        ),
+        Mutant(
+            "no-saturation-blind",
+            "no vertical saturation, seen by Prop. 1's property",
+            PaperLaw(saturate_vertical=False),
+            breaks="blind-approach",
+        ),
+        Mutant(
+            "no-heading-wrap",
+            "theta_t - theta_i left unwrapped: turns the long way",
+            PaperLaw(wrap_heading_error=False),
+            killable=False,
+            why="the wrap only steers navigation; at full weight the avoidance term alone "
+            "turns, so separation survives 20000 simulations of every falsifier",
+        ),
+        Mutant(
+            "coarse-dt",
+            "a 1 s time step instead of 0.05 s, from gaps down to 0.5",
+            param_changes={"dt": 1.0},
+            space_options={"min_gap": 0.5, "steps": 100},
+        ),
+    ]
+}
+
+
+def mutant(name: str) -> Mutant:
+    if name not in MUTANTS:
+        raise ValueError(f"--mutant {name!r}: unknown; choose from {', '.join(MUTANTS)}")
+    return MUTANTS[name]

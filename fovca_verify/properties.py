@@ -1,0 +1,184 @@
+"""Properties of a run, each as a signed margin (negative: violated), with where and when.
+
+* ``separation`` — ``min ||q_i - q_j|| - 2r`` over time (inside each step) and pairs; a
+  collision is a distance below ``2r`` (Sec. II), so it is violated below 0.
+* ``blind-approach`` — Proposition 1 along a run: whenever neither aircraft's field of view
+  contains the other (``lambda_ij > alpha_s`` and ``lambda_ji > alpha_s``, faithful eq. 3),
+  their range must not shrink; the margin is the worst range rate ``d/dt ||q_i - q_j||`` of
+  the commanded velocities in such moments.
+* ``input-bounds`` — ``v`` in ``[v_minus, v_plus]`` (eq. 2), ``|l| <= l_sat(v)`` (eq. 12),
+  heading in ``[-pi, pi]``: the smallest slack.
+* ``turn-bound`` — Proposition 2 locally (eq. 21 with eq. 15's ``2 pi``): where
+  ``beta_a beta_d = 1`` for a pair, ``u_i <= -2 pi v_max / d_ij``; the margin is the relative
+  slack ``-u_i d_ij / (2 pi v_max) - 1``.
+
+A property that never applied in a run (no blind moment, no full weight) has margin ``inf``.
+These functions read a :class:`~fovca_verify.simulate.Trace` from the generic engine; the
+kernel folds the same margins while it runs (a differential test holds the two together).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .kernel import KERNEL_PROPERTIES, BatchResult
+from .simulate import Trace
+
+
+@dataclass(frozen=True)
+class Margin:
+    """A property's margin over one run: negative beyond ``tolerance`` is a violation."""
+
+    property_name: str
+    value: float
+    time: float | None = None
+    where: tuple[int, int] | None = None
+    tolerance: float = 0.0
+
+    @property
+    def violated(self) -> bool:
+        return self.value < -self.tolerance
+
+    @property
+    def applied(self) -> bool:
+        """False when the property's condition never arose in the run (margin ``inf``)."""
+        return math.isfinite(self.value)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "property": self.property_name,
+            "margin": self.value if self.applied else None,
+            "applied": self.applied,
+            "violated": self.violated,
+            "time": self.time if self.applied else None,
+            "where": list(self.where) if self.where and self.applied else None,
+            "tolerance": self.tolerance,
+        }
+
+
+def _argmin_margin(name: str, values: np.ndarray, times: np.ndarray, where: np.ndarray) -> Margin:
+    tolerance = PROPERTIES[name].tolerance
+    if values.size == 0:
+        return Margin(name, math.inf, tolerance=tolerance)
+    k = int(np.argmin(values))
+    return Margin(
+        name, float(values[k]), float(times[k]), (int(where[k, 0]), int(where[k, 1])), tolerance
+    )
+
+
+def separation_margin(trace: Trace) -> Margin:
+    """``min_t min_ij ||q_i - q_j|| - 2r`` along each step's segment."""
+    s = trace.summary()
+    return Margin("separation", s.min_gap, s.min_separation_time, s.pair, 0.0)
+
+
+def _velocities(trace: Trace) -> np.ndarray:
+    theta = trace.theta[: trace.steps_done]
+    return np.stack([trace.v * np.cos(theta), trace.v * np.sin(theta), trace.l], axis=-1)
+
+
+def blind_approach_margin(trace: Trace) -> Margin:
+    """Worst range rate while neither aircraft's field of view holds the other (Prop. 1)."""
+    steps = trace.steps_done
+    i, j = np.triu_indices(trace.q.shape[1], k=1)
+    lam = trace.bearings
+    blind = (lam[:, i, j] > trace.params.alpha_s) & (lam[:, j, i] > trace.params.alpha_s)
+    rel = trace.q[:steps, i] - trace.q[:steps, j]  # (T, P, 3), q_i - q_j
+    normal = rel / np.linalg.norm(rel, axis=-1, keepdims=True)
+    vel = _velocities(trace)
+    rate = np.sum(normal * (vel[:, i] - vel[:, j]), axis=-1)
+    k, p = np.nonzero(blind)
+    return _argmin_margin(
+        "blind-approach", rate[k, p], k * trace.params.dt, np.stack([i[p], j[p]], axis=-1)
+    )
+
+
+def input_bounds_margin(trace: Trace) -> Margin:
+    """Smallest slack of ``v_minus <= v <= v_plus``, ``|l| <= l_sat(v)``, ``|theta| <= pi``."""
+    p = trace.params
+    theta = trace.theta[: trace.steps_done]
+    slack = np.minimum.reduce(
+        [
+            trace.v - p.v_minus,
+            p.v_plus - trace.v,
+            trace.v * p.climb_sine - np.abs(trace.l),
+            math.pi - np.abs(theta),
+        ]
+    )
+    k, a = np.unravel_index(np.arange(slack.size), slack.shape)
+    return _argmin_margin("input-bounds", slack.ravel(), k * p.dt, np.stack([a, a], axis=-1))
+
+
+def turn_bound_margin(trace: Trace) -> Margin:
+    """Relative slack of ``u_i <= -2 pi v_max / d_ij`` where ``beta_a beta_d = 1`` (eq. 21)."""
+    p = trace.params
+    k, i, j = np.nonzero(trace.weights == 1.0)
+    gap = np.linalg.norm(trace.q[k, j] - trace.q[k, i], axis=-1) - 2.0 * p.r
+    slack = -trace.u[k, i] * gap / (2.0 * math.pi * p.v_max) - 1.0
+    return _argmin_margin("turn-bound", slack, k * p.dt, np.stack([i, j], axis=-1))
+
+
+@dataclass(frozen=True)
+class Property:
+    name: str
+    description: str
+    equations: str
+    tolerance: float
+    on_trace: Callable[[Trace], Margin]
+
+
+PROPERTIES: dict[str, Property] = {
+    p.name: p
+    for p in [
+        Property(
+            "separation", "no two collision spheres overlap", "Sec. II", 0.0, separation_margin
+        ),
+        Property(
+            "blind-approach",
+            "mutually blind aircraft never close in",
+            "Prop. 1, eq. 16",
+            1e-9,
+            blind_approach_margin,
+        ),
+        Property(
+            "input-bounds",
+            "speed, climb rate and heading within their bounds",
+            "eqs. 2, 12",
+            1e-9,
+            input_bounds_margin,
+        ),
+        Property(
+            "turn-bound",
+            "full-weight encounters turn at least 2 pi v_max / d",
+            "eqs. 15, 21",
+            1e-9,
+            turn_bound_margin,
+        ),
+    ]
+}
+"""The properties by name; every one is also folded by the kernel."""
+
+if tuple(PROPERTIES) != KERNEL_PROPERTIES:  # the kernel's columns follow this order
+    raise ImportError("properties and kernel disagree on the property order")
+
+
+def trace_margins(trace: Trace) -> dict[str, Margin]:
+    """Every property's margin over a generic-engine trace."""
+    return {name: prop.on_trace(trace) for name, prop in PROPERTIES.items()}
+
+
+def batch_margins(result: BatchResult, b: int) -> dict[str, Margin]:
+    """Every property's margin for run ``b`` of a kernel batch."""
+    out = {}
+    for k, name in enumerate(KERNEL_PROPERTIES):
+        value = float(result.margins[b, k])
+        where = (int(result.where[b, k, 0]), int(result.where[b, k, 1]))
+        out[name] = Margin(
+            name, value, float(result.times[b, k]), where, PROPERTIES[name].tolerance
+        )
+    return out

@@ -1,0 +1,185 @@
+"""Counterexample files: the versioned, replayable record of one finding.
+
+One JSON document per finding (written atomically, with a PNG beside it): the schema id and
+tool version; property, margin and tolerance; the controller (built-in law fields or import
+path) and mutant name; every parameter; the full initial state, ``dt`` and steps; the search
+method, seed, simulation index and unit-cube point that found it; when and where it was worst;
+the triage; and the exact ``fovca replay`` command.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from . import __version__
+from .controller import Controller
+from .files import atomic_write_text
+from .loading import controller_from_spec
+from .properties import PROPERTIES, Margin
+from .scenarios import Scenario, ScenarioError
+from .search.evaluate import finite, scenario_margins
+
+SCHEMA = "fovca-verify/counterexample"
+SCHEMA_VERSION = 1
+
+
+class CounterexampleError(ValueError):
+    """A counterexample file is malformed; one line names the file, the field and the rule."""
+
+
+@dataclass(frozen=True)
+class Counterexample:
+    property_name: str
+    margin: float
+    scenario: Scenario
+    controller: dict[str, Any]
+    worst_time: float | None = None
+    worst_where: tuple[int, int] | None = None
+    mutant: str | None = None
+    search: dict[str, Any] = field(default_factory=dict)
+    triage: dict[str, Any] | None = None
+    tool_version: str = __version__
+
+    @property
+    def tolerance(self) -> float:
+        return PROPERTIES[self.property_name].tolerance
+
+    def to_dict(self, path: str | None = None) -> dict[str, Any]:
+        scenario = self.scenario.to_dict()
+        return {
+            "schema": SCHEMA,
+            "schema_version": SCHEMA_VERSION,
+            "tool_version": self.tool_version,
+            "property": self.property_name,
+            "margin": self.margin,
+            "tolerance": self.tolerance,
+            "worst": {
+                "time": self.worst_time,
+                "where": list(self.worst_where) if self.worst_where else None,
+            },
+            "controller": self.controller,
+            "mutant": self.mutant,
+            "params": scenario.pop("params"),
+            "dt": self.scenario.params.dt,
+            "steps": self.scenario.steps,
+            "scenario": scenario,
+            "search": self.search,
+            "triage": self.triage,
+            "replay": f"fovca replay {path}" if path else "fovca replay FILE",
+        }
+
+    def save(self, path: Path, plot: bool = True) -> Path:
+        """Write the JSON (atomically) and, with ``plot``, a PNG beside it."""
+        path = Path(path)
+        atomic_write_text(
+            path, json.dumps(self.to_dict(str(path)), indent=2, allow_nan=False) + "\n"
+        )
+        if plot:
+            self.plot(path.with_suffix(".png"))
+        return path
+
+    def plot(self, png: Path, controller: Controller | None = None) -> None:
+        from .plots import save_figure, trace_figure
+        from .simulate import simulate
+
+        trace = simulate(self.scenario, controller or controller_from_spec(self.controller))
+        mark = (
+            (self.worst_time, f"worst {self.property_name}")
+            if self.worst_time is not None
+            else None
+        )
+        title = f"{self.property_name} margin {self.margin:+.4g} — {trace.controller}"
+        save_figure(trace_figure(trace, title=title, mark=mark), png)
+
+    @classmethod
+    def from_dict(cls, data: Any) -> Counterexample:
+        if not isinstance(data, Mapping):
+            raise CounterexampleError(f"expected a JSON object, got {type(data).__name__}")
+        if data.get("schema") != SCHEMA:
+            raise CounterexampleError(f"field 'schema': {data.get('schema')!r} is not {SCHEMA!r}")
+        if data.get("schema_version") != SCHEMA_VERSION:
+            raise CounterexampleError(
+                f"field 'schema_version': {data.get('schema_version')!r}, "
+                f"this tool reads {SCHEMA_VERSION}"
+            )
+        for key in ("property", "margin", "controller", "params", "scenario"):
+            if key not in data:
+                raise CounterexampleError(f"missing field {key!r}")
+        if data["property"] not in PROPERTIES:
+            raise CounterexampleError(f"field 'property': {data['property']!r} is unknown")
+        margin = data["margin"]
+        if (
+            isinstance(margin, bool)
+            or not isinstance(margin, int | float)
+            or not math.isfinite(margin)
+        ):
+            raise CounterexampleError(f"field 'margin': {margin!r} is not a finite number")
+        if not isinstance(data["scenario"], Mapping):
+            raise CounterexampleError("field 'scenario': expected an object")
+        try:
+            scenario = Scenario.from_dict({**data["scenario"], "params": data["params"]})
+        except ScenarioError as exc:
+            raise CounterexampleError(str(exc)) from None
+        worst = data.get("worst") or {}
+        where = worst.get("where") if isinstance(worst, Mapping) else None
+        return cls(
+            property_name=data["property"],
+            margin=float(margin),
+            scenario=scenario,
+            controller=data["controller"],
+            worst_time=worst.get("time") if isinstance(worst, Mapping) else None,
+            worst_where=(int(where[0]), int(where[1]))
+            if isinstance(where, list) and len(where) == 2
+            else None,
+            mutant=data.get("mutant"),
+            search=dict(data.get("search") or {}),
+            triage=data.get("triage"),
+            tool_version=str(data.get("tool_version", "")),
+        )
+
+    @classmethod
+    def load(cls, path: str | Path) -> Counterexample:
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise CounterexampleError(
+                f"counterexample file {str(path)!r}: cannot be read ({exc})"
+            ) from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise CounterexampleError(
+                f"counterexample file {str(path)!r}: not valid JSON ({exc.msg} at line "
+                f"{exc.lineno} column {exc.colno})"
+            ) from None
+        try:
+            return cls.from_dict(data)
+        except CounterexampleError as exc:
+            raise CounterexampleError(f"counterexample file {str(path)!r}: {exc}") from None
+
+
+def replay(counterexample: Counterexample, dt: float | None = None) -> Margin:
+    """Re-run a counterexample and return its property's margin.
+
+    On the same tool version and the same ``dt`` this is bit-for-bit the stored margin. With
+    ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match).
+    """
+    scenario = counterexample.scenario
+    if dt is not None:
+        p = scenario.params
+        steps = max(1, round(scenario.steps * p.dt / dt))
+        scenario = Scenario(
+            scenario.q0, scenario.theta0, scenario.dest, steps, p.replace(dt=dt), scenario.name
+        )
+    controller = controller_from_spec(counterexample.controller)
+    return scenario_margins(scenario, controller)[counterexample.property_name]
+
+
+def margin_json(margin: Margin) -> dict[str, Any]:
+    return {**margin.to_dict(), "margin": finite(margin.value)}

@@ -1,0 +1,180 @@
+"""A fuzzing campaign: search, then shrink, triage and write every finding.
+
+``fuzz`` runs one falsifier over one space against one property and writes into ``out``:
+``summary.json`` (``best_margin``, ``simulations``, ``first_counterexample_at``,
+``counterexamples``: file names, ...), ``summary.md``, and per finding a counterexample JSON
+and PNG (see :mod:`fovca_verify.report`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..controller import Controller
+from ..files import atomic_write_text
+from ..report import Counterexample
+from ..scenarios import Scenario
+from ..triage import fmt_margin, triage
+from .evaluate import Evaluator, finite, scenario_margins
+from .falsifiers import SearchOutcome, run_falsifier
+from .shrink import shrink
+from .spaces import SearchSpace
+
+
+@dataclass(frozen=True)
+class FuzzConfig:
+    space: SearchSpace
+    controller: Controller
+    controller_spec: dict[str, Any]
+    property: str = "separation"
+    method: str = "cem"
+    budget: int = 10_000
+    seed: int = 0
+    mutant: str | None = None
+    max_reports: int = 3
+    triage: bool = True
+
+
+def _truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
+    """The scenario cut just after its worst moment (a shorter, equally failing replay)."""
+    if worst_time is None:
+        return scenario
+    steps = min(scenario.steps, math.floor(worst_time / scenario.params.dt) + 2)
+    return Scenario(
+        scenario.q0, scenario.theta0, scenario.dest, steps, scenario.params, scenario.name
+    )
+
+
+def make_counterexample(config: FuzzConfig, index: int, x: np.ndarray) -> Counterexample:
+    """Cut, re-measure and triage one (shrunk) finding."""
+    scenario = config.space.decode(x[None]).scenario(0)
+    worst = scenario_margins(scenario, config.controller)[config.property]
+    scenario = _truncated(scenario, worst.time)
+    margin = scenario_margins(scenario, config.controller)[config.property]
+    if not margin.violated:  # cutting never removes the worst moment; keep the full run if so
+        scenario = config.space.decode(x[None]).scenario(0)
+        margin = worst
+    verdict = triage(scenario, config.controller, config.property) if config.triage else None
+    return Counterexample(
+        property_name=config.property,
+        margin=margin.value,
+        scenario=scenario,
+        controller=config.controller_spec,
+        worst_time=margin.time,
+        worst_where=margin.where,
+        mutant=config.mutant,
+        triage=verdict,
+        search={
+            **config.space.describe(),
+            "method": config.method,
+            "seed": config.seed,
+            "simulation_index": index,
+            "x": x.tolist(),
+            "shrunk": True,
+        },
+    )
+
+
+def _progress_bar(budget: int) -> Any:
+    if not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=budget, unit="sim", file=sys.stderr, leave=False)
+
+
+def fuzz(config: FuzzConfig, out: Path) -> dict[str, Any]:
+    """Run the campaign, write its files into ``out``, return the summary."""
+    out.mkdir(parents=True, exist_ok=True)
+    evaluator = Evaluator(config.space, config.controller, config.property)
+    bar = _progress_bar(config.budget)
+
+    def progress(outcome: SearchOutcome, budget: int) -> None:
+        if bar is not None:
+            bar.n = min(outcome.simulations, budget)
+            bar.set_postfix(best=f"{outcome.best_margin:.4g}", refresh=False)
+            bar.refresh()
+
+    start = time.perf_counter()
+    outcome = run_falsifier(config.method, evaluator, config.budget, config.seed, progress=progress)
+    if bar is not None:
+        bar.close()
+    search_seconds = time.perf_counter() - start
+    chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
+    files: list[str] = []
+    seen: list[np.ndarray] = []
+    for index, x, _ in chosen:
+        if config.method != "hypothesis":  # hypothesis shrinks its own finding
+            x, _ = shrink(evaluator, x)
+        if any(np.array_equal(x, other) for other in seen):
+            continue  # two findings that shrink to one
+        seen.append(x)
+        cx = make_counterexample(config, index, x)
+        name = f"cx-{config.property}-{config.method}-s{config.seed}-{len(files)}.json"
+        cx.save(out / name)
+        files.append(name)
+    summary = {
+        "property": config.property,
+        "method": config.method,
+        "seed": config.seed,
+        "budget": config.budget,
+        "space": config.space.describe(),
+        "controller": config.controller_spec,
+        "mutant": config.mutant,
+        "params": config.space.base.to_dict(),
+        "hypotheses_violated": [h.name for h in config.space.base.hypotheses_violated()],
+        "simulations": outcome.simulations,
+        "best_margin": finite(outcome.best_margin),
+        "best_x": outcome.best_x.tolist() if outcome.best_x is not None else None,
+        "first_counterexample_at": outcome.first_counterexample_at,
+        "counterexamples": files,
+        "search_seconds": search_seconds,
+        "simulations_per_second": outcome.simulations / search_seconds if search_seconds else None,
+        "total_seconds": time.perf_counter() - start,
+    }
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    atomic_write_text(out / "summary.md", summary_markdown(summary, out))
+    return summary
+
+
+def summary_markdown(summary: dict[str, Any], out: Path) -> str:
+    found = summary["counterexamples"]
+    lines = [
+        f"# fovca fuzz: {summary['property']} on `{summary['space']['space']}`",
+        "",
+        f"**{'COUNTEREXAMPLES FOUND' if found else 'nothing found'}** — "
+        f"{summary['simulations']} simulations by `{summary['method']}` (seed {summary['seed']}), "
+        f"best margin {fmt_margin(summary['best_margin'])}.",
+        "",
+        f"- controller: `{json.dumps(summary['controller'])}`"
+        + (f", mutant `{summary['mutant']}`" if summary["mutant"] else ""),
+        f"- hypotheses of the paper violated by the parameters: "
+        f"{', '.join(summary['hypotheses_violated']) or 'none'}",
+        f"- first counterexample at simulation {summary['first_counterexample_at']}",
+        f"- {summary['simulations_per_second'] or 0:.0f} simulations/s",
+        "",
+    ]
+    for name in found:
+        cx = Counterexample.load(out / name)
+        verdict = (cx.triage or {}).get("verdict", "not triaged")
+        lines += [
+            f"## {name}",
+            "",
+            f"margin {fmt_margin(cx.margin)} at t = {cx.worst_time or 0:.4g} s, aircraft "
+            f"{cx.worst_where}; "
+            f"triage: {verdict}",
+            "",
+            f"![{name}]({Path(name).with_suffix('.png').name})",
+            "",
+            f"Replay: `fovca replay {out / name}`",
+            "",
+        ]
+    return "\n".join(lines)

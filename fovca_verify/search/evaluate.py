@@ -1,0 +1,96 @@
+"""The margin of one property for points of a search space, counted in simulations."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..controller import Controller, PaperLaw
+from ..geometry import Array
+from ..kernel import simulate_batch
+from ..properties import PROPERTIES, Margin, batch_margins
+from ..scenarios import Scenario
+from ..simulate import simulate
+from .spaces import SearchSpace
+
+BIG = 1e9
+"""Stands for ``inf`` (the property never applied) where an optimiser needs a finite value."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Everything about one point: its scenario and the margin of every property."""
+
+    x: Array
+    scenario: Scenario
+    margins: dict[str, Margin]
+
+
+class Evaluator:
+    """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
+
+    Built-in laws run on the compiled kernel in one batch; any other controller runs point by
+    point on the generic engine. ``simulations`` counts every run.
+    """
+
+    def __init__(self, space: SearchSpace, controller: Controller, property_name: str) -> None:
+        if property_name not in PROPERTIES:
+            raise ValueError(f"property {property_name!r}: choose from {', '.join(PROPERTIES)}")
+        self.space = space
+        self.controller = controller
+        self.property = property_name
+        self.tolerance = PROPERTIES[property_name].tolerance
+        self.simulations = 0
+
+    @property
+    def dim(self) -> int:
+        return self.space.dim
+
+    def __call__(self, x: Array) -> Array:
+        x = np.atleast_2d(x)
+        self.simulations += len(x)
+        encounters = self.space.decode(x)
+        if isinstance(self.controller, PaperLaw):
+            result = simulate_batch(
+                encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
+                encounters.params, self.controller, monitor=self.property != "separation",
+            )  # fmt: skip
+            return np.asarray(result.margin(self.property), dtype=np.float64)
+        check = PROPERTIES[self.property].on_trace
+        return np.array(
+            [check(simulate(encounters.scenario(b), self.controller)).value
+             for b in range(len(encounters))]
+        )  # fmt: skip
+
+    def objective(self, x: Array) -> Array:
+        """The margins with ``inf`` replaced by :data:`BIG` (for optimisers)."""
+        return np.minimum(self(x), BIG)
+
+    def violated(self, margin: float) -> bool:
+        return margin < -self.tolerance
+
+    def evaluate(self, x: Array) -> Evaluation:
+        """One point in full: its scenario and all property margins (not counted)."""
+        scenario = self.space.decode(np.atleast_2d(x)).scenario(0)
+        return Evaluation(np.asarray(x, dtype=np.float64), scenario,
+                          scenario_margins(scenario, self.controller))  # fmt: skip
+
+
+def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Margin]:
+    """All property margins of one scenario, on the engine that the controller runs on."""
+    if isinstance(controller, PaperLaw):
+        result = simulate_batch(
+            scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
+            scenario.params, controller,
+        )  # fmt: skip
+        return batch_margins(result, 0)
+    from ..properties import trace_margins
+
+    return trace_margins(simulate(scenario, controller))
+
+
+def finite(value: float) -> float | None:
+    """``value``, or None for the ``inf`` of a property that never applied (for JSON)."""
+    return value if math.isfinite(value) else None

@@ -1,0 +1,46 @@
+"""Shrinking a finding to a simpler point that still fails.
+
+Coordinate by coordinate, each unit-cube value is replaced by the simplest candidate that keeps
+the violation: the middle of its range first, then its ends and quarters (in the ``pair``
+space: a heading of exactly 0, then +-pi, ...), then the value rounded to one or two decimals.
+Passes repeat until nothing changes. A simpler point is kept only while it fails by at least
+half as much as the original (``keep``), so that shrinking does not trade a deep violation
+for a grazing one. Hypothesis's findings arrive already shrunk by hypothesis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry import Array
+from .evaluate import Evaluator
+
+SIMPLE_VALUES = (0.5, 0.0, 0.25, 0.75, 1.0)
+
+
+def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3,
+           keep: float = 0.5) -> tuple[Array, float]:  # fmt: skip
+    """A simpler point than ``x`` that still violates the property, and its margin."""
+    best = np.asarray(x, dtype=np.float64).copy()
+    margin = float(evaluator(best[None])[0])
+    if not evaluator.violated(margin):
+        raise ValueError(f"shrink: the point does not fail (margin {margin})")
+    threshold = min(-evaluator.tolerance, keep * margin)
+    for _ in range(max_passes):
+        changed = False
+        for d in range(len(best)):
+            options = [c for c in (*SIMPLE_VALUES, round(best[d], 1), round(best[d], 2))
+                       if c != best[d]]  # fmt: skip
+            options = list(dict.fromkeys(options))
+            if not options:
+                continue
+            trial = np.repeat(best[None], len(options), axis=0)
+            trial[:, d] = options
+            margins = evaluator(trial)
+            failing = np.flatnonzero(margins < threshold)
+            if failing.size:  # the first failing option is the simplest
+                k = int(failing[0])
+                best, margin, changed = trial[k], float(margins[k]), True
+        if not changed:
+            break
+    return best, margin

@@ -1,0 +1,269 @@
+"""Search spaces: the unit cube ``[0, 1]^D`` mapped onto encounters.
+
+Every falsifier works in the unit cube, so one space serves random search, the optimisers and
+hypothesis alike, and a point ``x`` in a counterexample file is enough to rebuild its state.
+
+* ``pair`` — aircraft i at the origin, aircraft j anywhere on the sphere of surface gap
+  ``[min_gap, max_gap]`` around it, both headings free, destinations 200 away in any
+  horizontal direction with a climb slope in ``[-0.5, 0.5]``.
+* ``fig5`` — the randomised two tracks of Fig. 5 (``e``, ``psi``, ``h`` over their ranges).
+* ``swarm`` — N aircraft in a box, free headings, each bound for its own point in the box or
+  all for one shared point.
+
+Any space can also search parameters: ``ParamRange("K_avoid", 10, 100)`` adds a coordinate.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry import Array
+from ..params import ParamError, Params, field_names, parse_assignment
+from ..scenarios import Scenario, fig5_encounter
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class ParamRange:
+    """A parameter searched over ``[low, high]`` (``--search-param NAME=LO:HI``)."""
+
+    name: str
+    low: float
+    high: float
+
+    @classmethod
+    def parse(cls, text: str, base: Params) -> ParamRange:
+        name, sep, bounds = text.partition("=")
+        low_text, colon, high_text = bounds.partition(":")
+        if not sep or not colon:
+            raise ParamError(f"--search-param {text!r}: expected NAME=LO:HI, e.g. K_avoid=10:100")
+        _, low = parse_assignment(f"{name}={low_text}")
+        _, high = parse_assignment(f"{name}={high_text}")
+        found = cls(name.strip(), low, high)
+        found.validate(base)
+        return found
+
+    def validate(self, base: Params) -> None:
+        if self.name not in field_names():
+            raise ParamError(f"--search-param {self.name!r}: unknown parameter")
+        if not self.low < self.high:
+            raise ParamError(
+                f"--search-param {self.name}={self.low!r}:{self.high!r}: needs LO < HI"
+            )
+        for value in (self.low, self.high):  # the rules are intervals: both ends suffice
+            try:
+                base.replace(**{self.name: value})
+            except ParamError as exc:
+                raise ParamError(f"--search-param {self.name}: {exc}") from None
+
+    def value(self, unit: float) -> float:
+        return self.low + unit * (self.high - self.low)
+
+
+@dataclass(frozen=True)
+class Encounters:
+    """A decoded batch: B encounters of N aircraft, ready for the kernel or the engine."""
+
+    q0: Array
+    theta0: Array
+    dest: Array
+    params: list[Params]
+    steps: int
+    name: str
+
+    def __len__(self) -> int:
+        return int(self.q0.shape[0])
+
+    def scenario(self, b: int) -> Scenario:
+        return Scenario(
+            self.q0[b],
+            self.theta0[b],
+            self.dest[b],
+            self.steps,
+            self.params[b],
+            f"{self.name}[{b}]",
+        )
+
+
+@dataclass(frozen=True)
+class SearchSpace(ABC):
+    """A map from ``[0, 1]^dim`` to encounters; the last coordinates are parameters."""
+
+    base: Params = field(default_factory=Params)
+    search_params: tuple[ParamRange, ...] = ()
+    steps: int = 1000
+
+    name = "space"
+
+    @property
+    @abstractmethod
+    def state_labels(self) -> tuple[str, ...]: ...
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self.state_labels + tuple(p.name for p in self.search_params)
+
+    @property
+    def dim(self) -> int:
+        return len(self.labels)
+
+    def params_for(self, x: Array) -> list[Params]:
+        tail = x[:, len(self.state_labels) :]
+        if not self.search_params:
+            return [self.base] * len(x)
+        return [
+            self.base.replace(
+                **{p.name: p.value(float(u)) for p, u in zip(self.search_params, row, strict=True)}
+            )
+            for row in tail
+        ]
+
+    def decode(self, x: Array) -> Encounters:
+        x = np.clip(np.atleast_2d(np.asarray(x, dtype=np.float64)), 0.0, 1.0)
+        if x.shape[1] != self.dim:
+            raise ValueError(
+                f"space {self.name}: points have {x.shape[1]} coordinates, need {self.dim}"
+            )
+        params = self.params_for(x)
+        q0, theta0, dest = self._states(x[:, : len(self.state_labels)], params)
+        return Encounters(q0, theta0, dest, params, self.steps, self.name)
+
+    @abstractmethod
+    def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]: ...
+
+    def describe(self) -> dict[str, object]:
+        return {
+            "space": self.name,
+            "steps": self.steps,
+            "labels": list(self.labels),
+            "search_params": [[p.name, p.low, p.high] for p in self.search_params],
+        }
+
+
+@dataclass(frozen=True)
+class PairSpace(SearchSpace):
+    min_gap: float = 2.0
+    max_gap: float = 20.0
+    destination_distance: float = 200.0
+    max_slope: float = 0.5
+
+    name = "pair"
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.min_gap <= self.max_gap:
+            raise ParamError(
+                f"--min-gap {self.min_gap!r} / --max-gap {self.max_gap!r}: need 0 < min <= max"
+            )
+
+    @property
+    def state_labels(self) -> tuple[str, ...]:
+        return (
+            "gap",
+            "azimuth_j",
+            "sin_elevation_j",
+            "heading_i",
+            "heading_j",
+            "dest_azimuth_i",
+            "dest_azimuth_j",
+            "slope_i",
+            "slope_j",
+        )
+
+    def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]:
+        r = np.array([p.r for p in params])
+        distance = 2.0 * r + self.min_gap + x[:, 0] * (self.max_gap - self.min_gap)
+        azimuth, sin_el = TWO_PI * x[:, 1], 2.0 * x[:, 2] - 1.0
+        cos_el = np.sqrt(1.0 - sin_el**2)
+        qj = distance[:, None] * np.stack(
+            [cos_el * np.cos(azimuth), cos_el * np.sin(azimuth), sin_el], axis=-1
+        )
+        q0 = np.stack([np.zeros_like(qj), qj], axis=1)
+        theta0 = TWO_PI * x[:, 3:5] - math.pi
+        dest_az = TWO_PI * x[:, 5:7]
+        slope = self.max_slope * (2.0 * x[:, 7:9] - 1.0)
+        offset = self.destination_distance * np.stack(
+            [np.cos(dest_az), np.sin(dest_az), slope], axis=-1
+        )
+        return q0, theta0, q0 + offset
+
+
+@dataclass(frozen=True)
+class Fig5Space(SearchSpace):
+    steps: int = 3600
+
+    name = "fig5"
+
+    @property
+    def state_labels(self) -> tuple[str, ...]:
+        return ("e", "psi", "h")
+
+    def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]:
+        scenarios = [
+            fig5_encounter(12.0 * (a - 0.5), 1.6 * math.pi * (b - 0.5), 8.0 * p.r * (c - 0.5), p)
+            for (a, b, c), p in zip(x, params, strict=True)
+        ]
+        return (
+            np.array([s.q0 for s in scenarios]),
+            np.array([s.theta0 for s in scenarios]),
+            np.array([s.dest for s in scenarios]),
+        )
+
+
+@dataclass(frozen=True)
+class SwarmSpace(SearchSpace):
+    fleet: int = 4
+    box: float = 40.0
+    height: float = 8.0
+    shared_destination: bool = False
+    min_gap: float = 1.0
+
+    name = "swarm"
+
+    def __post_init__(self) -> None:
+        if self.fleet < 2:
+            raise ParamError(f"--fleet {self.fleet}: must be >= 2")
+
+    @property
+    def state_labels(self) -> tuple[str, ...]:
+        per = [f"{c}_{k}" for k in range(self.fleet) for c in ("x", "y", "z", "heading")]
+        dest = (
+            ["dest_x", "dest_y", "dest_z"]
+            if self.shared_destination
+            else [f"dest_{c}_{k}" for k in range(self.fleet) for c in ("x", "y", "z")]
+        )
+        return tuple(per + dest)
+
+    def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]:
+        n = self.fleet
+        half = np.array([self.box / 2, self.box / 2, self.height / 2])
+        per = x[:, : 4 * n].reshape(len(x), n, 4)
+        q0 = (2.0 * per[:, :, :3] - 1.0) * half
+        for b, p in enumerate(params):  # deterministic repair: stack overlapping aircraft up
+            step = 2.0 * p.r + self.min_gap
+            for k in range(1, n):
+                while np.min(np.linalg.norm(q0[b, :k] - q0[b, k], axis=1)) < step:
+                    q0[b, k, 2] += step
+        theta0 = TWO_PI * per[:, :, 3] - math.pi
+        rest = x[:, 4 * n :]
+        if self.shared_destination:
+            dest = np.repeat(((2.0 * rest - 1.0) * half)[:, None, :], n, axis=1)
+        else:
+            dest = (2.0 * rest.reshape(len(x), n, 3) - 1.0) * half
+        return q0, theta0, dest
+
+
+SPACES: dict[str, type[SearchSpace]] = {"pair": PairSpace, "fig5": Fig5Space, "swarm": SwarmSpace}
+
+
+def make_space(name: str, **options: object) -> SearchSpace:
+    """A space by name with its options (unknown options for that space are ignored)."""
+    if name not in SPACES:
+        raise ParamError(f"--space {name!r}: unknown; choose from {', '.join(SPACES)}")
+    cls = SPACES[name]
+    known = {f for f in cls.__dataclass_fields__}
+    return cls(**{k: v for k, v in options.items() if k in known and v is not None})  # type: ignore[arg-type]

@@ -1,0 +1,96 @@
+"""The mutant table: how many simulations each falsifier needs to kill each planted fault.
+
+For every mutant and falsifier, ``runs`` independent searches (seeds ``0..runs-1``) stop at
+their first counterexample or at ``budget``; the table gives the median number of simulations
+to the first counterexample (a search that found nothing counts as more than the budget).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .mutants import MUTANTS, Mutant
+from .search.evaluate import Evaluator
+from .search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
+
+
+@dataclass(frozen=True)
+class MutantRow:
+    mutant: str
+    property_name: str
+    method: str
+    kills: int
+    runs: int
+    budget: int
+    first: tuple[int | None, ...]
+
+    @property
+    def median(self) -> float | None:
+        """Median simulations to a first counterexample; None when most runs found none."""
+        values = sorted(np.inf if f is None else f + 1 for f in self.first)
+        median = float(np.median(values))
+        return None if not np.isfinite(median) else median
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "mutant": self.mutant,
+            "property": self.property_name,
+            "method": self.method,
+            "kills": self.kills,
+            "runs": self.runs,
+            "budget": self.budget,
+            "median_simulations_to_first": self.median,
+            "first_counterexample_at": list(self.first),
+        }
+
+
+def hunt(m: Mutant, method: str, budget: int, seed: int) -> int | None:
+    """Simulations before the first counterexample to ``m`` (None: none within budget)."""
+    evaluator = Evaluator(m.space(), m.law, m.breaks)
+    return run_falsifier(
+        method, evaluator, budget, seed, stop_at_first=True
+    ).first_counterexample_at
+
+
+def mutant_table(
+    methods: list[str], runs: int, budget: int, names: list[str] | None = None
+) -> list[MutantRow]:
+    rows = []
+    for name in names or list(MUTANTS):
+        m = MUTANTS[name]
+        for method in methods:
+            first = tuple(hunt(m, method, budget, seed) for seed in range(runs))
+            rows.append(
+                MutantRow(
+                    name, m.breaks, method, sum(f is not None for f in first), runs, budget, first
+                )
+            )
+    return rows
+
+
+def table_markdown(rows: list[MutantRow], default: str = DEFAULT_FALSIFIER) -> str:
+    methods = list(dict.fromkeys(r.method for r in rows))
+    by = {(r.mutant, r.method): r for r in rows}
+    head = ["mutant", "property", *[f"{m} (median sims, kills)" for m in methods]]
+    if "random" in methods and default in methods:
+        head.append(f"random / {default}")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for mutant in dict.fromkeys(r.mutant for r in rows):
+        cells = [mutant, by[(mutant, methods[0])].property_name]
+        for method in methods:
+            r = by[(mutant, method)]
+            median = f"{r.median:.0f}" if r.median is not None else f"> {r.budget}"
+            cells.append(f"{median} ({r.kills}/{r.runs})")
+        if "random" in methods and default in methods:
+            rand, best = by[(mutant, "random")].median, by[(mutant, default)].median
+            if best is None:
+                cells.append("—")
+            elif rand is None:
+                cells.append(f"> {by[(mutant, 'random')].budget / best:.0f}x")
+            else:
+                cells.append(f"{rand / best:.1f}x")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

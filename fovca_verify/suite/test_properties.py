@@ -1,0 +1,86 @@
+"""Every property of fovca-verify, as a hypothesis test against the controller under test."""
+
+from __future__ import annotations
+
+import contextlib
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings, target
+from hypothesis import strategies as st
+
+from fovca_verify.controller import PaperLaw
+from fovca_verify.loading import controller_spec, load_controller
+from fovca_verify.properties import PROPERTIES
+from fovca_verify.search.campaign import FuzzConfig, make_counterexample
+from fovca_verify.search.evaluate import BIG, Evaluator
+from fovca_verify.search.spaces import PairSpace
+
+
+@pytest.fixture(scope="session")
+def subject(pytestconfig: Any) -> dict[str, Any]:
+    spec = pytestconfig.getoption("--fovca-controller")
+    controller = load_controller(spec)
+    builtin = isinstance(controller, PaperLaw)
+    examples = pytestconfig.getoption("--fovca-examples") or (200 if builtin else 25)
+    out = pytestconfig.getoption("--fovca-out") or tempfile.mkdtemp(prefix="fovca-suite-")
+    return {
+        "spec": spec,
+        "controller": controller,
+        "examples": examples,
+        "out": Path(out),
+        "space": PairSpace(steps=pytestconfig.getoption("--fovca-steps")),
+    }
+
+
+def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) -> str:
+    controller = subject["controller"]
+    spec = controller_spec(
+        controller, None if isinstance(controller, PaperLaw) else subject["spec"]
+    )
+    config = FuzzConfig(
+        space=subject["space"],
+        controller=controller,
+        controller_spec=spec,
+        property=prop,
+        method="hypothesis",
+        triage=True,
+    )
+    cx = make_counterexample(config, 0, x)
+    subject["out"].mkdir(parents=True, exist_ok=True)
+    path = cx.save(subject["out"] / f"suite-{prop}.json")
+    verdict = (cx.triage or {}).get("verdict", "")
+    return (
+        f"{prop} violated by {subject['spec']}: margin {margin:+.6g} "
+        f"(shrunk state in {path}; triage: {verdict}); replay: fovca replay {path}"
+    )
+
+
+@pytest.mark.parametrize("prop", list(PROPERTIES))
+def test_property_holds(subject: dict[str, Any], prop: str) -> None:
+    evaluator = Evaluator(subject["space"], subject["controller"], prop)
+    unit = st.floats(0.0, 1.0, allow_nan=False)
+    failures: list[tuple[np.ndarray, float]] = []
+
+    @settings(
+        max_examples=subject["examples"],
+        deadline=None,
+        database=None,
+        suppress_health_check=list(HealthCheck),
+    )
+    @given(st.lists(unit, min_size=evaluator.dim, max_size=evaluator.dim))
+    def check(point: list[float]) -> None:
+        margin = float(evaluator(np.array([point]))[0])
+        target(-min(margin, BIG), label="margin")
+        if evaluator.violated(margin):
+            failures.append((np.array(point), margin))
+            raise AssertionError(f"margin {margin}")
+
+    with contextlib.suppress(AssertionError):  # the failures list holds what failed
+        check()
+    if failures:
+        x, margin = failures[-1]  # hypothesis replays the shrunk example last
+        pytest.fail(_report(subject, prop, x, margin), pytrace=False)

@@ -1,0 +1,650 @@
+"""Proposition 1: two aircraft that do not see each other do not close their range.
+
+Geometry (Fig. 2). Let ``n`` be the unit vector from j to i, ``h_i = [cos th_i, sin th_i, 0]``
+and ``c = h_i . n``. With the faithful bearing (Fig. 1), ``lambda_ij = angle(h_i, -n)``, so i is
+blind to j iff ``lambda_ij > alpha_s`` iff ``c > s := sin(alpha_s - pi/2) = -cos(alpha_s)``.
+When neither aircraft sees the other every weight ``beta_a beta_d`` is 0, so (eqs. 11, 14)
+``v = v_plus`` and ``l = clamp(K_z z_t, +-l_sat)`` with ``z_t`` from the navigation field alone,
+which reaches any value in ``[-l_sat, l_sat]`` by the choice of destination. The range rate is
+
+    d/dt ||q_i - q_j|| = n . qdot_i + (-n) . qdot_j,
+
+and i's share is ``v c + l n_z``. Writing ``n_z = sin e``, ``c = cos e cos az``:
+
+    v c + l sin e >= v c - L sqrt(1 - c^2) =: phi(c),      L = l_sat,
+
+with equality at ``az = 0``, ``l = -L sign(e)``. ``phi`` is convex and, for ``c >= 0``,
+increasing, so the infimum over the (open) blind set is
+``m* = phi(s) = v sin a - L cos a`` with ``a = alpha_s - pi/2`` — not attained. Prop. 1 holds
+iff ``m* >= 0`` iff ``L <= v tan a``; the paper's chain (eqs. 16–19) asks for the stronger
+``L < v sin a``.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+from typing import Any
+
+import numpy as np
+import sympy as sp
+from flint import arb, ctx
+
+from ..controller import PaperLaw
+from ..geometry import angle_between, in_field_of_view, sensing_weights
+from ..params import HALF_PI, Params
+from . import symbols as sym
+from .certify import Enclosure, certify_sign, lower_float, minimize
+from .lemmas import check_lsat
+from .obligation import Evidence, Obligation, Status
+from .tools import ProofError, SignFact, open_interval_of, require_identity, require_sign
+
+# -- the statements ------------------------------------------------------------------------
+
+
+def contribution_expr() -> sp.Expr:
+    """i's share of the range rate on the blind set, ``v cos e cos az + lam L sin e``.
+
+    Eq. (16) compares its two parts: ``v_{h,n} = v c`` and ``v_{z,n} = l n_z``, ``l = lam L``.
+    """
+    return sym.v * sp.cos(sym.e) * sp.cos(sym.az) + sym.lam * sym.L * sp.sin(sym.e)
+
+
+def phi_expr(arg: sp.Expr = sym.c) -> sp.Expr:
+    """The worst case over the vertical command at fixed ``c``: ``v c - L sqrt(1 - c^2)``."""
+    return sym.v * arg - sym.L * sp.sqrt(1 - arg**2)
+
+
+def margin_expr() -> sp.Expr:
+    """The exact infimum ``m* = v sin a - L cos a`` (``a = alpha_s - pi/2``), Prop. 1."""
+    return sym.v * sp.sin(sym.a) - sym.L * sp.cos(sym.a)
+
+
+def rho_boundary_expr() -> sp.Expr:
+    """``rho* = a - asin(tan a)``: below it (and for ``tan a < 1``) Prop. 1 fails."""
+    return sym.a - sp.asin(sp.tan(sym.a))
+
+
+def p1_statement() -> sp.Expr:
+    """Prop. 1: on the mutual-blind set the commanded velocities do not reduce the range."""
+    return sp.Ge(sp.Symbol("range_rate_on_blind_set", real=True), 0)
+
+
+def reduction_statement() -> sp.Expr:
+    """``inf_{blind} (n . qdot_i) = v sin a - L cos a`` (Prop. 1, eqs. 16–19 made exact)."""
+    return sp.Eq(sp.Symbol("inf_blind_share", real=True), margin_expr())
+
+
+def chain_statement() -> sp.Expr:
+    """Eq. (19): ``v sin mu >= v sin a > v sin(a - rho) = l_sat >= |l| cos gamma``."""
+    mu, gamma = sp.symbols("mu gamma", positive=True)
+    return sp.And(
+        sym.v * sp.sin(mu) >= sym.v * sp.sin(sym.a),
+        sym.v * sp.sin(sym.a) > sym.v * sp.sin(sym.a - sym.rho_pos),
+        sym.v * sp.sin(sym.a - sym.rho_pos) >= sym.L * sp.cos(gamma),
+    )
+
+
+# -- numbers: the model's vertical bound and the exact margin in arb -------------------------
+
+
+def sine_ball(x: float) -> arb:
+    """``sin(x)`` as an arb ball (x is an exact binary float)."""
+    return arb(x).sin()
+
+
+def reachable_climb(params: Params) -> float:
+    """``L / v`` that the model can command on the blind set (``Params.climb_sine``).
+
+    The vertical command is ``clamp(K_z z_t, +-l_sat)`` with ``z_t = -2 K_nav (z - z_dest)``:
+    every value in ``[-l_sat, l_sat]`` is reachable iff ``K_z K_nav > 0``, else ``l = 0``.
+    """
+    return params.climb_sine if params.K_z > 0 and params.K_nav > 0 else 0.0
+
+
+def _sigma_ball(params: Params) -> arb:
+    if reachable_climb(params) == 0.0:
+        return arb(0)
+    sine = sine_ball(params.alpha_s - HALF_PI - params.rho)
+    if sine > 0:
+        return sine
+    if sine < 0:
+        return arb(0)
+    return arb(0).union(sine)
+
+
+def margin_ball(params: Params) -> arb:
+    """``phi(s) / v = -(cos alpha_s + sigma sin alpha_s)``: its sign is the sign of Prop. 1."""
+    alpha = arb(params.alpha_s)
+    return -(alpha.cos() + _sigma_ball(params) * alpha.sin())
+
+
+def margin_sign(params: Params) -> int:
+    """Certified sign of ``m*`` (+1: Prop. 1 holds, -1: fails, 0: undecided at 2048 bits)."""
+    return certify_sign(lambda _prec: margin_ball(params))
+
+
+def infimum_per_speed(params: Params) -> float:
+    """The exact infimum of i's share over the blind set, divided by ``v`` (float).
+
+    ``phi`` is convex with its minimum ``-sqrt(1 + sigma^2)`` at ``c = -1/sqrt(1 + sigma^2)``;
+    over ``c in (s, 1]`` the infimum is ``phi(s)`` if ``s`` lies right of that point.
+    """
+    sigma = reachable_climb(params)
+    s = -math.cos(params.alpha_s)
+    if s >= -1.0 / math.sqrt(1.0 + sigma * sigma):
+        return s - sigma * math.sqrt(max(1.0 - s * s, 0.0))
+    return -math.sqrt(1.0 + sigma * sigma)
+
+
+def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
+    """``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
+
+    ``low = a - asin(tan a)``, ``high = a - pi + asin(tan a)``; ``None`` when ``tan a >= 1``
+    (``alpha_s >= 135 deg``: every ``rho`` works) or ``a <= 0``.
+    """
+    a = alpha_s - HALF_PI
+    if a <= 0 or math.tan(a) >= 1.0:
+        return None
+    root = math.asin(math.tan(a))
+    return a - root, a - math.pi + root
+
+
+# -- branch-and-bound over the whole blind set --------------------------------------------
+
+
+def certify_blind_set(params: Params, max_boxes: int = 60_000) -> Enclosure:
+    """Enclose ``inf (n . qdot_i) / v`` over the closure of the blind set, by arb B&B.
+
+    The state of the pair enters i's share only through ``c = h_i . n``, the elevation ``e``
+    of ``n`` and ``lam = l / l_sat``; every ``(c, e)`` with ``cos e >= c`` is realised by an
+    azimuth ``az = acos(c / cos e)``. So the blind set (closure) is the box
+    ``c in [s, 1]``, ``e in [-pi/2, pi/2]``, ``lam in [-1, 1]`` cut by ``cos e - c >= 0``, and
+    the share is ``c + lam sigma sin e`` (``sigma = l_sat / v``). ``lam`` is carried whole
+    (the share is linear in it). No use is made of the reduction to ``phi`` (P1-reduction):
+    this is an independent route to the same infimum.
+    """
+    s_ball = -arb(params.alpha_s).cos()
+    sigma = _sigma_ball(params)
+
+    def share(x: Any) -> arb:
+        cc, el, lam = x
+        return cc + lam * sigma * el.sin()
+
+    def realisable(x: Any) -> arb:
+        cc, el, _ = x
+        return el.cos() - cc
+
+    s_low = max(lower_float(s_ball), -1.0)
+    box = ((s_low, 1.0), (-HALF_PI, HALF_PI), (-1.0, 1.0))
+    return minimize(
+        share, box, constraint=realisable, split=(0, 1), abs_tol=1e-15, rel_tol=0.25,
+        stop_below=0.0, target=0.0, max_boxes=max_boxes,
+    )  # fmt: skip
+
+
+# -- witnesses, re-checked with the package's controller ---------------------------------------
+
+
+def recheck_state(
+    q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, law: PaperLaw
+) -> dict[str, Any]:
+    """Both aircraft blind to each other? and the range rate of the law's commands."""
+    weights, lam, gaps = sensing_weights(q, theta, params, law.bearing)
+    cmd = law(q, theta, dest, params)
+    qdot = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
+    n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
+    seen = in_field_of_view(lam, params)
+    return {
+        "both_blind": bool(not seen[0, 1] and not seen[1, 0] and np.all(weights == 0.0)),
+        "range_rate": float(n @ (qdot[0] - qdot[1])),
+        "gap": float(gaps[0, 1]),
+        "bearings_deg": [float(np.degrees(lam[0, 1])), float(np.degrees(lam[1, 0]))],
+        "commands": {"v": cmd.v.tolist(), "l": cmd.l.tolist(), "u": cmd.u.tolist()},
+    }
+
+
+def blind_state(c: float, params: Params, gap: float = 1.0) -> tuple[np.ndarray, ...]:
+    """A mutual-blind pair with ``h_i . n = h_j . (-n) = c``; i descends, j climbs.
+
+    ``q_j = 0``, ``q_i = (2r + gap) n`` with ``n = (c, 0, sqrt(1 - c^2))``; ``th_i = 0``,
+    ``th_j = pi``; destinations far below i and far above j saturate ``l`` at ``-+l_sat``.
+    """
+    n = np.array([c, 0.0, math.sqrt(max(1.0 - c * c, 0.0))])
+    q = np.array([(2.0 * params.r + gap) * n, np.zeros(3)])
+    theta = np.array([0.0, math.pi])
+    gain = 2.0 * params.K_z * params.K_nav
+    drop = 2.0 * params.l_sat(params.v_plus) / gain + 1.0 if gain > 0 else 1.0
+    dest = q + np.array([[0.0, 0.0, -drop], [0.0, 0.0, drop]])
+    return q, theta, dest
+
+
+def find_witness(params: Params, law: PaperLaw = PaperLaw()) -> dict[str, Any] | None:
+    """A mutual-blind state whose commanded range rate is negative, re-checked; or None."""
+    sigma = reachable_climb(params)
+    s = -math.cos(params.alpha_s)
+    start = max(s, -1.0 / math.sqrt(1.0 + sigma * sigma))
+    delta = 0.25 * (1.0 - start)
+    gap = min(1.0, 0.5 * params.R_s) if params.R_s > 0 else 1.0
+    while delta > 1e-13:
+        c = start + delta
+        if c < 1.0 and c - sigma * math.sqrt(1.0 - c * c) < 0.0:
+            q, theta, dest = blind_state(c, params, gap)
+            check = recheck_state(q, theta, dest, params, law)
+            if check["both_blind"] and check["range_rate"] < 0.0:
+                return {"c": c, "q": q.tolist(), "theta": theta.tolist(), "dest": dest.tolist(),
+                        **check}  # fmt: skip
+        delta *= 0.5
+    return None
+
+
+# -- P1: the geometric statement at one parameter set --------------------------------------------
+
+
+def p1_instance(params: Params, law: PaperLaw = PaperLaw(), max_boxes: int = 60_000) -> Evidence:
+    """Prop. 1 checked directly for ``params``: certified (with margin) or refuted (witness)."""
+    sign = margin_sign(params)
+    exact = infimum_per_speed(params)
+    v = params.v_plus
+    details: dict[str, Any] = {
+        "alpha_s": params.alpha_s, "rho": params.rho, "climb_sine": reachable_climb(params),
+        "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * v * exact,
+    }  # fmt: skip
+    if sign > 0:
+        bb = certify_blind_set(params, max_boxes)
+        details["bnb"] = {"lower": bb.lower, "upper": bb.upper, "boxes": bb.boxes,
+                          "discarded": bb.discarded, "complete": bb.complete}  # fmt: skip
+        if bb.complete and not bb.lower <= exact <= bb.upper + 1e-15:
+            raise ProofError(f"B&B enclosure [{bb.lower}, {bb.upper}] misses m*/v = {exact}")
+        route = (
+            f"B&B {bb.boxes} boxes: inf in [{bb.lower:.6g}, {bb.upper:.6g}]"
+            if bb.certifies_at_least(0.0)
+            else f"B&B inconclusive after {bb.boxes} boxes; by the exact infimum (P1-reduction)"
+        )
+        return Evidence(
+            Status.CERTIFIED,
+            f"range rate >= 2 v_plus m*/v = {2 * v * exact:.6g} > 0 on the blind set "
+            f"(m*/v = {exact:.6g}, arb-certified > 0; {route})",
+            details,
+        )
+    if sign < 0:
+        witness = find_witness(params, law)
+        if witness is not None:
+            details["witness"] = witness
+            return Evidence(
+                Status.REFUTED,
+                f"m*/v = {exact:.6g} < 0 (arb-certified); witness: both blind (bearings "
+                f"{witness['bearings_deg'][0]:.9g}, {witness['bearings_deg'][1]:.9g} deg > "
+                f"alpha_s), gap {witness['gap']:.3g}, range rate {witness['range_rate']:.3g} < 0",
+                details,
+            )
+        return Evidence(
+            Status.INFORMAL,
+            f"m*/v = {exact:.3g} < 0 certified, but no float witness found (too near the edge)",
+            details,
+        )
+    return Evidence(
+        Status.INFORMAL, "m* indistinguishable from 0 at 2048 bits: on the boundary", details
+    )
+
+
+GRID_ALPHA_DEG = (95.0, 100.0, 110.0, 120.0, 135.0, 160.0, 180.0)
+GRID_RHO_FRACTIONS = (0.1, 0.25, 0.5, 0.9)
+
+
+@cache
+def check_p1() -> Evidence:
+    """Prop. 1 certified for the Sec. VI values and a grid of ``(alpha_s, rho)``."""
+    main = p1_instance(Params())
+    if main.status is not Status.CERTIFIED:
+        return main
+    grid = []
+    for alpha_deg in GRID_ALPHA_DEG:
+        for frac in GRID_RHO_FRACTIONS:
+            alpha = math.radians(alpha_deg)
+            p = Params(alpha_s=alpha, rho=frac * (alpha - HALF_PI))
+            ev = p1_instance(p, max_boxes=20_000)
+            grid.append({"alpha_s_deg": alpha_deg, "rho_deg": math.degrees(p.rho),
+                         "status": str(ev.status),
+                         "infimum_per_speed": ev.details["exact_infimum_per_speed"],
+                         "boxes": ev.details.get("bnb", {}).get("boxes")})  # fmt: skip
+            if ev.status is not Status.CERTIFIED:
+                return Evidence(ev.status, f"grid point {alpha_deg} deg: {ev.summary}", ev.details)
+    boxes = sum(g["boxes"] or 0 for g in grid)
+    return Evidence(
+        Status.CERTIFIED,
+        f"Sec. VI: {main.summary}; also {len(grid)} grid points (alpha_s 95-180 deg, "
+        f"0 < rho < alpha_s - pi/2), {boxes} boxes",
+        {**main.details, "grid": grid},
+    )
+
+
+# -- P1-reduction: the exact infimum, proved symbolically ----------------------------------------
+
+
+@cache
+def check_reduction() -> Evidence:
+    """Prove the exact infimum ``m* = v sin a - L cos a`` of i's share on the blind set."""
+    c, e, az, x = sym.c, sym.e, sym.az, sym.x
+    steps = [
+        require_identity(
+            1 - (sp.cos(e) * sp.cos(az)) ** 2 - sp.sin(e) ** 2,
+            sp.cos(e) ** 2 * sp.sin(az) ** 2,
+            "1 - c^2 - n_z^2 = cos^2 e sin^2 az >= 0, so |n_z| <= sqrt(1 - c^2)",
+        ),
+        "lam L sin e >= -L |sin e| for |lam| <= 1, L >= 0; hence share >= phi(c)",
+        require_identity(
+            contribution_expr().subs({sym.az: 0, sym.lam: -1, sym.e: sp.acos(c)}),
+            phi_expr(c),
+            "equality at az = 0, lam = -1, e = acos(c) (c in [0, 1])",
+        ),
+        require_identity(sp.diff(phi_expr(c), c, 2), sym.L * (1 - c**2) ** sp.Rational(-3, 2),
+                         "phi''"),
+        require_sign(SignFact(sp.Lambda(x, (1 - x**2) ** sp.Rational(-3, 2)),
+                              sp.Interval.open(-1, 1))),
+        require_identity(sp.diff(phi_expr(c), c), sym.v + sym.L * c / sp.sqrt(1 - c**2), "phi'"),
+        require_sign(SignFact(sp.Lambda(x, x / sp.sqrt(1 - x**2)), sp.Interval.Ropen(0, 1),
+                              strict=False)),
+        "phi' >= v > 0 on [0, 1): the infimum over c in (s, 1] is phi(s), not attained",
+        require_identity(1 - sp.sin(sym.a) ** 2, sp.cos(sym.a) ** 2, "1 - sin^2 a = cos^2 a"),
+        require_sign(SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval(0, sp.pi / 2), strict=False)),
+        require_identity(
+            phi_expr(sp.sin(sym.a)).subs(sp.sqrt(1 - sp.sin(sym.a) ** 2), sp.cos(sym.a)),
+            margin_expr(),
+            "phi(sin a) = m*, with sqrt(cos^2 a) = cos a",
+        ),
+        require_identity(
+            margin_expr().subs(sym.a, sym.alpha_s - sp.pi / 2),
+            -sym.v * sp.cos(sym.alpha_s) - sym.L * sp.sin(sym.alpha_s),
+            "m* in terms of alpha_s",
+        ),
+        require_identity(
+            margin_expr().subs(sym.L, sym.v * sp.tan(sym.a)), 0, "m* = 0 iff L = v tan a"
+        ),
+    ]  # fmt: skip
+    sampled = _sampled_share_gap(Params())
+    if sampled["below_margin"] or sampled["max_model_mismatch"] > 1e-9:
+        raise ProofError(f"code disagrees with the reduction: {sampled}")
+    return Evidence(
+        Status.PROVED,
+        "share >= v c - L sqrt(1-c^2) (tight), convex, increasing for c >= 0: inf = "
+        f"v sin a - L cos a; {sampled['samples']} blind states of the controller: none below, "
+        f"min/v {sampled['min_share']:.4g} vs m*/v {sampled['margin']:.4g}",
+        {"steps": steps, "code_check": sampled},
+    )
+
+
+def _sampled_share_gap(params: Params, samples: int = 400) -> dict[str, Any]:
+    """Random blind states run through ``PaperLaw``: i's share vs ``m*`` and vs the formula."""
+    rng = np.random.default_rng(3)
+    numeric = sp.lambdify((sym.v, sym.L, sym.e, sym.az, sym.lam), contribution_expr(), "math")
+    s = -math.cos(params.alpha_s)
+    margin = infimum_per_speed(params)
+    worst, mismatch, below, count = math.inf, 0.0, 0, 0
+    law = PaperLaw()
+    while count < samples:
+        # bias towards the edge of the blind set, where the infimum lives
+        c = s + (1.0 - s) * rng.random() ** 3
+        el = rng.uniform(-1.0, 1.0) * math.acos(c)  # cos el >= c
+        azi = math.acos(min(1.0, c / math.cos(el))) * rng.choice([-1.0, 1.0])
+        n = np.array([math.cos(el) * math.cos(azi), math.cos(el) * math.sin(azi), math.sin(el)])
+        q = np.array([3.0 * params.r * n, np.zeros(3)])
+        # i heads along +x (h_i . n = c); j heads along -n horizontally, away from i
+        theta = np.array([0.0, math.atan2(-n[1], -n[0])])
+        drop = rng.uniform(-50.0, 50.0)
+        dest = np.array([q[0] + [5.0, 0.0, drop], q[1] + [0.0, 0.0, 0.0]])
+        weights, lam, _ = sensing_weights(q, theta, params)
+        if np.any(weights != 0.0) or np.any(in_field_of_view(lam, params)[[0, 1], [1, 0]]):
+            continue
+        cmd = law(q, theta, dest, params)
+        share = float(n @ np.array([cmd.v[0], 0.0, cmd.l[0]]))
+        lam_frac = cmd.l[0] / params.l_sat(cmd.v[0]) if params.l_sat(cmd.v[0]) > 0 else 0.0
+        formula = numeric(cmd.v[0], params.l_sat(cmd.v[0]), el, azi, lam_frac)
+        mismatch = max(mismatch, abs(formula - share))
+        worst = min(worst, share / cmd.v[0])
+        below += share / cmd.v[0] < margin - 1e-12
+        count += 1
+    return {"samples": count, "min_share": worst, "margin": margin, "below_margin": int(below),
+            "max_model_mismatch": mismatch}  # fmt: skip
+
+
+# -- P1-chain: eqs. 16-19 as printed, for symbolic alpha_s, rho, v ---------------------------------
+
+
+CHAIN_VERTICES = (  # a <= mu <= pi/2 with 0 < a < pi/2
+    {sym.a: 0, sp.Symbol("mu", positive=True): 0},
+    {sym.a: 0, sp.Symbol("mu", positive=True): sp.pi / 2},
+    {sym.a: sp.pi / 2, sp.Symbol("mu", positive=True): sp.pi / 2},
+)
+
+
+@cache
+def check_chain() -> Evidence:
+    """Prove the chain of eqs. (16)–(19) for symbolic ``alpha_s, rho, v``, and measure its slack.
+
+    (17) ``v sin mu >= v sin a`` for ``a <= mu <= pi/2``; (18) ``|l| cos gamma <= |l| <= l_sat``;
+    (19) ``v sin a > v sin(a - rho)`` (L-lsat). Their conjunction gives eq. (16) with slack
+    ``v (sin a - sin(a - rho))``; the exact slack is ``m* = v sin a - l_sat cos a``.
+    """
+    mu, gamma, x = sp.Symbol("mu", positive=True), sp.Symbol("gamma", positive=True), sym.x
+    a = sym.a
+    steps = [
+        require_identity(sp.sin(mu) - sp.sin(a), 2 * sp.cos((mu + a) / 2) * sp.sin((mu - a) / 2),
+                         "(17) sin mu - sin a"),
+        require_sign(SignFact(sp.Lambda(x, sp.cos(x)),
+                              open_interval_of((mu + a) / 2, CHAIN_VERTICES))),
+        require_sign(SignFact(sp.Lambda(x, sp.sin(x)),
+                              sp.Interval.Ropen(0, sp.pi / 4), strict=False)),
+        require_identity(1 - sp.cos(gamma), 2 * sp.sin(gamma / 2) ** 2, "(18) 1 - cos gamma"),
+        "(18) |v_z,n| = |l| cos gamma <= |l| <= l_sat (eq. 14)",
+        "(19) " + check_lsat().summary.split(";")[0],
+    ]  # fmt: skip
+    numeric = _chain_numbers(Params())
+    if numeric["mu_below_a"] or numeric["gamma_below_a"]:
+        raise ProofError(f"blind states violate the angle ranges of eqs. 17-18: {numeric}")
+    return Evidence(
+        Status.PROVED,
+        "valid for 0 < rho < alpha_s - pi/2 but loose: chain slack v(sin a - sin(a-rho)) = "
+        f"{numeric['chain_slack']:.4g} vs exact m* = {numeric['exact_slack']:.4g} (Sec. VI); "
+        "it drops cos gamma <= cos a and needs l_sat < v sin a where l_sat <= v tan a suffices",
+        {"steps": steps, "numbers": numeric},
+    )
+
+
+def _chain_numbers(params: Params, samples: int = 2000) -> dict[str, Any]:
+    """mu and gamma on random blind states, and the two slacks at ``params``."""
+    rng = np.random.default_rng(4)
+    n = rng.normal(size=(samples, 3))
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    a = params.alpha_s - HALF_PI
+    blind = n[:, 0] > math.sin(a)  # h_i = x axis
+    mu = HALF_PI - angle_between(np.array([1.0, 0.0, 0.0]), n[blind])
+    gamma = np.arccos(np.abs(n[blind, 2]))
+    v = params.v_plus
+    return {
+        "blind_samples": int(blind.sum()),
+        "mu_below_a": int(np.sum(mu < a - 1e-12)),
+        "gamma_below_a": int(np.sum(gamma < a - 1e-12)),
+        "max_mu_deg": float(np.degrees(mu.max())),
+        "max_gamma_deg": float(np.degrees(gamma.max())),
+        "chain_slack": v * (math.sin(a) - params.climb_sine),
+        "exact_slack": v * infimum_per_speed(params),
+    }
+
+
+def chain_instance(params: Params) -> Evidence:
+    numbers = _chain_numbers(params)
+    ok = numbers["chain_slack"] > 0
+    return Evidence(
+        Status.CERTIFIED if ok else Status.REFUTED,
+        f"chain slack {numbers['chain_slack']:.4g}, exact {numbers['exact_slack']:.4g}",
+        numbers,
+    )
+
+
+# -- P1-angles: the ranges of mu and gamma as printed --------------------------------------------
+
+
+@cache
+def check_angles() -> Evidence:
+    """Eqs. (17)–(18) print ``pi/2 > mu >= a`` and ``pi/2 > gamma >= a``: the upper bounds fail.
+
+    Corrected: on the blind set ``mu, gamma in (a, pi/2]``; ``gamma`` must be read as the angle
+    between ``v_z`` and the normal line (the angle between ``v_{z,n}`` and ``-n`` is 0 or pi).
+    """
+    params = Params()
+    q, theta, dest = blind_state(1.0, params)  # j straight behind i at the same height
+    check = recheck_state(q, theta, dest, params, PaperLaw())
+    n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
+    mu = HALF_PI - float(angle_between(np.array([1.0, 0.0, 0.0]), n))
+    gamma = float(math.acos(abs(n[2])))
+    if not (check["both_blind"] and mu == HALF_PI and gamma == HALF_PI):
+        return Evidence(Status.PROVED, "mu, gamma < pi/2 on every blind state found", check)
+    corrected = [
+        "sin mu = h.n = c > sin a  =>  mu in (a, pi/2]",
+        "cos gamma = |n_z| <= sqrt(1 - c^2) < cos a  =>  gamma in (a, pi/2]",
+        "(17)-(18) hold at mu = pi/2, gamma = pi/2 (sin, cos monotone on [0, pi/2]): the chain "
+        "does not rest on the misprinted upper bounds",
+    ]
+    return Evidence(
+        Status.ERRATUM,
+        "as printed pi/2 > mu, gamma; but j straight behind i at equal height (both blind, "
+        "re-checked) has mu = gamma = pi/2; corrected: mu, gamma in (alpha_s - pi/2, pi/2]; "
+        "gamma = angle(v_z, normal line), not angle(v_z,n, -n) (that is 0 or pi)",
+        {"witness": {"q": q.tolist(), "theta": theta.tolist(), **check}, "corrected": corrected},
+    )
+
+
+# -- P1-boundary: where Prop. 1 stops being true ---------------------------------------------------
+
+
+@cache
+def check_boundary() -> Evidence:
+    """Derive ``rho* = a - asin(tan a)`` (Prop. 1 fails for ``rho < rho*``) and test it.
+
+    Symbolic: ``m*(rho) = v (sin a - sin(a - rho) cos a)`` vanishes at ``rho*`` and increases
+    with ``rho`` while ``a - rho in (-pi/2, pi/2)``. Cross-checks for the Sec. VI ``alpha_s``:
+    a certified bisection on the arb sign of ``m*`` finds the same root; just inside it P1 is
+    certified, just outside it is refuted by a re-checked witness.
+    """
+    a, rho = sym.a, sym.rho
+    m = sym.v * (sp.sin(a) - sp.sin(a - rho) * sp.cos(a))
+    steps = [
+        require_identity(m.subs(rho, rho_boundary_expr()), 0, "m*(rho*) = 0"),
+        require_identity(sp.diff(m, rho), sym.v * sp.cos(a - rho) * sp.cos(a), "dm*/drho"),
+        "dm*/drho > 0 for a - rho in (-pi/2, pi/2) (cos a > 0): m* < 0 for rho just below rho*",
+        "tan a >= 1 (alpha_s >= 135 deg): sin(a - rho) <= 1 <= tan a, every rho works",
+        "alpha_s <= pi/2 with rho >= 0: s <= 0 and l_sat = 0, m* = v sin a <= 0 (see P1-alpha)",
+    ]
+    params = Params()
+    low, high = rho_boundary(params.alpha_s) or (math.nan, math.nan)
+    bis = _bisect_boundary(params)
+    if abs(bis - low) > 1e-12:
+        raise ProofError(f"bisection root {bis} differs from rho* = {low}")
+    eps = 1e-6
+    inside = p1_instance(params.replace(rho=low + eps))
+    outside = p1_instance(params.replace(rho=low - eps))
+    ok = inside.status is Status.CERTIFIED and outside.status is Status.REFUTED
+    table = {f"{deg:g}": (math.degrees(b[0]) if (b := rho_boundary(math.radians(deg))) else None)
+             for deg in (91, 95, 100, 110, 120, 130, 135)}  # fmt: skip
+    return Evidence(
+        Status.PROVED if ok else Status.REFUTED,
+        f"P1 holds iff l_sat <= v tan(alpha_s - pi/2); rho* = a - asin(tan a) = "
+        f"{math.degrees(low):.6g} deg = {low:.12g} rad for alpha_s = 110 deg (paper's rho > 0 "
+        f"not tight; also holds for rho <= {math.degrees(high):.5g} deg); at rho* +- 1e-6: "
+        f"{inside.status} / {outside.status}; no boundary for alpha_s >= 135 deg",
+        {"steps": steps, "rho_star": low, "rho_star_high": high, "bisection": bis,
+         "rho_star_deg_by_alpha_deg": table, "inside": inside.details,
+         "outside": outside.details},
+    )  # fmt: skip
+
+
+def _bisect_boundary(params: Params, iterations: int = 80) -> float:
+    """The root of ``m*(rho)`` by bisection on its certified arb sign, in ``[a - pi/2, 0]``."""
+    lo, hi = params.alpha_s - HALF_PI - HALF_PI, 0.0
+    saved = ctx.prec
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if margin_sign(params.replace(rho=mid)) > 0:
+            hi = mid
+        else:
+            lo = mid
+    ctx.prec = saved
+    return hi
+
+
+def boundary_instance(params: Params) -> Evidence:
+    bounds = rho_boundary(params.alpha_s)
+    if bounds is None:
+        text = "no rho boundary for this alpha_s (tan a >= 1 or alpha_s <= pi/2)"
+        return Evidence(Status.CERTIFIED, text, {"rho_star": None})
+    low, high = bounds
+    inside = not (high < params.rho < low)
+    return Evidence(
+        Status.CERTIFIED,
+        f"rho* = {low:.12g} rad ({math.degrees(low):.6g} deg) for this alpha_s: rho = "
+        f"{params.rho:.12g} is {'inside' if inside else 'outside'} the region where P1 holds",
+        {"rho_star": low, "rho_star_high": high, "inside": inside},
+    )
+
+
+# -- P1-alpha: is alpha_s > pi/2 tight? ------------------------------------------------------
+
+
+@cache
+def check_alpha() -> Evidence:
+    """For ``rho >= 0`` Prop. 1 holds iff ``alpha_s >= pi/2``: the paper's bound is tight.
+
+    ``alpha_s < pi/2``: ``s < 0`` and the horizontal velocity alone closes (``c in (s, 0)``);
+    ``alpha_s = pi/2``: ``l_sat = 0`` and ``m* = 0`` (not attained: the range still grows).
+    """
+    steps = [
+        require_identity(
+            margin_expr().subs(sym.L, 0), sym.v * sp.sin(sym.a), "l_sat = 0 for a <= rho"
+        ),
+        "a < 0: phi(s) = v s - L sqrt(1 - s^2) < 0",
+    ]
+    base = Params()
+    below = p1_instance(base.replace(alpha_s=HALF_PI - 1e-3))
+    above = p1_instance(base.replace(alpha_s=HALF_PI + 1e-3))
+    ok = below.status is Status.REFUTED and above.status is Status.CERTIFIED
+    return Evidence(
+        Status.PROVED if ok else Status.REFUTED,
+        f"alpha_s = pi/2 -+ 1e-3 with rho = 5 deg: {below.status} / {above.status}; "
+        "tight (for rho < 0 the alpha_s bound moves up: sin(a - rho) = tan a)",
+        {"steps": steps, "below": below.details, "above": above.details},
+    )
+
+
+P1_HYPOTHESES = ("fov-wider-than-hemisphere", "margin-angle-positive", "margin-angle-below-fov")
+
+OBLIGATIONS = (
+    Obligation(
+        "P1-chain", "eqs. (16)-(19)", "the chain of inequalities of the proof of Prop. 1",
+        chain_statement, P1_HYPOTHESES, check_chain, chain_instance,
+    ),
+    Obligation(
+        "P1-angles", "eqs. (17)-(18)", "the ranges pi/2 > mu, gamma >= alpha_s - pi/2",
+        chain_statement, ("fov-wider-than-hemisphere",), check_angles,
+    ),
+    Obligation(
+        "P1-reduction", "eq. (16), Fig. 2", "exact infimum of i's share of the range rate",
+        reduction_statement, ("fov-wider-than-hemisphere",), check_reduction,
+    ),
+    Obligation(
+        "P1", "Prop. 1, eqs. (1), (3), (11)-(15)",
+        "mutually blind aircraft: commanded velocities never reduce their range",
+        p1_statement, P1_HYPOTHESES, check_p1, p1_instance, direct=True,
+    ),
+    Obligation(
+        "P1-boundary", "Prop. 1, eqs. (12)-(13)", "the exact rho boundary of Prop. 1",
+        rho_boundary_expr, ("fov-wider-than-hemisphere",), check_boundary, boundary_instance,
+    ),
+    Obligation(
+        "P1-alpha", "Prop. 1, Sec. II", "alpha_s > pi/2 is tight for rho >= 0",
+        margin_expr, (), check_alpha,
+    ),
+)  # fmt: skip
+

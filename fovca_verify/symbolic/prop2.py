@@ -1,0 +1,418 @@
+"""Proposition 2: two aircraft that sense each other turn away (eqs. 20–28).
+
+The yaw-avoidance term of eq. (15) is ``-k pi v_max / d_ij`` with ``k = 2`` as printed
+(``Params.k_yaw``). The proof bounds the turn over the last ``Delta t = R / v_max`` before a
+collision (eqs. 20–23), argues that more than half a turn moves the aircraft away (informal),
+and that the vertical command points away from j (eq. 24) or dominates the navigation term
+near contact (eqs. 25–28).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from functools import cache
+from typing import Any
+
+import numpy as np
+import sympy as sp
+
+from ..controller import PaperLaw
+from ..geometry import sensing_weights
+from ..kernel import simulate_batch
+from ..params import Params
+from . import symbols as sym
+from .obligation import Evidence, Obligation, Status
+from .tools import ProofError, require_identity
+
+# -- P2-eq20 -------------------------------------------------------------------------------
+
+
+def eq20_statement() -> sp.Expr:
+    """Eq. (20): ``Delta t = R / v_max`` bounds the time for a gap of ``2R`` to close."""
+    return sp.Eq(sp.Symbol("Delta_t", positive=True), sym.R / sym.v_max)
+
+
+def _speed_check(params: Params, samples: int = 300) -> float:
+    """Max of ``||qdot|| / v_max`` over random states run through ``PaperLaw`` (seeded)."""
+    rng = np.random.default_rng(5)
+    law, worst = PaperLaw(), 0.0
+    for _ in range(samples):
+        q = rng.uniform(-8, 8, size=(3, 3))
+        if min(np.linalg.norm(q[i] - q[j]) for i, j in ((0, 1), (0, 2), (1, 2))) <= 2.2 * params.r:
+            continue
+        theta = rng.uniform(-math.pi, math.pi, 3)
+        dest = rng.uniform(-100, 100, size=(3, 3))
+        cmd = law(q, theta, dest, params)
+        worst = max(worst, float(np.max(np.hypot(cmd.v, cmd.l)) / params.v_max))
+    return worst
+
+
+@cache
+def check_eq20() -> Evidence:
+    """Prove eq. (20) as a lower bound: ``||qdot|| <= v_max`` so a gap ``2R`` needs ``>= R/v_max``.
+
+    ``v^2 + l^2 <= v^2 (1 + sigma^2) <= v_plus^2 (1 + sigma^2) = v_max^2`` (eqs. 2, 12–14); the
+    range closes at most at ``2 v_max``; hence also ``d(t) <= 2 v_max (t_c - t) <= 2R`` on
+    ``[t_c - Delta t, t_c]``, the bound eq. (23) uses.
+    """
+    sigma = sp.Symbol("sigma", nonnegative=True)
+    w = sp.Symbol("w", nonnegative=True)  # v_plus^2 - v^2 >= 0 (eq. 2)
+    vmax2 = sym.v_plus**2 * (1 + sigma**2)
+    gap = vmax2 - (sym.v_plus**2 - w) * (1 + sigma**2)
+    steps = [
+        require_identity(gap, w * (1 + sigma**2), "v_max^2 - v^2 (1 + sigma^2)"),
+        f"w (1 + sigma^2) >= 0: {bool((w * (1 + sigma**2)).is_nonnegative)}",
+        require_identity(
+            2 * sym.R / (2 * sym.v_max), sym.R / sym.v_max, "gap 2R at closing speed 2 v_max"
+        ),
+    ]
+    if not (w * (1 + sigma**2)).is_nonnegative:
+        raise ProofError("speed bound")
+    worst = _speed_check(Params())
+    if worst > 1 + 1e-12:
+        raise ProofError(f"the controller exceeds v_max: {worst}")
+    return Evidence(
+        Status.PROVED,
+        "||qdot|| = sqrt(v^2 + l^2) <= v_max, closing speed <= 2 v_max: Delta t >= R/v_max "
+        f"(a lower bound) and d(t) <= 2R on [t_c - Delta t, t_c]; controller: max "
+        f"||qdot||/v_max = {worst:.6f}",
+        {"steps": steps, "max_speed_ratio": worst},
+    )
+
+
+# -- P2-eq21 -------------------------------------------------------------------------------
+
+EQ15_COEFFICIENT = 2 * sp.pi
+"""The yaw-avoidance coefficient of eq. (15) as printed: ``-2 pi v_max / d``."""
+EQ21_COEFFICIENT = sp.pi
+"""The coefficient of eq. (21) as printed: ``-pi v_max / d``."""
+
+
+def eq21_statement() -> sp.Expr:
+    """Eq. (21) corrected: ``u_i <= -2 pi v_max / d_ij < 0`` when ``beta_a beta_d = 1``."""
+    return sp.Le(sp.Symbol("u_i", real=True), -EQ15_COEFFICIENT * sym.v_max / sym.d)
+
+
+def _two_aircraft_seen(params: Params, samples: int = 200) -> dict[str, Any]:
+    """Pairs face to face inside ``R_a``: PaperLaw's ``u`` vs ``-k pi v_max / d`` (seeded)."""
+    rng = np.random.default_rng(6)
+    worst, count = 0.0, 0
+    law = PaperLaw()
+    for _ in range(samples):
+        gap = rng.uniform(0.05, params.R_a) if params.R_a > 0 else 0.05
+        q = np.array([[0.0, 0.0, 0.0], [2 * params.r + gap, rng.uniform(-0.2, 0.2), 0.0]])
+        theta = np.array([math.atan2(q[1, 1], q[1, 0]), math.atan2(-q[1, 1], -q[1, 0])])
+        weights, _, gaps = sensing_weights(q, theta, params)
+        if weights[0, 1] != 1.0:
+            continue
+        cmd = law(q, theta, rng.uniform(-50, 50, size=(2, 3)), params)
+        expected = -params.k_yaw * math.pi * params.v_max / gaps[0, 1]
+        worst = max(worst, abs(cmd.u[0] - expected) / abs(expected))
+        count += 1
+    return {"samples": count, "max_rel_diff": worst}
+
+
+@cache
+def check_eq21() -> Evidence:
+    """Eq. (21) against eq. (15): the printed coefficient is ``pi``, eq. (15) has ``2 pi``.
+
+    Corrected form: with ``w_ij = 1`` the navigation term vanishes (``1 - max w = 0``) and
+    ``u_i = -2 pi v_max / d_ij + sum_{k != j} w_ik (-2 pi v_max / d_ik) <= -2 pi v_max / d_ij``
+    — with equality for two aircraft, so the strict ``<`` of eq. (21) fails too.
+    """
+    w_k, d_k = sp.Symbol("w_k", nonnegative=True), sp.Symbol("d_k", positive=True)
+    other = w_k * (-EQ15_COEFFICIENT * sym.v_max / d_k)
+    corrected_ok = bool(other.is_nonpositive)
+    consistent = sp.simplify(EQ15_COEFFICIENT - EQ21_COEFFICIENT) == 0
+    code = _two_aircraft_seen(Params())
+    if code["max_rel_diff"] > 1e-12:
+        raise ProofError(f"controller u differs from -k pi v_max/d: {code}")
+    if consistent:
+        return Evidence(Status.PROVED, "eq. (21) agrees with eq. (15)", code)
+    if not corrected_ok:
+        raise ProofError("the corrected eq. 21 does not follow")
+    return Evidence(
+        Status.ERRATUM,
+        "eq. 21 prints -pi v_max/d where eq. 15 has -2 pi v_max/d (a factor 2); and '<' is "
+        "'=' for two aircraft; corrected: u_i <= -2 pi v_max/d_ij < 0 (other terms "
+        f"w(-2 pi v_max/d) <= 0); controller u = -k pi v_max/d on {code['samples']} states "
+        f"(max rel diff {code['max_rel_diff']:.1e})",
+        {"printed": str(EQ21_COEFFICIENT), "eq15": str(EQ15_COEFFICIENT), "code": code},
+    )
+
+
+# -- P2-integral and P2-gain ------------------------------------------------------------------
+
+
+def turn_bound_expr(coefficient: sp.Expr = sym.k) -> sp.Expr:
+    """Eqs. (22)–(23): ``int_{t_c - R/v_max}^{t_c} k pi v_max / (2R) dt`` (with ``d <= 2R``)."""
+    interval = (sym.t, sym.t_c - sym.R / sym.v_max, sym.t_c)
+    return sp.integrate(coefficient * sp.pi * sym.v_max / (2 * sym.R), interval)
+
+
+def integral_statement() -> sp.Expr:
+    """Eq. (23): the turn over ``Delta t`` is at least ``pi``."""
+    return sp.Ge(sp.Abs(sp.Symbol("Delta_theta", real=True)), turn_bound_expr(sp.Integer(2)))
+
+
+@cache
+def check_integral() -> Evidence:
+    """Prove eqs. (22)–(23): ``|Delta theta| >= int 2 pi v_max / (2R) dt = pi`` exactly."""
+    value = sp.simplify(turn_bound_expr(sp.Integer(2)))
+    steps = [
+        "u_i <= -2 pi v_max / d_ij < 0 on the interval (P2-eq21, corrected)",
+        "d_ij <= 2R on [t_c - Delta t, t_c] (P2-eq20), so 2 pi v_max / d >= 2 pi v_max / (2R)",
+        f"integral = {value}",
+        "as d -> 0 the true bound int 2 pi v_max / (2 v_max (t_c - t)) dt diverges: "
+        "the bound pi is far from sharp",
+    ]
+    tau = sp.Symbol("tau", positive=True)  # time to contact, t_c - t
+    divergent = sp.integrate(sp.pi / tau, (tau, 0, sym.R / sym.v_max))
+    if value != sp.pi:
+        raise ProofError(f"eq. 23 integrates to {value}, not pi")
+    return Evidence(
+        Status.PROVED,
+        f"int_(t_c - R/v_max)^t_c 2 pi v_max/(2R) dt = {value} exactly (assumes "
+        f"beta_a beta_d = 1 throughout); with d <= 2 v_max (t_c - t) the turn is even {divergent}",
+        {"steps": steps, "value": str(value), "sharper": str(divergent)},
+    )
+
+
+def integral_instance(params: Params) -> Evidence:
+    bound = params.k_yaw * math.pi / 2
+    return Evidence(
+        Status.CERTIFIED if bound >= math.pi else Status.REFUTED,
+        f"with k_yaw = {params.k_yaw:g} the bound is {bound / math.pi:.4g} pi",
+        {"turn_bound": bound},
+    )
+
+
+def gain_statement() -> sp.Expr:
+    """The smallest ``k`` with ``k pi / 2 >= pi`` (eqs. 15, 23; the footnote)."""
+    return sp.Eq(sp.Symbol("k_min", positive=True), 2)
+
+
+@cache
+def check_gain() -> Evidence:
+    """The smallest coefficient ``k`` for which eq. (23) still reaches ``pi`` is ``k = 2``.
+
+    The bound is ``k pi / 2`` (increasing in ``k``), so the earlier work's ``k = 1`` gives
+    ``pi / 2``: half of what the proof needs, as the footnote says.
+    """
+    bound = sp.simplify(turn_bound_expr())
+    roots = sp.solve(sp.Eq(bound, sp.pi), sym.k)
+    slope = sp.diff(bound, sym.k)
+    earlier = bound.subs(sym.k, 1)
+    if roots != [2] or not slope.is_positive:
+        raise ProofError(f"bound {bound}: roots {roots}, slope {slope}")
+    confirmed = sp.simplify(earlier / sp.pi - sp.Rational(1, 2)) == 0
+    return Evidence(
+        Status.PROVED,
+        f"turn bound = {bound}, increasing in k: reaches pi iff k >= {roots[0]}; [12]'s k = 1 "
+        f"gives {earlier}: footnote {'confirmed' if confirmed else 'refuted'} (half)",
+        {"bound": str(bound), "k_min": int(roots[0]), "k1_bound": str(earlier),
+         "footnote_confirmed": bool(confirmed)},
+    )  # fmt: skip
+
+
+def gain_instance(params: Params) -> Evidence:
+    ok = params.k_yaw >= 2
+    return Evidence(
+        Status.CERTIFIED if ok else Status.REFUTED,
+        f"k_yaw = {params.k_yaw:g} {'>=' if ok else '<'} 2",
+        {"k_yaw": params.k_yaw},
+    )
+
+
+# -- P2-eq24 -------------------------------------------------------------------------------------
+
+
+def vertical_target_expr() -> sp.Expr:
+    """``z_t = -d/dz_i V_avoid_ij`` (eqs. 5–6 with ``beta_a beta_d = 1``)."""
+    xi, yi, zi, xj, yj, zj = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
+    dist = sp.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (zi - zj) ** 2)
+    potential = sym.K_avoid / (dist - 2 * sym.r)
+    return -sp.diff(potential, zi)
+
+
+def eq24_statement() -> sp.Expr:
+    """Eq. (24): ``sign(l_i (z_i - z_j)) >= 0`` when ``beta_a beta_d = 1``."""
+    zi, zj = sp.symbols("z_i z_j", real=True)
+    return sp.Ge(sym.K_z * vertical_target_expr() * (zi - zj), 0)
+
+
+def _eq24_code(params: Params, samples: int = 300) -> dict[str, Any]:
+    rng = np.random.default_rng(7)
+    law = PaperLaw()
+    symbols = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
+    numeric = sp.lambdify((*symbols, sym.K_avoid, sym.r), vertical_target_expr(), "math")
+    wrong, mismatch, count = 0, 0.0, 0
+    for _ in range(samples):
+        gap = rng.uniform(0.01, params.R_a)
+        direction = rng.normal(size=3)
+        direction[2] *= 0.3
+        direction /= np.linalg.norm(direction)
+        q = np.array([np.zeros(3), (2 * params.r + gap) * direction])
+        theta = np.array([math.atan2(direction[1], direction[0]),
+                          math.atan2(-direction[1], -direction[0])])  # fmt: skip
+        weights, _, _ = sensing_weights(q, theta, params)
+        if weights[0, 1] != 1.0:
+            continue
+        cmd = law(q, theta, rng.uniform(-50, 50, size=(2, 3)), params)
+        z_t = numeric(*q[0], *q[1], params.K_avoid, params.r)
+        l_sat = params.l_sat(cmd.v[0])
+        expected = min(max(params.K_z * z_t, -l_sat), l_sat)
+        mismatch = max(mismatch, abs(expected - cmd.l[0]))
+        wrong += cmd.l[0] * (q[0, 2] - q[1, 2]) < 0
+        count += 1
+    return {"samples": count, "wrong_sign": int(wrong), "max_mismatch": mismatch}
+
+
+@cache
+def check_eq24() -> Evidence:
+    """Prove eq. (24): with ``w_ij = 1`` the vertical command never points from i towards j.
+
+    ``z_t = K_avoid (z_i - z_j) / ((D - 2r)^2 D)`` with ``D = ||q_i - q_j||``, so
+    ``K_z z_t (z_i - z_j) = K_z K_avoid (z_i - z_j)^2 / ((D - 2r)^2 D) >= 0``; the saturation of
+    eq. (14) is monotone and odd, so it keeps the sign. Two aircraft only: with a third of
+    positive weight its gradient enters ``z_t`` and the sign can flip.
+    """
+    zi, zj = sp.symbols("z_i z_j", real=True)
+    D = sp.Symbol("D", positive=True)
+    xi, yi, _, xj, yj, _ = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
+    dist = sp.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (zi - zj) ** 2)
+    z_t = vertical_target_expr().subs(dist, D)
+    product = sp.simplify((sym.K_z * z_t * (zi - zj)).subs(D, sym.gap + 2 * sym.r))
+    nonneg = bool(product.is_nonnegative)
+    steps = [
+        require_identity(z_t, sym.K_avoid * (zi - zj) / ((D - 2 * sym.r) ** 2 * D), "z_t"),
+        f"K_z z_t (z_i - z_j) = {sp.sstr(product)} >= 0 (D = g + 2r, g > 0): {nonneg}",
+        "clamp(x, -l_sat, l_sat) has the sign of x (or is 0): eq. 14 keeps the sign",
+    ]
+    if not nonneg:
+        raise ProofError(f"eq. 24: {product} not provably >= 0")
+    code = _eq24_code(Params())
+    if code["wrong_sign"] or code["max_mismatch"] > 1e-12:
+        raise ProofError(f"controller disagrees with eq. 24: {code}")
+    return Evidence(
+        Status.PROVED,
+        "K_z z_t (z_i - z_j) = K_z K_avoid (z_i-z_j)^2/((D-2r)^2 D) >= 0, saturation keeps the "
+        f"sign (two aircraft; a third sensed aircraft can flip it); controller: "
+        f"{code['samples']} states, l matches clamp(K_z z_t), no wrong sign",
+        {"steps": steps, "code": code},
+    )
+
+
+# -- P2-limit ------------------------------------------------------------------------------------
+
+
+def limit_statement() -> sp.Expr:
+    """Eq. (28): ``lim_{phi -> pi/2} K_avoid K_z sin(pi/2 - phi) / (pi/2 - phi)^2 = oo``."""
+    expr = sym.K_avoid * sym.K_z * sp.sin(sp.pi / 2 - sym.phi) / (sp.pi / 2 - sym.phi) ** 2
+    return sp.Eq(sp.Limit(expr, sym.phi, sp.pi / 2, "-"), sp.oo)
+
+
+@cache
+def check_limit() -> Evidence:
+    """Eqs. (27)–(28): the limit is right, the step ``R = pi/2 - phi`` is not a formal one.
+
+    ``R`` (a length: the gap) and ``phi`` (an angle) are independent state quantities; along
+    the path where the vertical offset shrinks like ``g^3``, the vertical avoidance term
+    ``K_avoid dz / (g^2 D)`` tends to 0, so eq. (25) is not a consequence.
+    """
+    expr = sym.K_avoid * sym.K_z * sp.sin(sp.pi / 2 - sym.phi) / (sp.pi / 2 - sym.phi) ** 2
+    from_left = sp.limit(expr, sym.phi, sp.pi / 2, "-")
+    from_right = sp.limit(expr, sym.phi, sp.pi / 2, "+")
+    g = sym.gap
+    along_cubic = sp.limit(sym.K_avoid * g**3 / (g**2 * (g + 2 * sym.r)), g, 0, "+")
+    if from_left != sp.oo:
+        raise ProofError(f"eq. 28 limit is {from_left}")
+    return Evidence(
+        Status.INFORMAL,
+        f"eq. 28's limit is {from_left} (from phi > pi/2: {from_right}), but R = pi/2 - phi sets "
+        "a length equal to an angle: not a formal step; with dz = g^3 the vertical avoidance "
+        f"term K_avoid dz/(g^2 D) -> {along_cubic}, so eq. 25 need not hold near contact",
+        {"limit_left": str(from_left), "limit_right": str(from_right),
+         "along_dz_g_cubed": str(along_cubic)},
+    )  # fmt: skip
+
+
+# -- P2-turn-away: numerical evidence ---------------------------------------------------------
+
+
+def worst_case_encounters(params: Params) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[Any]]:
+    """Head-on and near-head-on pairs started close (gap down to 0.5), offsets small."""
+    rows = []
+    for dist, y, z, psi in itertools.product(
+        (2 * params.r + 0.5, 2 * params.r + 1, 2 * params.r + 2, 6.0, 10.0, 20.0),
+        (0.0, 0.01, 0.5, 1.5), (0.0, 0.01, 0.5, 1.5), (0.0, 0.05, 0.3),
+    ):  # fmt: skip
+        q0 = np.array([[-dist / 2, 0.0, 0.0], [dist / 2, y, z]])
+        theta = np.array([0.0, math.pi + psi])
+        heading = np.array([[1.0, 0.0, 0.0], [math.cos(theta[1]), math.sin(theta[1]), 0.0]])
+        rows.append((q0, theta, q0 + 80.0 * heading, (dist, y, z, psi)))
+    return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+            np.array([r[2] for r in rows]), [r[3] for r in rows])  # fmt: skip
+
+
+def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
+    """Closed-loop runs of the worst encounters with the fast kernel; min gaps found."""
+    q0, theta0, dest, labels = worst_case_encounters(params)
+    result = simulate_batch(q0, theta0, dest, steps, params, PaperLaw())
+    weak = simulate_batch(q0, theta0, dest, steps, params.replace(k_yaw=1.0), PaperLaw())
+    worst = int(np.argmin(result.min_gap))
+    collisions = int(np.sum(result.min_gap < 0))
+    dist, y, z, psi = labels[worst]
+    verdict = "for" if collisions == 0 else "against"
+    return Evidence(
+        Status.INFORMAL,
+        f"'more than half a turn, thus moving away' is not a formal consequence (a turn of pi "
+        f"does not by itself increase the range); evidence {verdict}: {len(labels)} worst-case "
+        f"runs (head-on, gap from 0.5, dt={params.dt:g}), {collisions} collisions, min gap "
+        f"{result.min_gap[worst]:.4g} (start {dist:g} apart, offsets y={y:g}, z={z:g}, "
+        f"psi={psi:g}); with k=1 min gap {weak.min_gap.min():.4g}",
+        {"runs": len(labels), "collisions": collisions,
+         "min_gap": float(result.min_gap[worst]),
+         "worst_start": {"distance": dist, "y": y, "z": z, "psi": psi},
+         "k1_min_gap": float(weak.min_gap.min()),
+         "k1_collisions": int(np.sum(weak.min_gap < 0))},
+    )  # fmt: skip
+
+
+@cache
+def check_turn_away() -> Evidence:
+    return turn_away_instance(Params())
+
+
+def turn_away_statement() -> sp.Expr:
+    """Prop. 2 proof: '|Delta theta| > pi, thus moving away from the collision point'."""
+    return sp.Implies(
+        sp.Gt(sp.Symbol("abs_Delta_theta", positive=True), sp.pi),
+        sp.Gt(sp.Symbol("range_rate", real=True), 0),
+    )
+
+
+ALL_HYPOTHESES = (
+    "fov-wider-than-hemisphere", "margin-angle-positive", "margin-angle-below-fov",
+    "vertical-gain-positive", "yaw-coefficient-2pi",
+)  # fmt: skip
+
+OBLIGATIONS = (
+    Obligation("P2-eq20", "eq. (20)", "Delta t = R / v_max before a gap 2R closes",
+               eq20_statement, (), check_eq20),
+    Obligation("P2-eq21", "eqs. (15), (21)", "u_i bound when beta_a beta_d = 1",
+               eq21_statement, (), check_eq21),
+    Obligation("P2-integral", "eqs. (22)-(23)", "the turn over Delta t is at least pi",
+               integral_statement, ("yaw-coefficient-2pi",), check_integral, integral_instance),
+    Obligation("P2-gain", "eqs. (15), (23), footnote 1",
+               "smallest k in u = -k pi v_max/d with a turn of pi", gain_statement, (),
+               check_gain, gain_instance),
+    Obligation("P2-eq24", "eq. (24)", "vertical command never drives i towards j (w = 1)",
+               eq24_statement, ("vertical-gain-positive",), check_eq24),
+    Obligation("P2-limit", "eqs. (25), (27)-(28)", "the near-contact limit",
+               limit_statement, (), check_limit),
+    Obligation("P2-turn-away", "Prop. 2 proof, after eq. (23)",
+               "more than half a turn, thus moving away from the collision point",
+               turn_away_statement, ALL_HYPOTHESES, check_turn_away, turn_away_instance),
+)

@@ -1,0 +1,186 @@
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fovca_verify.cli import main
+from fovca_verify.mutants import MUTANTS
+
+HERE = Path(__file__).parent
+
+
+def run(capsys, *argv):
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exc:
+        code = exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize("name", [n for n, m in MUTANTS.items() if m.killable])
+def test_fuzz_finds_each_mutant_and_replay_reproduces_it(capsys, tmp_path, name):
+    m = MUTANTS[name]
+    extra = []
+    for key, value in m.space_options.items():
+        extra += [f"--{key.replace('_', '-')}", value]
+    code, out, _ = run(
+        capsys,
+        "fuzz",
+        "--mutant",
+        name,
+        "--property",
+        m.breaks,
+        "--budget",
+        3000,
+        "--max-reports",
+        1,
+        "--out",
+        tmp_path,
+        "--json",
+        *extra,
+    )
+    summary = json.loads(out)
+    assert code == 1 and summary["counterexamples"], summary
+    assert (tmp_path / "summary.md").exists()
+    cx = tmp_path / summary["counterexamples"][0]
+    assert cx.with_suffix(".png").stat().st_size > 10_000
+    stored = json.loads(cx.read_text())
+    assert stored["mutant"] == name and stored["triage"]["verdict"]
+    code, out, _ = run(capsys, "replay", cx, "--json")
+    replayed = json.loads(out)
+    assert code == 1
+    assert replayed["margin"] == stored["margin"] and replayed["reproduced"]
+
+
+def test_paper_law_short_campaign_finds_nothing(capsys, tmp_path):
+    code, out, _ = run(capsys, "fuzz", "--budget", 1000, "--out", tmp_path, "--json")
+    summary = json.loads(out)
+    assert code == 0 and summary["counterexamples"] == [] and summary["simulations"] == 1000
+    assert summary["best_margin"] > 0 and summary["first_counterexample_at"] is None
+
+
+def test_fuzz_user_controller_and_search_param(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(HERE)
+    code, out, _ = run(
+        capsys,
+        "fuzz",
+        "--controller",
+        "broken_controllers:chaser",
+        "--budget",
+        20,
+        "--method",
+        "random",
+        "--max-reports",
+        1,
+        "--out",
+        tmp_path,
+        "--json",
+        "--search-param",
+        "v_plus=0.45:0.6",
+        "--no-triage",
+    )
+    summary = json.loads(out)
+    assert code == 1
+    stored = json.loads((tmp_path / summary["counterexamples"][0]).read_text())
+    assert stored["controller"] == {"import": "broken_controllers:chaser"}
+    assert 0.45 <= stored["params"]["v_plus"] <= 0.6
+    code, out, _ = run(capsys, "replay", tmp_path / summary["counterexamples"][0], "--json")
+    assert json.loads(out)["reproduced"]
+
+
+def test_replay_at_another_dt(capsys, tmp_path):
+    source = sorted((HERE.parent.parent / "fuzz" / "corpus").glob("*.json"))[0]
+    code, out, _ = run(capsys, "replay", source, "--dt", 0.01, "--json")
+    data = json.loads(out)
+    assert code in (0, 1) and data["dt"] == 0.01 and not data["reproduced"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["fuzz", "--budget", "0", "--out", "{tmp}"], "--budget 0: must be >= 1"),
+        (["fuzz", "--search-param", "K_avoid=9", "--out", "{tmp}"], "expected NAME=LO:HI"),
+        (["fuzz", "--search-param", "v_plus=0.1:0.9", "--out", "{tmp}"], "v_minus"),
+        (["fuzz", "--search-param", "nope=1:2", "--out", "{tmp}"], "unknown parameter"),
+        (["fuzz", "--min-gap", "-1", "--out", "{tmp}"], "--min-gap"),
+        (["fuzz", "--space", "swarm", "--fleet", "1", "--out", "{tmp}"], "--fleet 1"),
+        (["fuzz", "--out", "/proc/fovca"], "--out '/proc/fovca'"),
+        (["fuzz", "--controller", "broken_controllers:nothing", "--out", "{tmp}"], "no attribute"),
+        (["fuzz", "--mutant", "nope", "--out", "{tmp}"], "invalid choice"),
+        (["replay", "/no/file.json"], "cannot be read"),
+        (["replay", "{bad}"], "not valid JSON"),
+        (["replay", "{wrong}"], "field 'schema'"),
+    ],
+)
+def test_bad_fuzz_and_replay_input(capsys, tmp_path, monkeypatch, argv, message):
+    monkeypatch.chdir(HERE)
+    (tmp_path / "bad.json").write_text('{"schema": ')
+    (tmp_path / "wrong.json").write_text('{"schema": "something-else"}')
+    argv = [
+        a.format(tmp=tmp_path / "out", bad=tmp_path / "bad.json", wrong=tmp_path / "wrong.json")
+        for a in argv
+    ]
+    code, _, err = run(capsys, *argv)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_controller_faults_exit_2_with_the_state(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(HERE)
+    for name, message in [("raises", "sensor offline at q="), ("wrong_shape", "of shape (1,)")]:
+        code, _, err = run(
+            capsys,
+            "fuzz",
+            "--controller",
+            f"broken_controllers:{name}",
+            "--budget",
+            2,
+            "--out",
+            tmp_path,
+        )
+        assert code == 2 and message in err, err
+
+
+def test_suite_fails_on_a_broken_controller_and_passes_on_the_paper(tmp_path):
+    pytest_cmd = [
+        sys.executable,
+        "-m",
+        "pytest",
+        "--pyargs",
+        "fovca_verify.suite",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "--fovca-out",
+        str(tmp_path),
+    ]
+    broken = subprocess.run(
+        [
+            *pytest_cmd,
+            "--fovca-controller",
+            "broken_controllers:chaser",
+            "--fovca-examples",
+            "15",
+            "--fovca-steps",
+            "200",
+        ],
+        cwd=HERE,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert broken.returncode == 1, broken.stdout
+    assert "separation violated by broken_controllers:chaser" in broken.stdout
+    assert "fovca replay" in broken.stdout and (tmp_path / "suite-separation.json").exists()
+    paper = subprocess.run(
+        [*pytest_cmd, "--fovca-examples", "50"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert paper.returncode == 0, paper.stdout
+    shutil.rmtree(tmp_path, ignore_errors=True)
