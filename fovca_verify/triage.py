@@ -28,8 +28,17 @@ from .simulate import Trace, controller_name
 DT_FACTORS = (2, 4, 8)
 
 
-def _rhs(controller: Controller, scenario: Scenario, n: int) -> Any:
+class StalledError(RuntimeError):
+    """The adaptive integrator needed too many evaluations (discontinuous dynamics?)."""
+
+
+def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: int) -> Any:
+    calls = [0]
+
     def f(t: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > max_evaluations:
+            raise StalledError(f"more than {max_evaluations} evaluations, stuck at t = {t:.6g}")
         q, theta = y[: 3 * n].reshape(n, 3), wrap_angle(y[3 * n :])
         cmd = controller(q, theta, scenario.dest, scenario.params)
         vel = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
@@ -47,7 +56,12 @@ def continuous_trace(
 ) -> Trace:
     """The closed loop of eq. (1) integrated adaptively (RK45), sampled ``samples_per_step``
     times per original step; stops at contact. The trace's ``params.dt`` is the sample
-    spacing, so property times read off it are in seconds."""
+    spacing, so property times read off it are in seconds.
+
+    A controller with discontinuous commands can make the step size collapse; after
+    ``40 * steps`` right-hand-side evaluations (at least 20,000) :class:`StalledError` is
+    raised instead of running on.
+    """
     from scipy.integrate import solve_ivp
 
     n, p = scenario.n_aircraft, scenario.params
@@ -64,7 +78,7 @@ def continuous_trace(
     y0 = np.concatenate([scenario.q0.ravel(), scenario.theta0])
     with np.errstate(divide="ignore", invalid="ignore"):  # the law is singular at contact
         sol = solve_ivp(
-            _rhs(controller, scenario, n),
+            _rhs(controller, scenario, n, max(20_000, 40 * scenario.steps)),
             (0.0, horizon),
             y0,
             method="RK45",
@@ -129,7 +143,12 @@ def triage(
         "persists_at_finer_steps": all(f["violated"] for f in finer),
     }
     if continuous:
-        trace = continuous_trace(scenario, controller)
+        try:
+            trace = continuous_trace(scenario, controller)
+        except StalledError as exc:
+            result["continuous"] = {"method": "scipy solve_ivp RK45", "stalled": str(exc),
+                                    "margin": None, "violated": None}  # fmt: skip
+            return _finish(result, scenario)
         m = PROPERTIES[property_name].on_trace(trace).value
         # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
         hit = property_name == "separation" and trace.status == "contact"
@@ -139,6 +158,10 @@ def triage(
             "contact": trace.status == "contact",
             "violated": m < -tolerance or hit,
         }
+    return _finish(result, scenario)
+
+
+def _finish(result: dict[str, Any], scenario: Scenario) -> dict[str, Any]:
     violated = [h.name for h in scenario.params.hypotheses_violated()]
     result["hypotheses_violated"] = violated
     result["inside_hypotheses"] = not violated
@@ -148,6 +171,9 @@ def triage(
 
 def _verdict(result: dict[str, Any]) -> str:
     continuous = result.get("continuous")
+    if continuous is not None and continuous["violated"] is None:
+        persists = "persists" if result["persists_at_finer_steps"] else "fades"
+        return f"inconclusive: the continuous-time integration stalled; {persists} at finer steps"
     if continuous is not None:
         if continuous["violated"]:
             return "real: persists in continuous time"

@@ -12,10 +12,10 @@ from ..params import ParamError
 from ..report import CounterexampleError
 from ..scenarios import ScenarioError
 from ..simulate import ControllerError
-from . import bench, fuzz, mutants, prove, replay, simulate
+from . import bench, envelope, fuzz, mutants, prove, replay, reproduce, simulate, verify
 from .common import InputError
 
-SUBCOMMANDS = (simulate, prove, fuzz, replay, mutants, bench)
+SUBCOMMANDS = (verify, simulate, prove, fuzz, replay, mutants, bench, reproduce, envelope)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,8 +44,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         code: int = args.run(args)
-    except (InputError, ParamError, ScenarioError, ControllerError, ControllerLoadError,
-            CounterexampleError) as exc:
+    except (
+        InputError,
+        ParamError,
+        ScenarioError,
+        ControllerError,
+        ControllerLoadError,
+        CounterexampleError,
+    ) as exc:
         sys.stderr.write(f"fovca {args.command}: error: {exc}\n")
         return 2
     except KeyboardInterrupt:

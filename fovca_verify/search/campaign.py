@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..controller import Controller
+from ..controller import Controller, PaperLaw
 from ..files import atomic_write_text
 from ..report import Counterexample
 from ..scenarios import Scenario
@@ -111,9 +111,10 @@ def fuzz(config: FuzzConfig, out: Path) -> dict[str, Any]:
     chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
     files: list[str] = []
     seen: list[np.ndarray] = []
+    on_kernel = isinstance(config.controller, PaperLaw)
     for index, x, _ in chosen:
         if config.method != "hypothesis":  # hypothesis shrinks its own finding
-            x, _ = shrink(evaluator, x)
+            x, _ = shrink(evaluator, x, max_simulations=600 if on_kernel else 40)
         if any(np.array_equal(x, other) for other in seen):
             continue  # two findings that shrink to one
         seen.append(x)

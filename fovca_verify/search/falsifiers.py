@@ -104,6 +104,7 @@ def cross_entropy(
 ) -> SearchOutcome:
     """The cross-entropy method on the unit cube (points clipped to it)."""
     out = SearchOutcome("cem", seed)
+    batch = min(batch, max(20, budget // 10))  # at least ten generations, even on small budgets
     mean = np.full(evaluator.dim, 0.5)
     sigma = np.full(evaluator.dim, 0.35)
     while out.simulations < budget and not (stop_at_first and out.found):

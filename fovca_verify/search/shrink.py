@@ -18,9 +18,13 @@ from .evaluate import Evaluator
 SIMPLE_VALUES = (0.5, 0.0, 0.25, 0.75, 1.0)
 
 
-def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3,
-           keep: float = 0.5) -> tuple[Array, float]:  # fmt: skip
-    """A simpler point than ``x`` that still violates the property, and its margin."""
+def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3, keep: float = 0.5,
+           max_simulations: int = 600) -> tuple[Array, float]:  # fmt: skip
+    """A simpler point than ``x`` that still violates the property, and its margin.
+
+    Stops after about ``max_simulations`` evaluations (the generic engine is slow).
+    """
+    spent_before = evaluator.simulations
     best = np.asarray(x, dtype=np.float64).copy()
     margin = float(evaluator(best[None])[0])
     if not evaluator.violated(margin):
@@ -29,6 +33,8 @@ def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3,
     for _ in range(max_passes):
         changed = False
         for d in range(len(best)):
+            if evaluator.simulations - spent_before >= max_simulations:
+                return best, margin
             options = [c for c in (*SIMPLE_VALUES, round(best[d], 1), round(best[d], 2))
                        if c != best[d]]  # fmt: skip
             options = list(dict.fromkeys(options))

@@ -261,9 +261,18 @@ SPACES: dict[str, type[SearchSpace]] = {"pair": PairSpace, "fig5": Fig5Space, "s
 
 
 def make_space(name: str, **options: object) -> SearchSpace:
-    """A space by name with its options (unknown options for that space are ignored)."""
+    """A space by name with its options; ``None`` means the space's default.
+
+    An option that the space does not have (``--fleet`` for ``pair``, say) is an error, not
+    silently ignored.
+    """
     if name not in SPACES:
         raise ParamError(f"--space {name!r}: unknown; choose from {', '.join(SPACES)}")
     cls = SPACES[name]
-    known = {f for f in cls.__dataclass_fields__}
-    return cls(**{k: v for k, v in options.items() if k in known and v is not None})  # type: ignore[arg-type]
+    known = set(cls.__dataclass_fields__)
+    given = {k: v for k, v in options.items() if v is not None}
+    for key in given:
+        if key not in known:
+            option = "--" + key.replace("_", "-")
+            raise ParamError(f"{option} {given[key]!r}: the {name!r} space has no such option")
+    return cls(**given)  # type: ignore[arg-type]

@@ -647,4 +647,3 @@ OBLIGATIONS = (
         margin_expr, (), check_alpha,
     ),
 )  # fmt: skip
-

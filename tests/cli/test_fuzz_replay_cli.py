@@ -6,29 +6,20 @@ from pathlib import Path
 
 import pytest
 
-from fovca_verify.cli import main
 from fovca_verify.mutants import MUTANTS
 
 HERE = Path(__file__).parent
 
 
-def run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 @pytest.mark.parametrize("name", [n for n, m in MUTANTS.items() if m.killable])
-def test_fuzz_finds_each_mutant_and_replay_reproduces_it(capsys, tmp_path, name):
+def test_fuzz_finds_each_mutant_and_replay_reproduces_it(cli, tmp_path, name):
     m = MUTANTS[name]
     extra = []
     for key, value in m.space_options.items():
         extra += [f"--{key.replace('_', '-')}", value]
-    code, out, _ = run(
-        capsys,
+    code, out, _ = cli(
         "fuzz",
         "--mutant",
         name,
@@ -50,23 +41,22 @@ def test_fuzz_finds_each_mutant_and_replay_reproduces_it(capsys, tmp_path, name)
     assert cx.with_suffix(".png").stat().st_size > 10_000
     stored = json.loads(cx.read_text())
     assert stored["mutant"] == name and stored["triage"]["verdict"]
-    code, out, _ = run(capsys, "replay", cx, "--json")
+    code, out, _ = cli("replay", cx, "--json")
     replayed = json.loads(out)
     assert code == 1
     assert replayed["margin"] == stored["margin"] and replayed["reproduced"]
 
 
-def test_paper_law_short_campaign_finds_nothing(capsys, tmp_path):
-    code, out, _ = run(capsys, "fuzz", "--budget", 1000, "--out", tmp_path, "--json")
+def test_paper_law_short_campaign_finds_nothing(cli, tmp_path):
+    code, out, _ = cli("fuzz", "--budget", 1000, "--out", tmp_path, "--json")
     summary = json.loads(out)
     assert code == 0 and summary["counterexamples"] == [] and summary["simulations"] == 1000
     assert summary["best_margin"] > 0 and summary["first_counterexample_at"] is None
 
 
-def test_fuzz_user_controller_and_search_param(capsys, tmp_path, monkeypatch):
+def test_fuzz_user_controller_and_search_param(cli, tmp_path, monkeypatch):
     monkeypatch.chdir(HERE)
-    code, out, _ = run(
-        capsys,
+    code, out, _ = cli(
         "fuzz",
         "--controller",
         "broken_controllers:chaser",
@@ -88,13 +78,13 @@ def test_fuzz_user_controller_and_search_param(capsys, tmp_path, monkeypatch):
     stored = json.loads((tmp_path / summary["counterexamples"][0]).read_text())
     assert stored["controller"] == {"import": "broken_controllers:chaser"}
     assert 0.45 <= stored["params"]["v_plus"] <= 0.6
-    code, out, _ = run(capsys, "replay", tmp_path / summary["counterexamples"][0], "--json")
+    code, out, _ = cli("replay", tmp_path / summary["counterexamples"][0], "--json")
     assert json.loads(out)["reproduced"]
 
 
-def test_replay_at_another_dt(capsys, tmp_path):
+def test_replay_at_another_dt(cli, tmp_path):
     source = sorted((HERE.parent.parent / "fuzz" / "corpus").glob("*.json"))[0]
-    code, out, _ = run(capsys, "replay", source, "--dt", 0.01, "--json")
+    code, out, _ = cli("replay", source, "--dt", 0.01, "--json")
     data = json.loads(out)
     assert code in (0, 1) and data["dt"] == 0.01 and not data["reproduced"]
 
@@ -116,7 +106,7 @@ def test_replay_at_another_dt(capsys, tmp_path):
         (["replay", "{wrong}"], "field 'schema'"),
     ],
 )
-def test_bad_fuzz_and_replay_input(capsys, tmp_path, monkeypatch, argv, message):
+def test_bad_fuzz_and_replay_input(cli, tmp_path, monkeypatch, argv, message):
     monkeypatch.chdir(HERE)
     (tmp_path / "bad.json").write_text('{"schema": ')
     (tmp_path / "wrong.json").write_text('{"schema": "something-else"}')
@@ -124,15 +114,14 @@ def test_bad_fuzz_and_replay_input(capsys, tmp_path, monkeypatch, argv, message)
         a.format(tmp=tmp_path / "out", bad=tmp_path / "bad.json", wrong=tmp_path / "wrong.json")
         for a in argv
     ]
-    code, _, err = run(capsys, *argv)
+    code, _, err = cli(*argv)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
 
 
-def test_controller_faults_exit_2_with_the_state(capsys, tmp_path, monkeypatch):
+def test_controller_faults_exit_2_with_the_state(cli, tmp_path, monkeypatch):
     monkeypatch.chdir(HERE)
     for name, message in [("raises", "sensor offline at q="), ("wrong_shape", "of shape (1,)")]:
-        code, _, err = run(
-            capsys,
+        code, _, err = cli(
             "fuzz",
             "--controller",
             f"broken_controllers:{name}",

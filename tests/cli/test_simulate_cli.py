@@ -5,29 +5,17 @@ import textwrap
 
 import pytest
 
-from fovca_verify.cli import main
 
-
-def run(capsys, *argv):
-    """Exit code, stdout and stderr of ``fovca ARGV`` (argparse's own exits included)."""
-    try:
-        code = main(list(argv))
-    except SystemExit as exc:
-        code = exc.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def test_example_with_plot(capsys, tmp_path):
+def test_example_with_plot(cli, tmp_path):
     png = tmp_path / "h.png"
-    code, out, _ = run(capsys, "simulate", "--example", "head-on", "--plot", str(png))
+    code, out, _ = cli("simulate", "--example", "head-on", "--plot", str(png))
     assert code == 0
     assert "closest" in out and "between aircraft 0 and 1" in out
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_json_output(capsys):
-    code, out, _ = run(capsys, "simulate", "--example", "crossing", "--json")
+def test_json_output(cli):
+    code, out, _ = cli("simulate", "--example", "crossing", "--json")
     data = json.loads(out)
     assert code == 0
     for key in ["min_separation", "min_separation_time", "pair", "rms_turn_rate", "status"]:
@@ -35,30 +23,32 @@ def test_json_output(capsys):
     assert data["min_separation"] > 2.0 and data["status"] == "ok"
 
 
-def test_param_override_and_hypotheses(capsys):
-    code, out, _ = run(capsys, "simulate", "--example", "head-on", "--param", "alpha_s=85deg",
+def test_param_override_and_hypotheses(cli):
+    code, out, _ = cli("simulate", "--example", "head-on", "--param", "alpha_s=85deg",
                        "--json")  # fmt: skip
     assert code in (0, 1)
     assert json.loads(out)["hypotheses_violated"] == ["fov-wider-than-hemisphere",
                                                        "margin-angle-below-fov"]  # fmt: skip
 
 
-def test_scenario_file_and_user_controller(capsys, tmp_path, monkeypatch):
-    (tmp_path / "straight_law.py").write_text(textwrap.dedent("""
+def test_scenario_file_and_user_controller(cli, tmp_path, monkeypatch):
+    (tmp_path / "straight_law.py").write_text(
+        textwrap.dedent("""
         import numpy as np
         from fovca_verify import Commands
 
         def fly_straight(q, theta, dest, params):
             n = len(theta)
             return Commands(np.zeros(n), np.zeros(n), np.full(n, params.v_plus))
-    """))
+    """)
+    )
     scenario = tmp_path / "s.json"
     scenario.write_text(json.dumps({
         "q0": [[-10, 0, 0], [10, 0, 0]], "theta0": [0, 3.141592653589793],
         "dest": [[50, 0, 0], [-50, 0, 0]], "steps": 600,
     }))  # fmt: skip
     monkeypatch.chdir(tmp_path)
-    code, out, _ = run(capsys, "simulate", str(scenario), "--controller",
+    code, out, _ = cli("simulate", str(scenario), "--controller",
                        "straight_law:fly_straight", "--json")  # fmt: skip
     data = json.loads(out)
     assert code == 1 and data["collision"] and data["min_separation"] < 2.0
@@ -83,19 +73,19 @@ def test_scenario_file_and_user_controller(capsys, tmp_path, monkeypatch):
         (["fly"], "invalid choice"),
     ],
 )
-def test_bad_input_one_line_exit_2(capsys, argv, message):
-    code, _, err = run(capsys, *argv)
+def test_bad_input_one_line_exit_2(cli, argv, message):
+    code, _, err = cli(*argv)
     assert code == 2
     assert message in err
     assert len(err.strip().splitlines()) == 1, err
 
 
-def test_overlapping_start_exit_2(capsys, tmp_path):
+def test_overlapping_start_exit_2(cli, tmp_path):
     path = tmp_path / "overlap.json"
     path.write_text(
         '{"q0": [[0,0,0],[1,0,0]], "theta0": [0,0], "dest": [[9,0,0],[9,1,0]], "steps": 5}'
     )
-    code, _, err = run(capsys, "simulate", str(path))
+    code, _, err = cli("simulate", str(path))
     assert code == 2 and "overlap at t=0" in err and len(err.splitlines()) == 1
 
 
@@ -109,10 +99,9 @@ def test_console_script_end_to_end(tmp_path):
     assert png.stat().st_size > 10_000
 
 
-def test_bench_quick_json(capsys):
-    code, out, _ = run(capsys, "bench", "--quick", "--repeats", "1", "--json")
+def test_bench_quick_json(cli):
+    code, out, _ = cli("bench", "--quick", "--repeats", "1", "--json")
     data = json.loads(out)
     assert code == 0
     assert data["kernel_n2_aircraft_steps_per_s"] > 0
     assert data["kernel_n10_aircraft_steps_per_s"] > 0
-

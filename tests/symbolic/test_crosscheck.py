@@ -62,9 +62,14 @@ def test_cone_matches_bearing(el, azi, th):
     assert (not in_field_of_view(lam, p)[0, 1]) == (angle < math.pi - p.alpha_s)
 
 
-@given(st.floats(-HALF_PI, HALF_PI, **finite), st.floats(-math.pi, math.pi, **finite),
-       st.floats(-80, 80, **finite), st.floats(-80, 80, **finite),
-       st.floats(HALF_PI + 0.05, math.pi - 0.05, **finite), st.floats(-0.3, 0.3, **finite))
+@given(
+    st.floats(-HALF_PI, HALF_PI, **finite),
+    st.floats(-math.pi, math.pi, **finite),
+    st.floats(-80, 80, **finite),
+    st.floats(-80, 80, **finite),
+    st.floats(HALF_PI + 0.05, math.pi - 0.05, **finite),
+    st.floats(-0.3, 0.3, **finite),
+)
 def test_share_matches_controller_and_bound(el, azi, drop, side, alpha, rho):  # fmt: skip
     """i's share of the range rate from PaperLaw equals the formula and is >= m* (blind)."""
     p = Params(alpha_s=alpha, rho=rho)

@@ -1,0 +1,103 @@
+"""``fovca reproduce``: the paper's simulations (Sec. VI) and its guarantee as envelope maps."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..envelope import EnvelopeError, parse_grid
+from ..reproduce import (
+    reproduce_envelopes,
+    reproduce_fig3,
+    reproduce_fig4,
+    reproduce_fig6,
+)
+from .common import InputError, print_json
+from .fuzz import writable_dir
+
+NAME = "reproduce"
+HELP = "re-run the paper's Figs. 3, 4 and 6 and the envelope maps; write PNG, CSV and claims"
+
+CHOICES = ("fig3", "fig4", "fig6", "envelopes", "all")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("figure", choices=CHOICES, help="what to reproduce")
+    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--runs", type=int, default=1000, help="fig6: encounters (default 1000)")
+    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument(
+        "--grid",
+        help="envelopes: one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
+    )
+    parser.add_argument(
+        "--budget-per-cell", type=int, default=200, help="envelopes: simulations per cell"
+    )
+    parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.runs < 1:
+        raise InputError(f"--runs {args.runs}: must be >= 1")
+    if args.budget_per_cell < 1:
+        raise InputError(f"--budget-per-cell {args.budget_per_cell}: must be >= 1")
+    try:
+        grid = parse_grid(args.grid, two_d=True) if args.grid else None
+    except EnvelopeError as exc:
+        raise InputError(str(exc)) from None
+    out = writable_dir(args.out)
+    wanted = ("fig3", "fig4", "fig6", "envelopes") if args.figure == "all" else (args.figure,)
+    summaries: dict[str, Any] = {}
+    safe = True
+    for figure in wanted:
+        folder = out / figure if args.figure == "all" else out
+        if figure == "fig3":
+            r3 = reproduce_fig3(folder)
+            safe &= r3.safe
+            summaries[figure] = r3.to_dict()
+            lines = [f"  {row.encounter:10s} {row.law:10s} min distance {row.min_distance:.3f}"
+                     f"  RMS u {row.rms_turn_rate:.4f}" for row in r3.rows]  # fmt: skip
+            _say(figure, r3.files["claims"], lines, args.json)
+        elif figure == "fig4":
+            r4 = reproduce_fig4(folder)
+            safe &= r4.safe
+            summaries[figure] = r4.to_dict()
+            lines = [f"  {row.encounter:10s} {row.law:10s} min distance {row.min_distance:.3f}"
+                     f"  RMS u {row.rms_turn_rate:.4f}" for row in r4.rows]  # fmt: skip
+            _say(figure, r4.files["claims"], lines, args.json)
+        elif figure == "fig6":
+            r6 = reproduce_fig6(folder, runs=args.runs, seed=args.seed)
+            safe &= r6.safe
+            summaries[figure] = r6.to_dict()
+            n = r6.numbers
+            lines = [
+                f"  median RMS turn rate: 3D {n['median_rms_3d']:.4g}, 2D {n['median_rms_2d']:.4g}"
+                f" -> ratio 2D/3D {n['ratio_2d_over_3d']:.3g} (paper: about 3)",
+                f"  runs below 2r: 3D {n['below_2r_3d']}, 2D {n['below_2r_2d']} (paper: none);"
+                f" smallest distance 3D {n['min_distance_3d']:.3g}, 2D {n['min_distance_2d']:.3g}",
+                f"  {args.runs} runs in {r6.seconds:.1f} s",
+            ]
+            _say(figure, r6.files["claims"], lines, args.json)
+        else:
+            re = reproduce_envelopes(
+                folder, grid=grid, budget_per_cell=args.budget_per_cell, seed=args.seed
+            )
+            summaries[figure] = re.to_dict()
+            lines = []
+            for stem, m in re.maps.items():
+                d = m.to_dict()
+                lines.append(f"  {stem:26s} {d['cells_violated']:4d}/{d['cells']} cells violated,"
+                             f" worst margin {d['worst_margin']:.3g}")  # fmt: skip
+            lines.append(f"  in {re.seconds:.1f} s")
+            _say(figure, re.files["summary_md"], lines, args.json)
+    if args.json:
+        print_json(summaries)
+    return 0 if safe else 1
+
+
+def _say(figure: str, table: str, lines: list[str], quiet: bool) -> None:
+    if quiet:
+        return
+    print(f"{figure}: claims in {table}")
+    for line in lines:
+        print(line)

@@ -1,0 +1,117 @@
+"""``fovca verify``: the main job — proof ledger, every campaign, one report."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from ..loading import BUILTIN_CONTROLLERS, controller_spec
+from ..params import Params
+from ..properties import PROPERTIES
+from ..search.falsifiers import FALSIFIERS
+from ..triage import fmt_margin
+from ..verify import KERNEL_BUDGET, VerifyConfig, run_verify
+from .common import (
+    InputError,
+    add_controller_option,
+    add_param_option,
+    load_controller,
+    print_json,
+    resolve_params,
+)
+from .fuzz import writable_dir
+
+NAME = "verify"
+HELP = "the main job: the proof ledger, then every property in every space; one report"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--out",
+        default="fovca-report",
+        metavar="DIR",
+        help="report directory (default ./fovca-report)",
+    )
+    parser.add_argument(
+        "--budget",
+        type=int,
+        metavar="N",
+        help=f"simulations per pair campaign (default {KERNEL_BUDGET} for the "
+        "built-in laws, 60 for your own controller)",
+    )
+    add_controller_option(parser)
+    add_param_option(parser)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--method", default="cem", choices=list(FALSIFIERS))
+    parser.add_argument(
+        "--property",
+        action="append",
+        choices=list(PROPERTIES),
+        help="only this property (repeatable; default: all)",
+    )
+    parser.add_argument(
+        "--space",
+        action="append",
+        choices=["pair", "fig5", "swarm"],
+        help="only this search space (repeatable; default: all)",
+    )
+    parser.add_argument(
+        "--no-figures", action="store_true", help="skip reproducing Fig. 6 in the report"
+    )
+    parser.add_argument("--json", action="store_true", help="print verify.json")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.budget is not None and args.budget < 1:
+        raise InputError(f"--budget {args.budget}: must be >= 1")
+    params = resolve_params(Params(), args.param)
+    controller = load_controller(args.controller)
+    spec = controller_spec(
+        controller, None if args.controller in BUILTIN_CONTROLLERS else args.controller
+    )
+    out = writable_dir(args.out)
+    config = VerifyConfig(
+        controller=controller,
+        controller_spec=spec,
+        params=params,
+        budget=args.budget,
+        seed=args.seed,
+        method=args.method,
+        properties=tuple(args.property or PROPERTIES),
+        space_names=tuple(args.space or ("pair", "fig5", "swarm")),
+        figures=not args.no_figures,
+    )
+    chatty = not args.json
+
+    def progress(summary: dict[str, Any]) -> None:
+        if chatty:
+            found = len(summary["counterexamples"])
+            print(
+                f"  {summary['space']['space']:6s} {summary['property']:15s} "
+                f"{summary['simulations']:7d} sims  best {fmt_margin(summary['best_margin'])}"
+                + (f"  FOUND {found}" if found else ""),
+                flush=True,
+            )
+
+    if chatty:
+        print(
+            f"fovca verify: proof ledger, then {len(config.spaces()) * len(config.properties)} "
+            f"campaigns -> {out}/report.html",
+            flush=True,
+        )
+    result = run_verify(config, out, progress)
+    if args.json:
+        print_json(result)
+    else:
+        print(
+            f"verdict    {result['verdict']}: "
+            f"{'; '.join(result['refuted']) or 'no obligation refuted'}, "
+            f"{len(result['campaigns_with_counterexamples'])} campaign(s) with counterexamples"
+        )
+        print(f"report     {out / 'report.html'} (and report.md)")
+        print(
+            f"time       {result['total_s']:.0f} s, {result['simulations']} simulations",
+            file=sys.stdout,
+        )
+    return 1 if result["verdict"] == "FAIL" else 0

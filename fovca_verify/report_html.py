@@ -1,0 +1,254 @@
+"""The written report of ``fovca verify``: ``report.md``, a self-contained ``report.html`` (its
+images embedded as data URIs, so the one file can be mailed or archived), and the margin
+overview figure."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from pathlib import Path
+from typing import Any
+
+from .files import atomic_write_text
+from .report import Counterexample
+from .triage import fmt_margin
+
+
+def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
+    """One cell per (space, property): its best margin, red where a counterexample was found."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .plots import save_figure
+
+    spaces = list(dict.fromkeys(c["space"]["space"] for c in campaigns))
+    props = list(dict.fromkeys(c["property"] for c in campaigns))
+    state = np.zeros((len(spaces), len(props)))
+    fig, ax = plt.subplots(
+        figsize=(2.2 * len(props) + 1.5, 0.9 * len(spaces) + 1.4), constrained_layout=True
+    )
+    for c in campaigns:
+        i, j = spaces.index(c["space"]["space"]), props.index(c["property"])
+        best = c["best_margin"]
+        state[i, j] = -1 if c["counterexamples"] else (0 if best is None else 1)
+        label = "never applied" if best is None else f"{best:+.3g}"
+        ax.text(j, i, f"{label}\n{c['simulations']} sims", ha="center", va="center", fontsize=9)
+    cmap = plt.matplotlib.colors.ListedColormap(["#f4a6a6", "#dddddd", "#a8dca8"])
+    ax.imshow(state, cmap=cmap, vmin=-1, vmax=1, aspect="auto")
+    ax.set_xticks(range(len(props)), props)
+    ax.set_yticks(range(len(spaces)), spaces)
+    ax.set_title("best margin found per campaign (red: counterexample)")
+    save_figure(fig, path)
+
+
+def _findings(result: dict[str, Any], out: Path) -> list[dict[str, Any]]:
+    rows = []
+    for c in result["campaigns"]:
+        for name in c["counterexamples"]:
+            path = out / c["folder"] / name
+            cx = Counterexample.load(path)
+            rows.append(
+                {
+                    "where": f"{c['space']['space']} / {c['property']}",
+                    "file": str(path.relative_to(out)),
+                    "png": str(path.with_suffix(".png").relative_to(out)),
+                    "margin": cx.margin,
+                    "time": cx.worst_time,
+                    "aircraft": cx.worst_where,
+                    "verdict": (cx.triage or {}).get("verdict", "not triaged"),
+                    "inside": (cx.triage or {}).get("inside_hypotheses"),
+                    "replay": f"fovca replay {path}",
+                }
+            )
+    return rows
+
+
+def _verdict_line(result: dict[str, Any]) -> str:
+    if result["verdict"] == "PASS":
+        return (
+            "No obligation refuted and no counterexample found in "
+            f"{result['simulations']} simulations."
+        )
+    parts = []
+    if result["refuted"]:
+        parts.append("refuted obligations: " + ", ".join(result["refuted"]))
+    if result["campaigns_with_counterexamples"]:
+        parts.append("counterexamples in " + ", ".join(result["campaigns_with_counterexamples"]))
+    return "; ".join(parts) + "."
+
+
+def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
+    lines = [
+        f"# fovca verify: {result['verdict']}",
+        "",
+        _verdict_line(result),
+        "",
+        f"- controller: `{result['controller']}`; seed {result['seed']}, falsifier "
+        f"`{result['method']}`",
+        f"- hypotheses of the paper violated by the parameters: "
+        f"{', '.join(result['hypotheses_violated']) or 'none'}",
+        f"- {result['simulations']} simulations; {result['total_s']:.0f} s in all",
+        "",
+        "![best margin per campaign](margins.png)",
+        "",
+        "## Proof ledger (Propositions 1 and 2)",
+        "",
+        "| id | equations | status | evidence |",
+        "|---|---|---|---|",
+    ]
+    lines += [
+        f"| {e['id']} | {e['equations']} | **{e['status']}** | {e['evidence'].replace('|', '/')} |"
+        for e in result["ledger"]
+    ]
+    lines += [
+        "",
+        "## Campaigns",
+        "",
+        "| space | property | simulations | best margin | found |",
+        "|---|---|---|---|---|",
+    ]
+    lines += [
+        f"| {c['space']['space']} | {c['property']} | {c['simulations']} | "
+        f"{fmt_margin(c['best_margin'])} | {len(c['counterexamples'])} |"
+        for c in result["campaigns"]
+    ]
+    lines += ["", "## Findings", ""]
+    if not findings:
+        lines.append("None.")
+    for f in findings:
+        lines += [
+            f"### {f['where']}: `{f['file']}`",
+            "",
+            f"margin {fmt_margin(f['margin'])} at t = {f['time'] or 0:.4g} s, aircraft "
+            f"{f['aircraft']}; triage: {f['verdict']}; inside the paper's hypotheses: "
+            f"{f['inside']}",
+            "",
+            f"![{f['file']}]({f['png']})",
+            "",
+            f"Replay: `{f['replay']}`",
+            "",
+        ]
+    lines += ["", "## The paper's figures, reproduced", ""]
+    fig6 = result["figures"].get("fig6")
+    if fig6 is None:
+        lines.append("Not run (a user's controller, or figures turned off).")
+    else:
+        lines += [
+            f"![Fig. 6]({fig6['png']})",
+            "",
+            "| claim | paper claims | we measured |",
+            "|---|---|---|",
+        ]
+        lines += [f"| {c['claim']} | {c['paper']} | {c['measured']} |" for c in fig6["claims"]]
+        lines += ["", f"Notes and our reading of the paper: `{fig6['claims_md']}`."]
+    lines += ["", "## Timings", "", "| part | seconds |", "|---|---|"]
+    lines += [f"| {part} | {seconds:.1f} |" for part, seconds in result["timings_s"].items()]
+    return "\n".join(lines) + "\n"
+
+
+def _img(out: Path, rel: str, alt: str) -> str:
+    data = base64.b64encode((out / rel).read_bytes()).decode("ascii")
+    return f'<img class="figure" alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+
+
+_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
+       color: #222; }
+#verdict { font-size: 2em; padding: .4em .8em; border-radius: .3em; color: white; }
+#verdict.PASS { background: #2e7d32; } #verdict.FAIL { background: #c62828; }
+table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
+td, th { border: 1px solid #ccc; padding: .25em .5em; vertical-align: top; text-align: left; }
+td.status { font-weight: bold; white-space: nowrap; }
+img.figure { max-width: 100%; border: 1px solid #eee; margin: .5em 0; }
+code { background: #f4f4f4; padding: 0 .2em; }
+"""
+
+# Counts the figures that really loaded (complete, with a size) and says so on the page.
+_IMAGE_CHECK = """
+<script>
+window.addEventListener("load", function () {
+  var images = Array.from(document.images);
+  var loaded = images.filter(function (i) { return i.complete && i.naturalWidth > 0; });
+  document.body.dataset.imagesTotal = images.length;
+  document.body.dataset.imagesLoaded = loaded.length;
+  document.getElementById("image-check").textContent =
+    loaded.length + " of " + images.length + " figures loaded";
+});
+</script>
+"""
+
+
+def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> str:
+    esc = html.escape
+    ledger_rows = "".join(
+        f"<tr><td>{esc(e['id'])}</td><td>{esc(e['equations'])}</td>"
+        f"<td class='status'>{esc(e['status'])}</td><td>{esc(e['evidence'])}</td></tr>"
+        for e in result["ledger"]
+    )
+    campaign_rows = "".join(
+        f"<tr><td>{esc(c['space']['space'])}</td><td>{esc(c['property'])}</td>"
+        f"<td>{c['simulations']}</td><td>{esc(fmt_margin(c['best_margin']))}</td>"
+        f"<td>{len(c['counterexamples'])}</td></tr>"
+        for c in result["campaigns"]
+    )
+    finding_html = (
+        "".join(
+            f"<h3>{esc(f['where'])}: <code>{esc(f['file'])}</code></h3>"
+            f"<p>margin {esc(fmt_margin(f['margin']))} at t = {f['time'] or 0:.4g} s, aircraft "
+            f"{esc(str(f['aircraft']))}; triage: <b>{esc(f['verdict'])}</b>; inside the paper's "
+            f"hypotheses: {esc(str(f['inside']))}</p>{_img(out, f['png'], f['file'])}"
+            f"<p>Replay: <code>{esc(f['replay'])}</code></p>"
+            for f in findings
+        )
+        or "<p>None.</p>"
+    )
+    fig6 = result["figures"].get("fig6")
+    figures_html = "<p>Not run (a user's controller, or figures turned off).</p>"
+    if fig6 is not None:
+        claim_rows = "".join(
+            f"<tr><td>{esc(c['claim'])}</td><td>{esc(c['paper'])}</td>"
+            f"<td>{esc(c['measured'])}</td></tr>"
+            for c in fig6["claims"]
+        )
+        notes = "".join(f"<li>{esc(n)}</li>" for n in fig6["notes"])
+        figures_html = (
+            f"{_img(out, fig6['png'], 'Fig. 6 reproduced')}<table><tr><th>claim</th>"
+            f"<th>paper claims</th><th>we measured</th></tr>{claim_rows}</table>"
+            f"<details><summary>our reading of the paper</summary><ul>{notes}</ul></details>"
+        )
+    timing_rows = "".join(
+        f"<tr><td>{esc(part)}</td><td>{seconds:.1f}</td></tr>"
+        for part, seconds in result["timings_s"].items()
+    )
+    hyp = ", ".join(result["hypotheses_violated"]) or "none"
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>fovca verify: {result["verdict"]}</title>
+<style>{_STYLE}</style></head>
+<body>
+<div id="verdict" class="{result["verdict"]}">fovca verify: {result["verdict"]}</div>
+<p>{esc(_verdict_line(result))}</p>
+<ul><li>controller: <code>{esc(json.dumps(result["controller"]))}</code>; seed {result["seed"]},
+falsifier <code>{esc(result["method"])}</code></li>
+<li>hypotheses of the paper violated by the parameters: {esc(hyp)}</li>
+<li>{result["simulations"]} simulations; {result["total_s"]:.0f} s in all</li>
+<li id="image-check">figures not checked (scripts disabled)</li></ul>
+{_img(out, "margins.png", "best margin per campaign")}
+<h2>Proof ledger (Propositions 1 and 2)</h2>
+<table><tr><th>id</th><th>equations</th><th>status</th><th>evidence</th></tr>{ledger_rows}</table>
+<h2>Campaigns</h2>
+<table><tr><th>space</th><th>property</th><th>simulations</th><th>best margin</th>
+<th>found</th></tr>{campaign_rows}</table>
+<h2>Findings</h2>{finding_html}
+<h2>The paper's figures, reproduced</h2>{figures_html}
+<h2>Timings</h2><table><tr><th>part</th><th>seconds</th></tr>{timing_rows}</table>
+{_IMAGE_CHECK}
+</body></html>
+"""
+
+
+def write_reports(result: dict[str, Any], out: Path) -> None:
+    """Write ``report.md`` (images beside it) and the self-contained ``report.html``."""
+    findings = _findings(result, out)
+    atomic_write_text(out / "report.md", _markdown(result, findings))
+    atomic_write_text(out / "report.html", _html(result, findings, out))

@@ -1,0 +1,136 @@
+"""``fovca verify``: the one-stop job — the proof ledger, then a campaign on every property and
+search space, written up as ``report.md`` and a self-contained ``report.html``.
+
+The verdict is ``PASS`` when no obligation is refuted and no campaign found a counterexample,
+``FAIL`` otherwise. Budgets are per campaign and scaled by space (a ``fig5`` run is 3.6 times
+longer than a ``pair`` run); a user's controller runs on the generic engine, some thousand
+times slower than the compiled kernel, so its default budget is much smaller.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .controller import Controller, PaperLaw
+from .files import atomic_write_text
+from .params import Params
+from .properties import PROPERTIES
+from .search.campaign import FuzzConfig, fuzz
+from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
+
+KERNEL_BUDGET = 50_000
+"""Default simulations per ``pair`` campaign for the built-in laws (about 5 minutes in all)."""
+ENGINE_BUDGET = 60
+"""Default for other controllers, which run on the (much slower) generic engine."""
+SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
+"""Each space's budget as a share of the ``pair`` budget (its runs are longer)."""
+
+
+@dataclass(frozen=True)
+class VerifyConfig:
+    controller: Controller
+    controller_spec: dict[str, Any]
+    params: Params = field(default_factory=Params)
+    budget: int | None = None
+    seed: int = 0
+    method: str = "cem"
+    properties: tuple[str, ...] = tuple(PROPERTIES)
+    space_names: tuple[str, ...] = ("pair", "fig5", "swarm")
+    figures: bool = True
+    """Reproduce Fig. 6 (the paper's randomised study) into the report (built-in laws only)."""
+
+    @property
+    def pair_budget(self) -> int:
+        if self.budget is not None:
+            return self.budget
+        return KERNEL_BUDGET if isinstance(self.controller, PaperLaw) else ENGINE_BUDGET
+
+    def spaces(self) -> list[SearchSpace]:
+        short = not isinstance(self.controller, PaperLaw)  # keep engine runs affordable
+        spaces: list[SearchSpace] = [
+            PairSpace(base=self.params, min_gap=2.0, steps=400 if short else 1000),
+            Fig5Space(base=self.params, steps=900 if short else 3600),
+            SwarmSpace(base=self.params, fleet=4, steps=400 if short else 1000),
+        ]
+        return [s for s in spaces if s.name in self.space_names]
+
+
+def _budget(config: VerifyConfig, space: SearchSpace) -> int:
+    return max(10, int(config.pair_budget * SPACE_SHARE[space.name]))
+
+
+def run_verify(config: VerifyConfig, out: Path, progress: Any = None) -> dict[str, Any]:
+    """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``."""
+    from .symbolic import any_refuted, ledger
+
+    out.mkdir(parents=True, exist_ok=True)
+    timings: dict[str, float] = {}
+    start = time.perf_counter()
+    entries = ledger(config.params if config.params != Params() else None)
+    timings["proof ledger"] = time.perf_counter() - start
+    campaigns = []
+    for space in config.spaces():
+        for prop in config.properties:
+            tick = time.perf_counter()
+            folder = out / "campaigns" / f"{space.name}-{prop}"
+            summary = fuzz(
+                FuzzConfig(
+                    space=space,
+                    controller=config.controller,
+                    controller_spec=config.controller_spec,
+                    property=prop,
+                    method=config.method,
+                    budget=_budget(config, space),
+                    seed=config.seed,
+                    max_reports=2 if isinstance(config.controller, PaperLaw) else 1,
+                ),
+                folder,
+            )
+            summary["folder"] = str(folder.relative_to(out))
+            campaigns.append(summary)
+            timings[f"fuzz {space.name} {prop}"] = time.perf_counter() - tick
+            if progress is not None:
+                progress(summary)
+    figures: dict[str, Any] = {}
+    if config.figures and isinstance(config.controller, PaperLaw):
+        from .reproduce import reproduce_fig6
+
+        tick = time.perf_counter()
+        fig6 = reproduce_fig6(
+            out / "figures" / "fig6", runs=1000, seed=config.seed, params=config.params
+        )
+        figures["fig6"] = {
+            **fig6.to_dict(),
+            "png": "figures/fig6/fig6.png",
+            "claims_md": "figures/fig6/claims.md",
+        }
+        timings["reproduce fig6 (1000 runs)"] = time.perf_counter() - tick
+    refuted = any_refuted(entries)
+    found = [c for c in campaigns if c["counterexamples"]]
+    result = {
+        "verdict": "FAIL" if refuted or found else "PASS",
+        "refuted": [e.id for e in entries if str(e.status) == "refuted"],
+        "campaigns_with_counterexamples": [f"{c['space']['space']}/{c['property']}" for c in found],
+        "controller": config.controller_spec,
+        "params": config.params.to_dict(),
+        "hypotheses_violated": [h.name for h in config.params.hypotheses_violated()],
+        "seed": config.seed,
+        "method": config.method,
+        "ledger": [e.to_dict() for e in entries],
+        "campaigns": campaigns,
+        "figures": figures,
+        "simulations": sum(c["simulations"] for c in campaigns),
+        "timings_s": timings,
+        "total_s": time.perf_counter() - start,
+    }
+    overview = out / "margins.png"
+    from .report_html import margin_overview, write_reports
+
+    margin_overview(campaigns, overview)
+    atomic_write_text(out / "verify.json", json.dumps(result, indent=2, allow_nan=False) + "\n")
+    write_reports(result, out)
+    return result
