@@ -58,7 +58,7 @@ def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
     t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False))
     t_n2_monitored = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
     swarms = _stack([swarm(10, 0, i, params) for i in range(n10_runs)])
-    t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law))
+    t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law, False))
     reference = fig5_scenario(0, 0, steps=ref_steps)
     t_ref = _best_of(1, lambda: simulate(reference, paper_law))
     examples = 100 if quick else 2000
@@ -80,7 +80,8 @@ def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
             "separation only",
             "kernel_n2_monitored": "the same, folding all four property margins",
             "hypothesis": f"{examples} hypothesis examples, pair space, 2 aircraft x 1000 steps",
-            "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}",
+            "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}, "
+            "separation only",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
         },
         "threads": 1,

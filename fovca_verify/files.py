@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeVar
+
+T = TypeVar("T")
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -29,3 +34,26 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
 def atomic_write_text(path: Path, text: str) -> None:
     """:func:`atomic_write_bytes` for UTF-8 text."""
     atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def load_json_file(path: Path, what: str, error: type[ValueError], parse: Callable[[Any], T]) -> T:
+    """Read ``path`` as JSON and ``parse`` it; any problem is one line of ``error``.
+
+    The message names the ``what`` (``"scenario file"``) and the path: unreadable, not JSON
+    (with line and column), or whatever ``parse`` rejects (raising ``error``).
+    """
+    where = f"{what} {str(path)!r}"
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{where}: cannot be read ({exc})") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise error(
+            f"{where}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
+        ) from None
+    try:
+        return parse(data)
+    except error as exc:
+        raise error(f"{where}: {exc}") from None

@@ -27,7 +27,7 @@ def trace_figure(
     fig, (top, side, sep) = plt.subplots(1, 3, figsize=(16, 5), constrained_layout=True)
     colors = plt.get_cmap("tab10")
     t_star, (pi, pj) = summary.min_separation_time, summary.pair
-    k = min(int(t_star / trace.params.dt), trace.q.shape[0] - 1)
+    k = min(round(t_star / trace.params.dt), trace.q.shape[0] - 1)
     for a in range(trace.q.shape[1]):
         color = colors(a % 10)
         path = trace.q[:, a, :]

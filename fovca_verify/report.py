@@ -18,7 +18,7 @@ from typing import Any
 
 from . import __version__
 from .controller import Controller
-from .files import atomic_write_text
+from .files import atomic_write_text, load_json_file
 from .loading import controller_from_spec
 from .properties import PROPERTIES, Margin
 from .scenarios import Scenario, ScenarioError
@@ -144,24 +144,9 @@ class Counterexample:
 
     @classmethod
     def load(cls, path: str | Path) -> Counterexample:
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise CounterexampleError(
-                f"counterexample file {str(path)!r}: cannot be read ({exc})"
-            ) from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise CounterexampleError(
-                f"counterexample file {str(path)!r}: not valid JSON ({exc.msg} at line "
-                f"{exc.lineno} column {exc.colno})"
-            ) from None
-        try:
-            return cls.from_dict(data)
-        except CounterexampleError as exc:
-            raise CounterexampleError(f"counterexample file {str(path)!r}: {exc}") from None
+        """Read a counterexample file; any problem is a one-line :class:`CounterexampleError`."""
+        return load_json_file(Path(path), "counterexample file", CounterexampleError,
+                              cls.from_dict)  # fmt: skip
 
 
 def replay(counterexample: Counterexample, dt: float | None = None) -> Margin:

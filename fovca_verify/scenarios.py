@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .files import atomic_write_text
+from .files import atomic_write_text, load_json_file
 from .geometry import Array
 from .params import ParamError, Params
 
@@ -131,22 +131,7 @@ class Scenario:
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
         """Read a scenario file; any problem is a one-line :class:`ScenarioError`."""
-        path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ScenarioError(f"scenario file {str(path)!r}: cannot be read ({exc})") from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ScenarioError(
-                f"scenario file {str(path)!r}: not valid JSON ({exc.msg} at line {exc.lineno} "
-                f"column {exc.colno})"
-            ) from None
-        try:
-            return cls.from_dict(data)
-        except ScenarioError as exc:
-            raise ScenarioError(f"scenario file {str(path)!r}: {exc}") from None
+        return load_json_file(Path(path), "scenario file", ScenarioError, cls.from_dict)
 
 
 # -- Fig. 5: randomised two-track encounters ---------------------------------------------------

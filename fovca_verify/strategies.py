@@ -1,8 +1,9 @@
-"""Hypothesis strategies for users' own tests: parameters, fleets and scenarios.
+"""Hypothesis strategies for users' own tests: parameters, fleets, scenarios, search spaces.
 
 ``params()`` draws physically valid parameter sets, either anywhere in their legal range or
 only inside the paper's hypotheses; ``fleets()`` draws N aircraft whose collision spheres do
-not overlap; ``scenarios()`` combines both.
+not overlap; ``scenarios()`` combines both; ``space_points(space)`` and
+``space_scenarios(space)`` draw from the search spaces of :mod:`fovca_verify.search.spaces`.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ from hypothesis import strategies as st
 
 from .params import HALF_PI, Params
 from .scenarios import Scenario
+from .search.spaces import SearchSpace
 
 _angle = st.floats(-math.pi, math.pi, allow_nan=False)
 
@@ -85,3 +87,17 @@ def scenarios(
     p = draw(params(within_hypotheses=within_hypotheses))
     q, theta, dest = draw(fleets(min_size, max_size, r=p.r))
     return Scenario(q, theta, dest, draw(st.integers(0, max_steps)), p, "hypothesis")
+
+
+def space_points(space: SearchSpace) -> st.SearchStrategy[np.ndarray]:
+    """Points of a search space's unit cube (``pair``, ``fig5``, ``swarm``, with parameters)."""
+    unit = st.floats(0.0, 1.0, allow_nan=False)
+    return st.lists(unit, min_size=space.dim, max_size=space.dim).map(np.array)
+
+
+def space_scenarios(space: SearchSpace) -> st.SearchStrategy[Scenario]:
+    """Scenarios of a search space, e.g. ``space_scenarios(PairSpace(min_gap=2))``.
+
+    Shrinking moves toward the cube's corner 0: the smallest gap, headings of -pi, ...
+    """
+    return space_points(space).map(lambda x: space.decode(x[None]).scenario(0))

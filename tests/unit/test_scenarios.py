@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fovca_verify.params import Params
 from fovca_verify.scenarios import (
@@ -112,3 +114,20 @@ def test_every_example_builds():
         assert example(name).n_aircraft >= 2
     with pytest.raises(ScenarioError, match="unknown"):
         example("loop-the-loop")
+
+
+@settings(max_examples=30)
+@given(st.data())
+def test_space_strategies_draw_valid_scenarios(data):
+    from fovca_verify.search.spaces import Fig5Space, PairSpace, ParamRange, SwarmSpace
+    from fovca_verify.strategies import space_scenarios
+
+    base = Params()
+    pair = PairSpace(min_gap=2.0, max_gap=5.0, search_params=(ParamRange("K_avoid", 10, 90),))
+    for space in (pair, Fig5Space(), SwarmSpace(fleet=3)):
+        scenario = data.draw(space_scenarios(space))
+        assert scenario.n_aircraft == (3 if space.name == "swarm" else 2)
+        if space.name == "pair":
+            gap = np.linalg.norm(scenario.q0[1] - scenario.q0[0]) - 2 * base.r
+            assert 2.0 - 1e-9 <= gap <= 5.0 + 1e-9
+            assert 10 <= scenario.params.K_avoid <= 90
