@@ -282,7 +282,11 @@ def _run_batch(
             for j in range(i + 1, n):
                 g = math.sqrt(np.sum((q[j] - q[i]) ** 2)) - two_r
                 _worse(run_margins, run_times, run_where, _P_SEPARATION, g, 0.0, i, j)
-        if run_margins[_P_SEPARATION] <= 0.0:
+        best = run_margins[_P_SEPARATION]
+        best_t = run_times[_P_SEPARATION]
+        best_i = run_where[_P_SEPARATION, 0]
+        best_j = run_where[_P_SEPARATION, 1]
+        if best <= 0.0:
             code = STATUS_CONTACT
         k = 0
         while k < steps and code == STATUS_OK:
@@ -328,15 +332,15 @@ def _run_batch(
                     my = p0y + frac * ey
                     mz = p0z + frac * ez
                     g = math.sqrt(mx * mx + my * my + mz * mz) - two_r
-                    _worse(
-                        run_margins, run_times, run_where, _P_SEPARATION, g, (k + frac) * dt, i, j
-                    )
+                    if g < best:  # locals, not _worse: array stores here halve the speed
+                        best, best_t, best_i, best_j = g, (k + frac) * dt, i, j
                     end = math.sqrt((ex + p0x) ** 2 + (ey + p0y) ** 2 + (ez + p0z) ** 2)
                     if end - two_r <= 0.0:
                         touching = True
             k += 1
             if touching:
                 code = STATUS_CONTACT
+        _worse(run_margins, run_times, run_where, _P_SEPARATION, best, best_t, best_i, best_j)
         margins[b] = run_margins
         times[b] = run_times
         where[b] = run_where
