@@ -1,8 +1,13 @@
-"""Throughput measurements (``fovca bench``): kernel and reference engine, in one run.
+"""Throughput measurements (``fovca bench``): kernel, reference engine and campaigns, in one run.
 
 Figures are aircraft-steps per second (one aircraft advanced by one time step). The kernel
 is single-threaded, so its figures are per core. Compilation (or loading numba's on-disk
 cache) is timed separately and excluded from the throughput.
+
+Campaign throughput is simulations per second of a ``random`` campaign on the pair space,
+serial, on 2 local processes and on a local Dask cluster of 2 workers; starting the pool is
+timed separately (``campaign_startup_s``). The overhead per task is the round trip of an
+empty task through each executor.
 """
 
 from __future__ import annotations
@@ -20,7 +25,8 @@ from .kernel import simulate_batch
 from .params import Params
 from .scenarios import Scenario, fig5_scenario, swarm
 from .search.evaluate import Evaluator
-from .search.falsifiers import hypothesis_search
+from .search.falsifiers import hypothesis_search, random_search
+from .search.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
 from .search.spaces import PairSpace
 from .simulate import simulate
 
@@ -43,7 +49,46 @@ def _best_of(repeats: int, work: Callable[[], object]) -> float:
     return min(times)
 
 
-def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
+CAMPAIGN_EXECUTORS = {
+    "serial": ExecutorChoice(),
+    "2_workers": ExecutorChoice("processes", 2),
+    "dask_local_2": ExecutorChoice("dask-local", 2),
+}
+
+
+def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
+    """Simulations/s of one ``random`` campaign per executor, and the overhead per task."""
+    space = PairSpace(steps=steps)
+    spec = EvalSpec(space, paper_law, "separation")
+    rates, startup, overhead = {}, {}, {}
+    for name, choice in CAMPAIGN_EXECUTORS.items():
+        with Pool(choice) as pool:
+            runner = Runner(spec, pool)
+            tick = time.perf_counter()
+            list(runner.run([Task(0, 1, 0), Task(1, 2, 0)] * pool.workers))  # start, warm up
+            startup[name] = time.perf_counter() - tick
+            empty = [Task(0, 0, 0)] * 200
+            tick = time.perf_counter()
+            list(runner.run(empty))
+            overhead[name] = (time.perf_counter() - tick) / len(empty) * 1e3
+            evaluator = Evaluator(space, paper_law, "separation")
+            tick = time.perf_counter()
+            random_search(evaluator, simulations, 0, runner=runner)
+            elapsed = time.perf_counter() - tick
+            rates[name] = simulations / elapsed
+    return {
+        **{f"campaign_{name}_sims_per_s": rate for name, rate in rates.items()},
+        "campaign_speedup_over_serial": {
+            name: rate / rates["serial"] for name, rate in rates.items() if name != "serial"
+        },
+        "overhead_per_task_ms": overhead,
+        "campaign_startup_s": startup,
+        "campaign_workload": f"random search, {simulations} pair encounters x {steps} steps, "
+        f"tasks of {TASK_SIZE}",
+    }
+
+
+def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
     n2_runs, n2_steps = (100, 360) if quick else (1000, 3600)
@@ -67,7 +112,9 @@ def run_benchmarks(quick: bool = False, repeats: int = 3) -> dict[str, Any]:
 
     n2_rate = n2_runs * n2_steps * 2 / t_n2
     ref_rate = ref_steps * 2 / t_ref
+    campaign = campaign_benchmarks(2000 if quick else 20_000) if campaigns else {}
     return {
+        **campaign,
         "kernel_n2_aircraft_steps_per_s": n2_rate,
         "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,
         "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,

@@ -110,7 +110,7 @@ class Counterexample:
         for key in ("property", "margin", "controller", "params", "scenario"):
             if key not in data:
                 raise CounterexampleError(f"missing field {key!r}")
-        if data["property"] not in PROPERTIES:
+        if not isinstance(data["property"], str) or data["property"] not in PROPERTIES:
             raise CounterexampleError(f"field 'property': {data['property']!r} is unknown")
         margin = data["margin"]
         if (
@@ -126,16 +126,27 @@ class Counterexample:
         except ScenarioError as exc:
             raise CounterexampleError(str(exc)) from None
         worst = data.get("worst") or {}
-        where = worst.get("where") if isinstance(worst, Mapping) else None
+        if not isinstance(worst, Mapping):
+            raise CounterexampleError(f"field 'worst': {worst!r:.60} is not an object")
+        time, where = worst.get("time"), worst.get("where")
+        if time is not None and not _finite_number(time):
+            raise CounterexampleError(f"field 'worst.time': {time!r:.60} is not a finite number")
+        if where is not None and not (
+            isinstance(where, list)
+            and len(where) == 2
+            and all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in where)
+        ):
+            raise CounterexampleError(f"field 'worst.where': {where!r:.60} is not a pair")
+        for key, kinds in (("mutant", str), ("search", Mapping), ("triage", Mapping)):
+            if data.get(key) is not None and not isinstance(data[key], kinds):
+                raise CounterexampleError(f"field {key!r}: {data[key]!r:.60} has the wrong type")
         return cls(
             property_name=data["property"],
             margin=float(margin),
             scenario=scenario,
             controller=data["controller"],
-            worst_time=worst.get("time") if isinstance(worst, Mapping) else None,
-            worst_where=(int(where[0]), int(where[1]))
-            if isinstance(where, list) and len(where) == 2
-            else None,
+            worst_time=None if time is None else float(time),
+            worst_where=None if where is None else (int(where[0]), int(where[1])),
             mutant=data.get("mutant"),
             search=dict(data.get("search") or {}),
             triage=data.get("triage"),
@@ -147,6 +158,10 @@ class Counterexample:
         """Read a counterexample file; any problem is a one-line :class:`CounterexampleError`."""
         return load_json_file(Path(path), "counterexample file", CounterexampleError,
                               cls.from_dict)  # fmt: skip
+
+
+def _finite_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def replay(counterexample: Counterexample, dt: float | None = None) -> Margin:

@@ -7,7 +7,10 @@ Within a step every aircraft moves on a straight segment, so the closest approac
 inside a step is exact for the integrated trajectory (:func:`closest_approach`).
 
 A run stops early when a sampled state has touching collision spheres (``status="contact"``;
-the law is singular there) or when a command is NaN/inf (``status="nonfinite"``).
+the law is singular there). A controller that raises, returns the wrong shapes or a NaN/inf
+command is at fault: :class:`ControllerError`, with the state that caused it (the compiled
+kernel, which runs only the built-in laws, reports a non-finite command as
+``status="nonfinite"``).
 """
 
 from __future__ import annotations
@@ -144,6 +147,11 @@ def _checked_commands(
             raise ControllerError(
                 f"controller returned {name} of shape {value.shape}, expected ({n},)"
             )
+        if not np.all(np.isfinite(value)):
+            raise ControllerError(
+                f"controller returned a non-finite {name}={value.tolist()} "
+                f"at q={q.tolist()}, theta={theta.tolist()}"
+            )
     return commands
 
 
@@ -157,9 +165,6 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     i, j = np.triu_indices(n, k=1)
     for _ in range(scenario.steps):
         cmd = _checked_commands(controller, q, theta, scenario.dest, params)
-        if not all(np.all(np.isfinite(x)) for x in cmd):
-            status = "nonfinite"
-            break
         w, lam, _ = sensing_weights(q, theta, params)
         q = q + dt * np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
         theta = wrap_angle(theta + dt * cmd.u)

@@ -20,6 +20,7 @@ from .files import atomic_write_text
 from .params import Params
 from .properties import PROPERTIES
 from .search.campaign import FuzzConfig, fuzz
+from .search.runner import Pool
 from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 
 KERNEL_BUDGET = 50_000
@@ -63,8 +64,13 @@ def _budget(config: VerifyConfig, space: SearchSpace) -> int:
     return max(10, int(config.pair_budget * SPACE_SHARE[space.name]))
 
 
-def run_verify(config: VerifyConfig, out: Path, progress: Any = None) -> dict[str, Any]:
-    """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``."""
+def run_verify(
+    config: VerifyConfig, out: Path, progress: Any = None, pool: Pool | None = None
+) -> dict[str, Any]:
+    """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``.
+
+    The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.search.runner`).
+    """
     from .symbolic import any_refuted, ledger
 
     out.mkdir(parents=True, exist_ok=True)
@@ -89,6 +95,7 @@ def run_verify(config: VerifyConfig, out: Path, progress: Any = None) -> dict[st
                     max_reports=2 if isinstance(config.controller, PaperLaw) else 1,
                 ),
                 folder,
+                pool,
             )
             summary["folder"] = str(folder.relative_to(out))
             campaigns.append(summary)

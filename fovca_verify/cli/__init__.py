@@ -11,6 +11,8 @@ from ..loading import ControllerLoadError
 from ..params import ParamError
 from ..report import CounterexampleError
 from ..scenarios import ScenarioError
+from ..search.checkpoint import CampaignDirError
+from ..search.runner import ExecutorError
 from ..simulate import ControllerError
 from . import bench, envelope, fuzz, mutants, prove, replay, reproduce, simulate, verify
 from .common import InputError
@@ -18,11 +20,16 @@ from .common import InputError
 SUBCOMMANDS = (verify, simulate, prove, fuzz, replay, mutants, bench, reproduce, envelope)
 
 
+def one_line(text: str) -> str:
+    """``text`` with its control characters escaped (a user's value may hold a newline)."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (``fovca: error: ...``) and exit code 2."""
 
     def error(self, message: str) -> NoReturn:
-        sys.stderr.write(f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        sys.stderr.write(f"{self.prog}: error: {one_line(message)} (see {self.prog} --help)\n")
         raise SystemExit(2)
 
 
@@ -51,8 +58,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         ControllerError,
         ControllerLoadError,
         CounterexampleError,
+        ExecutorError,
+        CampaignDirError,
     ) as exc:
-        sys.stderr.write(f"fovca {args.command}: error: {exc}\n")
+        sys.stderr.write(f"fovca {args.command}: error: {one_line(str(exc))}\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write(f"fovca {args.command}: interrupted\n")

@@ -9,9 +9,10 @@ from typing import Any
 
 from ..loading import load_controller
 from ..params import Params, params_with
+from ..search.runner import ExecutorChoice, Pool
 
-__all__ = ["InputError", "add_controller_option", "add_param_option", "load_controller",
-           "print_json", "resolve_params"]  # fmt: skip
+__all__ = ["InputError", "add_controller_option", "add_executor_options", "add_param_option",
+           "load_controller", "make_pool", "print_json", "resolve_params", "seed"]  # fmt: skip
 
 
 class InputError(ValueError):
@@ -35,6 +36,38 @@ def add_controller_option(parser: argparse.ArgumentParser) -> None:
         metavar="SPEC",
         help="paper (default), baseline2d, or your own: package.module:name",
     )
+
+
+def seed(text: str) -> int:
+    """An argparse type: a whole number >= 0 (numpy's seed sequences take no negatives)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"invalid seed {text!r}: expected a whole number"
+        ) from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"invalid seed {value}: must be >= 0")
+    return value
+
+
+def add_executor_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--workers",
+        type=int,
+        metavar="K",
+        help="local worker processes (default: one per CPU; 1 runs in this process)",
+    )
+    parser.add_argument(
+        "--executor",
+        metavar="SPEC",
+        help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT",
+    )
+
+
+def make_pool(args: argparse.Namespace) -> Pool:
+    """The pool of ``--workers`` / ``--executor`` (ExecutorError on a bad value)."""
+    return Pool(ExecutorChoice.parse(args.executor, args.workers))
 
 
 def resolve_params(base: Params, assignments: list[str]) -> Params:

@@ -16,7 +16,7 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
-from .common import InputError, add_param_option, load_controller, print_json, resolve_params
+from .common import InputError, add_param_option, load_controller, print_json, resolve_params, seed
 from .fuzz import writable_dir
 
 NAME = "envelope"
@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
     parser.add_argument("--budget-per-cell", type=int, default=200,
                         help="simulations per cell (default 200)")  # fmt: skip
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument(
         "--steps", type=int, help="steps per simulation at dt = 0.05 (space default)"
     )

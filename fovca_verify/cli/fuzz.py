@@ -14,7 +14,16 @@ from ..search.campaign import FuzzConfig, fuzz
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, make_space
 from ..triage import fmt_margin
-from .common import InputError, add_param_option, load_controller, print_json, resolve_params
+from .common import (
+    InputError,
+    add_executor_options,
+    add_param_option,
+    load_controller,
+    make_pool,
+    print_json,
+    resolve_params,
+    seed,
+)
 
 NAME = "fuzz"
 HELP = "search for counterexamples to a property; write them as replayable reports"
@@ -25,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--space", default="pair", choices=list(SPACES))
     parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
     parser.add_argument("--budget", type=int, default=10_000, help="simulations (default 10000)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument("--min-gap", type=float, help="pair: smallest initial gap (default 2)")
     parser.add_argument("--max-gap", type=float, help="pair: largest initial gap (default 20)")
     parser.add_argument("--fleet", type=int, help="swarm: number of aircraft (default 4)")
@@ -53,7 +62,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--max-reports", type=int, default=3, help="findings written (default 3)")
     parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    parser.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="continue the interrupted campaign in DIR (repeat its options; --out is DIR)",
+    )
+    add_executor_options(parser)
     parser.add_argument("--json", action="store_true", help="print summary.json")
 
 
@@ -69,7 +84,21 @@ def writable_dir(path: str) -> Path:
     return out
 
 
+def output_dir(args: argparse.Namespace) -> str:
+    """``--out``, or the directory of ``--resume`` (they must agree if both are given)."""
+    if args.resume is None:
+        if args.out is None:
+            raise InputError("--out DIR is required (or --resume DIR)")
+        return str(args.out)
+    if args.out is not None and Path(args.out).resolve() != Path(args.resume).resolve():
+        raise InputError(f"--out {args.out!r} and --resume {args.resume!r}: name one directory")
+    if not Path(args.resume).is_dir():
+        raise InputError(f"--resume {args.resume!r}: no such directory")
+    return str(args.resume)
+
+
 def run(args: argparse.Namespace) -> int:
+    out_path = output_dir(args)
     for name in ("budget", "max_reports"):
         if getattr(args, name) < 1:
             raise InputError(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
@@ -93,7 +122,8 @@ def run(args: argparse.Namespace) -> int:
         controller,
         None if mutant or args.controller in ("paper", "baseline2d") else args.controller,
     )
-    out = writable_dir(args.out)
+    pool = make_pool(args)
+    out = writable_dir(out_path)
     config = FuzzConfig(
         space=space,
         controller=controller,
@@ -106,7 +136,8 @@ def run(args: argparse.Namespace) -> int:
         max_reports=args.max_reports,
         triage=not args.no_triage,
     )
-    summary = fuzz(config, out)
+    with pool:
+        summary = fuzz(config, out, pool, resume=args.resume is not None)
     if args.json:
         print_json(summary)
     else:

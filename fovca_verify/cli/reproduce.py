@@ -12,7 +12,7 @@ from ..reproduce import (
     reproduce_fig4,
     reproduce_fig6,
 )
-from .common import InputError, print_json
+from .common import InputError, print_json, seed
 from .fuzz import writable_dir
 
 NAME = "reproduce"
@@ -25,7 +25,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("figure", choices=CHOICES, help="what to reproduce")
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
     parser.add_argument("--runs", type=int, default=1000, help="fig6: encounters (default 1000)")
-    parser.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    parser.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--grid",
         help="envelopes: one grid for every map, e.g. 20x20 (default: per map, about 12x10)",

@@ -15,10 +15,13 @@ from ..verify import KERNEL_BUDGET, VerifyConfig, run_verify
 from .common import (
     InputError,
     add_controller_option,
+    add_executor_options,
     add_param_option,
     load_controller,
+    make_pool,
     print_json,
     resolve_params,
+    seed,
 )
 from .fuzz import writable_dir
 
@@ -42,7 +45,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_controller_option(parser)
     add_param_option(parser)
-    parser.add_argument("--seed", type=int, default=0)
+    add_executor_options(parser)
+    parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument("--method", default="cem", choices=list(FALSIFIERS))
     parser.add_argument(
         "--property",
@@ -70,6 +74,7 @@ def run(args: argparse.Namespace) -> int:
     spec = controller_spec(
         controller, None if args.controller in BUILTIN_CONTROLLERS else args.controller
     )
+    pool = make_pool(args)
     out = writable_dir(args.out)
     config = VerifyConfig(
         controller=controller,
@@ -100,7 +105,8 @@ def run(args: argparse.Namespace) -> int:
             f"campaigns -> {out}/report.html",
             flush=True,
         )
-    result = run_verify(config, out, progress)
+    with pool:
+        result = run_verify(config, out, progress, pool)
     if args.json:
         print_json(result)
     else:

@@ -4,6 +4,12 @@
 ``summary.json`` (``best_margin``, ``simulations``, ``first_counterexample_at``,
 ``counterexamples``: file names, ...), ``summary.md``, and per finding a counterexample JSON
 and PNG (see :mod:`fovca_verify.report`).
+
+The search runs on a :class:`~fovca_verify.search.runner.Pool` (serial, local processes or
+Dask); while it runs, ``out`` is locked, raw findings are written as they arrive and the
+search is checkpointed (:mod:`fovca_verify.search.checkpoint`), so ``fuzz(..., resume=True)``
+continues a killed campaign and ends with the same summary. Only the timing fields
+(:data:`TIMING_FIELDS`) depend on the executor.
 """
 
 from __future__ import annotations
@@ -23,10 +29,15 @@ from ..files import atomic_write_text
 from ..report import Counterexample
 from ..scenarios import Scenario
 from ..triage import fmt_margin, triage
+from .checkpoint import CampaignDir
 from .evaluate import Evaluator, finite, scenario_margins
-from .falsifiers import SearchOutcome, run_falsifier
+from .falsifiers import RESUMABLE, SearchOutcome, run_falsifier
+from .runner import EvalSpec, Pool, Runner
 from .shrink import shrink
 from .spaces import SearchSpace
+
+TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "execution")
+"""Summary fields that depend on the machine and the executor (all others never do)."""
 
 
 @dataclass(frozen=True)
@@ -91,10 +102,51 @@ def _progress_bar(budget: int) -> Any:
     return tqdm(total=budget, unit="sim", file=sys.stderr, leave=False)
 
 
-def fuzz(config: FuzzConfig, out: Path) -> dict[str, Any]:
-    """Run the campaign, write its files into ``out``, return the summary."""
+def fingerprint(config: FuzzConfig) -> dict[str, Any]:
+    """The JSON form of everything that decides a campaign's result (for ``--resume``)."""
+    data = {
+        "property": config.property,
+        "method": config.method,
+        "seed": config.seed,
+        "budget": config.budget,
+        "space": config.space.describe(),
+        "params": config.space.base.to_dict(),
+        "controller": config.controller_spec,
+        "mutant": config.mutant,
+        "max_reports": config.max_reports,
+        "triage": config.triage,
+    }
+    normal: dict[str, Any] = json.loads(json.dumps(data, default=str))
+    return normal
+
+
+def fuzz(
+    config: FuzzConfig, out: Path, pool: Pool | None = None, resume: bool = False
+) -> dict[str, Any]:
+    """Run the campaign on ``pool`` (default serial), write its files into ``out``.
+
+    With ``resume``, continue the interrupted campaign checkpointed in ``out`` (its
+    configuration must be ``config``'s). Returns the summary.
+    """
     out.mkdir(parents=True, exist_ok=True)
     evaluator = Evaluator(config.space, config.controller, config.property)
+    with CampaignDir(out, fingerprint(config), evaluator.tolerance) as folder:
+        return _fuzz(config, out, evaluator, folder, pool or Pool(), resume)
+
+
+def _fuzz(
+    config: FuzzConfig,
+    out: Path,
+    evaluator: Evaluator,
+    folder: CampaignDir,
+    pool: Pool,
+    resume: bool,
+) -> dict[str, Any]:
+    resumed = folder.start(resume)
+    if resumed is not None and config.method not in RESUMABLE:
+        resumed = None  # de and hypothesis run again from the start: the same result
+    spec = EvalSpec(config.space, config.controller, config.property, config.controller_spec)
+    runner = Runner(spec, pool, on_result=folder.write_findings)
     bar = _progress_bar(config.budget)
 
     def progress(outcome: SearchOutcome, budget: int) -> None:
@@ -104,9 +156,14 @@ def fuzz(config: FuzzConfig, out: Path) -> dict[str, Any]:
             bar.refresh()
 
     start = time.perf_counter()
-    outcome = run_falsifier(config.method, evaluator, config.budget, config.seed, progress=progress)
+    already = resumed[0].simulations if resumed else 0
+    outcome = run_falsifier(
+        config.method, evaluator, config.budget, config.seed, progress=progress,
+        runner=runner, checkpoint=folder.save, resume=resumed,
+    )  # fmt: skip
     if bar is not None:
         bar.close()
+    folder.save(outcome, {}, complete=True)
     search_seconds = time.perf_counter() - start
     chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
     files: list[str] = []
@@ -137,9 +194,17 @@ def fuzz(config: FuzzConfig, out: Path) -> dict[str, Any]:
         "best_x": outcome.best_x.tolist() if outcome.best_x is not None else None,
         "first_counterexample_at": outcome.first_counterexample_at,
         "counterexamples": files,
+        "violations": outcome.violations,
         "search_seconds": search_seconds,
-        "simulations_per_second": outcome.simulations / search_seconds if search_seconds else None,
+        "simulations_per_second": (
+            (outcome.simulations - already) / search_seconds if search_seconds else None
+        ),
         "total_seconds": time.perf_counter() - start,
+        "execution": {
+            "executor": pool.choice.describe(),
+            "tasks": runner.tasks_run,
+            "resumed_at": already if resume else None,
+        },
     }
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))

@@ -11,6 +11,16 @@ All are driven by the margin and counted in simulations:
   margins and shrinking of the first failure (deterministic for a seed).
 
 Every falsifier stops at its budget; with ``stop_at_first`` at its first counterexample.
+
+On a :class:`~fovca_verify.search.runner.Runner` with a pool of workers: ``random`` hands out
+tasks of :data:`~fovca_verify.search.runner.TASK_SIZE` simulations whose points the workers
+draw; ``cem`` keeps its Gaussian in the driver and splits each generation into one task per
+worker (ask, then tell); ``de`` farms out each generation's points, chosen by scipy in the
+driver; ``hypothesis`` runs one example at a time in the driver (its engine is sequential).
+Results are folded in simulation-index order, so the outcome does not depend on the pool.
+``random`` and ``cem`` call ``checkpoint(outcome, state)`` after each fold and continue from
+``resume=(outcome, state)``; ``de`` and ``hypothesis`` keep their state inside scipy and
+hypothesis, so a resumed campaign runs them again from the start (same result).
 """
 
 from __future__ import annotations
@@ -19,12 +29,13 @@ import contextlib
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..geometry import Array
-from ..scenarios import rng_for
 from .evaluate import BIG, Evaluator
+from .runner import TASK_SIZE, EvalSpec, Runner, Task, split
 
 
 @dataclass
@@ -41,6 +52,8 @@ class SearchOutcome:
     counterexamples: list[tuple[int, Array, float]] = field(default_factory=list)
     history: list[tuple[int, float]] = field(default_factory=list)
     elapsed: float = 0.0
+    violations: int = 0
+    """Simulations whose margin broke the property (all of them, beyond the cap)."""
 
     def record(self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5) -> None:
         """Fold a batch whose first index is ``self.simulations`` (before this batch)."""
@@ -53,7 +66,9 @@ class SearchOutcome:
                 x[k].copy(),
                 start + k,
             )
-        for offset in np.flatnonzero(margins < -evaluator.tolerance):
+        violated = np.flatnonzero(margins < -evaluator.tolerance)
+        self.violations += len(violated)
+        for offset in violated:
             if self.first_counterexample_at is None:
                 self.first_counterexample_at = start + int(offset)
             if len(self.counterexamples) < cap:
@@ -66,28 +81,84 @@ class SearchOutcome:
     def found(self) -> bool:
         return self.first_counterexample_at is not None
 
+    def to_dict(self) -> dict[str, Any]:
+        """Everything needed to continue the fold (a checkpoint; floats round-trip exactly)."""
+        return {
+            "method": self.method,
+            "seed": self.seed,
+            "simulations": self.simulations,
+            "best_margin": self.best_margin,
+            "best_x": None if self.best_x is None else self.best_x.tolist(),
+            "best_index": self.best_index,
+            "first_counterexample_at": self.first_counterexample_at,
+            "counterexamples": [[i, x.tolist(), m] for i, x, m in self.counterexamples],
+            "history": [list(h) for h in self.history],
+            "violations": self.violations,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SearchOutcome:
+        best_x = data["best_x"]
+        return cls(
+            method=data["method"],
+            seed=data["seed"],
+            simulations=data["simulations"],
+            best_margin=float(data["best_margin"]),
+            best_x=None if best_x is None else np.array(best_x, dtype=np.float64),
+            best_index=data["best_index"],
+            first_counterexample_at=data["first_counterexample_at"],
+            counterexamples=[
+                (int(i), np.array(x, dtype=np.float64), float(m))
+                for i, x, m in data["counterexamples"]
+            ],
+            history=[(int(n), float(m)) for n, m in data["history"]],
+            violations=data["violations"],
+        )
+
 
 Progress = Callable[[SearchOutcome, int], None]
+Checkpoint = Callable[[SearchOutcome, dict[str, Any]], None]
+"""Called after each fold with the outcome and the falsifier state to resume from."""
+Resume = tuple[SearchOutcome, dict[str, Any]]
 
 
 def _noop(outcome: SearchOutcome, budget: int) -> None:
     pass
 
 
+def _no_checkpoint(outcome: SearchOutcome, state: dict[str, Any]) -> None:
+    pass
+
+
+def default_runner(evaluator: Evaluator) -> Runner:
+    """A serial runner on the evaluator's space, controller and property."""
+    return Runner(EvalSpec(evaluator.space, evaluator.controller, evaluator.property))
+
+
 def random_search(
     evaluator: Evaluator,
     budget: int,
     seed: int,
-    batch: int = 256,
+    batch: int = TASK_SIZE,
     stop_at_first: bool = False,
     progress: Progress = _noop,
+    runner: Runner | None = None,
+    checkpoint: Checkpoint = _no_checkpoint,
+    resume: Resume | None = None,
 ) -> SearchOutcome:
-    out = SearchOutcome("random", seed)
-    while out.simulations < budget and not (stop_at_first and out.found):
-        indices = range(out.simulations, min(budget, out.simulations + batch))
-        x = np.array([rng_for(seed, k).random(evaluator.dim) for k in indices])
-        out.record(evaluator, x, evaluator(x))
+    """Uniform points, task ``[k, k + batch)`` drawn by the worker from ``rng_for(seed, i)``."""
+    runner = runner or default_runner(evaluator)
+    out = resume[0] if resume else SearchOutcome("random", seed)
+    tasks = (Task(k, min(budget, k + batch), seed) for k in range(out.simulations, budget, batch))
+    if stop_at_first and out.found:
+        return out
+    for result in runner.run(tasks):
+        evaluator.simulations += len(result.x)
+        out.record(evaluator, result.x, result.margins)
+        checkpoint(out, {})
         progress(out, budget)
+        if stop_at_first and out.found:
+            break
     return out
 
 
@@ -98,20 +169,34 @@ def cross_entropy(
     batch: int = 200,
     stop_at_first: bool = False,
     progress: Progress = _noop,
+    runner: Runner | None = None,
+    checkpoint: Checkpoint = _no_checkpoint,
+    resume: Resume | None = None,
     elite_fraction: float = 0.1,
     smoothing: float = 0.7,
     min_sigma: float = 0.02,
 ) -> SearchOutcome:
-    """The cross-entropy method on the unit cube (points clipped to it)."""
-    out = SearchOutcome("cem", seed)
+    """The cross-entropy method on the unit cube (points clipped to it).
+
+    The Gaussian lives in the driver; each generation is split into one task per worker
+    (the workers draw the normals of their indices) and told back in index order.
+    """
+    runner = runner or default_runner(evaluator)
     batch = min(batch, max(20, budget // 10))  # at least ten generations, even on small budgets
-    mean = np.full(evaluator.dim, 0.5)
-    sigma = np.full(evaluator.dim, 0.35)
+    if resume:
+        out, state = resume[0], resume[1]
+        mean, sigma = np.array(state["mean"]), np.array(state["sigma"])
+    else:
+        out = SearchOutcome("cem", seed)
+        mean = np.full(evaluator.dim, 0.5)
+        sigma = np.full(evaluator.dim, 0.35)
     while out.simulations < budget and not (stop_at_first and out.found):
-        indices = range(out.simulations, min(budget, out.simulations + batch))
-        z = np.array([rng_for(seed, k).standard_normal(evaluator.dim) for k in indices])
-        x = np.clip(mean + sigma * z, 0.0, 1.0)
-        margins = evaluator(x)
+        parts = split(out.simulations, min(budget, out.simulations + batch), runner.workers)
+        tasks = [Task(a, b, seed, "normal", mean, sigma) for a, b in parts]
+        results = list(runner.run(tasks))
+        x = np.concatenate([r.x for r in results])
+        margins = np.concatenate([r.margins for r in results])
+        evaluator.simulations += len(x)
         out.record(evaluator, x, margins)
         elite = x[
             np.argsort(np.minimum(margins, BIG), kind="stable")[
@@ -120,6 +205,7 @@ def cross_entropy(
         ]
         mean = smoothing * elite.mean(axis=0) + (1 - smoothing) * mean
         sigma = np.maximum(smoothing * elite.std(axis=0) + (1 - smoothing) * sigma, min_sigma)
+        checkpoint(out, {"mean": mean.tolist(), "sigma": sigma.tolist()})
         progress(out, budget)
     return out
 
@@ -135,10 +221,15 @@ def differential_evolution(
     batch: int = 0,
     stop_at_first: bool = False,
     progress: Progress = _noop,
+    runner: Runner | None = None,
 ) -> SearchOutcome:
-    """scipy's differential evolution, one vectorised call per generation."""
+    """scipy's differential evolution, one vectorised call per generation.
+
+    scipy chooses each generation's points in the driver; the runner evaluates them.
+    """
     from scipy.optimize import differential_evolution as scipy_de
 
+    runner = runner or default_runner(evaluator)
     out = SearchOutcome("de", seed)
     popsize = max(5, batch // max(evaluator.dim, 1)) if batch else 15
 
@@ -147,7 +238,11 @@ def differential_evolution(
         if out.simulations >= budget or (stop_at_first and out.found):
             raise _BudgetSpentError
         x = x[: budget - out.simulations]
-        margins = evaluator(x)
+        start = out.simulations
+        parts = split(start, start + len(x), runner.workers)
+        tasks = [Task(a, b, seed, "given", points=x[a - start : b - start]) for a, b in parts]
+        margins = np.concatenate([r.margins for r in runner.run(tasks)])
+        evaluator.simulations += len(x)
         out.record(evaluator, x, margins)
         progress(out, budget)
         full = np.full(xt.shape[1] if xt.ndim == 2 else 1, BIG)
@@ -227,6 +322,8 @@ FALSIFIERS: dict[str, Callable[..., SearchOutcome]] = {
     "random": random_search,
 }
 DEFAULT_FALSIFIER = "cem"
+RESUMABLE = ("cem", "random")
+"""Falsifiers that checkpoint their state (the others run again from the start on resume)."""
 
 
 def run_falsifier(
@@ -236,13 +333,21 @@ def run_falsifier(
     seed: int,
     stop_at_first: bool = False,
     progress: Progress = _noop,
+    runner: Runner | None = None,
+    checkpoint: Checkpoint = _no_checkpoint,
+    resume: Resume | None = None,
 ) -> SearchOutcome:
-    """Run a falsifier by name, timing it."""
+    """Run a falsifier by name, timing it (``runner``: how tasks run; see the module doc)."""
     if method not in FALSIFIERS:
         raise ValueError(f"--method {method!r}: choose from {', '.join(FALSIFIERS)}")
+    extra: dict[str, Any] = {}
+    if method in RESUMABLE:
+        extra = {"runner": runner, "checkpoint": checkpoint, "resume": resume}
+    elif method == "de":
+        extra = {"runner": runner}
     start = time.perf_counter()
     outcome = FALSIFIERS[method](
-        evaluator, budget, seed, stop_at_first=stop_at_first, progress=progress
+        evaluator, budget, seed, stop_at_first=stop_at_first, progress=progress, **extra
     )
     outcome.elapsed = time.perf_counter() - start
     return outcome

@@ -26,6 +26,8 @@ from ..params import ParamError, Params, field_names, parse_assignment
 from ..scenarios import Scenario, fig5_encounter
 
 TWO_PI = 2.0 * math.pi
+MAX_FLEET = 1000
+"""Largest swarm (the kernel's work grows as the square of the fleet)."""
 
 
 @dataclass(frozen=True)
@@ -155,9 +157,10 @@ class PairSpace(SearchSpace):
     name = "pair"
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.min_gap <= self.max_gap:
+        if not 0.0 < self.min_gap <= self.max_gap < math.inf:
             raise ParamError(
-                f"--min-gap {self.min_gap!r} / --max-gap {self.max_gap!r}: need 0 < min <= max"
+                f"--min-gap {self.min_gap!r} / --max-gap {self.max_gap!r}: "
+                "need 0 < min <= max, finite"
             )
 
     @property
@@ -225,8 +228,8 @@ class SwarmSpace(SearchSpace):
     name = "swarm"
 
     def __post_init__(self) -> None:
-        if self.fleet < 2:
-            raise ParamError(f"--fleet {self.fleet}: must be >= 2")
+        if not 2 <= self.fleet <= MAX_FLEET:
+            raise ParamError(f"--fleet {self.fleet}: must be between 2 and {MAX_FLEET}")
 
     @property
     def state_labels(self) -> tuple[str, ...]:

@@ -30,3 +30,8 @@ def wrong_shape(q, theta, dest, params):
 def returns_nan(q, theta, dest, params):
     n = len(theta)
     return Commands(np.full(n, np.nan), np.zeros(n), np.full(n, params.v_plus))
+
+
+def returns_inf(q, theta, dest, params):
+    n = len(theta)
+    return Commands(np.zeros(n), np.zeros(n), np.full(n, np.inf))

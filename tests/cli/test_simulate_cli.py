@@ -105,3 +105,6 @@ def test_bench_quick_json(cli):
     assert code == 0
     assert data["kernel_n2_aircraft_steps_per_s"] > 0
     assert data["kernel_n10_aircraft_steps_per_s"] > 0
+    for name in ("serial", "2_workers", "dask_local_2"):
+        assert data[f"campaign_{name}_sims_per_s"] > 0
+        assert data["overhead_per_task_ms"][name] >= 0

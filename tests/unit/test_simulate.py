@@ -57,13 +57,13 @@ def test_contact_stops_the_run():
     assert trace.summary().min_gap < 0
 
 
-def test_nonfinite_commands_are_a_status_not_a_crash():
+def test_nonfinite_commands_are_a_controller_fault_with_the_state():
     def nan_law(q, theta, dest, params):
         cmd = paper_law(q, theta, dest, params)
         return Commands(cmd.u * np.nan, cmd.l, cmd.v)
 
-    trace = simulate(example("head-on"), nan_law)
-    assert trace.status == "nonfinite" and trace.steps_done == 0
+    with pytest.raises(ControllerError, match=r"non-finite u=\[nan, nan\] at q=\[\["):
+        simulate(example("head-on"), nan_law)
 
 
 def test_controller_faults_are_reported_with_the_state():

@@ -1,0 +1,305 @@
+"""The campaign runner: a search cut into tasks, run on any ``concurrent.futures.Executor``.
+
+A :class:`Task` is a run of consecutive simulation indices ``[start, stop)``; its points are a
+pure function of ``(seed, index)`` (drawn inside the worker from :func:`rng_for`) or, for an
+optimiser whose points come from its own state, carried with the task. :func:`evaluate_task`
+is the top-level, picklable function a worker runs: it rebuilds the evaluator and returns the
+margins. The driver folds results strictly in index order (:meth:`Runner.run` yields them so),
+so a campaign's outcome is the same on one process, on ``K`` local processes or on a Dask
+cluster.
+
+Executors (:class:`Pool`): ``serial`` runs tasks in the calling process, ``processes`` a
+``ProcessPoolExecutor`` of ``K`` forked workers, ``dask-local`` a ``distributed.LocalCluster``
+of ``K`` single-threaded worker processes, ``dask`` a running scheduler at ``HOST:PORT``. A pool
+is opened only when a search has more than one task to hand out.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import multiprocessing
+import os
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from contextlib import ExitStack
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..controller import Controller, PaperLaw
+from ..geometry import Array
+from ..scenarios import rng_for
+from .evaluate import Evaluator
+from .spaces import SearchSpace
+
+TASK_SIZE = 500
+"""Simulations per task of a random search (a few hundred: the per-task overhead stays small)."""
+
+
+class ExecutorError(ValueError):
+    """An executor cannot be parsed, started or reached, or lost a worker: one line, exit 2."""
+
+
+@dataclass(frozen=True)
+class EvalSpec:
+    """What a worker needs to evaluate points: space, controller, property (picklable).
+
+    A built-in law travels as itself (a frozen dataclass); any other controller travels as its
+    spec (``{"import": "package.module:name"}``) and is re-imported in the worker.
+    """
+
+    space: SearchSpace
+    controller: Controller
+    property: str
+    controller_spec: dict[str, Any] | None = None
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        if isinstance(self.controller, PaperLaw) or self.controller_spec is None:
+            return (EvalSpec, (self.space, self.controller, self.property, self.controller_spec))
+        return (_rebuild_spec, (self.space, self.property, self.controller_spec))
+
+
+_CONTROLLERS: dict[str, Controller] = {}
+
+
+def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) -> EvalSpec:
+    from ..loading import controller_from_spec
+
+    key = json.dumps(spec, sort_keys=True)
+    if key not in _CONTROLLERS:
+        _CONTROLLERS[key] = controller_from_spec(spec)
+    return EvalSpec(space, _CONTROLLERS[key], property_name, spec)
+
+
+@dataclass(frozen=True)
+class Task:
+    """Simulations ``[start, stop)`` of a search with ``seed``.
+
+    ``draw`` says where the points come from: ``uniform`` (``rng_for(seed, k).random``),
+    ``normal`` (``clip(mean + sigma * rng_for(seed, k).standard_normal)``, cross-entropy) or
+    ``given`` (``points``, chosen by the driver).
+    """
+
+    start: int
+    stop: int
+    seed: int
+    draw: str = "uniform"
+    mean: Array | None = None
+    sigma: Array | None = None
+    points: Array | None = None
+
+    def __len__(self) -> int:
+        return self.stop - self.start
+
+    def draw_points(self, dim: int) -> Array:
+        """The unit-cube points of this task (a pure function of the task)."""
+        indices = range(self.start, self.stop)
+        if self.draw == "uniform":
+            return np.array([rng_for(self.seed, k).random(dim) for k in indices]).reshape(-1, dim)
+        if self.draw == "normal":
+            assert self.mean is not None and self.sigma is not None
+            z = np.array([rng_for(self.seed, k).standard_normal(dim) for k in indices])
+            return np.clip(self.mean + self.sigma * z.reshape(-1, dim), 0.0, 1.0)
+        assert self.points is not None
+        return np.asarray(self.points, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class TaskResult:
+    """The points of a task and their margins."""
+
+    start: int
+    x: Array
+    margins: Array
+
+
+def evaluate_task(spec: EvalSpec, task: Task) -> TaskResult:
+    """Run one task (the function a worker executes)."""
+    evaluator = Evaluator(spec.space, spec.controller, spec.property)
+    x = task.draw_points(spec.space.dim)
+    return TaskResult(task.start, x, evaluator(x) if len(x) else np.zeros(0))
+
+
+@dataclass(frozen=True)
+class ExecutorChoice:
+    """Which executor: ``serial``, ``processes`` (K), ``dask-local`` (K) or ``dask`` (address)."""
+
+    kind: str = "serial"
+    workers: int = 1
+    address: str | None = None
+
+    @classmethod
+    def parse(cls, executor: str | None, workers: int | None) -> ExecutorChoice:
+        """From ``--executor`` and ``--workers`` (default: one local process per CPU)."""
+        if executor is not None and workers is not None:
+            raise ExecutorError("--workers and --executor: give one or the other")
+        if executor is None:
+            k = workers if workers is not None else (os.cpu_count() or 1)
+            if k < 1:
+                raise ExecutorError(f"--workers {k}: must be >= 1")
+            return cls("serial", 1) if k == 1 else cls("processes", k)
+        if executor.startswith("dask-local:"):
+            text = executor.removeprefix("dask-local:")
+            if not text.isdigit() or int(text) < 1:
+                raise ExecutorError(f"--executor {executor!r}: expected dask-local:K with K >= 1")
+            return cls("dask-local", int(text))
+        if executor.startswith("dask://"):
+            host, sep, port = executor.removeprefix("dask://").rpartition(":")
+            if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+                raise ExecutorError(f"--executor {executor!r}: expected dask://HOST:PORT")
+            return cls("dask", 0, f"tcp://{host}:{port}")
+        raise ExecutorError(
+            f"--executor {executor!r}: expected dask-local:K or dask://HOST:PORT "
+            "(or --workers K for local processes)"
+        )
+
+    def describe(self) -> str:
+        if self.kind == "dask":
+            return f"dask {self.address}"
+        return self.kind if self.kind == "serial" else f"{self.kind}:{self.workers}"
+
+
+class Pool:
+    """An executor opened on first need and closed with the pool (a context manager)."""
+
+    def __init__(self, choice: ExecutorChoice | None = None) -> None:
+        self.choice = choice or ExecutorChoice()
+        self._stack = ExitStack()
+        self._executor: Executor | None = None
+        self._workers = self.choice.workers
+
+    @property
+    def parallel(self) -> bool:
+        return self.choice.kind != "serial"
+
+    @property
+    def workers(self) -> int:
+        """Workers that run tasks at once (a remote cluster is asked, connecting to it)."""
+        if self.choice.kind == "dask":
+            self.executor()
+        return max(1, self._workers)
+
+    def executor(self) -> Executor:
+        if self._executor is None:
+            self._executor = self._open()
+        return self._executor
+
+    def _open(self) -> Executor:
+        kind, k = self.choice.kind, self.choice.workers
+        if kind == "processes":
+            context = multiprocessing.get_context("fork")
+            return self._stack.enter_context(ProcessPoolExecutor(k, mp_context=context))
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise ExecutorError(f"--executor {self.choice.describe()}: needs dask.distributed "
+                                "(pip install 'dask[distributed]')") from None  # fmt: skip
+        try:
+            quiet = logging.getLogger("distributed")
+            level = quiet.level
+            quiet.setLevel(logging.ERROR)  # no INFO chatter on stderr, at start or at close
+            self._stack.callback(quiet.setLevel, level)
+            if kind == "dask-local":
+                cluster = LocalCluster(
+                    n_workers=k, threads_per_worker=1, processes=True,
+                    dashboard_address=":0", silence_logs=logging.ERROR,
+                )  # fmt: skip
+                self._stack.callback(cluster.close)
+                client = Client(cluster)
+            else:
+                client = Client(self.choice.address, timeout=10)
+                self._workers = len(client.scheduler_info().get("workers", {}))
+        except (OSError, TimeoutError) as exc:
+            raise ExecutorError(
+                f"--executor {self.choice.describe()}: cannot start or reach the cluster ({exc})"
+            ) from None
+        self._stack.callback(client.close)
+        executor: Executor = client.get_executor(pure=False)
+        return executor
+
+    def close(self) -> None:
+        self._stack.close()
+        self._executor = None
+
+    def __enter__(self) -> Pool:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class Runner:
+    """Runs tasks on a pool and yields their results in task order.
+
+    ``on_result`` sees every result the moment it arrives (before the in-order fold), which is
+    where a campaign writes its raw findings.
+    """
+
+    def __init__(
+        self,
+        spec: EvalSpec,
+        pool: Pool | None = None,
+        on_result: Callable[[TaskResult], None] | None = None,
+    ) -> None:
+        self.spec = spec
+        self.pool = pool or Pool()
+        self.on_result = on_result
+        self.tasks_run = 0
+
+    @property
+    def workers(self) -> int:
+        return self.pool.workers if self.pool.parallel else 1
+
+    def _received(self, result: TaskResult) -> TaskResult:
+        self.tasks_run += 1
+        if self.on_result is not None:
+            self.on_result(result)
+        return result
+
+    def run(self, tasks: Iterable[Task]) -> Iterator[TaskResult]:
+        """Results of ``tasks`` in order; at most ``2 x workers`` tasks are in flight."""
+        tasks = iter(tasks)
+        first = next(tasks, None)
+        if first is None:
+            return
+        second = next(tasks, None)
+        if second is None or not self.pool.parallel:
+            for task in (first, *((second,) if second is not None else ()), *tasks):
+                yield self._received(evaluate_task(self.spec, task))
+            return
+        yield from self._run_parallel(iter((first, second, *tasks)))
+
+    def _run_parallel(self, tasks: Iterator[Task]) -> Iterator[TaskResult]:
+        executor = self.pool.executor()
+        window: deque[Future[TaskResult]] = deque()
+        try:
+            for task in tasks:
+                window.append(executor.submit(evaluate_task, self.spec, task))
+                if len(window) >= 2 * self.workers:
+                    yield self._received(_result(window.popleft()))
+            while window:
+                yield self._received(_result(window.popleft()))
+        finally:
+            for future in window:
+                future.cancel()
+
+
+def _result(future: Future[TaskResult]) -> TaskResult:
+    try:
+        return future.result()
+    except BrokenProcessPool:
+        raise ExecutorError(
+            "a worker process died (out of memory or killed); --resume DIR continues"
+        ) from None
+
+
+def split(start: int, stop: int, parts: int) -> list[tuple[int, int]]:
+    """``[start, stop)`` cut into at most ``parts`` consecutive, nearly equal ranges."""
+    parts = max(1, min(parts, stop - start))
+    edges = np.linspace(start, stop, parts + 1).round().astype(int)
+    return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]

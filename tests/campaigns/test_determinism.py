@@ -1,0 +1,90 @@
+"""A campaign's result does not depend on the executor or the number of workers."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from fovca_verify.controller import PaperLaw
+from fovca_verify.loading import controller_spec
+from fovca_verify.mutants import MUTANTS
+from fovca_verify.search.campaign import TIMING_FIELDS, FuzzConfig, fuzz
+from fovca_verify.search.runner import ExecutorChoice, Pool
+from fovca_verify.search.spaces import PairSpace
+
+pytest.importorskip("distributed")
+
+
+def comparable(folder) -> dict:
+    """summary.json without its timing fields, and every counterexample file (verbatim but
+    for the folder named in its replay command)."""
+    summary = json.loads((folder / "summary.json").read_text())
+    for key in TIMING_FIELDS:
+        summary.pop(key)
+    files = {
+        name: (folder / name).read_bytes().replace(str(folder).encode(), b"DIR")
+        for name in summary["counterexamples"]
+    }
+    return {"summary": summary, "files": files}
+
+
+@pytest.fixture(scope="module")
+def dask_pool():
+    with Pool(ExecutorChoice.parse("dask-local:2", None)) as pool:
+        yield pool
+
+
+@pytest.mark.parametrize(
+    ("method", "mutant", "budget"),
+    [("random", None, 2000), ("cem", "yaw-gain-tenth", 2000), ("de", "coarse-dt", 600)],
+)
+def test_serial_two_processes_and_dask_agree_bit_for_bit(
+    tmp_path, dask_pool, method, mutant, budget
+):
+    law = MUTANTS[mutant].law if mutant else PaperLaw()
+    space = MUTANTS[mutant].space(steps=400) if mutant else PairSpace(steps=400)
+    config = FuzzConfig(
+        space=space,
+        controller=law,
+        controller_spec=controller_spec(law),
+        method=method,
+        budget=budget,
+        seed=3,
+        mutant=mutant,
+        max_reports=1,
+        triage=False,
+    )
+    results = {}
+    for name, pool in [
+        ("serial", Pool()),
+        ("processes:2", Pool(ExecutorChoice("processes", 2))),
+        ("dask-local:2", dask_pool),
+    ]:
+        out = tmp_path / name.replace(":", "-")
+        if pool is dask_pool:
+            summary = fuzz(config, out, pool)
+        else:
+            with pool:
+                summary = fuzz(config, out, pool)
+        assert summary["execution"]["executor"] == name
+        assert summary["simulations"] == budget
+        results[name] = comparable(out)
+    assert results["serial"] == results["processes:2"] == results["dask-local:2"]
+    if mutant:
+        assert results["serial"]["summary"]["counterexamples"], "the mutant should be found"
+
+
+def test_cli_serial_and_dask_local_agree(cli, tmp_path):
+    runs = {}
+    for name, executor in [
+        ("serial", ["--workers", "1"]),
+        ("dask", ["--executor", "dask-local:2"]),
+    ]:
+        code, _, err = cli(
+            "fuzz", "--method", "random", "--budget", 1500, "--steps", 300, "--seed", 7,
+            *executor, "--out", tmp_path / name,
+        )  # fmt: skip
+        assert code == 0, err
+        runs[name] = comparable(tmp_path / name)
+    assert runs["serial"] == runs["dask"]
