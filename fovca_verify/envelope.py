@@ -25,7 +25,7 @@ import json
 import math
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,6 +38,7 @@ from .params import ParamError, Params, field_names, parse_assignment
 from .properties import PROPERTIES
 from .search.evaluate import Evaluator
 from .search.falsifiers import FALSIFIERS, SearchOutcome, run_falsifier
+from .search.runner import Pool
 from .search.spaces import SPACES, SearchSpace, make_space
 
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
@@ -275,6 +276,13 @@ def _search(method: str, evaluator: Evaluator, budget: int, seed: int) -> Search
     return run_falsifier(method, evaluator, budget, seed)
 
 
+def _cell_job(job: tuple[SearchSpace, Controller, str, str, int, int]) -> tuple[float, int]:
+    """One cell, a pure function of its job (picklable: runs on any executor's worker)."""
+    space, controller, property_name, method, budget, seed = job
+    outcome = _search(method, Evaluator(space, controller, property_name), budget, seed)
+    return outcome.best_margin, outcome.simulations
+
+
 def run_envelope(
     x: Axis,
     y: Axis | None = None,
@@ -288,10 +296,14 @@ def run_envelope(
     controller: Controller = PaperLaw(),
     space_options: dict[str, Any] | None = None,
     progress: CellProgress | None = None,
+    pool: Pool | None = None,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
-    ``space`` defaults to ``swarm`` when an axis is ``fleet``, else ``pair``.
+    ``space`` defaults to ``swarm`` when an axis is ``fleet``, else ``pair``. Cells are
+    independent (each a pure function of ``(seed, cell index)``), so on a parallel ``pool``
+    they are handed out whole and folded back in cell order: the map is the same on any
+    executor.
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -322,6 +334,7 @@ def run_envelope(
     options = dict(space_options or {})
     start = time.perf_counter()
     total = margins.size
+    jobs = []
     for iy, yv in enumerate(ys):
         for ix, xv in enumerate(xs):
             index = iy * len(xs) + ix
@@ -332,13 +345,17 @@ def run_envelope(
                 cell = _cell_space(space, base, assignment, options)
             except ParamError as exc:
                 raise EnvelopeError(f"cell {assignment}: {exc}") from None
-            evaluator = Evaluator(cell, controller, property_name)
             seeds[iy, ix] = cell_seed(seed, index)
-            outcome = _search(method, evaluator, budget_per_cell, int(seeds[iy, ix]))
-            margins[iy, ix] = outcome.best_margin
-            sims[iy, ix] = outcome.simulations
-            if progress is not None:
-                progress(index + 1, total)
+            jobs.append((cell, controller, property_name, method, budget_per_cell,
+                         int(seeds[iy, ix])))  # fmt: skip
+    results: Iterable[tuple[float, int]] = map(_cell_job, jobs)
+    if pool is not None and pool.parallel and len(jobs) > 1:
+        results = pool.executor().map(_cell_job, jobs)
+    for index, (margin, count) in enumerate(results):  # in cell order, whatever the executor
+        margins.flat[index] = margin
+        sims.flat[index] = count
+        if progress is not None:
+            progress(index + 1, total)
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,

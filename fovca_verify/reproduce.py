@@ -45,6 +45,7 @@ from .scenarios import (
     ring,
 )
 from .scenarios import above as above_scenario
+from .search.runner import Pool
 from .simulate import Trace, simulate
 
 FIGURES = ("fig3", "fig4", "fig6", "envelopes")
@@ -662,12 +663,14 @@ def reproduce_envelopes(
     params: Params = Params(),
     only: Sequence[str] | None = None,
     show_progress: bool = True,
+    pool: Pool | None = None,
 ) -> EnvelopesResult:
     """The paper's guarantee against its own limits (Props. 1-2, Sec. VI), as envelope maps.
 
     Time step x initial gap, yaw coefficient x initial gap, alpha_s x rho (Prop. 1, with the
     analytic boundary drawn over it; and separation), and a fleet-size sweep. ``grid``
     overrides every map's grid (a 1D sweep uses its first number); ``only`` picks maps by stem.
+    The cells run on ``pool`` (see :func:`~fovca_verify.envelope.run_envelope`).
     """
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
@@ -684,7 +687,7 @@ def reproduce_envelopes(
         try:
             result = run_envelope(x, y, cells, property_name=spec.property_name,
                                   budget_per_cell=budget_per_cell, seed=seed, base=params,
-                                  progress=update)  # fmt: skip
+                                  progress=update, pool=pool)  # fmt: skip
         finally:
             if close is not None:
                 close()

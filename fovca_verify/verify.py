@@ -24,7 +24,7 @@ from .search.runner import Pool
 from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 
 KERNEL_BUDGET = 50_000
-"""Default simulations per ``pair`` campaign for the built-in laws (about 2 minutes in all on 2 cores)."""
+"""Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores)."""
 ENGINE_BUDGET = 60
 """Default for other controllers, which run on the (much slower) generic engine."""
 SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}

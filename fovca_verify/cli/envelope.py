@@ -16,7 +16,16 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
-from .common import InputError, add_param_option, load_controller, print_json, resolve_params, seed
+from .common import (
+    InputError,
+    add_executor_options,
+    add_param_option,
+    load_controller,
+    make_pool,
+    print_json,
+    resolve_params,
+    seed,
+)
 from .fuzz import writable_dir
 
 NAME = "envelope"
@@ -49,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="paper (default) or baseline2d; others run on the slow engine",
     )
     add_param_option(parser)
+    add_executor_options(parser)
     parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
     parser.add_argument("--json", action="store_true", help="print envelope.json")
 
@@ -65,13 +75,16 @@ def run(args: argparse.Namespace) -> int:
         y = parse_axis(args.y, "--y", base) if args.y else None
         grid = parse_grid(args.grid, two_d=y is not None)
         out = writable_dir(args.out)
+        pool = make_pool(args)
         update, close = progress_bar(grid[0] * grid[1])
         try:
-            result = run_envelope(
-                x, y, grid, space=args.space, property_name=args.property, method=args.method,
-                budget_per_cell=args.budget_per_cell, seed=args.seed, base=base,
-                controller=controller, space_options={"steps": args.steps}, progress=update,
-            )  # fmt: skip
+            with pool:
+                result = run_envelope(
+                    x, y, grid, space=args.space, property_name=args.property,
+                    method=args.method, budget_per_cell=args.budget_per_cell, seed=args.seed,
+                    base=base, controller=controller, space_options={"steps": args.steps},
+                    progress=update, pool=pool,
+                )  # fmt: skip
         finally:
             close()
     except EnvelopeError as exc:

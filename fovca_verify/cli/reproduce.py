@@ -12,7 +12,7 @@ from ..reproduce import (
     reproduce_fig4,
     reproduce_fig6,
 )
-from .common import InputError, print_json, seed
+from .common import InputError, add_executor_options, make_pool, print_json, seed
 from .fuzz import writable_dir
 
 NAME = "reproduce"
@@ -34,6 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--budget-per-cell", type=int, default=200, help="envelopes: simulations per cell"
     )
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
+    add_executor_options(parser)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,9 +80,9 @@ def run(args: argparse.Namespace) -> int:
             ]
             _say(figure, r6.files["claims"], lines, args.json)
         else:
-            re = reproduce_envelopes(
-                folder, grid=grid, budget_per_cell=args.budget_per_cell, seed=args.seed
-            )
+            with make_pool(args) as pool:
+                re = reproduce_envelopes(folder, grid=grid, budget_per_cell=args.budget_per_cell,
+                                         seed=args.seed, pool=pool)  # fmt: skip
             summaries[figure] = re.to_dict()
             lines = []
             for stem, m in re.maps.items():

@@ -88,3 +88,31 @@ def test_cli_serial_and_dask_local_agree(cli, tmp_path):
         assert code == 0, err
         runs[name] = comparable(tmp_path / name)
     assert runs["serial"] == runs["dask"]
+
+
+def test_envelope_cells_are_the_same_on_two_processes():
+    from fovca_verify.envelope import parse_axis, run_envelope
+    from fovca_verify.params import Params
+    from fovca_verify.search.runner import ExecutorChoice, Pool
+
+    x = parse_axis("dt=0.6:1.0", "--x", Params())
+    y = parse_axis("min-gap=0.25:1.0", "--y", Params())
+    serial = run_envelope(x, y, (3, 2), budget_per_cell=120, space_options={"steps": 400})
+    with Pool(ExecutorChoice.parse(None, 2)) as pool:
+        parallel = run_envelope(x, y, (3, 2), budget_per_cell=120, space_options={"steps": 400},
+                                pool=pool)  # fmt: skip
+    assert serial.margins.tolist() == parallel.margins.tolist()
+    assert serial.simulations.tolist() == parallel.simulations.tolist()
+    assert (serial.margins < 0).any()  # the map crosses zero: the comparison means something
+
+
+def test_envelope_and_reproduce_take_workers(cli, tmp_path):
+    argv = ["--x", "dt=0.5:1", "--grid", "3", "--budget-per-cell", "20", "--json"]
+    one = cli("envelope", *argv, "--workers", "1", "--out", tmp_path / "one")
+    two = cli("envelope", *argv, "--workers", "2", "--out", tmp_path / "two")
+    assert one[0] == two[0] and one[0] in (0, 1)
+    first, second = json.loads(one[1]), json.loads(two[1])
+    for key in ("margins", "simulations"):
+        assert first[key] == second[key]
+    code, _, err = cli("reproduce", "envelopes", "--workers", "0", "--out", tmp_path / "bad")
+    assert code == 2 and "--workers 0" in err
