@@ -64,13 +64,33 @@ def _budget(config: VerifyConfig, space: SearchSpace) -> int:
     return max(10, int(config.pair_budget * SPACE_SHARE[space.name]))
 
 
+def _finished_summary(folder: Path) -> dict[str, Any] | None:
+    """The summary of a campaign that ran to its end in ``folder`` (None if it did not)."""
+    from .search.checkpoint import CHECKPOINT
+
+    try:
+        checkpoint = json.loads((folder / CHECKPOINT).read_text())
+        summary: dict[str, Any] = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    return summary if isinstance(checkpoint, dict) and checkpoint.get("complete") else None
+
+
 def run_verify(
-    config: VerifyConfig, out: Path, progress: Any = None, pool: Pool | None = None
+    config: VerifyConfig,
+    out: Path,
+    progress: Any = None,
+    pool: Pool | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
     """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``.
 
     The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.search.runner`).
+    With ``resume``, a campaign that finished in ``out`` is read back, an interrupted one is
+    continued from its checkpoint, and the others run; the ledger and Fig. 6 (seconds) run
+    again. The result is the one an uninterrupted run gives.
     """
+    from .search.checkpoint import CHECKPOINT
     from .symbolic import any_refuted, ledger
 
     out.mkdir(parents=True, exist_ok=True)
@@ -83,7 +103,8 @@ def run_verify(
         for prop in config.properties:
             tick = time.perf_counter()
             folder = out / "campaigns" / f"{space.name}-{prop}"
-            summary = fuzz(
+            finished = _finished_summary(folder) if resume else None
+            summary = finished or fuzz(
                 FuzzConfig(
                     space=space,
                     controller=config.controller,
@@ -96,6 +117,7 @@ def run_verify(
                 ),
                 folder,
                 pool,
+                resume=resume and (folder / CHECKPOINT).exists(),
             )
             summary["folder"] = str(folder.relative_to(out))
             campaigns.append(summary)

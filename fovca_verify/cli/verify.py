@@ -23,18 +23,18 @@ from .common import (
     resolve_params,
     seed,
 )
-from .fuzz import writable_dir
+from .fuzz import output_dir, writable_dir
 
 NAME = "verify"
 HELP = "the main job: the proof ledger, then every property in every space; one report"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", metavar="DIR", help="report directory (default ./fovca-report)")
     parser.add_argument(
-        "--out",
-        default="fovca-report",
+        "--resume",
         metavar="DIR",
-        help="report directory (default ./fovca-report)",
+        help="continue an interrupted verify in DIR (repeat its options; --out is DIR)",
     )
     parser.add_argument(
         "--budget",
@@ -75,7 +75,7 @@ def run(args: argparse.Namespace) -> int:
         controller, None if args.controller in BUILTIN_CONTROLLERS else args.controller
     )
     pool = make_pool(args)
-    out = writable_dir(args.out)
+    out = writable_dir(output_dir(args) if args.resume or args.out else "fovca-report")
     config = VerifyConfig(
         controller=controller,
         controller_spec=spec,
@@ -106,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
             flush=True,
         )
     with pool:
-        result = run_verify(config, out, progress, pool)
+        result = run_verify(config, out, progress, pool, resume=args.resume is not None)
     if args.json:
         print_json(result)
     else:

@@ -92,3 +92,37 @@ def test_a_live_lock_refuses_and_a_stale_lock_is_taken_over(cli, tmp_path):
     assert code == 0, err
     assert not (tmp_path / ".lock").exists()
     assert os.path.exists(tmp_path / "summary.json")
+
+
+def _verify_result(folder) -> dict:
+    """verify.json without what depends on the clock or on which run did the work."""
+    result = json.loads((folder / "verify.json").read_text())
+    for key in ("timings_s", "total_s"):
+        result.pop(key)
+    for campaign in result["campaigns"]:
+        for key in TIMING_FIELDS:
+            campaign.pop(key, None)
+    return result
+
+
+def test_verify_resumes_after_kill_9(cli, tmp_path):
+    argv = ["verify", "--budget", 4000, "--no-figures", "--space", "pair", "--seed", 2]
+    killed = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
+    process = subprocess.Popen([*cmd, "--out", str(killed)], stdout=subprocess.DEVNULL)
+    first = killed / "campaigns" / "pair-separation" / "summary.json"
+    second = killed / "campaigns" / "pair-blind-approach" / "checkpoint.json"
+    deadline = time.monotonic() + 120
+    while not (first.exists() and second.exists()) and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert process.returncode == -signal.SIGKILL, "verify finished before it could be killed"
+    assert not (killed / "verify.json").exists()
+    code, _, err = cli(*argv, "--resume", killed, "--workers", 1)
+    assert code == 0, err
+    code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
+    assert code == 0, err
+    assert _verify_result(killed) == _verify_result(tmp_path / "straight")
+    assert (killed / "report.html").exists()
