@@ -52,20 +52,13 @@ def run(args: argparse.Namespace) -> int:
     safe = True
     for figure in wanted:
         folder = out / figure if args.figure == "all" else out
-        if figure == "fig3":
-            r3 = reproduce_fig3(folder)
-            safe &= r3.safe
-            summaries[figure] = r3.to_dict()
+        if figure in ("fig3", "fig4"):
+            trajectories = (reproduce_fig3 if figure == "fig3" else reproduce_fig4)(folder)
+            safe &= trajectories.safe
+            summaries[figure] = trajectories.to_dict()
             lines = [f"  {row.encounter:10s} {row.law:10s} min distance {row.min_distance:.3f}"
-                     f"  RMS u {row.rms_turn_rate:.4f}" for row in r3.rows]  # fmt: skip
-            _say(figure, r3.files["claims"], lines, args.json)
-        elif figure == "fig4":
-            r4 = reproduce_fig4(folder)
-            safe &= r4.safe
-            summaries[figure] = r4.to_dict()
-            lines = [f"  {row.encounter:10s} {row.law:10s} min distance {row.min_distance:.3f}"
-                     f"  RMS u {row.rms_turn_rate:.4f}" for row in r4.rows]  # fmt: skip
-            _say(figure, r4.files["claims"], lines, args.json)
+                     f"  RMS u {row.rms_turn_rate:.4f}" for row in trajectories.rows]  # fmt: skip
+            _say(figure, trajectories.files["claims"], lines, args.json)
         elif figure == "fig6":
             r6 = reproduce_fig6(folder, runs=args.runs, seed=args.seed)
             safe &= r6.safe
