@@ -4,10 +4,10 @@ Figures are aircraft-steps per second (one aircraft advanced by one time step). 
 is single-threaded, so its figures are per core. Compilation (or loading numba's on-disk
 cache) is timed separately and excluded from the throughput.
 
-Campaign throughput is simulations per second of a ``random`` campaign on the pair space,
-serial, on 2 local processes and on a local Dask cluster of 2 workers; starting the pool is
-timed separately (``campaign_startup_s``). The overhead per task is the round trip of an
-empty task through each executor.
+Campaign throughput is simulations per second of a ``random`` and of a ``hypothesis`` campaign
+on the pair space, serial, on 2 local processes and on a local Dask cluster of 2 workers;
+starting the pool is timed separately (``campaign_startup_s``). The overhead per task is the
+round trip of an empty task through each executor.
 """
 
 from __future__ import annotations
@@ -56,8 +56,16 @@ CAMPAIGN_EXECUTORS = {
 }
 
 
+CAMPAIGN_METHODS: dict[str, tuple[Callable[..., Any], int]] = {
+    "random": (random_search, 1),
+    "hypothesis": (hypothesis_search, 5),  # its engine costs about a simulation per point
+}
+"""Falsifiers timed per executor, with the share of the campaign budget each is given."""
+
+
 def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
-    """Simulations/s of one ``random`` campaign per executor, and the overhead per task."""
+    """Simulations/s of a ``random`` and a ``hypothesis`` campaign per executor; the overhead
+    per task."""
     space = PairSpace(steps=steps)
     spec = EvalSpec(space, paper_law, "separation")
     rates, startup, overhead = {}, {}, {}
@@ -71,21 +79,24 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
             tick = time.perf_counter()
             list(runner.run(empty))
             overhead[name] = (time.perf_counter() - tick) / len(empty) * 1e3
-            evaluator = Evaluator(space, paper_law, "separation")
-            tick = time.perf_counter()
-            random_search(evaluator, simulations, 0, runner=runner)
-            elapsed = time.perf_counter() - tick
-            rates[name] = simulations / elapsed
-    return {
-        **{f"campaign_{name}_sims_per_s": rate for name, rate in rates.items()},
-        "campaign_speedup_over_serial": {
-            name: rate / rates["serial"] for name, rate in rates.items() if name != "serial"
-        },
-        "overhead_per_task_ms": overhead,
-        "campaign_startup_s": startup,
-        "campaign_workload": f"random search, {simulations} pair encounters x {steps} steps, "
-        f"tasks of {TASK_SIZE}",
-    }
+            for method, (search, share) in CAMPAIGN_METHODS.items():
+                evaluator = Evaluator(space, paper_law, "separation")
+                tick = time.perf_counter()
+                search(evaluator, simulations // share, 0, runner=runner)
+                rates[method, name] = simulations // share / (time.perf_counter() - tick)
+    result: dict[str, Any] = {}
+    for method, (_, share) in CAMPAIGN_METHODS.items():
+        prefix = "campaign" if method == "random" else f"campaign_{method}"
+        serial = rates[method, "serial"]
+        result |= {f"{prefix}_{name}_sims_per_s": rates[method, name] for name in startup}
+        result[f"{prefix}_speedup_over_serial"] = {
+            name: rates[method, name] / serial for name in startup if name != "serial"
+        }
+        result[f"{prefix}_workload"] = (
+            f"{method} search, {simulations // share} pair encounters x {steps} steps, "
+            f"tasks of {TASK_SIZE}"
+        )
+    return {**result, "overhead_per_task_ms": overhead, "campaign_startup_s": startup}
 
 
 def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:

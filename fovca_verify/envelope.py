@@ -25,7 +25,7 @@ import json
 import math
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -34,8 +34,10 @@ import numpy as np
 
 from .controller import Controller, PaperLaw
 from .files import atomic_write_text
+from .loading import ControllerLoadError, controller_spec
 from .params import ParamError, Params, field_names, parse_assignment
 from .properties import PROPERTIES
+from .search.checkpoint import CellJournal
 from .search.evaluate import Evaluator
 from .search.falsifiers import FALSIFIERS, SearchOutcome, run_falsifier
 from .search.runner import Pool
@@ -283,6 +285,14 @@ def _cell_job(job: tuple[SearchSpace, Controller, str, str, int, int]) -> tuple[
     return outcome.best_margin, outcome.simulations
 
 
+def _controller_key(controller: Controller) -> Any:
+    """What identifies the controller in a journal (its spec, else its repr)."""
+    try:
+        return controller_spec(controller)
+    except ControllerLoadError:
+        return repr(controller)
+
+
 def run_envelope(
     x: Axis,
     y: Axis | None = None,
@@ -297,13 +307,15 @@ def run_envelope(
     space_options: dict[str, Any] | None = None,
     progress: CellProgress | None = None,
     pool: Pool | None = None,
+    journal: CellJournal | None = None,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
     ``space`` defaults to ``swarm`` when an axis is ``fleet``, else ``pair``. Cells are
     independent (each a pure function of ``(seed, cell index)``), so on a parallel ``pool``
     they are handed out whole and folded back in cell order: the map is the same on any
-    executor.
+    executor. With a ``journal``, finished cells are recorded as they arrive and, when it
+    resumes, taken from it instead of being run again.
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -348,14 +360,31 @@ def run_envelope(
             seeds[iy, ix] = cell_seed(seed, index)
             jobs.append((cell, controller, property_name, method, budget_per_cell,
                          int(seeds[iy, ix])))  # fmt: skip
-    results: Iterable[tuple[float, int]] = map(_cell_job, jobs)
-    if pool is not None and pool.parallel and len(jobs) > 1:
-        results = pool.executor().map(_cell_job, jobs)
-    for index, (margin, count) in enumerate(results):  # in cell order, whatever the executor
+    done: dict[int, list[Any]] = {}
+    if journal is not None:
+        done = journal.start({
+            "job": "envelope", "x": x.text, "y": y.text if y else None, "grid": list(grid),
+            "space": space, "property": property_name, "method": method,
+            "budget_per_cell": budget_per_cell, "seed": seed, "params": base.to_dict(),
+            "controller": _controller_key(controller), "space_options": options,
+        })  # fmt: skip
+    todo = [job for index, job in enumerate(jobs) if index not in done]
+    results: Iterator[tuple[float, int]] = map(_cell_job, todo)
+    if pool is not None and pool.parallel and len(todo) > 1:
+        results = pool.executor().map(_cell_job, todo)
+    for index in range(total):  # in cell order, whatever the executor
+        if index in done:
+            margin, count = done[index]
+        else:
+            margin, count = next(results)
+            if journal is not None:
+                journal.record(index, [margin, count])
         margins.flat[index] = margin
         sims.flat[index] = count
         if progress is not None:
             progress(index + 1, total)
+    if journal is not None:
+        journal.save(complete=True)
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,

@@ -45,6 +45,7 @@ from .scenarios import (
     ring,
 )
 from .scenarios import above as above_scenario
+from .search.checkpoint import CellJournal, DirLock
 from .search.runner import Pool
 from .simulate import Trace, simulate
 
@@ -664,45 +665,50 @@ def reproduce_envelopes(
     only: Sequence[str] | None = None,
     show_progress: bool = True,
     pool: Pool | None = None,
+    resume: bool = False,
 ) -> EnvelopesResult:
     """The paper's guarantee against its own limits (Props. 1-2, Sec. VI), as envelope maps.
 
     Time step x initial gap, yaw coefficient x initial gap, alpha_s x rho (Prop. 1, with the
     analytic boundary drawn over it; and separation), and a fleet-size sweep. ``grid``
     overrides every map's grid (a 1D sweep uses its first number); ``only`` picks maps by stem.
-    The cells run on ``pool`` (see :func:`~fovca_verify.envelope.run_envelope`).
+    The cells run on ``pool`` (see :func:`~fovca_verify.envelope.run_envelope`); ``out`` is
+    locked while they run, each map journals its finished cells (``<stem>.cells.json``), and
+    ``resume`` takes those instead of running them again.
     """
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
-    maps: dict[str, EnvelopeResult] = {}
-    summary_lines = ["# The guarantee against its limits: envelope maps", ""]
-    for spec in ENVELOPES:
-        if only is not None and spec.stem not in only:
-            continue
-        x: Axis = parse_axis(spec.x, "--x", params)
-        y = parse_axis(spec.y, "--y", params) if spec.y else None
-        g = grid if grid is not None else spec.grid
-        cells = (g[0], g[1] if y is not None else 1)
-        update, close = progress_bar(cells[0] * cells[1]) if show_progress else (None, None)
-        try:
-            result = run_envelope(x, y, cells, property_name=spec.property_name,
-                                  budget_per_cell=budget_per_cell, seed=seed, base=params,
-                                  progress=update, pool=pool)  # fmt: skip
-        finally:
-            if close is not None:
-                close()
-        write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
-        maps[spec.stem] = result
-        d = result.to_dict()
-        summary_lines += [
-            f"## {spec.title}",
-            "",
-            f"`{spec.stem}.png`: {d['cells_violated']} of {d['cells']} cells violated, worst "
-            f"margin {d['worst_margin']:.4g}; details in `{spec.stem}.md`.",
-            "",
-        ]
-    files = {"summary_md": str(out / "envelopes.md"), "json": str(out / "summary.json")}
-    result_all = EnvelopesResult(maps, time.perf_counter() - start, files)
-    atomic_write_text(Path(files["summary_md"]), "\n".join(summary_lines))
-    _write_json(Path(files["json"]), result_all.to_dict())
-    return result_all
+    with DirLock(out):
+        maps: dict[str, EnvelopeResult] = {}
+        summary_lines = ["# The guarantee against its limits: envelope maps", ""]
+        for spec in ENVELOPES:
+            if only is not None and spec.stem not in only:
+                continue
+            x: Axis = parse_axis(spec.x, "--x", params)
+            y = parse_axis(spec.y, "--y", params) if spec.y else None
+            g = grid if grid is not None else spec.grid
+            cells = (g[0], g[1] if y is not None else 1)
+            update, close = progress_bar(cells[0] * cells[1]) if show_progress else (None, None)
+            try:
+                result = run_envelope(x, y, cells, property_name=spec.property_name,
+                                      budget_per_cell=budget_per_cell, seed=seed, base=params,
+                                      progress=update, pool=pool,
+                                      journal=CellJournal(out, spec.stem, resume))  # fmt: skip
+            finally:
+                if close is not None:
+                    close()
+            write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
+            maps[spec.stem] = result
+            d = result.to_dict()
+            summary_lines += [
+                f"## {spec.title}",
+                "",
+                f"`{spec.stem}.png`: {d['cells_violated']} of {d['cells']} cells violated, worst "
+                f"margin {d['worst_margin']:.4g}; details in `{spec.stem}.md`.",
+                "",
+            ]
+        files = {"summary_md": str(out / "envelopes.md"), "json": str(out / "summary.json")}
+        result_all = EnvelopesResult(maps, time.perf_counter() - start, files)
+        atomic_write_text(Path(files["summary_md"]), "\n".join(summary_lines))
+        _write_json(Path(files["json"]), result_all.to_dict())
+        return result_all

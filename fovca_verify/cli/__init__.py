@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
-from collections.abc import Sequence
+import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from types import FrameType
 from typing import NoReturn
 
 from ..loading import ControllerLoadError
@@ -46,11 +50,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so that locks are released and no file is left
+    half-written. Not an ``Exception``: nothing on the way may mistake it for a failure."""
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    raise Terminated
+
+
+@contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """While a command runs, SIGTERM unwinds it like Ctrl-C (the old handler is restored)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        code: int = args.run(args)
+        with _sigterm_unwinds():
+            code: int = args.run(args)
     except (
         InputError,
         ParamError,
@@ -63,7 +90,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ) as exc:
         sys.stderr.write(f"fovca {args.command}: error: {one_line(str(exc))}\n")
         return 2
-    except KeyboardInterrupt:
-        sys.stderr.write(f"fovca {args.command}: interrupted\n")
-        return 130
+    except (KeyboardInterrupt, Terminated) as exc:
+        what = "terminated" if isinstance(exc, Terminated) else "interrupted"
+        again = "; --resume DIR continues it" if hasattr(args, "resume") else ""
+        sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
+        return 143 if isinstance(exc, Terminated) else 130
     return code

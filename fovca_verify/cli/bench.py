@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..bench import run_benchmarks
-from .common import InputError, print_json
+from .common import count, print_json
 
 NAME = "bench"
 HELP = "measure throughput: kernel (N=2, N=10), hypothesis, campaigns on 1/2 workers and Dask"
@@ -14,15 +14,15 @@ HELP = "measure throughput: kernel (N=2, N=10), hypothesis, campaigns on 1/2 wor
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     parser.add_argument("--quick", action="store_true", help="a small workload (a smoke test)")
-    parser.add_argument("--repeats", type=int, default=3, help="best of this many runs (default 3)")
+    parser.add_argument(
+        "--repeats", type=count(100), default=3, help="best of this many runs (default 3)"
+    )
     parser.add_argument(
         "--no-campaigns", action="store_true", help="skip the campaign (executor) figures"
     )
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.repeats < 1:
-        raise InputError(f"--repeats {args.repeats}: must be >= 1")
     result = run_benchmarks(quick=args.quick, repeats=args.repeats, campaigns=not args.no_campaigns)
     if args.json:
         print_json(result)
@@ -39,12 +39,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"{label:12s} {result[key]:.3e} {unit:16s} ({result['workloads'][workload]})")
     print(f"kernel/reference {result['kernel_speedup_over_reference']:.0f}x (same run)")
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")
-    if "campaign_serial_sims_per_s" in result:
-        print(f"campaigns    ({result['campaign_workload']})")
+    for prefix in ("campaign", "campaign_hypothesis"):
+        if f"{prefix}_serial_sims_per_s" not in result:
+            continue
+        print(f"campaigns    ({result[f'{prefix}_workload']})")
         for name in ("serial", "2_workers", "dask_local_2"):
-            speedup = result["campaign_speedup_over_serial"].get(name, 1.0)
+            speedup = result[f"{prefix}_speedup_over_serial"].get(name, 1.0)
             print(
-                f"  {name:12s} {result[f'campaign_{name}_sims_per_s']:8.0f} simulations/s "
+                f"  {name:12s} {result[f'{prefix}_{name}_sims_per_s']:8.0f} simulations/s "
                 f"({speedup:.2f}x serial), {result['overhead_per_task_ms'][name]:.2f} ms/task, "
                 f"start {result['campaign_startup_s'][name]:.1f} s"
             )

@@ -5,14 +5,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from collections.abc import Callable
 from typing import Any
 
 from ..loading import load_controller
 from ..params import Params, params_with
 from ..search.runner import ExecutorChoice, Pool
 
-__all__ = ["InputError", "add_controller_option", "add_executor_options", "add_param_option",
-           "load_controller", "make_pool", "print_json", "resolve_params", "seed"]  # fmt: skip
+__all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "InputError", "add_controller_option",
+           "add_executor_options", "add_param_option", "count", "load_controller", "make_pool",
+           "print_json", "resolve_params", "seed"]  # fmt: skip
 
 
 class InputError(ValueError):
@@ -49,6 +51,31 @@ def seed(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"invalid seed {value}: must be >= 0")
     return value
+
+
+MAX_BUDGET = 10**12
+"""Simulations one search may be given (years on one core; a bigger study is several seeds)."""
+MAX_STEPS = 10**6
+"""Steps per simulation (14 hours of flight at the paper's dt; a trace is kept per finding)."""
+MAX_RUNS = 10**6
+"""Fig. 6 encounters (held in memory at once)."""
+
+
+def count(limit: int) -> Callable[[str], int]:
+    """An argparse type: a whole number in ``[1, limit]``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"{value}: must be >= 1")
+        if value > limit:
+            raise argparse.ArgumentTypeError(f"{value}: must be <= {limit:.0e}")
+        return value
+
+    return parse
 
 
 def add_executor_options(parser: argparse.ArgumentParser) -> None:

@@ -14,19 +14,23 @@ from ..envelope import (
 )
 from ..params import Params
 from ..properties import PROPERTIES
+from ..search.checkpoint import CellJournal, DirLock, require_journals
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
 from .common import (
+    MAX_BUDGET,
+    MAX_STEPS,
     InputError,
     add_executor_options,
     add_param_option,
+    count,
     load_controller,
     make_pool,
     print_json,
     resolve_params,
     seed,
 )
-from .fuzz import writable_dir
+from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "envelope"
 HELP = "map the worst margin found over one or two parameters; heatmap with the zero contour"
@@ -45,11 +49,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--property", default="separation", choices=list(PROPERTIES))
     parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
-    parser.add_argument("--budget-per-cell", type=int, default=200,
+    parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), default=200,
                         help="simulations per cell (default 200)")  # fmt: skip
     parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument(
-        "--steps", type=int, help="steps per simulation at dt = 0.05 (space default)"
+        "--steps", type=count(MAX_STEPS), help="steps per simulation at dt = 0.05 (space default)"
     )
     parser.add_argument(
         "--controller",
@@ -59,37 +63,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_param_option(parser)
     add_executor_options(parser)
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
+    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    add_resume_option(parser, "envelope")
     parser.add_argument("--json", action="store_true", help="print envelope.json")
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.budget_per_cell < 1:
-        raise InputError(f"--budget-per-cell {args.budget_per_cell}: must be >= 1")
-    if args.steps is not None and args.steps < 1:
-        raise InputError(f"--steps {args.steps}: must be >= 1")
     base = resolve_params(Params(), args.param)
     controller = load_controller(args.controller)
     try:
         x = parse_axis(args.x, "--x", base)
         y = parse_axis(args.y, "--y", base) if args.y else None
         grid = parse_grid(args.grid, two_d=y is not None)
-        out = writable_dir(args.out)
+        out = writable_dir(output_dir(args))
+        if args.resume is not None:
+            require_journals(out, ["envelope"])
         pool = make_pool(args)
         update, close = progress_bar(grid[0] * grid[1])
         try:
-            with pool:
+            with pool, DirLock(out):
                 result = run_envelope(
                     x, y, grid, space=args.space, property_name=args.property,
                     method=args.method, budget_per_cell=args.budget_per_cell, seed=args.seed,
                     base=base, controller=controller, space_options={"steps": args.steps},
                     progress=update, pool=pool,
+                    journal=CellJournal(out, "envelope", resume=args.resume is not None),
                 )  # fmt: skip
+                write_envelope(result, out, "envelope")
         finally:
             close()
     except EnvelopeError as exc:
         raise InputError(str(exc)) from None
-    write_envelope(result, out, "envelope")
     d = result.to_dict()
     if args.json:
         print_json(d)

@@ -15,9 +15,12 @@ from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, make_space
 from ..triage import fmt_margin
 from .common import (
+    MAX_BUDGET,
+    MAX_STEPS,
     InputError,
     add_executor_options,
     add_param_option,
+    count,
     load_controller,
     make_pool,
     print_json,
@@ -33,7 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--property", default="separation", choices=list(PROPERTIES))
     parser.add_argument("--space", default="pair", choices=list(SPACES))
     parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
-    parser.add_argument("--budget", type=int, default=10_000, help="simulations (default 10000)")
+    parser.add_argument(
+        "--budget", type=count(MAX_BUDGET), default=10_000, help="simulations (default 10000)"
+    )
     parser.add_argument("--seed", type=seed, default=0)
     parser.add_argument("--min-gap", type=float, help="pair: smallest initial gap (default 2)")
     parser.add_argument("--max-gap", type=float, help="pair: largest initial gap (default 20)")
@@ -43,7 +48,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="swarm: every aircraft bound for one point",
     )
-    parser.add_argument("--steps", type=int, help="steps per simulation (space default)")
+    parser.add_argument(
+        "--steps", type=count(MAX_STEPS), help="steps per simulation (space default)"
+    )
     who = parser.add_mutually_exclusive_group()
     who.add_argument(
         "--controller",
@@ -60,16 +67,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=LO:HI",
         help="also search a parameter over [LO, HI]; repeatable",
     )
-    parser.add_argument("--max-reports", type=int, default=3, help="findings written (default 3)")
+    parser.add_argument(
+        "--max-reports", type=count(1000), default=3, help="findings written (default 3)"
+    )
     parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
     parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    add_resume_option(parser, "campaign")
+    add_executor_options(parser)
+    parser.add_argument("--json", action="store_true", help="print summary.json")
+
+
+def add_resume_option(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument(
         "--resume",
         metavar="DIR",
-        help="continue the interrupted campaign in DIR (repeat its options; --out is DIR)",
+        help=f"continue the interrupted {what} in DIR (repeat its options; --out is DIR)",
     )
-    add_executor_options(parser)
-    parser.add_argument("--json", action="store_true", help="print summary.json")
 
 
 def writable_dir(path: str) -> Path:
@@ -99,11 +112,6 @@ def output_dir(args: argparse.Namespace) -> str:
 
 def run(args: argparse.Namespace) -> int:
     out_path = output_dir(args)
-    for name in ("budget", "max_reports"):
-        if getattr(args, name) < 1:
-            raise InputError(f"--{name.replace('_', '-')} {getattr(args, name)}: must be >= 1")
-    if args.steps is not None and args.steps < 1:
-        raise InputError(f"--steps {args.steps}: must be >= 1")
     mutant = MUTANTS[args.mutant] if args.mutant else None
     base = resolve_params(mutant.params() if mutant else Params(), args.param)
     controller = mutant.law if mutant else load_controller(args.controller)

@@ -7,7 +7,7 @@ import argparse
 from ..mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
 from ..selftest import mutant_table, table_markdown
-from .common import InputError, print_json
+from .common import MAX_BUDGET, InputError, count, print_json
 
 NAME = "mutants"
 HELP = "self-test: median simulations to kill each planted fault, per falsifier"
@@ -20,8 +20,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="comma-separated falsifiers (default: all)",
     )
     parser.add_argument("--mutants", default=",".join(MUTANTS), help="comma-separated names")
-    parser.add_argument("--runs", type=int, default=5, help="seeds per cell (default 5)")
-    parser.add_argument("--budget", type=int, default=20_000, help="simulations per search")
+    parser.add_argument("--runs", type=count(1000), default=5, help="seeds per cell (default 5)")
+    parser.add_argument(
+        "--budget", type=count(MAX_BUDGET), default=20_000, help="simulations per search"
+    )
     parser.add_argument("--json", action="store_true")
 
 
@@ -34,8 +36,6 @@ def run(args: argparse.Namespace) -> int:
     for name in names:
         if name not in MUTANTS:
             raise InputError(f"--mutants {name!r}: unknown; choose from {', '.join(MUTANTS)}")
-    if args.runs < 1 or args.budget < 1:
-        raise InputError(f"--runs {args.runs} / --budget {args.budget}: must be >= 1")
     rows = mutant_table(methods, args.runs, args.budget, names)
     if args.json:
         print_json([r.to_dict() for r in rows])

@@ -7,13 +7,24 @@ from typing import Any
 
 from ..envelope import EnvelopeError, parse_grid
 from ..reproduce import (
+    ENVELOPES,
     reproduce_envelopes,
     reproduce_fig3,
     reproduce_fig4,
     reproduce_fig6,
 )
-from .common import InputError, add_executor_options, make_pool, print_json, seed
-from .fuzz import writable_dir
+from ..search.checkpoint import require_journals
+from .common import (
+    MAX_BUDGET,
+    MAX_RUNS,
+    InputError,
+    add_executor_options,
+    count,
+    make_pool,
+    print_json,
+    seed,
+)
+from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "reproduce"
 HELP = "re-run the paper's Figs. 3, 4 and 6 and the envelope maps; write PNG, CSV and claims"
@@ -23,30 +34,37 @@ CHOICES = ("fig3", "fig4", "fig6", "envelopes", "all")
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("figure", choices=CHOICES, help="what to reproduce")
-    parser.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    parser.add_argument("--runs", type=int, default=1000, help="fig6: encounters (default 1000)")
+    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    add_resume_option(parser, "envelopes")
+    parser.add_argument(
+        "--runs", type=count(MAX_RUNS), default=1000, help="fig6: encounters (default 1000)"
+    )
     parser.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
     parser.add_argument(
         "--grid",
         help="envelopes: one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
     )
     parser.add_argument(
-        "--budget-per-cell", type=int, default=200, help="envelopes: simulations per cell"
+        "--budget-per-cell",
+        type=count(MAX_BUDGET),
+        default=200,
+        help="envelopes: simulations per cell",
     )
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
     add_executor_options(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.runs < 1:
-        raise InputError(f"--runs {args.runs}: must be >= 1")
-    if args.budget_per_cell < 1:
-        raise InputError(f"--budget-per-cell {args.budget_per_cell}: must be >= 1")
     try:
         grid = parse_grid(args.grid, two_d=True) if args.grid else None
     except EnvelopeError as exc:
         raise InputError(str(exc)) from None
-    out = writable_dir(args.out)
+    out = writable_dir(output_dir(args))
+    if args.resume is not None:
+        if args.figure not in ("envelopes", "all"):
+            raise InputError(f"--resume: only envelopes resume ({args.figure} takes seconds)")
+        folder = out / "envelopes" if args.figure == "all" else out
+        require_journals(folder, [spec.stem for spec in ENVELOPES])
     wanted = ("fig3", "fig4", "fig6", "envelopes") if args.figure == "all" else (args.figure,)
     summaries: dict[str, Any] = {}
     safe = True
@@ -75,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             with make_pool(args) as pool:
                 re = reproduce_envelopes(folder, grid=grid, budget_per_cell=args.budget_per_cell,
-                                         seed=args.seed, pool=pool)  # fmt: skip
+                                         seed=args.seed, pool=pool,
+                                         resume=args.resume is not None)  # fmt: skip
             summaries[figure] = re.to_dict()
             lines = []
             for stem, m in re.maps.items():

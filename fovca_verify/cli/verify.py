@@ -13,17 +13,18 @@ from ..search.falsifiers import FALSIFIERS
 from ..triage import fmt_margin
 from ..verify import KERNEL_BUDGET, VerifyConfig, run_verify
 from .common import (
-    InputError,
+    MAX_BUDGET,
     add_controller_option,
     add_executor_options,
     add_param_option,
+    count,
     load_controller,
     make_pool,
     print_json,
     resolve_params,
     seed,
 )
-from .fuzz import output_dir, writable_dir
+from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "verify"
 HELP = "the main job: the proof ledger, then every property in every space; one report"
@@ -31,14 +32,10 @@ HELP = "the main job: the proof ledger, then every property in every space; one 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR", help="report directory (default ./fovca-report)")
-    parser.add_argument(
-        "--resume",
-        metavar="DIR",
-        help="continue an interrupted verify in DIR (repeat its options; --out is DIR)",
-    )
+    add_resume_option(parser, "verify")
     parser.add_argument(
         "--budget",
-        type=int,
+        type=count(MAX_BUDGET),
         metavar="N",
         help=f"simulations per pair campaign (default {KERNEL_BUDGET} for the "
         "built-in laws, 60 for your own controller)",
@@ -67,8 +64,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.budget is not None and args.budget < 1:
-        raise InputError(f"--budget {args.budget}: must be >= 1")
     params = resolve_params(Params(), args.param)
     controller = load_controller(args.controller)
     spec = controller_spec(

@@ -144,7 +144,7 @@ def _fuzz(
 ) -> dict[str, Any]:
     resumed = folder.start(resume)
     if resumed is not None and config.method not in RESUMABLE:
-        resumed = None  # de and hypothesis run again from the start: the same result
+        resumed = None  # de runs again from the start: the same result
     spec = EvalSpec(config.space, config.controller, config.property, config.controller_spec)
     runner = Runner(spec, pool, on_result=folder.write_findings)
     bar = _progress_bar(config.budget)
@@ -170,8 +170,7 @@ def _fuzz(
     seen: list[np.ndarray] = []
     on_kernel = isinstance(config.controller, PaperLaw)
     for index, x, _ in chosen:
-        if config.method != "hypothesis":  # hypothesis shrinks its own finding
-            x, _ = shrink(evaluator, x, max_simulations=600 if on_kernel else 40)
+        x, _ = shrink(evaluator, x, max_simulations=600 if on_kernel else 40)
         if any(np.array_equal(x, other) for other in seen):
             continue  # two findings that shrink to one
         seen.append(x)

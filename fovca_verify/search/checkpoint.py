@@ -1,4 +1,4 @@
-"""A campaign's directory: its lock, its checkpoint and its raw findings.
+"""A campaign's directory: its lock, its checkpoint and its raw findings; a journal of cells.
 
 * ``DIR/.lock`` — created with ``O_CREAT | O_EXCL`` and holding the owner's pid: two
   campaigns never write into one directory at once. A lock whose pid is no longer alive
@@ -7,6 +7,9 @@
   search is complete, and the falsifier's outcome and state so far.
 * ``DIR/findings/raw-<first index>.json`` — every violating simulation of a task
   (``[index, x, margin]``), written atomically the moment the task's result arrives.
+* ``DIR/<name>.cells.json`` — for a job of independent cells (``envelope``, ``reproduce
+  envelopes``): the configuration and every finished cell's result, rewritten atomically as
+  each cell arrives.
 """
 
 from __future__ import annotations
@@ -15,8 +18,9 @@ import contextlib
 import json
 import os
 import time
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Self
 
 import numpy as np
 
@@ -25,6 +29,8 @@ from .falsifiers import Resume, SearchOutcome
 from .runner import TaskResult
 
 CHECKPOINT = "checkpoint.json"
+CHECKPOINT_SCHEMA = "fovca-verify/checkpoint"
+CELLS_SCHEMA = "fovca-verify/cells"
 LOCK = ".lock"
 FINDINGS = "findings"
 
@@ -43,17 +49,13 @@ def _alive(pid: int) -> bool:
     return True
 
 
-class CampaignDir:
-    """The lock, checkpoint and findings of one campaign in ``path`` (a context manager)."""
+class DirLock:
+    """``DIR/.lock``: one writer per directory (a context manager)."""
 
-    def __init__(self, path: Path, config: dict[str, Any], tolerance: float) -> None:
+    def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self.config = config
-        self.tolerance = tolerance
         self._locked = False
-        self._last_save = 0.0
 
-    # -- the lock ---------------------------------------------------------------------------
     def acquire(self) -> None:
         lock = self.path / LOCK
         for _ in range(3):
@@ -86,50 +88,75 @@ class CampaignDir:
                 (self.path / LOCK).unlink()
             self._locked = False
 
-    def __enter__(self) -> CampaignDir:
+    def __enter__(self) -> Self:
         self.acquire()
         return self
 
     def __exit__(self, *exc: object) -> None:
         self.release()
 
+
+def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> dict[str, Any] | None:
+    """A stored checkpoint of ``schema`` holding ``keys``, or None if there is none."""
+    if not path.exists():
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise CampaignDirError(f"{path}: unreadable checkpoint ({exc})") from None
+    if not isinstance(data, dict) or data.get("schema", schema) != schema:
+        raise CampaignDirError(f"{path}: not a fovca checkpoint")
+    if any(key not in data for key in keys):
+        raise CampaignDirError(f"{path}: not a fovca checkpoint")
+    return data
+
+
+def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, Any],
+                 resume: bool, name: str) -> None:  # fmt: skip
+    """Refuse a fresh run over an interrupted one, a resume of nothing or of another job."""
+    if not resume:
+        if data is not None and not data.get("complete"):
+            raise CampaignDirError(
+                f"{folder}: holds an interrupted campaign; continue it with "
+                f"--resume {folder}, or choose another --out"
+            )
+        return
+    if data is None:
+        raise CampaignDirError(f"--resume {folder}: no {name} there to resume")
+    if data["config"] != config:
+        stored = data["config"]
+        keys = sorted(set(stored) | set(config))
+        differ = next(k for k in keys if stored.get(k) != config.get(k))
+        raise CampaignDirError(
+            f"--resume {folder}: the campaign there has {differ}="
+            f"{json.dumps(stored.get(differ))[:60]}, this one "
+            f"{json.dumps(config.get(differ))[:60]}; repeat the original command"
+        )
+
+
+class CampaignDir(DirLock):
+    """The lock, checkpoint and findings of one campaign in ``path`` (a context manager)."""
+
+    def __init__(self, path: Path, config: dict[str, Any], tolerance: float) -> None:
+        super().__init__(path)
+        self.config = config
+        self.tolerance = tolerance
+        self._last_save = 0.0
+
     # -- the checkpoint ---------------------------------------------------------------------
     def read(self) -> dict[str, Any] | None:
         """The stored checkpoint, or None if there is none."""
-        path = self.path / CHECKPOINT
-        if not path.exists():
-            return None
-        try:
-            data = json.loads(path.read_text())
-        except (OSError, ValueError) as exc:
-            raise CampaignDirError(f"{path}: unreadable checkpoint ({exc})") from None
-        if not isinstance(data, dict) or "config" not in data or "outcome" not in data:
-            raise CampaignDirError(f"{path}: not a fovca checkpoint")
-        return data
+        return _read_checkpoint(self.path / CHECKPOINT, CHECKPOINT_SCHEMA, ("config", "outcome"))
 
     def start(self, resume: bool) -> Resume | None:
         """Check the directory against this campaign; the state to resume from, if any."""
         data = self.read()
+        _check_start(self.path, data, self.config, resume, CHECKPOINT)
         if not resume:
-            if data is not None and not data.get("complete"):
-                raise CampaignDirError(
-                    f"{self.path}: holds an interrupted campaign; continue it with "
-                    f"--resume {self.path}, or choose another --out"
-                )
             self._clear_findings()
             (self.path / CHECKPOINT).unlink(missing_ok=True)
             return None
-        if data is None:
-            raise CampaignDirError(f"--resume {self.path}: no {CHECKPOINT} there to resume")
-        if data["config"] != self.config:
-            stored = data["config"]
-            keys = sorted(set(stored) | set(self.config))
-            differ = next(k for k in keys if stored.get(k) != self.config.get(k))
-            raise CampaignDirError(
-                f"--resume {self.path}: the campaign there has {differ}="
-                f"{json.dumps(stored.get(differ))[:60]}, this one "
-                f"{json.dumps(self.config.get(differ))[:60]}; repeat the original command"
-            )
+        assert data is not None
         try:
             return SearchOutcome.from_dict(data["outcome"]), dict(data.get("state") or {})
         except (KeyError, TypeError, ValueError) as exc:
@@ -148,7 +175,7 @@ class CampaignDir:
             return
         self._last_save = now
         data = {
-            "schema": "fovca-verify/checkpoint",
+            "schema": CHECKPOINT_SCHEMA,
             "config": self.config,
             "complete": complete,
             "outcome": outcome.to_dict(),
@@ -175,3 +202,53 @@ class CampaignDir:
         if folder.is_dir():
             for old in folder.glob("raw-*.json"):
                 old.unlink()
+
+
+class CellJournal:
+    """The finished cells of one job of independent cells, in ``DIR/<name>.cells.json``.
+
+    A cell's result is a pure function of the job's configuration and the cell's index, so a
+    resumed job takes the finished cells from here and runs the rest: the same result as an
+    uninterrupted run. The directory's :class:`DirLock` is the caller's to hold.
+    """
+
+    def __init__(self, path: Path, name: str, resume: bool) -> None:
+        self.path = Path(path)
+        self.file = self.path / f"{name}.cells.json"
+        self.resume = resume
+        self.config: dict[str, Any] = {}
+        self.cells: dict[int, list[Any]] = {}
+
+    def start(self, config: dict[str, Any]) -> dict[int, list[Any]]:
+        """Check the directory against this job; the finished cells (none unless resuming).
+
+        Resuming a job whose journal was never written starts it afresh (a multi-map job
+        interrupted before this map).
+        """
+        self.config = json.loads(json.dumps(config, default=str))
+        data = _read_checkpoint(self.file, CELLS_SCHEMA, ("config", "cells"))
+        resume = self.resume and data is not None
+        _check_start(self.path, data, self.config, resume, self.file.name)
+        if resume:
+            assert data is not None
+            try:
+                self.cells = {int(k): list(v) for k, v in data["cells"].items()}
+            except (AttributeError, TypeError, ValueError) as exc:
+                raise CampaignDirError(f"{self.file}: damaged ({exc})") from None
+        return self.cells
+
+    def record(self, index: int, result: list[Any]) -> None:
+        """Note a finished cell and rewrite the journal (a cell is hundreds of simulations)."""
+        self.cells[index] = result
+        self.save()
+
+    def save(self, complete: bool = False) -> None:
+        data = {"schema": CELLS_SCHEMA, "config": self.config, "complete": complete,
+                "cells": {str(k): v for k, v in sorted(self.cells.items())}}  # fmt: skip
+        atomic_write_text(self.file, json.dumps(data) + "\n")
+
+
+def require_journals(folder: Path, names: Sequence[str]) -> None:
+    """``--resume folder`` needs at least one of the journals ``names`` there."""
+    if not any((Path(folder) / f"{name}.cells.json").exists() for name in names):
+        raise CampaignDirError(f"--resume {folder}: no {names[0]}.cells.json there to resume")

@@ -7,20 +7,21 @@ All are driven by the margin and counted in simulations:
   its best tenth; the standard normals of simulation ``k`` come from ``rng_for(seed, k)``.
 * ``de`` — scipy's differential evolution, vectorised over each generation (deterministic
   for a seed; its draws are scipy's own).
-* ``hypothesis`` — hypothesis strategies over the cube with ``target()`` steering toward low
-  margins and shrinking of the first failure (deterministic for a seed).
+* ``hypothesis`` — hypothesis's generation with ``target()`` steering toward low margins; each
+  task of :data:`~fovca_verify.search.runner.TASK_SIZE` simulations is a hypothesis run of its
+  own (see :mod:`~fovca_verify.search.hypothesis_run` for why), seeded from ``(seed, k)``.
 
 Every falsifier stops at its budget; with ``stop_at_first`` at its first counterexample.
+Findings are shrunk afterwards by :mod:`~fovca_verify.search.shrink`, whatever the falsifier.
 
-On a :class:`~fovca_verify.search.runner.Runner` with a pool of workers: ``random`` hands out
-tasks of :data:`~fovca_verify.search.runner.TASK_SIZE` simulations whose points the workers
-draw; ``cem`` keeps its Gaussian in the driver and splits each generation into one task per
-worker (ask, then tell); ``de`` farms out each generation's points, chosen by scipy in the
-driver; ``hypothesis`` runs one example at a time in the driver (its engine is sequential).
+On a :class:`~fovca_verify.search.runner.Runner` with a pool of workers: ``random`` and
+``hypothesis`` hand out tasks whose points the workers make; ``cem`` keeps its Gaussian in the
+driver and splits each generation into one task per worker (ask, then tell); ``de`` farms out
+each generation's points, chosen by scipy in the driver.
 Results are folded in simulation-index order, so the outcome does not depend on the pool.
-``random`` and ``cem`` call ``checkpoint(outcome, state)`` after each fold and continue from
-``resume=(outcome, state)``; ``de`` and ``hypothesis`` keep their state inside scipy and
-hypothesis, so a resumed campaign runs them again from the start (same result).
+``random``, ``hypothesis`` and ``cem`` call ``checkpoint(outcome, state)`` after each fold and
+continue from ``resume=(outcome, state)``; ``de`` keeps its state inside scipy, so a resumed
+campaign runs it again from the start (same result).
 """
 
 from __future__ import annotations
@@ -135,6 +136,37 @@ def default_runner(evaluator: Evaluator) -> Runner:
     return Runner(EvalSpec(evaluator.space, evaluator.controller, evaluator.property))
 
 
+def _independent_tasks(
+    method: str,
+    evaluator: Evaluator,
+    budget: int,
+    seed: int,
+    batch: int,
+    stop_at_first: bool,
+    progress: Progress,
+    runner: Runner | None,
+    checkpoint: Checkpoint,
+    resume: Resume | None,
+) -> SearchOutcome:
+    """A search cut into tasks ``[k, k + batch)`` whose points the workers make (``method``
+    names the task's ``draw``); folded in order and checkpointed after each task."""
+    runner = runner or default_runner(evaluator)
+    out = resume[0] if resume else SearchOutcome(method, seed)
+    draw = "uniform" if method == "random" else method
+    starts = range(out.simulations, budget, batch)
+    tasks = (Task(k, min(budget, k + batch), seed, draw) for k in starts)
+    if stop_at_first and out.found:
+        return out
+    for result in runner.run(tasks):
+        evaluator.simulations += len(result.x)
+        out.record(evaluator, result.x, result.margins)
+        checkpoint(out, {})
+        progress(out, budget)
+        if stop_at_first and out.found:
+            break
+    return out
+
+
 def random_search(
     evaluator: Evaluator,
     budget: int,
@@ -147,19 +179,29 @@ def random_search(
     resume: Resume | None = None,
 ) -> SearchOutcome:
     """Uniform points, task ``[k, k + batch)`` drawn by the worker from ``rng_for(seed, i)``."""
-    runner = runner or default_runner(evaluator)
-    out = resume[0] if resume else SearchOutcome("random", seed)
-    tasks = (Task(k, min(budget, k + batch), seed) for k in range(out.simulations, budget, batch))
-    if stop_at_first and out.found:
-        return out
-    for result in runner.run(tasks):
-        evaluator.simulations += len(result.x)
-        out.record(evaluator, result.x, result.margins)
-        checkpoint(out, {})
-        progress(out, budget)
-        if stop_at_first and out.found:
-            break
-    return out
+    return _independent_tasks(
+        "random", evaluator, budget, seed, batch, stop_at_first, progress, runner, checkpoint,
+        resume,
+    )  # fmt: skip
+
+
+def hypothesis_search(
+    evaluator: Evaluator,
+    budget: int,
+    seed: int,
+    batch: int = TASK_SIZE,
+    stop_at_first: bool = False,
+    progress: Progress = _noop,
+    runner: Runner | None = None,
+    checkpoint: Checkpoint = _no_checkpoint,
+    resume: Resume | None = None,
+) -> SearchOutcome:
+    """hypothesis's generation and ``target(-margin)``: task ``[k, k + batch)`` is one
+    hypothesis run seeded from ``(seed, k)`` (:mod:`~fovca_verify.search.hypothesis_run`)."""
+    return _independent_tasks(
+        "hypothesis", evaluator, budget, seed, batch, stop_at_first, progress, runner,
+        checkpoint, resume,
+    )  # fmt: skip
 
 
 def cross_entropy(
@@ -210,6 +252,17 @@ def cross_entropy(
     return out
 
 
+def _run_points(evaluator: Evaluator, runner: Runner, out: SearchOutcome, x: Array) -> Array:
+    """Evaluate the driver's points ``x`` as the next simulations, one task per worker; fold."""
+    start = out.simulations
+    parts = split(start, start + len(x), runner.workers)
+    tasks = [Task(a, b, out.seed, "given", points=x[a - start : b - start]) for a, b in parts]
+    margins = np.concatenate([r.margins for r in runner.run(tasks)])
+    evaluator.simulations += len(x)
+    out.record(evaluator, x, margins)
+    return margins
+
+
 class _BudgetSpentError(Exception):
     pass
 
@@ -238,12 +291,7 @@ def differential_evolution(
         if out.simulations >= budget or (stop_at_first and out.found):
             raise _BudgetSpentError
         x = x[: budget - out.simulations]
-        start = out.simulations
-        parts = split(start, start + len(x), runner.workers)
-        tasks = [Task(a, b, seed, "given", points=x[a - start : b - start]) for a, b in parts]
-        margins = np.concatenate([r.margins for r in runner.run(tasks)])
-        evaluator.simulations += len(x)
-        out.record(evaluator, x, margins)
+        margins = _run_points(evaluator, runner, out, x)
         progress(out, budget)
         full = np.full(xt.shape[1] if xt.ndim == 2 else 1, BIG)
         full[: len(margins)] = np.minimum(margins, BIG)
@@ -266,55 +314,6 @@ def differential_evolution(
     return out
 
 
-def hypothesis_search(
-    evaluator: Evaluator,
-    budget: int,
-    seed: int,
-    batch: int = 1,
-    stop_at_first: bool = False,
-    progress: Progress = _noop,
-) -> SearchOutcome:
-    """hypothesis over the cube: ``target(-margin)`` steers, the first failure is shrunk."""
-    from hypothesis import HealthCheck, Phase, given, settings, target
-    from hypothesis import seed as hypothesis_seed
-    from hypothesis import strategies as st
-
-    out = SearchOutcome("hypothesis", seed)
-    unit = st.floats(0.0, 1.0, allow_nan=False)
-    failures: list[tuple[Array, float]] = []
-
-    @settings(
-        max_examples=budget,
-        database=None,
-        deadline=None,
-        derandomize=False,
-        phases=[Phase.generate, Phase.target, Phase.shrink],
-        suppress_health_check=list(HealthCheck),
-        report_multiple_bugs=False,
-    )
-    @hypothesis_seed(seed)
-    @given(st.lists(unit, min_size=evaluator.dim, max_size=evaluator.dim))
-    def check(point: list[float]) -> None:
-        x = np.array([point])
-        margin = float(evaluator(x)[0])
-        if not failures:  # shrinking calls are not part of the search proper
-            out.record(evaluator, x, np.array([margin]))
-            progress(out, budget)
-        target(-min(margin, BIG), label="margin")
-        if evaluator.violated(margin):
-            failures.append((x[0], margin))
-            raise AssertionError(f"margin {margin}")
-
-    with contextlib.suppress(AssertionError):
-        check()
-    if failures:  # hypothesis replays the shrunk example last
-        x, margin = failures[-1]
-        out.best_x, out.best_margin = x, margin
-        out.counterexamples[0:0] = [(out.first_counterexample_at or 0, x, margin)]
-        out.simulations = evaluator.simulations
-    return out
-
-
 FALSIFIERS: dict[str, Callable[..., SearchOutcome]] = {
     "cem": cross_entropy,
     "hypothesis": hypothesis_search,
@@ -322,7 +321,7 @@ FALSIFIERS: dict[str, Callable[..., SearchOutcome]] = {
     "random": random_search,
 }
 DEFAULT_FALSIFIER = "cem"
-RESUMABLE = ("cem", "random")
+RESUMABLE = ("cem", "hypothesis", "random")
 """Falsifiers that checkpoint their state (the others run again from the start on resume)."""
 
 
@@ -340,11 +339,9 @@ def run_falsifier(
     """Run a falsifier by name, timing it (``runner``: how tasks run; see the module doc)."""
     if method not in FALSIFIERS:
         raise ValueError(f"--method {method!r}: choose from {', '.join(FALSIFIERS)}")
-    extra: dict[str, Any] = {}
+    extra: dict[str, Any] = {"runner": runner}
     if method in RESUMABLE:
-        extra = {"runner": runner, "checkpoint": checkpoint, "resume": resume}
-    elif method == "de":
-        extra = {"runner": runner}
+        extra |= {"checkpoint": checkpoint, "resume": resume}
     start = time.perf_counter()
     outcome = FALSIFIERS[method](
         evaluator, budget, seed, stop_at_first=stop_at_first, progress=progress, **extra

@@ -21,6 +21,7 @@ import json
 import logging
 import multiprocessing
 import os
+import signal
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -35,6 +36,7 @@ from ..controller import Controller, PaperLaw
 from ..geometry import Array
 from ..scenarios import rng_for
 from .evaluate import Evaluator
+from .hypothesis_run import hypothesis_points
 from .spaces import SearchSpace
 
 TASK_SIZE = 500
@@ -81,8 +83,9 @@ class Task:
     """Simulations ``[start, stop)`` of a search with ``seed``.
 
     ``draw`` says where the points come from: ``uniform`` (``rng_for(seed, k).random``),
-    ``normal`` (``clip(mean + sigma * rng_for(seed, k).standard_normal)``, cross-entropy) or
-    ``given`` (``points``, chosen by the driver).
+    ``normal`` (``clip(mean + sigma * rng_for(seed, k).standard_normal)``, cross-entropy),
+    ``given`` (``points``, chosen by the driver) or ``hypothesis`` (a hypothesis run of the
+    task's own, seeded from ``(seed, start)``: see :func:`evaluate_task`).
     """
 
     start: int
@@ -121,6 +124,9 @@ class TaskResult:
 def evaluate_task(spec: EvalSpec, task: Task) -> TaskResult:
     """Run one task (the function a worker executes)."""
     evaluator = Evaluator(spec.space, spec.controller, spec.property)
+    if task.draw == "hypothesis":
+        x, margins = hypothesis_points(evaluator, len(task), task.seed, task.start)
+        return TaskResult(task.start, x, margins)
     x = task.draw_points(spec.space.dim)
     return TaskResult(task.start, x, evaluator(x) if len(x) else np.zeros(0))
 
@@ -193,7 +199,9 @@ class Pool:
         kind, k = self.choice.kind, self.choice.workers
         if kind == "processes":
             context = multiprocessing.get_context("fork")
-            return self._stack.enter_context(ProcessPoolExecutor(k, mp_context=context))
+            return self._stack.enter_context(
+                ProcessPoolExecutor(k, mp_context=context, initializer=_default_sigterm)
+            )
         try:
             from distributed import Client, LocalCluster
         except ImportError:
@@ -231,6 +239,11 @@ class Pool:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+def _default_sigterm() -> None:
+    """A forked worker dies of SIGTERM (the driver's handler, inherited, is for the driver)."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 class Runner:

@@ -37,7 +37,12 @@ def dask_pool():
 
 @pytest.mark.parametrize(
     ("method", "mutant", "budget"),
-    [("random", None, 2000), ("cem", "yaw-gain-tenth", 2000), ("de", "coarse-dt", 600)],
+    [
+        ("random", None, 2000),
+        ("cem", "yaw-gain-tenth", 2000),
+        ("de", "coarse-dt", 600),
+        ("hypothesis", "printed-eq3", 1500),
+    ],
 )
 def test_serial_two_processes_and_dask_agree_bit_for_bit(
     tmp_path, dask_pool, method, mutant, budget

@@ -17,6 +17,7 @@ CAMPAIGNS = {
     "random": ["--method", "random", "--budget", 40_000, "--steps", 300, "--seed", 5],
     "cem": ["--mutant", "yaw-gain-tenth", "--budget", 12_000, "--steps", 400, "--seed", 1,
             "--max-reports", 1, "--no-triage"],
+    "hypothesis": ["--method", "hypothesis", "--budget", 5000, "--steps", 300, "--seed", 2],
 }  # fmt: skip
 
 
@@ -126,3 +127,95 @@ def test_verify_resumes_after_kill_9(cli, tmp_path):
     assert code == 0, err
     assert _verify_result(killed) == _verify_result(tmp_path / "straight")
     assert (killed / "report.html").exists()
+
+
+def _kill_when(cmd, ready, deadline_s=120) -> None:
+    """Run ``cmd``, SIGKILL it once ``ready()`` holds (it must not finish first)."""
+    process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + deadline_s
+    while not ready() and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    assert process.returncode == -signal.SIGKILL, process.stderr.read().decode()
+
+
+def _cells_done(journal) -> int:
+    try:
+        data = json.loads(journal.read_text())
+    except (OSError, ValueError):
+        return 0
+    return 0 if data["complete"] else len(data["cells"])
+
+
+def _without_seconds(path) -> dict:
+    """An envelope's (or reproduce's) JSON without its timing and its own file paths."""
+    data = json.loads(path.read_text())
+    for part in (data, *data.get("maps", {}).values()):
+        part.pop("seconds", None)
+        part.pop("files", None)
+    return data
+
+
+def test_envelope_resumes_after_kill_9(cli, tmp_path):
+    argv = ["envelope", "--x", "dt=0.4:1.0", "--y", "min-gap=0.25:1", "--grid", "5x4",
+            "--budget-per-cell", 400, "--steps", 1000, "--seed", 4]  # fmt: skip
+    killed = tmp_path / "killed"
+    journal = killed / "envelope.cells.json"
+    cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
+    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(journal) >= 2)
+    assert (killed / ".lock").exists() and not (killed / "envelope.json").exists()
+    code, _, err = cli(*argv, "--out", killed)
+    assert code == 2 and "--resume" in err and len(err.strip().splitlines()) == 1, err
+    code, _, err = cli(*argv[:-1], 5, "--resume", killed)
+    assert code == 2 and "the campaign there has seed=" in err, err
+    code, _, err = cli(*argv, "--resume", killed, "--workers", 2)
+    assert code in (0, 1), err
+    code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
+    assert code in (0, 1), err
+    straight = _without_seconds(tmp_path / "straight" / "envelope.json")
+    assert _without_seconds(killed / "envelope.json") == straight
+    assert straight["cells_violated"] > 0  # the map crosses zero: the comparison means something
+    assert not (killed / ".lock").exists()
+    (tmp_path / "empty").mkdir()
+    code, _, err = cli(*argv, "--resume", tmp_path / "empty")
+    assert code == 2 and "no envelope.cells.json there" in err, err
+
+
+def test_reproduce_envelopes_resumes_after_kill_9(cli, tmp_path):
+    argv = ["reproduce", "envelopes", "--grid", "3x2", "--budget-per-cell", 40, "--seed", 1]
+    killed = tmp_path / "killed"
+    journal = killed / "alpha_s-vs-rho-blind.cells.json"
+    cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
+    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(journal) >= 1, 300)
+    code, _, err = cli(*argv, "--resume", killed, "--workers", 1)
+    assert code in (0, 1), err
+    code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
+    assert code in (0, 1), err
+    assert _without_seconds(killed / "summary.json") == _without_seconds(
+        tmp_path / "straight" / "summary.json"
+    )
+    code, _, err = cli("reproduce", "fig6", "--resume", killed)
+    assert code == 2 and "only envelopes resume" in err, err
+
+
+def test_sigterm_releases_the_lock_and_resume_continues(cli, tmp_path):
+    argv = CAMPAIGNS["random"]
+    cmd = [sys.executable, "-m", "fovca_verify", "fuzz", *map(str, argv), "--workers", "2"]
+    process = subprocess.Popen([*cmd, "--out", str(tmp_path)], stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "checkpoint.json").exists() and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    lines = err.decode().strip().splitlines()
+    assert process.returncode == 143 and lines == [
+        "fovca fuzz: terminated; --resume DIR continues it"
+    ], err
+    assert not (tmp_path / ".lock").exists()
+    assert not list(tmp_path.glob(".*.tmp")), "no half-written file"
+    code, _, err = cli("fuzz", *argv, "--resume", tmp_path, "--workers", 1)
+    assert code == 0, err
+    assert json.loads((tmp_path / "summary.json").read_text())["simulations"] == 40_000

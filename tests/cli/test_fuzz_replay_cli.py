@@ -11,8 +11,6 @@ from fovca_verify.mutants import MUTANTS
 HERE = Path(__file__).parent
 
 
-
-
 @pytest.mark.parametrize("name", [n for n, m in MUTANTS.items() if m.killable])
 def test_fuzz_finds_each_mutant_and_replay_reproduces_it(cli, tmp_path, name):
     m = MUTANTS[name]
@@ -92,7 +90,7 @@ def test_replay_at_another_dt(cli, tmp_path):
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["fuzz", "--budget", "0", "--out", "{tmp}"], "--budget 0: must be >= 1"),
+        (["fuzz", "--budget", "0", "--out", "{tmp}"], "--budget: 0: must be >= 1"),
         (["fuzz", "--search-param", "K_avoid=9", "--out", "{tmp}"], "expected NAME=LO:HI"),
         (["fuzz", "--search-param", "v_plus=0.1:0.9", "--out", "{tmp}"], "v_minus"),
         (["fuzz", "--search-param", "nope=1:2", "--out", "{tmp}"], "unknown parameter"),

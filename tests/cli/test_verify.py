@@ -14,8 +14,6 @@ from fovca_verify.cli import main
 HERE = Path(__file__).parent
 
 
-
-
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("verify")
@@ -58,7 +56,7 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
 
 def test_verify_bad_input(cli, tmp_path):
     code, _, err = cli("verify", "--budget", "0", "--out", tmp_path)
-    assert code == 2 and "--budget 0" in err and len(err.splitlines()) == 1
+    assert code == 2 and "--budget: 0" in err and len(err.splitlines()) == 1
 
 
 def _chromium():

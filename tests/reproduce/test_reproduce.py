@@ -200,7 +200,7 @@ def test_cell_seeds_are_pure_functions_of_seed_and_index():
         (["--x", "min-gap=0:2"], "min-gap must be > 0"),
         (["--x", "dt=0.1:0.2", "--grid", "3y"], "--grid"),
         (["--x", "dt=0.1:0.2", "--grid", "1x5"], "--grid"),
-        (["--x", "dt=0.1:0.2", "--budget-per-cell", "0"], "--budget-per-cell 0"),
+        (["--x", "dt=0.1:0.2", "--budget-per-cell", "0"], "--budget-per-cell: 0"),
         (["--x", "dt=0.1:0.2", "--y", "dt=0.2:0.3"], "same quantity"),
     ],
 )
@@ -213,7 +213,7 @@ def test_envelope_bad_input_is_one_line_exit_2(cli, tmp_path, argv, needle):
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["fig6", "--runs", "0"], "--runs 0"),
+        (["fig6", "--runs", "0"], "--runs: 0"),
         (["envelopes", "--grid", "0x3"], "--grid"),
         (["envelopes", "--budget-per-cell", "-1"], "--budget-per-cell"),
         (["fig9"], "invalid choice"),

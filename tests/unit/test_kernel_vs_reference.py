@@ -1,12 +1,14 @@
 """Differential test: the numba kernel and the readable reference are one law (to 1e-9)."""
 
 import numpy as np
-from hypothesis import given
+from hypothesis import event, example, given
 from hypothesis import strategies as st
 
 from fovca_verify import strategies
 from fovca_verify.controller import PaperLaw
 from fovca_verify.kernel import STATUS_NAMES, kernel_commands, simulate_batch
+from fovca_verify.params import Params
+from fovca_verify.scenarios import Scenario
 from fovca_verify.simulate import simulate
 
 laws = st.builds(
@@ -27,9 +29,55 @@ def test_one_step_commands_agree(params, data, law):
         np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-9)
 
 
+def _close(q_a, theta_a, q_b, theta_b, tol=1e-9) -> bool:
+    """States equal to ``tol`` (headings compared on the circle)."""
+    turn = np.abs(np.angle(np.exp(1j * (theta_a - theta_b))))
+    return bool(
+        np.allclose(q_a, q_b, rtol=tol, atol=tol) and (turn <= tol * (1 + np.abs(theta_b))).all()
+    )
+
+
+def rollouts_part_at_a_discontinuity(scenario, law, trace) -> bool:
+    """Shadow the reference rollout with the kernel, one step at a time.
+
+    Every kernel step taken from a reference state must land on the next reference state
+    (asserted). The kernel's own rollout may still part from the reference if the two, equal
+    to rounding, reach a point where the law jumps (a heading error of exactly +-pi, a target
+    straight below): the step map then sends two states 1e-16 apart far apart. True only
+    when that is demonstrated: the kernel's own state k agrees with the reference's, the
+    kernel's step from each lands 1e-9 apart from the other's.
+    """
+    params, dest = scenario.params, scenario.dest[None]
+    q_own, theta_own = scenario.q0, scenario.theta0
+    for k in range(trace.steps_done):
+        step = simulate_batch(trace.q[k][None], trace.theta[k][None], dest, 1, params, law,
+                              monitor=False)  # fmt: skip
+        assert _close(step.final_q[0], step.final_theta[0], trace.q[k + 1], trace.theta[k + 1]), k
+        own = simulate_batch(q_own[None], theta_own[None], dest, 1, params, law, monitor=False)
+        q_own, theta_own = own.final_q[0], own.final_theta[0]
+        if not _close(q_own, theta_own, trace.q[k + 1], trace.theta[k + 1]):
+            return True  # state k agreed (else we had returned), state k + 1 does not
+    return False
+
+
+KNIFE_PARAMS = dict(v_plus=1.0, v_minus=1.0, alpha_s=2.0, r=1.0, R_a=1.0, R_s=19.0, K_a=2.125)
+KNIFE_EDGE = Scenario(  # found by hypothesis: aircraft 4 passes 0.05 from its destination,
+    # which ends up straight behind it to rounding (heading error +-pi) at step 23
+    q0=np.array([[0, 0, 0], [0, 0, 3], [0, 0, -3], [1, 2, 0], [1, 10, 5], [2, 0, 1.0]]),
+    theta0=np.zeros(6),
+    dest=np.zeros((6, 3)),
+    steps=23,
+    params=Params(**KNIFE_PARAMS, K_z=0.0, K_nav=1.0, K_avoid=0.0, rho=0.0, dt=0.5, k_yaw=0.0),
+)
+
+
 @given(strategies.scenarios(max_steps=40), laws)
+@example(KNIFE_EDGE, PaperLaw(bearing="printed", saturate_vertical=False))
 def test_rollouts_agree(scenario, law):
     trace = simulate(scenario, law)
+    if rollouts_part_at_a_discontinuity(scenario, law, trace):
+        event("rollouts part at a discontinuity of the law")
+        return
     summary = trace.summary()
     batch = simulate_batch(
         scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
@@ -52,7 +100,11 @@ def test_rollouts_agree(scenario, law):
 def test_property_margins_agree(scenario, law):
     from fovca_verify.properties import batch_margins, trace_margins
 
-    reference = trace_margins(simulate(scenario, law))
+    trace = simulate(scenario, law)
+    if rollouts_part_at_a_discontinuity(scenario, law, trace):
+        event("rollouts part at a discontinuity of the law")
+        return
+    reference = trace_margins(trace)
     batch = simulate_batch(
         scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
         scenario.params, law,
