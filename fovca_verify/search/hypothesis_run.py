@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import threading
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
@@ -100,7 +101,9 @@ def hypothesis_points(evaluator: Evaluator, n: int, seed: int, start: int) -> tu
             suppress_health_check=list(HealthCheck),
         )(hypothesis_seed(int(seeds.integers(2**63)))(given(strategy)(check)))
         try:
-            with _without_local_constants():
+            with _without_local_constants(), warnings.catch_warnings():
+                # on a Dask worker, its event loop's thread draws from `random` meanwhile
+                warnings.filterwarnings("ignore", "Do not use the `random` module")
                 run()
         except _RunOver:
             break

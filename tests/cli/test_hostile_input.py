@@ -137,6 +137,8 @@ CATALOGUE = [
       "{out}"], "non-finite u=[nan, nan] at q=[["),
     (["fuzz", "--controller", "broken_controllers:returns_inf", "--budget", "2", "--workers",
       "2", "--method", "random", "--out", "{out}"], "non-finite v=[inf, inf] at q=[["),
+    (["fuzz", "--controller", "broken_controllers:raises", "--budget", "2", "--method",
+      "hypothesis", "--out", "{out}"], "sensor offline at q="),
     (["simulate", "--example", "head-on", "--controller", "broken_controllers:returns_nan"],
      "controller returned a non-finite u"),
     # an output directory that cannot be written
