@@ -20,6 +20,7 @@ from .files import atomic_write_text
 from .params import Params
 from .properties import PROPERTIES
 from .search.campaign import FuzzConfig, fuzz
+from .search.checkpoint import CHECKPOINT, DirLock
 from .search.runner import Pool
 from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 
@@ -66,8 +67,6 @@ def _budget(config: VerifyConfig, space: SearchSpace) -> int:
 
 def _finished_summary(folder: Path) -> dict[str, Any] | None:
     """The summary of a campaign that ran to its end in ``folder`` (None if it did not)."""
-    from .search.checkpoint import CHECKPOINT
-
     try:
         checkpoint = json.loads((folder / CHECKPOINT).read_text())
         summary: dict[str, Any] = json.loads((folder / "summary.json").read_text())
@@ -88,12 +87,19 @@ def run_verify(
     The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.search.runner`).
     With ``resume``, a campaign that finished in ``out`` is read back, an interrupted one is
     continued from its checkpoint, and the others run; the ledger and Fig. 6 (seconds) run
-    again. The result is the one an uninterrupted run gives.
+    again. The result is the one an uninterrupted run gives. ``out`` is locked meanwhile (each
+    campaign folder in it has its own lock too), so two verifies never write one report.
     """
-    from .search.checkpoint import CHECKPOINT
+    out.mkdir(parents=True, exist_ok=True)
+    with DirLock(out):
+        return _run_verify(config, out, progress, pool, resume)
+
+
+def _run_verify(
+    config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
+) -> dict[str, Any]:
     from .symbolic import any_refuted, ledger
 
-    out.mkdir(parents=True, exist_ok=True)
     timings: dict[str, float] = {}
     start = time.perf_counter()
     entries = ledger(config.params if config.params != Params() else None)

@@ -77,6 +77,28 @@ def test_resume_refuses_another_configuration(cli, tmp_path):
     assert code == 2 and "no checkpoint.json there" in err, err
 
 
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["verify", "--budget", 10, "--no-figures"],
+        ["envelope", "--x", "dt=0.5:1", "--grid", 2, "--budget-per-cell", 5],
+        ["reproduce", "envelopes", "--grid", "2x2", "--budget-per-cell", 5],
+    ],
+    ids=["verify", "envelope", "reproduce"],
+)
+def test_every_long_command_refuses_a_directory_in_use(cli, tmp_path, argv):
+    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        (tmp_path / ".lock").write_text(f"{sleeper.pid}\n")
+        code, _, err = cli(*argv, "--out", tmp_path, "--workers", 1)
+        assert code == 2 and f"another campaign (pid {sleeper.pid})" in err, err
+        assert len(err.strip().splitlines()) == 1
+        assert sorted(p.name for p in tmp_path.iterdir()) == [".lock"], "nothing written"
+    finally:
+        sleeper.kill()
+        sleeper.wait()
+
+
 def test_a_live_lock_refuses_and_a_stale_lock_is_taken_over(cli, tmp_path):
     argv = ["fuzz", "--method", "random", "--budget", 300, "--steps", 100, "--out", tmp_path]
     sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
