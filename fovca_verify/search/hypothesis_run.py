@@ -33,7 +33,7 @@ class _RunOver(BaseException):
 
 _PATCH_LOCK = threading.Lock()
 _patch_users = 0
-_original_hook: Any = None
+_original: Any = None
 
 
 @contextmanager
@@ -42,17 +42,21 @@ def _without_local_constants() -> Iterator[None]:
 
     hypothesis draws, now and then, constants found in "local" (non site-packages) modules of
     ``sys.modules``; those differ between the driver and a worker, which would make a search
-    depend on where it ran. The hook is hypothesis-internal: if it moves, the determinism test
+    depend on where it ran. Its cache of permitted constants is swapped for an empty one too:
+    an earlier hypothesis run in this process may have filled it with local ones. The hook is hypothesis-internal: if it moves, the determinism test
     (``tests/campaigns/test_determinism.py``) says so.
     """
-    global _patch_users, _original_hook
+    global _patch_users, _original
+    from hypothesis.internal.cache import LRUCache
     from hypothesis.internal.conjecture import providers
     from hypothesis.internal.constants_ast import Constants
 
     with _PATCH_LOCK:  # a threaded worker may run two tasks at once
         if _patch_users == 0:
-            _original_hook = providers._get_local_constants
+            # the cache of permitted constants may hold local ones from an earlier run
+            _original = (providers._get_local_constants, providers.CONSTANTS_CACHE)
             providers._get_local_constants = Constants
+            providers.CONSTANTS_CACHE = LRUCache(1024)
         _patch_users += 1
     try:
         yield
@@ -60,7 +64,7 @@ def _without_local_constants() -> Iterator[None]:
         with _PATCH_LOCK:
             _patch_users -= 1
             if _patch_users == 0:
-                providers._get_local_constants = _original_hook
+                providers._get_local_constants, providers.CONSTANTS_CACHE = _original
 
 
 def hypothesis_points(evaluator: Evaluator, n: int, seed: int, start: int) -> tuple[Array, Array]:

@@ -121,3 +121,34 @@ def test_envelope_and_reproduce_take_workers(cli, tmp_path):
         assert first[key] == second[key]
     code, _, err = cli("reproduce", "envelopes", "--workers", "0", "--out", tmp_path / "bad")
     assert code == 2 and "--workers 0" in err
+
+
+def test_hypothesis_points_do_not_depend_on_the_process():
+    """The points of a hypothesis task are the same in a fresh process and in one where
+    hypothesis has already run (and may have cached constants of the modules it imported)."""
+    import subprocess
+    import sys
+
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from fovca_verify.search.evaluate import Evaluator
+    from fovca_verify.search.hypothesis_run import hypothesis_points
+
+    @settings(max_examples=300, database=None)
+    @given(st.floats(0.0, 1.0))
+    def draws_floats(x):
+        pass
+
+    draws_floats()
+    here = hypothesis_points(Evaluator(PairSpace(steps=50), PaperLaw(), "separation"), 120, 3, 0)
+    code = (
+        "from fovca_verify.controller import PaperLaw;"
+        "from fovca_verify.search.evaluate import Evaluator;"
+        "from fovca_verify.search.hypothesis_run import hypothesis_points;"
+        "from fovca_verify.search.spaces import PairSpace;"
+        "x, m = hypothesis_points(Evaluator(PairSpace(steps=50), PaperLaw(), 'separation'),"
+        " 120, 3, 0); print(x.tobytes().hex(), m.tobytes().hex())"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == [here[0].tobytes().hex(), here[1].tobytes().hex()]
