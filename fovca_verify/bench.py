@@ -63,6 +63,11 @@ CAMPAIGN_METHODS: dict[str, tuple[Callable[..., Any], int]] = {
 """Falsifiers timed per executor, with the share of the campaign budget each is given."""
 
 
+def _campaign_budget(simulations: int, share: int) -> int:
+    """A falsifier's share of the campaign budget: at least two tasks, so a pool has work."""
+    return max(simulations // share, 2 * TASK_SIZE)
+
+
 def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
     """Simulations/s of a ``random`` and a ``hypothesis`` campaign per executor; the overhead
     per task."""
@@ -81,9 +86,10 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
             overhead[name] = (time.perf_counter() - tick) / len(empty) * 1e3
             for method, (search, share) in CAMPAIGN_METHODS.items():
                 evaluator = Evaluator(space, paper_law, "separation")
+                budget = _campaign_budget(simulations, share)
                 tick = time.perf_counter()
-                search(evaluator, simulations // share, 0, runner=runner)
-                rates[method, name] = simulations // share / (time.perf_counter() - tick)
+                search(evaluator, budget, 0, runner=runner)
+                rates[method, name] = budget / (time.perf_counter() - tick)
     result: dict[str, Any] = {}
     for method, (_, share) in CAMPAIGN_METHODS.items():
         prefix = "campaign" if method == "random" else f"campaign_{method}"
@@ -93,7 +99,8 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
             name: rates[method, name] / serial for name in startup if name != "serial"
         }
         result[f"{prefix}_workload"] = (
-            f"{method} search, {simulations // share} pair encounters x {steps} steps, "
+            f"{method} search, {_campaign_budget(simulations, share)} pair encounters x "
+            f"{steps} steps, "
             f"tasks of {TASK_SIZE}"
         )
     return {**result, "overhead_per_task_ms": overhead, "campaign_startup_s": startup}

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from . import signals
 from .controller import Controller, PaperLaw
 from .files import atomic_write_text
 from .loading import ControllerLoadError, controller_spec
@@ -308,6 +309,7 @@ def run_envelope(
     progress: CellProgress | None = None,
     pool: Pool | None = None,
     journal: CellJournal | None = None,
+    controller_key: Any = None,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
@@ -315,7 +317,8 @@ def run_envelope(
     independent (each a pure function of ``(seed, cell index)``), so on a parallel ``pool``
     they are handed out whole and folded back in cell order: the map is the same on any
     executor. With a ``journal``, finished cells are recorded as they arrive and, when it
-    resumes, taken from it instead of being run again.
+    resumes, taken from it instead of being run again; ``controller_key`` is what identifies
+    the controller there (default: its spec, else its ``repr``).
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -363,28 +366,38 @@ def run_envelope(
     done: dict[int, list[Any]] = {}
     if journal is not None:
         done = journal.start({
-            "job": "envelope", "x": x.text, "y": y.text if y else None, "grid": list(grid),
-            "space": space, "property": property_name, "method": method,
+            "job": "envelope", "axes": [[a.name, a.low, a.high] for a in axes],
+            "grid": list(grid), "space": space, "property": property_name, "method": method,
             "budget_per_cell": budget_per_cell, "seed": seed, "params": base.to_dict(),
-            "controller": _controller_key(controller), "space_options": options,
-        })  # fmt: skip
+            "controller": controller_key or _controller_key(controller), "space_options": options,
+        }, total)  # fmt: skip
     todo = [job for index, job in enumerate(jobs) if index not in done]
     results: Iterator[tuple[float, int]] = map(_cell_job, todo)
     if pool is not None and pool.parallel and len(todo) > 1:
         results = pool.executor().map(_cell_job, todo)
-    for index in range(total):  # in cell order, whatever the executor
-        if index in done:
-            margin, count = done[index]
-        else:
-            margin, count = next(results)
-            if journal is not None:
-                journal.record(index, [margin, count])
-        margins.flat[index] = margin
-        sims.flat[index] = count
-        if progress is not None:
-            progress(index + 1, total)
-    if journal is not None:
-        journal.save(complete=True)
+    try:
+        for index in range(total):  # in cell order, whatever the executor
+            if index in done:
+                margin, count = done[index]
+            else:
+                margin, count = next(results)
+                signals.check()
+                if journal is not None:
+                    journal.record(index, [margin, count])
+            margins.flat[index] = margin
+            sims.flat[index] = count
+            if progress is not None:
+                progress(index + 1, total)
+    except Exception:
+        if journal is not None and not journal.cells:
+            journal.discard()  # failed before its first cell (a controller fault): no trace
+            journal = None
+        raise
+    finally:
+        if hasattr(results, "close"):
+            results.close()  # an executor's map: cancel the cells not started
+        if journal is not None:
+            journal.save(complete=len(journal.cells) == total)
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,

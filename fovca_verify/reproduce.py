@@ -45,7 +45,7 @@ from .scenarios import (
     ring,
 )
 from .scenarios import above as above_scenario
-from .search.checkpoint import CellJournal, DirLock
+from .search.checkpoint import CellJournal, DirLock, check_journals
 from .search.runner import Pool
 from .simulate import Trace, simulate
 
@@ -679,11 +679,11 @@ def reproduce_envelopes(
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     with DirLock(out):
+        chosen = [spec for spec in ENVELOPES if only is None or spec.stem in only]
+        check_journals(out, [spec.stem for spec in chosen], resume)
         maps: dict[str, EnvelopeResult] = {}
         summary_lines = ["# The guarantee against its limits: envelope maps", ""]
-        for spec in ENVELOPES:
-            if only is not None and spec.stem not in only:
-                continue
+        for spec in chosen:
             x: Axis = parse_axis(spec.x, "--x", params)
             y = parse_axis(spec.y, "--y", params) if spec.y else None
             g = grid if grid is not None else spec.grid

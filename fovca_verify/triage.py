@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from . import signals
 from .controller import Controller
 from .geometry import sensing_weights, wrap_angle
 from .params import Params
@@ -36,6 +37,7 @@ def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: in
     calls = [0]
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
+        signals.check()
         calls[0] += 1
         if calls[0] > max_evaluations:
             raise StalledError(f"more than {max_evaluations} evaluations, stuck at t = {t:.6g}")

@@ -3,12 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
-import threading
-from collections.abc import Iterator, Sequence
-from contextlib import contextmanager
-from types import FrameType
+from collections.abc import Sequence
+from contextlib import nullcontext
 from typing import NoReturn
 
 from ..loading import ControllerLoadError
@@ -17,6 +14,7 @@ from ..report import CounterexampleError
 from ..scenarios import ScenarioError
 from ..search.checkpoint import CampaignDirError
 from ..search.runner import ExecutorError
+from ..signals import Terminated, sigterm_unwinds
 from ..simulate import ControllerError
 from . import bench, envelope, fuzz, mutants, prove, replay, reproduce, simulate, verify
 from .common import InputError
@@ -50,33 +48,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class Terminated(BaseException):
-    """SIGTERM, raised in the main thread so that locks are released and no file is left
-    half-written. Not an ``Exception``: nothing on the way may mistake it for a failure."""
-
-
-def _on_sigterm(signum: int, frame: FrameType | None) -> None:
-    raise Terminated
-
-
-@contextmanager
-def _sigterm_unwinds() -> Iterator[None]:
-    """While a command runs, SIGTERM unwinds it like Ctrl-C (the old handler is restored)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    figure = getattr(args, "figure", "all")  # reproduce: only the envelopes resume
+    resumable = hasattr(args, "resume") and figure in ("envelopes", "all")
     try:
-        with _sigterm_unwinds():
+        with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)
     except (
         InputError,
@@ -92,7 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except (KeyboardInterrupt, Terminated) as exc:
         what = "terminated" if isinstance(exc, Terminated) else "interrupted"
-        again = "; --resume DIR continues it" if hasattr(args, "resume") else ""
+        again = "; --resume DIR continues it" if resumable else ""
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code

@@ -72,7 +72,7 @@ def count(limit: int) -> Callable[[str], int]:
         if value < 1:
             raise argparse.ArgumentTypeError(f"{value}: must be >= 1")
         if value > limit:
-            raise argparse.ArgumentTypeError(f"{value}: must be <= {limit:.0e}")
+            raise argparse.ArgumentTypeError(f"{value}: must be <= {limit:,}")
         return value
 
     return parse

@@ -14,7 +14,7 @@ from ..envelope import (
 )
 from ..params import Params
 from ..properties import PROPERTIES
-from ..search.checkpoint import CellJournal, DirLock, require_journals
+from ..search.checkpoint import CellJournal, DirLock, check_journals
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
 from .common import (
@@ -77,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         grid = parse_grid(args.grid, two_d=y is not None)
         out = writable_dir(output_dir(args))
         if args.resume is not None:
-            require_journals(out, ["envelope"])
+            check_journals(out, ["envelope"], resume=True)
         pool = make_pool(args)
         update, close = progress_bar(grid[0] * grid[1])
         try:
@@ -88,6 +88,7 @@ def run(args: argparse.Namespace) -> int:
                     base=base, controller=controller, space_options={"steps": args.steps},
                     progress=update, pool=pool,
                     journal=CellJournal(out, "envelope", resume=args.resume is not None),
+                    controller_key=args.controller,
                 )  # fmt: skip
                 write_envelope(result, out, "envelope")
         finally:

@@ -13,7 +13,7 @@ from ..reproduce import (
     reproduce_fig4,
     reproduce_fig6,
 )
-from ..search.checkpoint import require_journals
+from ..search.checkpoint import check_journals
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,
@@ -60,11 +60,11 @@ def run(args: argparse.Namespace) -> int:
     except EnvelopeError as exc:
         raise InputError(str(exc)) from None
     out = writable_dir(output_dir(args))
-    if args.resume is not None:
-        if args.figure not in ("envelopes", "all"):
-            raise InputError(f"--resume: only envelopes resume ({args.figure} takes seconds)")
+    if args.resume is not None and args.figure not in ("envelopes", "all"):
+        raise InputError(f"--resume: only envelopes resume ({args.figure} takes seconds)")
+    if args.figure in ("envelopes", "all"):  # before anything is written
         folder = out / "envelopes" if args.figure == "all" else out
-        require_journals(folder, [spec.stem for spec in ENVELOPES])
+        check_journals(folder, [spec.stem for spec in ENVELOPES], args.resume is not None)
     wanted = ("fig3", "fig4", "fig6", "envelopes") if args.figure == "all" else (args.figure,)
     summaries: dict[str, Any] = {}
     safe = True

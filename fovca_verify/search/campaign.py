@@ -131,7 +131,11 @@ def fuzz(
     out.mkdir(parents=True, exist_ok=True)
     evaluator = Evaluator(config.space, config.controller, config.property)
     with CampaignDir(out, fingerprint(config), evaluator.tolerance) as folder:
-        return _fuzz(config, out, evaluator, folder, pool or Pool(), resume)
+        try:
+            return _fuzz(config, out, evaluator, folder, pool or Pool(), resume)
+        except Exception:  # a controller fault, say: leave no empty checkpoint behind
+            folder.discard_if_empty()
+            raise
 
 
 def _fuzz(
@@ -143,8 +147,8 @@ def _fuzz(
     resume: bool,
 ) -> dict[str, Any]:
     resumed = folder.start(resume)
-    if resumed is not None and config.method not in RESUMABLE:
-        resumed = None  # de runs again from the start: the same result
+    if resumed is not None and (config.method not in RESUMABLE or not resumed[0].simulations):
+        resumed = None  # de, or killed before its first fold: run from the start (same result)
     spec = EvalSpec(config.space, config.controller, config.property, config.controller_spec)
     runner = Runner(spec, pool, on_result=folder.write_findings)
     bar = _progress_bar(config.budget)

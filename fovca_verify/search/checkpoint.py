@@ -1,21 +1,23 @@
 """A campaign's directory: its lock, its checkpoint and its raw findings; a journal of cells.
 
-* ``DIR/.lock`` — created with ``O_CREAT | O_EXCL`` and holding the owner's pid: two
-  campaigns never write into one directory at once. A lock whose pid is no longer alive
-  (a killed campaign) is taken over.
+* ``DIR/.lock`` — an exclusive ``flock`` held by the owner (whose pid the file holds): two
+  campaigns never write into one directory at once. The kernel drops the lock of a killed
+  campaign, so the next one takes it.
 * ``DIR/checkpoint.json`` — rewritten atomically: the campaign's configuration, whether the
   search is complete, and the falsifier's outcome and state so far.
 * ``DIR/findings/raw-<first index>.json`` — every violating simulation of a task
   (``[index, x, margin]``), written atomically the moment the task's result arrives.
 * ``DIR/<name>.cells.json`` — for a job of independent cells (``envelope``, ``reproduce
-  envelopes``): the configuration and every finished cell's result, rewritten atomically as
-  each cell arrives.
+  envelopes``): the configuration and every finished cell's result, rewritten atomically
+  with the first cell, then at most once a second, and when the job ends.
 """
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
+import math
 import os
 import time
 from collections.abc import Sequence
@@ -39,54 +41,53 @@ class CampaignDirError(ValueError):
     """The directory is locked, holds another campaign, or has no checkpoint: one line."""
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 class DirLock:
-    """``DIR/.lock``: one writer per directory (a context manager)."""
+    """``DIR/.lock``: one writer per directory (a context manager).
+
+    An exclusive ``flock`` on the file, held while the lock is: the kernel drops it when its
+    owner dies (``kill -9`` included), so a stale lock is no lock, and taking it is one
+    atomic step. The file holds the owner's pid, for the message.
+    """
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
-        self._locked = False
+        self._fd: int | None = None
 
     def acquire(self) -> None:
         lock = self.path / LOCK
         for _ in range(3):
             try:
-                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                try:
-                    pid = int(lock.read_text().strip() or "0")
-                except (OSError, ValueError):
-                    pid = 0
-                if pid and pid != os.getpid() and _alive(pid):
-                    raise CampaignDirError(
-                        f"{self.path}: another campaign (pid {pid}) is writing into this "
-                        "directory; wait for it or choose another --out"
-                    ) from None
-                with contextlib.suppress(FileNotFoundError):
-                    lock.unlink()  # stale: its owner is gone
-                continue
+                fd = os.open(lock, os.O_CREAT | os.O_RDWR | os.O_CLOEXEC, 0o644)
             except OSError as exc:
                 raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
-            with os.fdopen(fd, "w") as handle:
-                handle.write(f"{os.getpid()}\n")
-            self._locked = True
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                os.close(fd)
+                raise CampaignDirError(
+                    f"{self.path}: another campaign (pid {owner}) is writing into this "
+                    "directory; wait for it or choose another --out"
+                ) from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(lock).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:  # its owner unlinked it as we opened it: take the new file
+                os.close(fd)
+                continue
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+            self._fd = fd
             return
         raise CampaignDirError(f"{self.path}: cannot take the lock {lock}")
 
     def release(self) -> None:
-        if self._locked:
+        if self._fd is not None:
             with contextlib.suppress(FileNotFoundError):
-                (self.path / LOCK).unlink()
-            self._locked = False
+                (self.path / LOCK).unlink()  # before the unlock: a waiter sees a new file
+            os.close(self._fd)
+            self._fd = None
 
     def __enter__(self) -> Self:
         self.acquire()
@@ -106,18 +107,18 @@ def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> dict[str
         raise CampaignDirError(f"{path}: unreadable checkpoint ({exc})") from None
     if not isinstance(data, dict) or data.get("schema", schema) != schema:
         raise CampaignDirError(f"{path}: not a fovca checkpoint")
-    if any(key not in data for key in keys):
+    if any(key not in data for key in keys) or not isinstance(data["config"], dict):
         raise CampaignDirError(f"{path}: not a fovca checkpoint")
     return data
 
 
 def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, Any],
-                 resume: bool, name: str) -> None:  # fmt: skip
+                 resume: bool, name: str, what: str = "campaign") -> None:  # fmt: skip
     """Refuse a fresh run over an interrupted one, a resume of nothing or of another job."""
     if not resume:
         if data is not None and not data.get("complete"):
             raise CampaignDirError(
-                f"{folder}: holds an interrupted campaign; continue it with "
+                f"{folder}: holds an interrupted {what}; continue it with "
                 f"--resume {folder}, or choose another --out"
             )
         return
@@ -128,7 +129,7 @@ def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, An
         keys = sorted(set(stored) | set(config))
         differ = next(k for k in keys if stored.get(k) != config.get(k))
         raise CampaignDirError(
-            f"--resume {folder}: the campaign there has {differ}="
+            f"--resume {folder}: the {what} there has {differ}="
             f"{json.dumps(stored.get(differ))[:60]}, this one "
             f"{json.dumps(config.get(differ))[:60]}; repeat the original command"
         )
@@ -143,6 +144,12 @@ class CampaignDir(DirLock):
         self.tolerance = tolerance
         self._last_save = 0.0
 
+    def discard_if_empty(self) -> None:
+        """Remove a checkpoint that holds no simulation (a campaign that failed at once)."""
+        data = self.read()
+        if data is not None and not data["outcome"].get("simulations") and not data["complete"]:
+            (self.path / CHECKPOINT).unlink(missing_ok=True)
+
     # -- the checkpoint ---------------------------------------------------------------------
     def read(self) -> dict[str, Any] | None:
         """The stored checkpoint, or None if there is none."""
@@ -154,7 +161,9 @@ class CampaignDir(DirLock):
         _check_start(self.path, data, self.config, resume, CHECKPOINT)
         if not resume:
             self._clear_findings()
-            (self.path / CHECKPOINT).unlink(missing_ok=True)
+            # a checkpoint from the start, so that a kill at any moment can be resumed
+            self.save(SearchOutcome(str(self.config.get("method")), int(self.config["seed"])), {})
+            self._last_save = 0.0  # the first fold is saved at once all the same
             return None
         assert data is not None
         try:
@@ -209,7 +218,9 @@ class CellJournal:
 
     A cell's result is a pure function of the job's configuration and the cell's index, so a
     resumed job takes the finished cells from here and runs the rest: the same result as an
-    uninterrupted run. The directory's :class:`DirLock` is the caller's to hold.
+    uninterrupted run. The journal is written when the job starts, with its first cell, then
+    at most once a second and whenever the job ends (even by an exception); a ``kill -9``
+    loses at most a second of cells. The directory's :class:`DirLock` is the caller's to hold.
     """
 
     def __init__(self, path: Path, name: str, resume: bool) -> None:
@@ -218,37 +229,60 @@ class CellJournal:
         self.resume = resume
         self.config: dict[str, Any] = {}
         self.cells: dict[int, list[Any]] = {}
+        self._last_save = 0.0
 
-    def start(self, config: dict[str, Any]) -> dict[int, list[Any]]:
-        """Check the directory against this job; the finished cells (none unless resuming).
-
-        Resuming a job whose journal was never written starts it afresh (a multi-map job
-        interrupted before this map).
-        """
+    def start(self, config: dict[str, Any], total: int) -> dict[int, list[Any]]:
+        """Check the directory against this job of ``total`` cells; the finished cells (none
+        unless resuming). Resuming a job whose journal was never written starts it afresh (a
+        multi-map job interrupted before this map)."""
         self.config = json.loads(json.dumps(config, default=str))
         data = _read_checkpoint(self.file, CELLS_SCHEMA, ("config", "cells"))
         resume = self.resume and data is not None
-        _check_start(self.path, data, self.config, resume, self.file.name)
+        _check_start(self.path, data, self.config, resume, self.file.name, "map")
         if resume:
             assert data is not None
-            try:
-                self.cells = {int(k): list(v) for k, v in data["cells"].items()}
-            except (AttributeError, TypeError, ValueError) as exc:
-                raise CampaignDirError(f"{self.file}: damaged ({exc})") from None
+            self.cells = self._parse_cells(data["cells"], total)
+        self.save()
         return self.cells
 
-    def record(self, index: int, result: list[Any]) -> None:
-        """Note a finished cell and rewrite the journal (a cell is hundreds of simulations)."""
+    def _parse_cells(self, cells: Any, total: int) -> dict[int, list[Any]]:
+        """``{"index": [margin, simulations]}`` with each index in ``[0, total)``."""
+        parsed: dict[int, list[Any]] = {}
+        try:
+            for key, (margin, count) in cells.items():
+                index, margin = int(key), float(margin)
+                counted = type(count) is int and count >= 0
+                if not (0 <= index < total and counted and not math.isnan(margin)):
+                    raise ValueError(f"cell {key!r}: {[margin, count]}")
+                parsed[index] = [margin, count]
+        except (AttributeError, TypeError, ValueError, OverflowError) as exc:
+            raise CampaignDirError(f"{self.file}: damaged ({exc})") from None
+        return parsed
+
+    def record(self, index: int, result: list[Any], every: float = 1.0) -> None:
+        """Note a finished cell; the journal is rewritten for the first and then once a second."""
         self.cells[index] = result
-        self.save()
+        if len(self.cells) == 1 or time.monotonic() - self._last_save >= every:
+            self.save()
+
+    def discard(self) -> None:
+        self.file.unlink(missing_ok=True)
 
     def save(self, complete: bool = False) -> None:
+        self._last_save = time.monotonic()
         data = {"schema": CELLS_SCHEMA, "config": self.config, "complete": complete,
                 "cells": {str(k): v for k, v in sorted(self.cells.items())}}  # fmt: skip
         atomic_write_text(self.file, json.dumps(data) + "\n")
 
 
-def require_journals(folder: Path, names: Sequence[str]) -> None:
-    """``--resume folder`` needs at least one of the journals ``names`` there."""
-    if not any((Path(folder) / f"{name}.cells.json").exists() for name in names):
-        raise CampaignDirError(f"--resume {folder}: no {names[0]}.cells.json there to resume")
+def check_journals(folder: Path, names: Sequence[str], resume: bool) -> None:
+    """Before a job of several maps writes anything: ``--resume folder`` needs one of the
+    journals ``names`` there; a fresh run is refused if any of them is unfinished."""
+    files = [Path(folder) / f"{name}.cells.json" for name in names]
+    if resume:
+        if not any(file.exists() for file in files):
+            raise CampaignDirError(f"--resume {folder}: no {files[0].name} there to resume")
+        return
+    for file in files:
+        data = _read_checkpoint(file, CELLS_SCHEMA, ("config", "cells"))
+        _check_start(Path(folder), data, {}, False, file.name, "map")

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import signals
 from ..controller import Controller, PaperLaw
 from ..geometry import Array
 from ..kernel import simulate_batch
@@ -49,6 +50,7 @@ class Evaluator:
         return self.space.dim
 
     def __call__(self, x: Array) -> Array:
+        signals.check()  # shrinking and serial searches end here on SIGTERM
         x = np.atleast_2d(x)
         self.simulations += len(x)
         encounters = self.space.decode(x)
@@ -80,6 +82,7 @@ class Evaluator:
 
 def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Margin]:
     """All property margins of one scenario, on the engine that the controller runs on."""
+    signals.check()  # triage ends here on SIGTERM
     if isinstance(controller, PaperLaw):
         result = simulate_batch(
             scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,

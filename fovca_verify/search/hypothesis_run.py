@@ -43,8 +43,9 @@ def _without_local_constants() -> Iterator[None]:
     hypothesis draws, now and then, constants found in "local" (non site-packages) modules of
     ``sys.modules``; those differ between the driver and a worker, which would make a search
     depend on where it ran. Its cache of permitted constants is swapped for an empty one too:
-    an earlier hypothesis run in this process may have filled it with local ones. The hook is hypothesis-internal: if it moves, the determinism test
-    (``tests/campaigns/test_determinism.py``) says so.
+    an earlier hypothesis run in this process may have filled it with local ones. Both are
+    hypothesis-internal: if they move, the determinism tests
+    (``tests/campaigns/test_determinism.py``) say so.
     """
     global _patch_users, _original
     from hypothesis.internal.cache import LRUCache

@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import signals
 from ..controller import Controller, PaperLaw
 from ..geometry import Array
 from ..scenarios import rng_for
@@ -41,6 +42,10 @@ from .spaces import SearchSpace
 
 TASK_SIZE = 500
 """Simulations per task of a random search (a few hundred: the per-task overhead stays small)."""
+
+
+MAX_WORKERS = 512
+"""Local worker processes at most (each is a forked Python with numba loaded)."""
 
 
 class ExecutorError(ValueError):
@@ -146,13 +151,15 @@ class ExecutorChoice:
             raise ExecutorError("--workers and --executor: give one or the other")
         if executor is None:
             k = workers if workers is not None else (os.cpu_count() or 1)
-            if k < 1:
-                raise ExecutorError(f"--workers {k}: must be >= 1")
+            if not 1 <= k <= MAX_WORKERS:
+                raise ExecutorError(f"--workers {k}: must be between 1 and {MAX_WORKERS}")
             return cls("serial", 1) if k == 1 else cls("processes", k)
         if executor.startswith("dask-local:"):
             text = executor.removeprefix("dask-local:")
-            if not text.isdigit() or int(text) < 1:
-                raise ExecutorError(f"--executor {executor!r}: expected dask-local:K with K >= 1")
+            if not text.isdigit() or not 1 <= int(text) <= MAX_WORKERS:
+                raise ExecutorError(
+                    f"--executor {executor!r}: expected dask-local:K with 1 <= K <= {MAX_WORKERS}"
+                )
             return cls("dask-local", int(text))
         if executor.startswith("dask://"):
             host, sep, port = executor.removeprefix("dask://").rpartition(":")
@@ -199,9 +206,9 @@ class Pool:
         kind, k = self.choice.kind, self.choice.workers
         if kind == "processes":
             context = multiprocessing.get_context("fork")
-            return self._stack.enter_context(
-                ProcessPoolExecutor(k, mp_context=context, initializer=_default_sigterm)
-            )
+            pool = ProcessPoolExecutor(k, mp_context=context, initializer=_ignore_sigterm)
+            self._stack.push(_shutdown_on_exit(pool))
+            return pool
         try:
             from distributed import Client, LocalCluster
         except ImportError:
@@ -237,13 +244,26 @@ class Pool:
     def __enter__(self) -> Pool:
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, *exc: Any) -> None:
+        self._stack.__exit__(*exc)  # an exception on its way out: queued tasks are cancelled
+        self._executor = None
 
 
-def _default_sigterm() -> None:
-    """A forked worker dies of SIGTERM (the driver's handler, inherited, is for the driver)."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
+    """Shut ``pool`` down: wait for its tasks normally; on an exception (Ctrl-C, SIGTERM, an
+    error) cancel the queued ones and do not wait for the rest of a map."""
+
+    def exit_(kind: type[BaseException] | None, *_: object) -> bool:
+        pool.shutdown(wait=kind is None, cancel_futures=kind is not None)
+        return False
+
+    return exit_
+
+
+def _ignore_sigterm() -> None:
+    """A forked worker ignores SIGTERM: a signal to the process group is the driver's to act
+    on (it cancels the pool); a worker killed mid-task would break the pool's queues."""
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
 
 
 class Runner:
@@ -269,6 +289,7 @@ class Runner:
         return self.pool.workers if self.pool.parallel else 1
 
     def _received(self, result: TaskResult) -> TaskResult:
+        signals.check()  # a SIGTERM swallowed while the pool forked is raised here
         self.tasks_run += 1
         if self.on_result is not None:
             self.on_result(result)

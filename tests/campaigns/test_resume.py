@@ -28,20 +28,28 @@ def summary_of(folder) -> dict:
     return summary
 
 
+def _simulations(checkpoint) -> int:
+    """Simulations folded into a campaign's checkpoint so far (0 if none yet)."""
+    try:
+        return int(json.loads(checkpoint.read_text())["outcome"]["simulations"])
+    except (OSError, ValueError):
+        return 0
+
+
 def start_and_kill(folder, argv) -> int:
     """Start ``fovca fuzz`` in a process, SIGKILL it once it has checkpointed; its progress."""
     cmd = [sys.executable, "-m", "fovca_verify", "fuzz", *map(str, argv), "--workers", "1"]
     process = subprocess.Popen([*cmd, "--out", str(folder)], stderr=subprocess.PIPE)
     checkpoint = folder / "checkpoint.json"
     deadline = time.monotonic() + 60
-    while not checkpoint.exists() and process.poll() is None and time.monotonic() < deadline:
+    while not _simulations(checkpoint) and process.poll() is None and time.monotonic() < deadline:
         time.sleep(0.01)
     process.send_signal(signal.SIGKILL)
     process.wait()
     assert process.returncode == -signal.SIGKILL, process.stderr.read().decode()
     data = json.loads(checkpoint.read_text())
     assert not data["complete"]
-    assert (folder / ".lock").exists(), "kill -9 leaves the lock behind"
+    assert (folder / ".lock").exists(), "kill -9 leaves the lock file (not its flock) behind"
     return int(data["outcome"]["simulations"])
 
 
@@ -77,6 +85,24 @@ def test_resume_refuses_another_configuration(cli, tmp_path):
     assert code == 2 and "no checkpoint.json there" in err, err
 
 
+HOLDER = """
+import fcntl, os, sys, time
+fd = os.open(sys.argv[1], os.O_CREAT | os.O_RDWR)
+fcntl.flock(fd, fcntl.LOCK_EX)
+os.write(fd, f"{os.getpid()}\\n".encode())
+print("held", flush=True)
+time.sleep(60)
+"""
+
+
+def hold_lock(folder) -> subprocess.Popen:
+    """Another process that holds ``folder``'s lock (kill it to let go)."""
+    holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(folder / ".lock")],
+                              stdout=subprocess.PIPE, text=True)  # fmt: skip
+    assert holder.stdout.readline().strip() == "held"
+    return holder
+
+
 @pytest.mark.parametrize(
     "argv",
     [
@@ -87,9 +113,8 @@ def test_resume_refuses_another_configuration(cli, tmp_path):
     ids=["verify", "envelope", "reproduce"],
 )
 def test_every_long_command_refuses_a_directory_in_use(cli, tmp_path, argv):
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    sleeper = hold_lock(tmp_path)
     try:
-        (tmp_path / ".lock").write_text(f"{sleeper.pid}\n")
         code, _, err = cli(*argv, "--out", tmp_path, "--workers", 1)
         assert code == 2 and f"another campaign (pid {sleeper.pid})" in err, err
         assert len(err.strip().splitlines()) == 1
@@ -101,9 +126,8 @@ def test_every_long_command_refuses_a_directory_in_use(cli, tmp_path, argv):
 
 def test_a_live_lock_refuses_and_a_stale_lock_is_taken_over(cli, tmp_path):
     argv = ["fuzz", "--method", "random", "--budget", 300, "--steps", 100, "--out", tmp_path]
-    sleeper = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    sleeper = hold_lock(tmp_path)
     try:
-        (tmp_path / ".lock").write_text(f"{sleeper.pid}\n")
         code, _, err = cli(*argv)
         assert code == 2 and f"another campaign (pid {sleeper.pid})" in err, err
         assert len(err.strip().splitlines()) == 1
@@ -115,6 +139,9 @@ def test_a_live_lock_refuses_and_a_stale_lock_is_taken_over(cli, tmp_path):
     assert code == 0, err
     assert not (tmp_path / ".lock").exists()
     assert os.path.exists(tmp_path / "summary.json")
+    (tmp_path / ".lock").mkdir()  # not a file at all
+    code, _, err = cli(*argv)
+    assert code == 2 and "cannot be locked" in err and len(err.strip().splitlines()) == 1, err
 
 
 def _verify_result(folder) -> dict:
@@ -163,12 +190,16 @@ def _kill_when(cmd, ready, deadline_s=120) -> None:
     assert process.returncode == -signal.SIGKILL, process.stderr.read().decode()
 
 
-def _cells_done(journal) -> int:
-    try:
-        data = json.loads(journal.read_text())
-    except (OSError, ValueError):
-        return 0
-    return 0 if data["complete"] else len(data["cells"])
+def _cells_done(folder) -> int:
+    """Cells in the journals of ``folder`` that are not complete yet (0 if none)."""
+    done = 0
+    for journal in folder.glob("*.cells.json"):
+        try:
+            data = json.loads(journal.read_text())
+        except (OSError, ValueError):
+            continue
+        done += 0 if data["complete"] else len(data["cells"])
+    return done
 
 
 def _without_seconds(path) -> dict:
@@ -184,14 +215,13 @@ def test_envelope_resumes_after_kill_9(cli, tmp_path):
     argv = ["envelope", "--x", "dt=0.4:1.0", "--y", "min-gap=0.25:1", "--grid", "5x4",
             "--budget-per-cell", 400, "--steps", 1000, "--seed", 4]  # fmt: skip
     killed = tmp_path / "killed"
-    journal = killed / "envelope.cells.json"
     cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
-    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(journal) >= 2)
+    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(killed) >= 1)
     assert (killed / ".lock").exists() and not (killed / "envelope.json").exists()
     code, _, err = cli(*argv, "--out", killed)
     assert code == 2 and "--resume" in err and len(err.strip().splitlines()) == 1, err
     code, _, err = cli(*argv[:-1], 5, "--resume", killed)
-    assert code == 2 and "the campaign there has seed=" in err, err
+    assert code == 2 and "the map there has seed=" in err, err
     code, _, err = cli(*argv, "--resume", killed, "--workers", 2)
     assert code in (0, 1), err
     code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
@@ -208,9 +238,8 @@ def test_envelope_resumes_after_kill_9(cli, tmp_path):
 def test_reproduce_envelopes_resumes_after_kill_9(cli, tmp_path):
     argv = ["reproduce", "envelopes", "--grid", "3x2", "--budget-per-cell", 40, "--seed", 1]
     killed = tmp_path / "killed"
-    journal = killed / "alpha_s-vs-rho-blind.cells.json"
     cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
-    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(journal) >= 1, 300)
+    _kill_when([*cmd, "--out", str(killed)], lambda: _cells_done(killed) >= 1, 300)
     code, _, err = cli(*argv, "--resume", killed, "--workers", 1)
     assert code in (0, 1), err
     code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
@@ -241,3 +270,46 @@ def test_sigterm_releases_the_lock_and_resume_continues(cli, tmp_path):
     code, _, err = cli("fuzz", *argv, "--resume", tmp_path, "--workers", 1)
     assert code == 0, err
     assert json.loads((tmp_path / "summary.json").read_text())["simulations"] == 40_000
+
+
+def test_sigterm_ends_an_envelope_without_running_the_rest_of_the_map(tmp_path):
+    argv = ["envelope", "--x", "dt=0.1:1", "--y", "min-gap=0.25:4", "--grid", "30x30",
+            "--budget-per-cell", 200, "--out", tmp_path, "--workers", 2]  # fmt: skip
+    cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv)]
+    process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 120
+    while not _cells_done(tmp_path) and process.poll() is None:
+        assert time.monotonic() < deadline
+        time.sleep(0.01)
+    process.send_signal(signal.SIGTERM)
+    tick = time.monotonic()
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 143, err.decode()
+    assert time.monotonic() - tick < 10, "the pool's queued cells were not cancelled"
+    assert not (tmp_path / ".lock").exists()
+    journal = json.loads((tmp_path / "envelope.cells.json").read_text())
+    assert not journal["complete"] and 0 < len(journal["cells"]) < 900
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda d: d["cells"].update({"0": "ab"}),
+        lambda d: d["cells"].update({"0": [None, None]}),
+        lambda d: d["cells"].update({"0": [1.0, 2.5]}),
+        lambda d: d["cells"].update({"99": [1.0, 3]}),
+        lambda d: d.update({"config": 5}),
+        lambda d: d.update({"cells": [1, 2]}),
+    ],
+    ids=["string", "nulls", "fractional-count", "index-out-of-range", "config", "cells-list"],
+)
+def test_a_damaged_journal_is_one_line(cli, tmp_path, damage):
+    argv = ["envelope", "--x", "dt=0.5:1", "--grid", 3, "--budget-per-cell", 10, "--steps", 50]
+    assert cli(*argv, "--out", tmp_path)[0] in (0, 1)
+    journal = tmp_path / "envelope.cells.json"
+    data = json.loads(journal.read_text())
+    damage(data)
+    journal.write_text(json.dumps(data))
+    code, _, err = cli(*argv, "--resume", tmp_path)
+    assert code == 2 and str(journal) in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / ".lock").exists()

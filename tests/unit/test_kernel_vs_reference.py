@@ -29,12 +29,19 @@ def test_one_step_commands_agree(params, data, law):
         np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-9)
 
 
-def _close(q_a, theta_a, q_b, theta_b, tol=1e-9) -> bool:
-    """States equal to ``tol`` (headings compared on the circle)."""
+def _distance(q_a, theta_a, q_b, theta_b) -> float:
+    """Largest difference between two states (headings compared on the circle)."""
     turn = np.abs(np.angle(np.exp(1j * (theta_a - theta_b))))
-    return bool(
-        np.allclose(q_a, q_b, rtol=tol, atol=tol) and (turn <= tol * (1 + np.abs(theta_b))).all()
-    )
+    return float(max(np.abs(q_a - q_b).max(initial=0.0), turn.max(initial=0.0)))
+
+
+def _close(q_a, theta_a, q_b, theta_b, tol=1e-9) -> bool:
+    scale = 1.0 + max(np.abs(q_b).max(initial=0.0), np.abs(theta_b).max(initial=0.0))
+    return _distance(q_a, theta_a, q_b, theta_b) <= tol * scale
+
+
+JUMP = 1e3
+"""A step that multiplies a difference of states by more than this is a jump of the law."""
 
 
 def rollouts_part_at_a_discontinuity(scenario, law, trace) -> bool:
@@ -44,8 +51,9 @@ def rollouts_part_at_a_discontinuity(scenario, law, trace) -> bool:
     (asserted). The kernel's own rollout may still part from the reference if the two, equal
     to rounding, reach a point where the law jumps (a heading error of exactly +-pi, a target
     straight below): the step map then sends two states 1e-16 apart far apart. True only
-    when that is demonstrated: the kernel's own state k agrees with the reference's, the
-    kernel's step from each lands 1e-9 apart from the other's.
+    when that is demonstrated: where the two rollouts part, the kernel's own step map
+    multiplies their difference by more than :data:`JUMP` (asserted too: a drift that grows
+    step by step is an error of the kernel, not a jump).
     """
     params, dest = scenario.params, scenario.dest[None]
     q_own, theta_own = scenario.q0, scenario.theta0
@@ -53,10 +61,15 @@ def rollouts_part_at_a_discontinuity(scenario, law, trace) -> bool:
         step = simulate_batch(trace.q[k][None], trace.theta[k][None], dest, 1, params, law,
                               monitor=False)  # fmt: skip
         assert _close(step.final_q[0], step.final_theta[0], trace.q[k + 1], trace.theta[k + 1]), k
+        before = _distance(q_own, theta_own, trace.q[k], trace.theta[k])
         own = simulate_batch(q_own[None], theta_own[None], dest, 1, params, law, monitor=False)
         q_own, theta_own = own.final_q[0], own.final_theta[0]
         if not _close(q_own, theta_own, trace.q[k + 1], trace.theta[k + 1]):
-            return True  # state k agreed (else we had returned), state k + 1 does not
+            after = _distance(q_own, theta_own, step.final_q[0], step.final_theta[0])
+            assert after > JUMP * before, (
+                f"step {k}: the rollouts drift apart ({before:.3g} -> {after:.3g})"
+            )
+            return True
     return False
 
 
