@@ -381,9 +381,9 @@ def run_envelope(
                 margin, count = done[index]
             else:
                 margin, count = next(results)
-                signals.check()
                 if journal is not None:
                     journal.record(index, [margin, count])
+                signals.check()
             margins.flat[index] = margin
             sims.flat[index] = count
             if progress is not None:

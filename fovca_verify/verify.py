@@ -20,7 +20,7 @@ from .files import atomic_write_text
 from .params import Params
 from .properties import PROPERTIES
 from .search.campaign import FuzzConfig, fuzz
-from .search.checkpoint import CHECKPOINT, DirLock
+from .search.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from .search.runner import Pool
 from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 
@@ -92,7 +92,14 @@ def run_verify(
     """
     out.mkdir(parents=True, exist_ok=True)
     with DirLock(out):
+        if not resume:  # before the ledger and the first campaigns run again
+            folders = [_folder(out, s, p) for s in config.spaces() for p in config.properties]
+            refuse_interrupted(out, [folder / CHECKPOINT for folder in folders])
         return _run_verify(config, out, progress, pool, resume)
+
+
+def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
+    return out / "campaigns" / f"{space.name}-{prop}"
 
 
 def _run_verify(
@@ -108,7 +115,7 @@ def _run_verify(
     for space in config.spaces():
         for prop in config.properties:
             tick = time.perf_counter()
-            folder = out / "campaigns" / f"{space.name}-{prop}"
+            folder = _folder(out, space, prop)
             finished = _finished_summary(folder) if resume else None
             summary = finished or fuzz(
                 FuzzConfig(

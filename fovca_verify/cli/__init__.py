@@ -51,8 +51,8 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    figure = getattr(args, "figure", "all")  # reproduce: only the envelopes resume
-    resumable = hasattr(args, "resume") and figure in ("envelopes", "all")
+    # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
+    resumable = hasattr(args, "resume") and getattr(args, "figure", "envelopes") == "envelopes"
     try:
         with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)

@@ -31,7 +31,7 @@ from ..scenarios import Scenario
 from ..triage import fmt_margin, triage
 from .checkpoint import CampaignDir
 from .evaluate import Evaluator, finite, scenario_margins
-from .falsifiers import RESUMABLE, SearchOutcome, run_falsifier
+from .falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
 from .runner import EvalSpec, Pool, Runner
 from .shrink import shrink
 from .spaces import SearchSpace
@@ -131,8 +131,9 @@ def fuzz(
     out.mkdir(parents=True, exist_ok=True)
     evaluator = Evaluator(config.space, config.controller, config.property)
     with CampaignDir(out, fingerprint(config), evaluator.tolerance) as folder:
+        resumed = folder.start(resume)
         try:
-            return _fuzz(config, out, evaluator, folder, pool or Pool(), resume)
+            return _fuzz(config, out, evaluator, folder, pool or Pool(), resumed)
         except Exception:  # a controller fault, say: leave no empty checkpoint behind
             folder.discard_if_empty()
             raise
@@ -144,9 +145,9 @@ def _fuzz(
     evaluator: Evaluator,
     folder: CampaignDir,
     pool: Pool,
-    resume: bool,
+    resumed: Resume | None,
 ) -> dict[str, Any]:
-    resumed = folder.start(resume)
+    resuming = resumed is not None
     if resumed is not None and (config.method not in RESUMABLE or not resumed[0].simulations):
         resumed = None  # de, or killed before its first fold: run from the start (same result)
     spec = EvalSpec(config.space, config.controller, config.property, config.controller_spec)
@@ -206,7 +207,7 @@ def _fuzz(
         "execution": {
             "executor": pool.choice.describe(),
             "tasks": runner.tasks_run,
-            "resumed_at": already if resume else None,
+            "resumed_at": already if resuming else None,
         },
     }
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")

@@ -41,6 +41,22 @@ class CampaignDirError(ValueError):
     """The directory is locked, holds another campaign, or has no checkpoint: one line."""
 
 
+_HELD: set[int] = set()
+"""Descriptors of the locks this process holds (closed in forked children: see below)."""
+
+
+def _close_inherited_locks() -> None:
+    """In a forked child (a pool worker): close, never unlock, the parent's lock descriptors,
+    so that a worker outliving its driver does not keep the directory locked."""
+    for fd in list(_HELD):
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _HELD.clear()
+
+
+os.register_at_fork(after_in_child=_close_inherited_locks)
+
+
 class DirLock:
     """``DIR/.lock``: one writer per directory (a context manager).
 
@@ -54,38 +70,51 @@ class DirLock:
         self._fd: int | None = None
 
     def acquire(self) -> None:
-        lock = self.path / LOCK
         for _ in range(3):
             try:
-                fd = os.open(lock, os.O_CREAT | os.O_RDWR | os.O_CLOEXEC, 0o644)
+                fd = os.open(self.path / LOCK, os.O_CREAT | os.O_RDWR | os.O_CLOEXEC, 0o644)
             except OSError as exc:
                 raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
             try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                if self._take(fd):
+                    self._fd = fd
+                    _HELD.add(fd)
+                    return
+            except BaseException:
                 os.close(fd)
-                raise CampaignDirError(
-                    f"{self.path}: another campaign (pid {owner}) is writing into this "
-                    "directory; wait for it or choose another --out"
-                ) from None
-            try:
-                same = os.fstat(fd).st_ino == os.stat(lock).st_ino
-            except FileNotFoundError:
-                same = False
-            if not same:  # its owner unlinked it as we opened it: take the new file
-                os.close(fd)
-                continue
+                raise
+            os.close(fd)
+        raise CampaignDirError(f"{self.path}: cannot take the lock {self.path / LOCK}")
+
+    def _take(self, fd: int) -> bool:
+        """Lock the open file ``fd``; False if it is no longer the one at the path."""
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+            raise CampaignDirError(
+                f"{self.path}: another campaign (pid {owner}) is writing into this "
+                "directory; wait for it or choose another --out"
+            ) from None
+        except OSError as exc:
+            raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
+        try:
+            if os.fstat(fd).st_ino != os.stat(self.path / LOCK).st_ino:
+                return False  # its owner unlinked it as we opened it: take the new file
+        except FileNotFoundError:
+            return False
+        try:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-            self._fd = fd
-            return
-        raise CampaignDirError(f"{self.path}: cannot take the lock {lock}")
+        except OSError as exc:
+            raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
+        return True
 
     def release(self) -> None:
         if self._fd is not None:
             with contextlib.suppress(FileNotFoundError):
                 (self.path / LOCK).unlink()  # before the unlock: a waiter sees a new file
+            _HELD.discard(self._fd)
             os.close(self._fd)
             self._fd = None
 
@@ -145,9 +174,12 @@ class CampaignDir(DirLock):
         self._last_save = 0.0
 
     def discard_if_empty(self) -> None:
-        """Remove a checkpoint that holds no simulation (a campaign that failed at once)."""
-        data = self.read()
-        if data is not None and not data["outcome"].get("simulations") and not data["complete"]:
+        """Remove this run's checkpoint if it holds no simulation (it failed at once)."""
+        try:
+            empty = not json.loads((self.path / CHECKPOINT).read_text())["outcome"]["simulations"]
+        except (OSError, ValueError, KeyError, TypeError):
+            return
+        if empty:
             (self.path / CHECKPOINT).unlink(missing_ok=True)
 
     # -- the checkpoint ---------------------------------------------------------------------
@@ -283,6 +315,13 @@ def check_journals(folder: Path, names: Sequence[str], resume: bool) -> None:
         if not any(file.exists() for file in files):
             raise CampaignDirError(f"--resume {folder}: no {files[0].name} there to resume")
         return
+    refuse_interrupted(folder, files, CELLS_SCHEMA, "map")
+
+
+def refuse_interrupted(folder: Path, files: Sequence[Path], schema: str = CHECKPOINT_SCHEMA,
+                       what: str = "campaign") -> None:  # fmt: skip
+    """A fresh run into ``folder`` is refused if any of its checkpoints ``files`` (of
+    ``schema``) is unfinished: it names ``--resume folder`` instead."""
+    keys = ("config", "cells") if schema == CELLS_SCHEMA else ("config", "outcome")
     for file in files:
-        data = _read_checkpoint(file, CELLS_SCHEMA, ("config", "cells"))
-        _check_start(Path(folder), data, {}, False, file.name, "map")
+        _check_start(Path(folder), _read_checkpoint(file, schema, keys), {}, False, file.name, what)

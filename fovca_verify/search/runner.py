@@ -22,6 +22,8 @@ import logging
 import multiprocessing
 import os
 import signal
+import threading
+import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -206,7 +208,7 @@ class Pool:
         kind, k = self.choice.kind, self.choice.workers
         if kind == "processes":
             context = multiprocessing.get_context("fork")
-            pool = ProcessPoolExecutor(k, mp_context=context, initializer=_ignore_sigterm)
+            pool = ProcessPoolExecutor(k, mp_context=context, initializer=_worker_start)
             self._stack.push(_shutdown_on_exit(pool))
             return pool
         try:
@@ -260,10 +262,19 @@ def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
     return exit_
 
 
-def _ignore_sigterm() -> None:
+def _worker_start() -> None:
     """A forked worker ignores SIGTERM: a signal to the process group is the driver's to act
-    on (it cancels the pool); a worker killed mid-task would break the pool's queues."""
+    on (it cancels the pool); a worker killed mid-task would break the pool's queues. It
+    exits by itself when its driver is gone (``kill -9``), rather than wait on the pool."""
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    driver = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == driver:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="fovca-driver-watch", daemon=True).start()
 
 
 class Runner:

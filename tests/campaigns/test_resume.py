@@ -170,6 +170,10 @@ def test_verify_resumes_after_kill_9(cli, tmp_path):
     process.wait()
     assert process.returncode == -signal.SIGKILL, "verify finished before it could be killed"
     assert not (killed / "verify.json").exists()
+    first_summary = first.read_bytes()
+    code, _, err = cli(*argv, "--out", killed, "--workers", 1)  # a fresh run is refused at once
+    assert code == 2 and f"--resume {killed}" in err and len(err.strip().splitlines()) == 1, err
+    assert first.read_bytes() == first_summary, "the finished campaign was not run again"
     code, _, err = cli(*argv, "--resume", killed, "--workers", 1)
     assert code == 0, err
     code, _, err = cli(*argv, "--out", tmp_path / "straight", "--workers", 1)
@@ -313,3 +317,41 @@ def test_a_damaged_journal_is_one_line(cli, tmp_path, damage):
     code, _, err = cli(*argv, "--resume", tmp_path)
     assert code == 2 and str(journal) in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / ".lock").exists()
+
+
+def _children(pid) -> list[int]:
+    """The child processes of ``pid`` (Linux /proc)."""
+    path = f"/proc/{pid}/task/{pid}/children"
+    try:
+        with open(path) as handle:
+            return [int(c) for c in handle.read().split()]
+    except OSError:
+        return []
+
+
+def _gone(pid) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] == "Z"
+    except OSError:
+        return True
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/task"), reason="needs Linux /proc")
+def test_workers_die_with_a_killed_driver_and_free_the_directory(cli, tmp_path):
+    argv = CAMPAIGNS["random"]
+    cmd = [sys.executable, "-m", "fovca_verify", "fuzz", *map(str, argv), "--workers", "2"]
+    process = subprocess.Popen([*cmd, "--out", str(tmp_path)], stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    while not (_simulations(tmp_path / "checkpoint.json") and _children(process.pid)):
+        assert process.poll() is None and time.monotonic() < deadline
+        time.sleep(0.01)
+    workers = _children(process.pid)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    deadline = time.monotonic() + 10
+    while not all(_gone(w) for w in workers):
+        assert time.monotonic() < deadline, f"workers {workers} outlived their driver"
+        time.sleep(0.05)
+    code, _, err = cli("fuzz", *argv, "--resume", tmp_path, "--workers", 1)
+    assert code == 0, err

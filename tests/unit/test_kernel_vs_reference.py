@@ -40,37 +40,34 @@ def _close(q_a, theta_a, q_b, theta_b, tol=1e-9) -> bool:
     return _distance(q_a, theta_a, q_b, theta_b) <= tol * scale
 
 
-JUMP = 1e3
-"""A step that multiplies a difference of states by more than this is a jump of the law."""
+STEP_TOLERANCE = 1e-12
+"""One kernel step from a reference state lands this close (times the state's scale) to the
+next reference state: rounding, not drift (the rollout tests' 1e-9 would let a per-step
+error of 1e-10 through)."""
 
 
 def rollouts_part_at_a_discontinuity(scenario, law, trace) -> bool:
     """Shadow the reference rollout with the kernel, one step at a time.
 
-    Every kernel step taken from a reference state must land on the next reference state
-    (asserted). The kernel's own rollout may still part from the reference if the two, equal
-    to rounding, reach a point where the law jumps (a heading error of exactly +-pi, a target
-    straight below): the step map then sends two states 1e-16 apart far apart. True only
-    when that is demonstrated: where the two rollouts part, the kernel's own step map
-    multiplies their difference by more than :data:`JUMP` (asserted too: a drift that grows
-    step by step is an error of the kernel, not a jump).
+    Every kernel step taken from a reference state must land on the next reference state to
+    :data:`STEP_TOLERANCE` (asserted): the two engines are one step map, to rounding. Their
+    own rollouts may still part, when the law amplifies rounding (a heading error of exactly
+    +-pi, a target straight below, a steep avoidance gradient): True when they do, and the
+    caller then compares no rollout-level figure.
     """
     params, dest = scenario.params, scenario.dest[None]
     q_own, theta_own = scenario.q0, scenario.theta0
+    parted = False
     for k in range(trace.steps_done):
         step = simulate_batch(trace.q[k][None], trace.theta[k][None], dest, 1, params, law,
                               monitor=False)  # fmt: skip
-        assert _close(step.final_q[0], step.final_theta[0], trace.q[k + 1], trace.theta[k + 1]), k
-        before = _distance(q_own, theta_own, trace.q[k], trace.theta[k])
-        own = simulate_batch(q_own[None], theta_own[None], dest, 1, params, law, monitor=False)
-        q_own, theta_own = own.final_q[0], own.final_theta[0]
-        if not _close(q_own, theta_own, trace.q[k + 1], trace.theta[k + 1]):
-            after = _distance(q_own, theta_own, step.final_q[0], step.final_theta[0])
-            assert after > JUMP * before, (
-                f"step {k}: the rollouts drift apart ({before:.3g} -> {after:.3g})"
-            )
-            return True
-    return False
+        assert _close(step.final_q[0], step.final_theta[0], trace.q[k + 1], trace.theta[k + 1],
+                      STEP_TOLERANCE), f"step {k}: the kernel's step map differs"  # fmt: skip
+        if not parted:
+            own = simulate_batch(q_own[None], theta_own[None], dest, 1, params, law, monitor=False)
+            q_own, theta_own = own.final_q[0], own.final_theta[0]
+            parted = not _close(q_own, theta_own, trace.q[k + 1], trace.theta[k + 1])
+    return parted
 
 
 KNIFE_PARAMS = dict(v_plus=1.0, v_minus=1.0, alpha_s=2.0, r=1.0, R_a=1.0, R_s=19.0, K_a=2.125)
