@@ -27,6 +27,7 @@ campaign runs it again from the start (same result).
 from __future__ import annotations
 
 import contextlib
+import functools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -141,12 +142,12 @@ def _independent_tasks(
     evaluator: Evaluator,
     budget: int,
     seed: int,
-    batch: int,
-    stop_at_first: bool,
-    progress: Progress,
-    runner: Runner | None,
-    checkpoint: Checkpoint,
-    resume: Resume | None,
+    batch: int = TASK_SIZE,
+    stop_at_first: bool = False,
+    progress: Progress = _noop,
+    runner: Runner | None = None,
+    checkpoint: Checkpoint = _no_checkpoint,
+    resume: Resume | None = None,
 ) -> SearchOutcome:
     """A search cut into tasks ``[k, k + batch)`` whose points the workers make (``method``
     names the task's ``draw``); folded in order and checkpointed after each task."""
@@ -167,41 +168,11 @@ def _independent_tasks(
     return out
 
 
-def random_search(
-    evaluator: Evaluator,
-    budget: int,
-    seed: int,
-    batch: int = TASK_SIZE,
-    stop_at_first: bool = False,
-    progress: Progress = _noop,
-    runner: Runner | None = None,
-    checkpoint: Checkpoint = _no_checkpoint,
-    resume: Resume | None = None,
-) -> SearchOutcome:
-    """Uniform points, task ``[k, k + batch)`` drawn by the worker from ``rng_for(seed, i)``."""
-    return _independent_tasks(
-        "random", evaluator, budget, seed, batch, stop_at_first, progress, runner, checkpoint,
-        resume,
-    )  # fmt: skip
-
-
-def hypothesis_search(
-    evaluator: Evaluator,
-    budget: int,
-    seed: int,
-    batch: int = TASK_SIZE,
-    stop_at_first: bool = False,
-    progress: Progress = _noop,
-    runner: Runner | None = None,
-    checkpoint: Checkpoint = _no_checkpoint,
-    resume: Resume | None = None,
-) -> SearchOutcome:
-    """hypothesis's generation and ``target(-margin)``: task ``[k, k + batch)`` is one
-    hypothesis run seeded from ``(seed, k)`` (:mod:`~fovca_verify.search.hypothesis_run`)."""
-    return _independent_tasks(
-        "hypothesis", evaluator, budget, seed, batch, stop_at_first, progress, runner,
-        checkpoint, resume,
-    )  # fmt: skip
+random_search = functools.partial(_independent_tasks, "random")
+"""Uniform points, task ``[k, k + batch)`` drawn by the worker from ``rng_for(seed, i)``."""
+hypothesis_search = functools.partial(_independent_tasks, "hypothesis")
+"""hypothesis's generation and ``target(-margin)``: task ``[k, k + batch)`` is one hypothesis
+run seeded from ``(seed, k)`` (:mod:`~fovca_verify.search.hypothesis_run`)."""
 
 
 def cross_entropy(
