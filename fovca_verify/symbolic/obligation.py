@@ -24,7 +24,9 @@ class Status(enum.StrEnum):
     PROVED = "proved"
     """Symbolically, for symbolic parameters under the stated hypotheses."""
     CERTIFIED = "certified"
-    """Rigorous interval arithmetic (arb balls) over the whole stated domain."""
+    """A certificate (arb branch-and-bound tree) that the independent checker accepts."""
+    CHECKED = "checked"
+    """Numeric evidence only (sampling, float comparisons, closed-loop runs): never a proof."""
     REFUTED = "refuted"
     """A concrete witness, re-checked numerically with the package's own code."""
     ERRATUM = "erratum"
@@ -33,6 +35,8 @@ class Status(enum.StrEnum):
     """A step that is not a formal consequence; the reason and any evidence are attached."""
     HYPOTHESIS_VIOLATED = "hypothesis-violated"
     """The parameter values break a hypothesis the obligation needs."""
+    INCONCLUSIVE = "inconclusive"
+    """The method ran out of budget or precision; the bounds it reached are attached."""
 
 
 @dataclass(frozen=True)
