@@ -4,7 +4,12 @@ One JSON document per finding (written atomically, with a PNG beside it): the sc
 tool version; property, margin and tolerance; the controller (built-in law fields or import
 path) and mutant name; every parameter; the full initial state, ``dt`` and steps; the search
 method, seed, simulation index and unit-cube point that found it; when and where it was worst;
-the triage; and the exact ``fovca replay`` command.
+the triage; the fingerprint of what produced it (controller identity, versions, CPU features:
+:mod:`fovca_verify.fingerprint`; files written before it have none and still load); and the
+exact ``fovca replay`` command.
+
+Reading a file imports nothing: :func:`replay` and :meth:`Counterexample.plot` rebuild the
+controller through :func:`~fovca_verify.loading.controller_from_spec` with the user's consent.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from typing import Any
 from . import __version__
 from .controller import Controller
 from .files import atomic_write_text, load_json_file
-from .loading import controller_from_spec
+from .loading import Consent, controller_from_spec
 from .properties import PROPERTIES, Margin
 from .scenarios import Scenario, ScenarioError
 from .search.evaluate import finite, scenario_margins
@@ -44,6 +49,9 @@ class Counterexample:
     search: dict[str, Any] = field(default_factory=dict)
     triage: dict[str, Any] | None = None
     tool_version: str = __version__
+    fingerprint: dict[str, Any] | None = None
+    """What produced the finding (:func:`fovca_verify.fingerprint.fingerprint`); None if the
+    file records none."""
 
     @property
     def tolerance(self) -> float:
@@ -70,20 +78,23 @@ class Counterexample:
             "scenario": scenario,
             "search": self.search,
             "triage": self.triage,
+            "fingerprint": self.fingerprint,
             "replay": f"fovca replay {path}" if path else "fovca replay FILE",
         }
 
-    def save(self, path: Path, plot: bool = True) -> Path:
-        """Write the JSON (atomically) and, with ``plot``, a PNG beside it."""
+    def save(self, path: Path, plot: bool = True, controller: Controller | None = None) -> Path:
+        """Write the JSON (atomically) and, with ``plot``, a PNG beside it, drawn with
+        ``controller`` (the one that made the finding; default: the file's built-in law)."""
         path = Path(path)
         atomic_write_text(
             path, json.dumps(self.to_dict(str(path)), indent=2, allow_nan=False) + "\n"
         )
         if plot:
-            self.plot(path.with_suffix(".png"))
+            self.plot(path.with_suffix(".png"), controller)
         return path
 
     def plot(self, png: Path, controller: Controller | None = None) -> None:
+        """Draw the run into ``png`` (by default with the file's controller, if a built-in law)."""
         from .plots import save_figure, trace_figure
         from .simulate import simulate
 
@@ -137,7 +148,9 @@ class Counterexample:
             and all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in where)
         ):
             raise CounterexampleError(f"field 'worst.where': {where!r:.60} is not a pair")
-        for key, kinds in (("mutant", str), ("search", Mapping), ("triage", Mapping)):
+        for key, kinds in (
+            ("mutant", str), ("search", Mapping), ("triage", Mapping), ("fingerprint", Mapping)
+        ):  # fmt: skip
             if data.get(key) is not None and not isinstance(data[key], kinds):
                 raise CounterexampleError(f"field {key!r}: {data[key]!r:.60} has the wrong type")
         return cls(
@@ -151,6 +164,7 @@ class Counterexample:
             search=dict(data.get("search") or {}),
             triage=data.get("triage"),
             tool_version=str(data.get("tool_version", "")),
+            fingerprint=_fingerprint(data.get("fingerprint")),
         )
 
     @classmethod
@@ -160,15 +174,34 @@ class Counterexample:
                               cls.from_dict)  # fmt: skip
 
 
+def _fingerprint(data: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """A stored fingerprint, its three parts checked to be objects (any may be missing)."""
+    if data is None:
+        return None
+    for part in ("controller", "versions", "cpu"):
+        if data.get(part) is not None and not isinstance(data[part], Mapping):
+            raise CounterexampleError(
+                f"field 'fingerprint.{part}': {data[part]!r:.60} is not an object"
+            )
+    return dict(data)
+
+
 def _finite_number(value: Any) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def replay(counterexample: Counterexample, dt: float | None = None) -> Margin:
+def replay(
+    counterexample: Counterexample,
+    dt: float | None = None,
+    controller: Controller | None = None,
+    consent: Consent | None = None,
+) -> Margin:
     """Re-run a counterexample and return its property's margin.
 
     On the same tool version and the same ``dt`` this is bit-for-bit the stored margin. With
-    ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match).
+    ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match). The
+    controller is ``controller``, else the file's, rebuilt only as ``consent`` allows (by
+    default a built-in law only: :class:`~fovca_verify.loading.ConsentError` otherwise).
     """
     scenario = counterexample.scenario
     if dt is not None:
@@ -177,7 +210,8 @@ def replay(counterexample: Counterexample, dt: float | None = None) -> Margin:
         scenario = Scenario(
             scenario.q0, scenario.theta0, scenario.dest, steps, p.replace(dt=dt), scenario.name
         )
-    controller = controller_from_spec(counterexample.controller)
+    if controller is None:
+        controller = controller_from_spec(counterexample.controller, consent)
     return scenario_margins(scenario, controller)[counterexample.property_name]
 
 

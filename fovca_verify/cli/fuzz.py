@@ -6,11 +6,13 @@ import argparse
 import os
 from pathlib import Path
 
-from ..loading import controller_spec
+from ..controller import Controller
+from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
 from ..mutants import MUTANTS
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.campaign import FuzzConfig, fuzz
+from ..search.checkpoint import CHECKPOINT, stored_controller
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, make_space
 from ..triage import fmt_margin
@@ -54,9 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     who = parser.add_mutually_exclusive_group()
     who.add_argument(
         "--controller",
-        default="paper",
         metavar="SPEC",
-        help="paper (default), baseline2d, or package.module:name",
+        help="paper (default; on --resume, the checkpoint's), baseline2d, or package.module:name",
     )
     who.add_argument("--mutant", choices=list(MUTANTS), help="a planted fault of the paper's law")
     add_param_option(parser)
@@ -73,6 +74,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
     parser.add_argument("--out", metavar="DIR", help="output directory (required)")
     add_resume_option(parser, "campaign")
+    add_trust_option(parser)
     add_executor_options(parser)
     parser.add_argument("--json", action="store_true", help="print summary.json")
 
@@ -83,6 +85,30 @@ def add_resume_option(parser: argparse.ArgumentParser, what: str) -> None:
         metavar="DIR",
         help=f"continue the interrupted {what} in DIR (repeat its options; --out is DIR)",
     )
+
+
+def add_trust_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--trust-file",
+        action="store_true",
+        help="on --resume without --controller: import the module the checkpoint names "
+        "(never from the current directory)",
+    )
+
+
+def chosen_controller(args: argparse.Namespace, checkpoints: list[Path]) -> tuple[Controller, dict]:
+    """The controller and its spec: ``--controller``'s (default ``paper``); on ``--resume``
+    without it, the one the first of ``checkpoints`` records, rebuilt only with consent (a
+    module needs ``--trust-file``)."""
+    stored = stored_controller(checkpoints) if args.resume and args.controller is None else None
+    if stored is not None:
+        file, spec = stored
+        consent = Consent(trust_file=args.trust_file)
+        controller = controller_from_spec(spec, consent, f"checkpoint {str(file)!r}")
+        return controller, controller_spec(controller, (spec or {}).get("import"))
+    name = args.controller or "paper"
+    controller = load_controller(name)
+    return controller, controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)
 
 
 def writable_dir(path: str) -> Path:
@@ -114,7 +140,11 @@ def run(args: argparse.Namespace) -> int:
     out_path = output_dir(args)
     mutant = MUTANTS[args.mutant] if args.mutant else None
     base = resolve_params(mutant.params() if mutant else Params(), args.param)
-    controller = mutant.law if mutant else load_controller(args.controller)
+    controller: Controller
+    if mutant:
+        controller, spec = mutant.law, controller_spec(mutant.law)
+    else:
+        controller, spec = chosen_controller(args, [Path(out_path) / CHECKPOINT])
     ranges = tuple(ParamRange.parse(text, base) for text in args.search_param)
     space = make_space(
         args.space,
@@ -125,10 +155,6 @@ def run(args: argparse.Namespace) -> int:
         max_gap=args.max_gap,
         fleet=args.fleet,
         shared_destination=args.shared_destination or None,
-    )
-    spec = controller_spec(
-        controller,
-        None if mutant or args.controller in ("paper", "baseline2d") else args.controller,
     )
     pool = make_pool(args)
     out = writable_dir(out_path)

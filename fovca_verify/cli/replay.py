@@ -1,54 +1,147 @@
-"""``fovca replay``: re-run a counterexample file and print its margin."""
+"""``fovca replay``: re-run counterexample files and say whether they reproduced.
+
+One file: its margin now, the stored one, the verdict (``identical``, ``equal within
+tolerance``, ``differs``), what changed in its fingerprint, and the outcome. Several files or
+a folder (every ``*.json`` in it, a corpus): one table. Nothing a file names is imported
+unless the user allows it (``--controller`` naming the same, or ``--trust-file``); every file
+is read and checked before any runs.
+"""
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Mapping
 from pathlib import Path
 
-from ..report import Counterexample, margin_json, replay
+from ..controller import Controller
+from ..loading import Consent, controller_from_spec
+from ..replay_check import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
+from ..report import Counterexample
 from ..triage import fmt_margin
 from .common import InputError, print_json
 
 NAME = "replay"
-HELP = "re-run a counterexample file; its margin matches the stored one on the same version"
+HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("file", help="counterexample JSON written by fovca fuzz")
+    parser.add_argument(
+        "files", nargs="+", metavar="FILE", help="counterexample JSON, or a folder of them"
+    )
+    parser.add_argument(
+        "--controller",
+        metavar="SPEC",
+        help="allow the import path package.module:name a file names (the same one)",
+    )
+    parser.add_argument(
+        "--trust-file",
+        action="store_true",
+        help="allow any module the files name (never from the current directory)",
+    )
     parser.add_argument("--dt", type=float, help="re-run the same horizon at this time step")
-    parser.add_argument("--plot", metavar="PNG", help="draw the replayed run")
+    parser.add_argument(
+        "--tolerance",
+        type=float,
+        default=REPLAY_TOLERANCE,
+        help=f"relative tolerance of 'equal within tolerance' (default {REPLAY_TOLERANCE:g})",
+    )
+    parser.add_argument("--plot", metavar="PNG", help="draw the replayed run (one file)")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
 
 
+def _paths(names: list[str]) -> list[Path]:
+    paths: list[Path] = []
+    for name in names:
+        path = Path(name)
+        if path.is_dir():
+            found = sorted(path.glob("*.json"))
+            if not found:
+                raise InputError(f"{name!r}: a folder without counterexample files (*.json)")
+            paths += found
+        else:
+            paths.append(path)
+    return paths
+
+
 def run(args: argparse.Namespace) -> int:
-    cx = Counterexample.load(args.file)
     if args.dt is not None and not args.dt > 0:
         raise InputError(f"--dt {args.dt}: must be > 0")
+    if not 0 <= args.tolerance < 1:  # NaN too
+        raise InputError(f"--tolerance {args.tolerance}: must be in [0, 1)")
     if args.plot and not args.plot.endswith(".png"):
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
-    margin = replay(cx, args.dt)
-    same = args.dt is None or args.dt == cx.scenario.params.dt
+    paths = _paths(args.files)
+    table = len(paths) > 1 or Path(args.files[0]).is_dir()
+    if args.plot and table:
+        raise InputError(f"--plot {args.plot!r}: draws one file's run, not {len(paths)}")
+    consent = Consent(controller=args.controller, trust_file=args.trust_file)
+    files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
+    if args.controller and not table:
+        _check_named(args.controller, files[0][1])
+    checks = [check_replay(cx, name, consent, args.dt, args.tolerance) for name, cx in files]
     if args.plot:
+        name, cx = files[0]
         try:
-            cx.plot(Path(args.plot))
+            cx.plot(Path(args.plot), _controller(cx, name, consent))
         except OSError as exc:
             raise InputError(f"--plot {args.plot!r}: cannot be written ({exc.strerror})") from None
     if args.json:
-        print_json(
-            {
-                **margin_json(margin),
-                "stored_margin": cx.margin,
-                "reproduced": same and margin.value == cx.margin,
-                "dt": args.dt or cx.scenario.params.dt,
-            }
-        )
+        print_json([c.to_dict() for c in checks] if table else checks[0].to_dict())
+    elif table:
+        _print_table(checks)
     else:
-        print(
-            f"{cx.property_name} margin {fmt_margin(margin.value)} (stored {fmt_margin(cx.margin)}"
-            f"{', reproduced exactly' if same and margin.value == cx.margin else ''})"
+        _print_one(checks[0], files[0][1], args.dt)
+    return 1 if any(c.violated for c in checks) else 0
+
+
+def _controller(cx: Counterexample, name: str, consent: Consent) -> Controller:
+    return controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
+
+
+def _check_named(spec: str, cx: Counterexample) -> None:
+    """``--controller`` with one file names that file's import path (replay runs the file's)."""
+    named = cx.controller.get("import") if isinstance(cx.controller, Mapping) else None
+    if named != spec:
+        raise InputError(
+            f"--controller {spec!r}: the file's controller is {cx.controller!r:.100}; "
+            "replay runs the file's own (name it, or leave --controller out)"
         )
-        if margin.time is not None and margin.applied:
-            print(f"worst at t = {margin.time:.6g} s, {margin.where}")
-        if not same:
-            print(f"at dt = {args.dt:g} (stored dt = {cx.scenario.params.dt:g})")
-    return 1 if margin.violated else 0
+
+
+def _print_one(check: ReplayCheck, cx: Counterexample, dt: float | None) -> None:
+    margin = check.margin
+    print(
+        f"{check.property_name} margin {fmt_margin(margin.value)} "
+        f"(stored {fmt_margin(check.stored_margin)})"
+    )
+    if check.verdict is None:
+        print(f"at dt = {dt:g} (stored dt = {cx.scenario.params.dt:g}): no verdict")
+    elif check.verdict == "identical":
+        print("verdict    identical (the stored margin, bit for bit)")
+    else:
+        print(f"verdict    {check.verdict} (difference {check.difference:+.3g})")
+    if check.verdict != "identical":
+        print(f"changed    {check.changed_text()}")
+    print(f"outcome    {check.outcome}")
+    if margin.time is not None and margin.applied:
+        print(f"worst at t = {margin.time:.6g} s, {margin.where}")
+
+
+def _print_table(checks: list[ReplayCheck]) -> None:
+    rows = [
+        (
+            Path(c.file).name,
+            fmt_margin(c.stored_margin),
+            fmt_margin(c.margin.value),
+            c.verdict or f"at dt {c.dt:g}",
+            c.outcome,
+        )
+        for c in checks
+    ]
+    head = ("file", "stored margin", "margin now", "verdict", "outcome")
+    widths = [max(len(r[k]) for r in [head, *rows]) for k in range(len(head))]
+    for row in [head, *rows]:
+        print("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip())
+    for c in checks:
+        if c.verdict not in (None, "identical"):
+            print(f"{Path(c.file).name}: changed {c.changed_text()}")

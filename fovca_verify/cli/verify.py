@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 from typing import Any
 
-from ..loading import BUILTIN_CONTROLLERS, controller_spec
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
@@ -18,13 +18,12 @@ from .common import (
     add_executor_options,
     add_param_option,
     count,
-    load_controller,
     make_pool,
     print_json,
     resolve_params,
     seed,
 )
-from .fuzz import add_resume_option, output_dir, writable_dir
+from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
 
 NAME = "verify"
 HELP = "the main job: the proof ledger, then every property in every space; one report"
@@ -33,6 +32,7 @@ HELP = "the main job: the proof ledger, then every property in every space; one 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", metavar="DIR", help="report directory (default ./fovca-report)")
     add_resume_option(parser, "verify")
+    add_trust_option(parser)
     parser.add_argument(
         "--budget",
         type=count(MAX_BUDGET),
@@ -41,6 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "built-in laws, 60 for your own controller)",
     )
     add_controller_option(parser)
+    parser.set_defaults(controller=None)  # paper, or on --resume the checkpoints' controller
     add_param_option(parser)
     add_executor_options(parser)
     parser.add_argument("--seed", type=seed, default=0)
@@ -65,10 +66,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     params = resolve_params(Params(), args.param)
-    controller = load_controller(args.controller)
-    spec = controller_spec(
-        controller, None if args.controller in BUILTIN_CONTROLLERS else args.controller
-    )
+    resumed = sorted(Path(args.resume).glob("campaigns/*/checkpoint.json")) if args.resume else []
+    controller, spec = chosen_controller(args, resumed)
     pool = make_pool(args)
     out = writable_dir(output_dir(args) if args.resume or args.out else "fovca-report")
     config = VerifyConfig(

@@ -26,6 +26,7 @@ import numpy as np
 
 from ..controller import Controller, PaperLaw
 from ..files import atomic_write_text
+from ..fingerprint import fingerprint as finding_fingerprint
 from ..report import Counterexample
 from ..scenarios import Scenario
 from ..triage import fmt_margin, triage
@@ -83,6 +84,7 @@ def make_counterexample(config: FuzzConfig, index: int, x: np.ndarray) -> Counte
         worst_where=margin.where,
         mutant=config.mutant,
         triage=verdict,
+        fingerprint=finding_fingerprint(config.controller_spec),
         search={
             **config.space.describe(),
             "method": config.method,
@@ -181,7 +183,7 @@ def _fuzz(
         seen.append(x)
         cx = make_counterexample(config, index, x)
         name = f"cx-{config.property}-{config.method}-s{config.seed}-{len(files)}.json"
-        cx.save(out / name)
+        cx.save(out / name, controller=config.controller)
         files.append(name)
     summary = {
         "property": config.property,

@@ -141,6 +141,19 @@ def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> dict[str
     return data
 
 
+def stored_controller(files: Sequence[Path]) -> tuple[Path, Any] | None:
+    """The controller spec the first existing checkpoint of ``files`` records, and its path.
+
+    Only read, never built: :func:`~fovca_verify.loading.controller_from_spec` decides, with
+    the user's consent, whether a module it names may be imported.
+    """
+    for file in files:
+        data = _read_checkpoint(file, CHECKPOINT_SCHEMA, ("config", "outcome"))
+        if data is not None and "controller" in data["config"]:
+            return file, data["config"]["controller"]
+    return None
+
+
 def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, Any],
                  resume: bool, name: str, what: str = "campaign") -> None:  # fmt: skip
     """Refuse a fresh run over an interrupted one, a resume of nothing or of another job."""

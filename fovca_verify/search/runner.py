@@ -77,11 +77,11 @@ _CONTROLLERS: dict[str, Controller] = {}
 
 
 def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) -> EvalSpec:
-    from ..loading import controller_from_spec
+    from ..loading import Consent, controller_from_spec
 
     key = json.dumps(spec, sort_keys=True)
-    if key not in _CONTROLLERS:
-        _CONTROLLERS[key] = controller_from_spec(spec)
+    if key not in _CONTROLLERS:  # the driver's user chose this controller: their consent
+        _CONTROLLERS[key] = controller_from_spec(spec, Consent(controller=spec.get("import")))
     return EvalSpec(space, _CONTROLLERS[key], property_name, spec)
 
 

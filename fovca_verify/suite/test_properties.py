@@ -51,7 +51,7 @@ def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) ->
     )
     cx = make_counterexample(config, 0, x)
     subject["out"].mkdir(parents=True, exist_ok=True)
-    path = cx.save(subject["out"] / f"suite-{prop}.json")
+    path = cx.save(subject["out"] / f"suite-{prop}.json", controller=controller)
     verdict = (cx.triage or {}).get("verdict", "")
     return (
         f"{prop} violated by {subject['spec']}: margin {margin:+.6g} "

@@ -76,8 +76,11 @@ def test_fuzz_user_controller_and_search_param(cli, tmp_path, monkeypatch):
     stored = json.loads((tmp_path / summary["counterexamples"][0]).read_text())
     assert stored["controller"] == {"import": "broken_controllers:chaser"}
     assert 0.45 <= stored["params"]["v_plus"] <= 0.6
-    code, out, _ = cli("replay", tmp_path / summary["counterexamples"][0], "--json")
-    assert json.loads(out)["reproduced"]
+    found = tmp_path / summary["counterexamples"][0]
+    code, _, err = cli("replay", found)  # the file names a module: not imported unasked
+    assert code == 2 and "--controller broken_controllers:chaser" in err, err
+    code, out, _ = cli("replay", found, "--controller", "broken_controllers:chaser", "--json")
+    assert json.loads(out)["reproduced"] and json.loads(out)["verdict"] == "identical"
 
 
 def test_replay_at_another_dt(cli, tmp_path):

@@ -76,7 +76,8 @@ CATALOGUE = [
     (["replay", "{cx-margin-nan.json}"], "field 'margin'"),
     (["replay", "{cx-q0-shape.json}"], "'q0'"),
     (["replay", "{cx-bad-param.json}"], "dt"),
-    (["replay", "{tmp}"], "cannot be read"),
+    (["replay", "{tmp}"], "counterexample file"),  # a folder of junk: the first bad file
+    (["replay", "{out}"], "cannot be read"),
     # malformed, truncated or wrong-schema scenario files
     (["simulate", "{sc-truncated.json}"], "not valid JSON"),
     (["simulate", "{sc-list.json}"], "expected a JSON object"),
