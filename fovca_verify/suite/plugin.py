@@ -1,8 +1,27 @@
-"""pytest plugin (registered by the package's ``pytest11`` entry point): the suite's options."""
+"""pytest plugin (registered by the package's ``pytest11`` entry point): the suite's options,
+and a corpus of known counterexamples as a regression suite.
+
+``pytest --fovca-corpus DIR`` adds one test per ``DIR/*.json``: it replays the file (see
+:mod:`fovca_verify.replay_check`) and fails when the counterexample no longer violates its
+property (fixed, or drifted?) or when its margin ``differs`` from the stored one; ``identical``
+and ``equal within tolerance`` pass. A file naming a module is replayed only if
+``--fovca-controller`` names the same import path or ``--fovca-trust-corpus`` is given; else
+its test fails with the one-line refusal and nothing is imported.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
+
+import pytest
+
+from ..loading import Consent, ControllerLoadError
+from ..replay_check import REPLAY_TOLERANCE, check_replay, load_for_replay
+from ..report import CounterexampleError
+from ..simulate import ControllerError
+from ..triage import fmt_margin
 
 
 def pytest_addoption(parser: Any) -> None:
@@ -33,3 +52,73 @@ def pytest_addoption(parser: Any) -> None:
         metavar="DIR",
         help="directory for counterexample files (default: a temporary one)",
     )
+    group.addoption(
+        "--fovca-corpus",
+        default=None,
+        metavar="DIR",
+        help="also replay every counterexample DIR/*.json: fail if one stops failing or differs",
+    )
+    group.addoption(
+        "--fovca-trust-corpus",
+        action="store_true",
+        help="let corpus files import the modules they name (never from the current directory)",
+    )
+
+
+class CorpusFailure(AssertionError):
+    """A corpus file stopped failing, differs, or cannot be replayed: one line."""
+
+
+class CorpusFile(pytest.File):
+    """One counterexample file of the corpus, holding its one replay test."""
+
+    def collect(self) -> Iterator[pytest.Item]:
+        yield CorpusItem.from_parent(self, name="replay")
+
+
+class CorpusItem(pytest.Item):
+    """Replay one corpus file; it must still fail, with its stored margin (within tolerance)."""
+
+    def runtest(self) -> None:
+        options = self.config.option
+        consent = Consent(
+            controller=options.fovca_controller,
+            trust_file=options.fovca_trust_corpus,
+            options=("--fovca-controller", "--fovca-trust-corpus"),
+        )
+        try:
+            cx = load_for_replay(self.path, consent)
+            check = check_replay(cx, str(self.path), consent, tolerance=REPLAY_TOLERANCE)
+        except (CounterexampleError, ControllerLoadError, ControllerError) as exc:
+            raise CorpusFailure(str(exc)) from None
+        margins = f"margin now {fmt_margin(check.margin.value)}, stored {fmt_margin(cx.margin)}"
+        if not check.violated:
+            raise CorpusFailure(
+                f"{self.path.name}: stopped failing ({check.outcome}): {margins}; "
+                f"changed: {check.changed_text()}"
+            )
+        if check.verdict == "differs":
+            raise CorpusFailure(
+                f"{self.path.name}: still fails but differs: {margins}; "
+                f"changed: {check.changed_text()}"
+            )
+
+    def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
+        if isinstance(excinfo.value, CorpusFailure):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo)
+
+    def reportinfo(self) -> tuple[Path, int | None, str]:
+        return self.path, None, f"fovca replay {self.path}"
+
+
+@pytest.hookimpl(tryfirst=True)  # before -k / -m deselect, so that they apply to these too
+def pytest_collection_modifyitems(session: Any, config: Any, items: list[Any]) -> None:
+    folder = config.getoption("--fovca-corpus")
+    if folder is None:
+        return
+    files = sorted(Path(folder).glob("*.json"))
+    if not files:
+        raise pytest.UsageError(f"--fovca-corpus {folder!r}: no counterexample files (*.json)")
+    for file in files:
+        items.extend(CorpusFile.from_parent(session, path=file.resolve()).collect())
