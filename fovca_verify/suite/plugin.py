@@ -65,7 +65,7 @@ def pytest_addoption(parser: Any) -> None:
     )
 
 
-class CorpusFailure(AssertionError):
+class CorpusReplayError(AssertionError):
     """A corpus file stopped failing, differs, or cannot be replayed: one line."""
 
 
@@ -90,21 +90,21 @@ class CorpusItem(pytest.Item):
             cx = load_for_replay(self.path, consent)
             check = check_replay(cx, str(self.path), consent, tolerance=REPLAY_TOLERANCE)
         except (CounterexampleError, ControllerLoadError, ControllerError) as exc:
-            raise CorpusFailure(str(exc)) from None
+            raise CorpusReplayError(str(exc)) from None
         margins = f"margin now {fmt_margin(check.margin.value)}, stored {fmt_margin(cx.margin)}"
         if not check.violated:
-            raise CorpusFailure(
+            raise CorpusReplayError(
                 f"{self.path.name}: stopped failing ({check.outcome}): {margins}; "
                 f"changed: {check.changed_text()}"
             )
         if check.verdict == "differs":
-            raise CorpusFailure(
+            raise CorpusReplayError(
                 f"{self.path.name}: still fails but differs: {margins}; "
                 f"changed: {check.changed_text()}"
             )
 
     def repr_failure(self, excinfo: Any, style: Any = None) -> Any:
-        if isinstance(excinfo.value, CorpusFailure):
+        if isinstance(excinfo.value, CorpusReplayError):
             return str(excinfo.value)
         return super().repr_failure(excinfo)
 
