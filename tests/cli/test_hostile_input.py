@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 import pytest
@@ -51,6 +52,10 @@ FILES = {
     "cx-margin-nan.json": _cx(margin="NaN").replace('"NaN"', "NaN"),
     "cx-q0-shape.json": _cx(scenario__q0=[[1, 2]]),
     "cx-bad-param.json": _cx(params__dt=-1),
+    "cx-law.json": CX.read_text(),
+    "cx-wants-module.json": _cx(controller={"import": "fovca_never_imported:law"}),
+    "cx-fingerprint-text.json": _cx(fingerprint="x"),
+    "cx-fingerprint-cpu.json": _cx(fingerprint={"cpu": 3}),
     "sc-truncated.json": json.dumps(SCENARIO)[:40],
     "sc-list.json": "[[0, 0, 0]]",
     "sc-no-dest.json": json.dumps({k: v for k, v in SCENARIO.items() if k != "dest"}),
@@ -61,6 +66,14 @@ FILES = {
     "sc-param-inf.json": json.dumps({**SCENARIO, "params": {"dt": 1e999}}),
     "sc-q0-nan.json": json.dumps({**SCENARIO, "q0": [[float("nan"), 0, 0], [30, 0, 0]]}),
     "sc-theta-shape.json": json.dumps({**SCENARIO, "theta0": [0]}),
+}
+
+_WANTS = {"schema": "fovca-verify/checkpoint", "complete": False, "outcome": {},
+          "config": {"controller": {"import": "fovca_never_imported:law"}}}  # fmt: skip
+DIRS = {  # folders: their files by relative path
+    "empty": {},
+    "resume-fuzz": {"checkpoint.json": json.dumps(_WANTS)},
+    "resume-verify": {"campaigns/pair-separation/checkpoint.json": json.dumps(_WANTS)},
 }
 
 CATALOGUE = [
@@ -78,6 +91,23 @@ CATALOGUE = [
     (["replay", "{cx-bad-param.json}"], "dt"),
     (["replay", "{tmp}"], "counterexample file"),  # a folder of junk: the first bad file
     (["replay", "{out}"], "cannot be read"),
+    (["replay", "{cx-fingerprint-text.json}"], "field 'fingerprint'"),
+    (["replay", "{cx-fingerprint-cpu.json}"], "field 'fingerprint.cpu'"),
+    (["replay", "{empty}"], "a folder without counterexample files"),
+    (["replay", "{cx-law.json}", "--tolerance", "nan"], "--tolerance nan"),
+    (["replay", "{cx-law.json}", "{cx-law.json}", "--plot", "{out}.png"], "draws one file's"),
+    # a file naming a module the user did not allow: refused, nothing imported
+    (["replay", "{cx-wants-module.json}"], "wants to import module 'fovca_never_imported'"),
+    (["replay", "{cx-wants-module.json}", "--json"], "pass --controller fovca_never_imported"),
+    (["replay", "{cx-law.json}", "{cx-wants-module.json}"], "cx-wants-module.json': wants"),
+    (["replay", "{cx-wants-module.json}", "--controller", "broken_controllers:chaser"],
+     "wants to import module"),
+    (["replay", "{cx-law.json}", "--controller", "broken_controllers:chaser"],
+     "the file's controller is"),
+    (["replay", "{cx-wants-module.json}", "--trust-file"], "cannot import 'fovca_never_imp"),
+    (["fuzz", "--resume", "{resume-fuzz}"], "checkpoint.json': wants to import module"),
+    (["fuzz", "--resume", "{resume-fuzz}", "--trust-file"], "cannot import 'fovca_never_imp"),
+    (["verify", "--resume", "{resume-verify}"], "pass --controller fovca_never_imported:law"),
     # malformed, truncated or wrong-schema scenario files
     (["simulate", "{sc-truncated.json}"], "not valid JSON"),
     (["simulate", "{sc-list.json}"], "expected a JSON object"),
@@ -158,6 +188,11 @@ def junk_files(tmp_path, monkeypatch):
     monkeypatch.chdir(HERE)  # broken_controllers is importable from here
     for name, text in FILES.items():
         (tmp_path / name).write_text(text, encoding="latin-1")
+    for folder, files in DIRS.items():
+        (tmp_path / folder).mkdir()
+        for name, text in files.items():
+            (tmp_path / folder / name).parent.mkdir(parents=True, exist_ok=True)
+            (tmp_path / folder / name).write_text(text)
     return tmp_path
 
 
@@ -166,16 +201,17 @@ def junk_files(tmp_path, monkeypatch):
 )
 def test_hostile_input_is_one_line_and_exit_2(cli, junk_files, argv, message):
     out = junk_files / "out"
-    names = {"tmp": junk_files, "out": out, **{name: junk_files / name for name in FILES}}
+    names = {"tmp": junk_files, "out": out, **{name: junk_files / name for name in [*FILES, *DIRS]}}
     for name, path in names.items():
         argv = [a.replace(f"{{{name}}}", str(path)) for a in argv]
-    before = {p: p.read_bytes() for p in junk_files.iterdir() if p.is_file()}
+    before = {p: p.read_bytes() for p in junk_files.rglob("*") if p.is_file()}
     code, stdout, err = cli(*argv)
     assert code == 2, (code, stdout, err)
     assert message in err, err
     assert len(err.strip().splitlines()) == 1, err
     assert "Traceback" not in err
-    assert {p: p.read_bytes() for p in junk_files.iterdir() if p.is_file()} == before
+    assert {p: p.read_bytes() for p in junk_files.rglob("*") if p.is_file()} == before
+    assert "fovca_never_imported" not in sys.modules
     if out.exists():  # created, but nothing written into it
         assert sorted(p.name for p in out.iterdir()) == [], sorted(out.iterdir())
 
