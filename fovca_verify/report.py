@@ -148,9 +148,7 @@ class Counterexample:
             and all(isinstance(k, int) and not isinstance(k, bool) and k >= 0 for k in where)
         ):
             raise CounterexampleError(f"field 'worst.where': {where!r:.60} is not a pair")
-        for key, kinds in (
-            ("mutant", str), ("search", Mapping), ("triage", Mapping), ("fingerprint", Mapping)
-        ):  # fmt: skip
+        for key, kinds in (("mutant", str), ("search", Mapping), ("triage", Mapping)):
             if data.get(key) is not None and not isinstance(data[key], kinds):
                 raise CounterexampleError(f"field {key!r}: {data[key]!r:.60} has the wrong type")
         return cls(
@@ -174,10 +172,13 @@ class Counterexample:
                               cls.from_dict)  # fmt: skip
 
 
-def _fingerprint(data: Mapping[str, Any] | None) -> dict[str, Any] | None:
-    """A stored fingerprint, its three parts checked to be objects (any may be missing)."""
+def _fingerprint(data: Any) -> dict[str, Any] | None:
+    """A stored fingerprint (None if the file has none), its three parts checked to be objects
+    (any may be missing: only what a file records is compared)."""
     if data is None:
         return None
+    if not isinstance(data, Mapping):
+        raise CounterexampleError(f"field 'fingerprint': {data!r:.60} is not an object")
     for part in ("controller", "versions", "cpu"):
         if data.get(part) is not None and not isinstance(data[part], Mapping):
             raise CounterexampleError(

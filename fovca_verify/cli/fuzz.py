@@ -105,7 +105,7 @@ def chosen_controller(args: argparse.Namespace, checkpoints: list[Path]) -> tupl
         file, spec = stored
         consent = Consent(trust_file=args.trust_file)
         controller = controller_from_spec(spec, consent, f"checkpoint {str(file)!r}")
-        return controller, controller_spec(controller, (spec or {}).get("import"))
+        return controller, controller_spec(controller, spec.get("import"))
     name = args.controller or "paper"
     controller = load_controller(name)
     return controller, controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)

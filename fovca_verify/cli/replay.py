@@ -13,7 +13,6 @@ import argparse
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..controller import Controller
 from ..loading import Consent, controller_from_spec
 from ..replay_check import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
 from ..report import Counterexample
@@ -81,8 +80,9 @@ def run(args: argparse.Namespace) -> int:
     checks = [check_replay(cx, name, consent, args.dt, args.tolerance) for name, cx in files]
     if args.plot:
         name, cx = files[0]
+        controller = controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
         try:
-            cx.plot(Path(args.plot), _controller(cx, name, consent))
+            cx.plot(Path(args.plot), controller)
         except OSError as exc:
             raise InputError(f"--plot {args.plot!r}: cannot be written ({exc.strerror})") from None
     if args.json:
@@ -92,10 +92,6 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_one(checks[0], files[0][1], args.dt)
     return 1 if any(c.violated for c in checks) else 0
-
-
-def _controller(cx: Counterexample, name: str, consent: Consent) -> Controller:
-    return controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
 
 
 def _check_named(spec: str, cx: Counterexample) -> None:
