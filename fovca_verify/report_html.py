@@ -42,47 +42,65 @@ def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
     save_figure(fig, path)
 
 
-def _findings(result: dict[str, Any], out: Path) -> list[dict[str, Any]]:
+def load_findings(campaigns: list[dict[str, Any]], out: Path) -> list[dict[str, Any]]:
+    """Every counterexample the campaigns wrote into ``out``, as one row each.
+
+    ``kind`` is the finding's (``violation`` or ``numerical-fault``; records from before
+    kinds are violations), ``triage`` its triage record as stored, with or without tiers.
+    """
     rows = []
-    for c in result["campaigns"]:
+    for c in campaigns:
         for name in c["counterexamples"]:
             path = out / c["folder"] / name
             cx = Counterexample.load(path)
+            triage = cx.triage or {}
+            stored = json.loads(path.read_text())  # fields this version may not model
             rows.append(
                 {
                     "where": f"{c['space']['space']} / {c['property']}",
+                    "property": c["property"],
+                    "kind": stored.get("kind") or triage.get("kind") or "violation",
                     "file": str(path.relative_to(out)),
                     "png": str(path.with_suffix(".png").relative_to(out)),
                     "margin": cx.margin,
                     "time": cx.worst_time,
                     "aircraft": cx.worst_where,
-                    "verdict": (cx.triage or {}).get("verdict", "not triaged"),
-                    "inside": (cx.triage or {}).get("inside_hypotheses"),
+                    "triage": triage,
+                    "verdict": triage.get("verdict", "not triaged"),
+                    "inside": triage.get("inside_hypotheses"),
                     "replay": f"fovca replay {path}",
                 }
             )
     return rows
 
 
-def _verdict_line(result: dict[str, Any]) -> str:
-    if result["verdict"] == "PASS":
-        return (
-            "No obligation refuted and no counterexample found in "
-            f"{result['simulations']} simulations."
-        )
-    parts = []
-    if result["refuted"]:
-        parts.append("refuted obligations: " + ", ".join(result["refuted"]))
-    if result["campaigns_with_counterexamples"]:
-        parts.append("counterexamples in " + ", ".join(result["campaigns_with_counterexamples"]))
-    return "; ".join(parts) + "."
+def _exit_line(result: dict[str, Any]) -> str:
+    """What the exit code stands for; the claims table says what was shown."""
+    if result["verdict"] == "FAIL":
+        return f"Exit code 1: {result['headline'].split('; ')[0]}."
+    return (
+        "Exit code 0: no obligation refuted and no counterexample found in "
+        f"{result['simulations']} campaign simulations. That is not a proof: the claims below "
+        "say what was shown."
+    )
+
+
+def _claims_markdown(result: dict[str, Any]) -> list[str]:
+    rows = [
+        f"| {c['claim']} | **{c['verdict'].replace('|', '/')}** | "
+        f"[{c['evidence_label']}]({c['evidence']}) |"
+        for c in result["claims"]
+    ]
+    return ["## The paper's claims", "", "| claim | verdict | evidence |", "|---|---|---|", *rows]
 
 
 def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
     lines = [
-        f"# fovca verify: {result['verdict']}",
+        f"# fovca verify: {result['headline']}",
         "",
-        _verdict_line(result),
+        _exit_line(result),
+        "",
+        *_claims_markdown(result),
         "",
         f"- controller: `{result['controller']}`; seed {result['seed']}, falsifier "
         f"`{result['method']}`",
@@ -92,18 +110,19 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
         "",
         "![best margin per campaign](margins.png)",
         "",
-        "## Proof ledger (Propositions 1 and 2)",
+        '## <a id="ledger"></a>Proof ledger (Propositions 1 and 2)',
         "",
         "| id | equations | status | evidence |",
         "|---|---|---|---|",
     ]
     lines += [
-        f"| {e['id']} | {e['equations']} | **{e['status']}** | {e['evidence'].replace('|', '/')} |"
+        f'| <a id="ledger-{e["id"]}"></a>{e["id"]} | {e["equations"]} | **{e["status"]}** | '
+        f"{e['evidence'].replace('|', '/')} |"
         for e in result["ledger"]
     ]
     lines += [
         "",
-        "## Campaigns",
+        '## <a id="campaigns"></a>Campaigns',
         "",
         "| space | property | simulations | best margin | found |",
         "|---|---|---|---|---|",
@@ -129,7 +148,7 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
             f"Replay: `{f['replay']}`",
             "",
         ]
-    lines += ["", "## The paper's figures, reproduced", ""]
+    lines += ["", '## <a id="figures"></a>The paper\'s figures, reproduced', ""]
     fig6 = result["figures"].get("fig6")
     if fig6 is None:
         lines.append("Not run (a user's controller, or figures turned off).")
@@ -155,8 +174,10 @@ def _img(out: Path, rel: str, alt: str) -> str:
 _STYLE = """
 body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; padding: 0 1em;
        color: #222; }
-#verdict { font-size: 2em; padding: .4em .8em; border-radius: .3em; color: white; }
-#verdict.PASS { background: #2e7d32; } #verdict.FAIL { background: #c62828; }
+#verdict { font-size: 1.5em; padding: .4em .8em; border-radius: .3em; color: white; }
+#verdict.holds { background: #2e7d32; } #verdict.refuted { background: #c62828; }
+#verdict.open { background: #8d5a00; } td.holds { color: #2e7d32; } td.open { color: #8d5a00; }
+td.refuted { color: #c62828; } td.erratum { color: #6a1b9a; } td.not-run { color: #666; }
 table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
 td, th { border: 1px solid #ccc; padding: .25em .5em; vertical-align: top; text-align: left; }
 td.status { font-weight: bold; white-space: nowrap; }
@@ -181,8 +202,14 @@ window.addEventListener("load", function () {
 
 def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> str:
     esc = html.escape
+    claim_rows = "".join(
+        f"<tr><td>{esc(c['claim'])}</td><td class='status {esc(c['tone'])}'>"
+        f"{esc(c['verdict'])}</td><td><a href='{esc(c['evidence'])}'>"
+        f"{esc(c['evidence_label'])}</a></td></tr>"
+        for c in result["claims"]
+    )
     ledger_rows = "".join(
-        f"<tr><td>{esc(e['id'])}</td><td>{esc(e['equations'])}</td>"
+        f"<tr id='ledger-{esc(e['id'])}'><td>{esc(e['id'])}</td><td>{esc(e['equations'])}</td>"
         f"<td class='status'>{esc(e['status'])}</td><td>{esc(e['evidence'])}</td></tr>"
         for e in result["ledger"]
     )
@@ -222,25 +249,28 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
         for part, seconds in result["timings_s"].items()
     )
     hyp = ", ".join(result["hypotheses_violated"]) or "none"
+    title = esc(result["headline"])
     return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>fovca verify: {result["verdict"]}</title>
+<html lang="en"><head><meta charset="utf-8"><title>fovca verify: {title}</title>
 <style>{_STYLE}</style></head>
 <body>
-<div id="verdict" class="{result["verdict"]}">fovca verify: {result["verdict"]}</div>
-<p>{esc(_verdict_line(result))}</p>
+<div id="verdict" class="{esc(result["headline_tone"])}">fovca verify: {title}</div>
+<p>{esc(_exit_line(result))}</p>
+<h2 id="claims-title">The paper's claims</h2>
+<table id="claims"><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>{claim_rows}</table>
 <ul><li>controller: <code>{esc(json.dumps(result["controller"]))}</code>; seed {result["seed"]},
 falsifier <code>{esc(result["method"])}</code></li>
 <li>hypotheses of the paper violated by the parameters: {esc(hyp)}</li>
 <li>{result["simulations"]} simulations; {result["total_s"]:.0f} s in all</li>
 <li id="image-check">figures not checked (scripts disabled)</li></ul>
 {_img(out, "margins.png", "best margin per campaign")}
-<h2>Proof ledger (Propositions 1 and 2)</h2>
+<h2 id="ledger">Proof ledger (Propositions 1 and 2)</h2>
 <table><tr><th>id</th><th>equations</th><th>status</th><th>evidence</th></tr>{ledger_rows}</table>
-<h2>Campaigns</h2>
+<h2 id="campaigns">Campaigns</h2>
 <table><tr><th>space</th><th>property</th><th>simulations</th><th>best margin</th>
 <th>found</th></tr>{campaign_rows}</table>
 <h2>Findings</h2>{finding_html}
-<h2>The paper's figures, reproduced</h2>{figures_html}
+<h2 id="figures">The paper's figures, reproduced</h2>{figures_html}
 <h2>Timings</h2><table><tr><th>part</th><th>seconds</th></tr>{timing_rows}</table>
 {_IMAGE_CHECK}
 </body></html>
@@ -249,6 +279,6 @@ falsifier <code>{esc(result["method"])}</code></li>
 
 def write_reports(result: dict[str, Any], out: Path) -> None:
     """Write ``report.md`` (images beside it) and the self-contained ``report.html``."""
-    findings = _findings(result, out)
+    findings = load_findings(result["campaigns"], out)
     atomic_write_text(out / "report.md", _markdown(result, findings))
     atomic_write_text(out / "report.html", _html(result, findings, out))

@@ -1,8 +1,11 @@
 """``fovca verify``: the one-stop job — the proof ledger, then a campaign on every property and
 search space, written up as ``report.md`` and a self-contained ``report.html``.
 
-The verdict is ``PASS`` when no obligation is refuted and no campaign found a counterexample,
-``FAIL`` otherwise. Budgets are per campaign and scaled by space (a ``fig5`` run is 3.6 times
+The report opens with the paper's claims, each with its verdict in words (:mod:`.claims`), and
+a headline that says what was shown. ``verdict`` in ``verify.json`` is the exit code's:
+``FAIL`` (exit 1) when an obligation or a claim is refuted or a campaign found a
+counterexample, ``PASS`` (exit 0) otherwise, which says only that nothing was refuted, not that
+anything was proved. Budgets are per campaign and scaled by space (a ``fig5`` run is 3.6 times
 longer than a ``pair`` run); a user's controller runs on the generic engine, some thousand
 times slower than the compiled kernel, so its default budget is much smaller.
 """
@@ -15,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .claims import REFUTED, headline, headline_tone, paper_claims
 from .controller import Controller, PaperLaw
 from .files import atomic_write_text
 from .params import Params
@@ -105,7 +109,8 @@ def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
 def _run_verify(
     config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
 ) -> dict[str, Any]:
-    from .symbolic import any_refuted, ledger
+    from .report_html import load_findings, margin_overview, write_reports
+    from .symbolic import ledger
 
     timings: dict[str, float] = {}
     start = time.perf_counter()
@@ -151,18 +156,30 @@ def _run_verify(
             "claims_md": "figures/fig6/claims.md",
         }
         timings["reproduce fig6 (1000 runs)"] = time.perf_counter() - tick
-    refuted = any_refuted(entries)
-    found = [c for c in campaigns if c["counterexamples"]]
+    refuted = [e.id for e in entries if str(e.status) == "refuted"]
+    found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
+    ledger_rows = [e.to_dict() for e in entries]
+    claims = paper_claims(
+        ledger_rows, campaigns, load_findings(campaigns, out), figures.get("fig6"),
+        2 * config.params.r,
+    )  # fmt: skip
+    failed = [f"refuted: {', '.join(refuted)}"] * bool(refuted)
+    failed += [f"counterexamples in {', '.join(found)}"] * bool(found)
+    if not failed:  # a claim refuted by evidence outside ledger and campaigns (Fig. 6's runs)
+        failed = [f"refuted: {c.claim}" for c in claims if c.tone == REFUTED]
     result = {
-        "verdict": "FAIL" if refuted or found else "PASS",
-        "refuted": [e.id for e in entries if str(e.status) == "refuted"],
-        "campaigns_with_counterexamples": [f"{c['space']['space']}/{c['property']}" for c in found],
+        "verdict": "FAIL" if failed else "PASS",
+        "headline": headline(claims, sum(c["simulations"] for c in campaigns), failed),
+        "headline_tone": headline_tone(claims, bool(failed)),
+        "claims": [c.to_dict() for c in claims],
+        "refuted": refuted,
+        "campaigns_with_counterexamples": found,
         "controller": config.controller_spec,
         "params": config.params.to_dict(),
         "hypotheses_violated": [h.name for h in config.params.hypotheses_violated()],
         "seed": config.seed,
         "method": config.method,
-        "ledger": [e.to_dict() for e in entries],
+        "ledger": ledger_rows,
         "campaigns": campaigns,
         "figures": figures,
         "simulations": sum(c["simulations"] for c in campaigns),
@@ -170,7 +187,6 @@ def _run_verify(
         "total_s": time.perf_counter() - start,
     }
     overview = out / "margins.png"
-    from .report_html import margin_overview, write_reports
 
     margin_overview(campaigns, overview)
     atomic_write_text(out / "verify.json", json.dumps(result, indent=2, allow_nan=False) + "\n")

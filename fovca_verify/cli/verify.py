@@ -105,14 +105,23 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(result)
     else:
-        print(
-            f"verdict    {result['verdict']}: "
-            f"{'; '.join(result['refuted']) or 'no obligation refuted'}, "
-            f"{len(result['campaigns_with_counterexamples'])} campaign(s) with counterexamples"
-        )
+        print_claims(result)
         print(f"report     {out / 'report.html'} (and report.md)")
         print(
             f"time       {result['total_s']:.0f} s, {result['simulations']} simulations",
             file=sys.stdout,
         )
     return 1 if result["verdict"] == "FAIL" else 0
+
+
+_MARK = {"holds": "shown", "open": "open", "erratum": "erratum", "refuted": "REFUTED",
+         "not-run": "not run"}  # fmt: skip
+"""The tone of a claim in the terminal, where colour may not show."""
+
+
+def print_claims(result: dict[str, Any]) -> None:
+    """The headline, then one line per claim of the paper: tone, claim, verdict."""
+    print(f"verdict    {result['headline']}")
+    print("claims")
+    for c in result["claims"]:
+        print(f"  {_MARK.get(c['tone'], c['tone']):8s} {c['claim']}\n           {c['verdict']}")

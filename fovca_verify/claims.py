@@ -1,0 +1,342 @@
+"""The paper's claims, each with a verdict in words computed from the evidence of a verify run.
+
+:func:`paper_claims` reads plain JSON data — the ledger rows (``LedgerEntry.to_dict()``), the
+campaign summaries, the counterexamples they wrote and the Fig. 6 study — and returns one
+:class:`ClaimVerdict` per claim: Proposition 1, Proposition 2, the rho boundary of Prop. 1,
+Fig. 6's "about 3x", "no run below 2r", and every ledger entry marked erratum or refuted. A
+verdict claims what its evidence shows and no more: a proposition is ``proved`` or
+``certified`` only when every step it rests on is; simulations never prove, they only fail to
+refute. ``tone`` is the colour class: ``holds`` (green) only for a claim fully proved or
+certified.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from .triage import fmt_margin
+
+HOLDS, OPEN, ERRATUM, REFUTED, NOT_RUN = "holds", "open", "erratum", "refuted", "not-run"
+"""Tones: fully proved or certified; shown in part only; the paper as printed is wrong;
+refuted (a witness, a counterexample or a numerical fault); no evidence gathered."""
+
+RANK = {
+    "refuted": 0, "hypothesis-violated": 1, "inconclusive": 2, "informal": 3, "checked": 4,
+    "certified": 5, "erratum": 6, "proved": 6,
+}  # fmt: skip
+"""Weakest link first. An erratum step counts as its corrected form, which the ledger proves;
+a status this module does not know ranks as inconclusive."""
+TOP = RANK["certified"]
+STEP_WORDS = {
+    "informal": "informal step",
+    "inconclusive": "inconclusive step",
+    "checked": "step checked numerically only",
+    "hypothesis-violated": "step whose hypotheses the parameters break",
+}
+"""How a weak step is counted (``step`` becomes ``steps`` for more than one)."""
+REAL_TIERS = ("sampled_data", "continuous")
+"""A finding is real when it is violated in one of these tiers (the triage contract)."""
+
+
+@dataclass(frozen=True)
+class ClaimVerdict:
+    """One row of the claims table.
+
+    ``evidence`` is a link into the report: an anchor (``#ledger-P1``) or a path relative to
+    the report directory; ``headline`` the short form the report's first line uses (None: the
+    row is not named there on its own).
+    """
+
+    claim: str
+    verdict: str
+    tone: str
+    evidence: str
+    evidence_label: str
+    headline: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _rank(status: str) -> int:
+    return RANK.get(status, RANK["inconclusive"])
+
+
+def _first_clause(text: str, cuts: Sequence[str] = ("; ", " | "), limit: int = 140) -> str:
+    """The lead of an evidence line (the report links to the rest)."""
+    for cut in cuts:
+        text = text.split(cut)[0]
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _count(n: int, one: str, many: str) -> str:
+    return f"{n} {one if n == 1 else many}"
+
+
+def _steps(n: int, words: str) -> str:
+    return _count(n, words, words.replace("step", "steps", 1))
+
+
+class Ledger:
+    """The ledger rows by id, with what each rests on (``rests_on`` at the top level or in
+    ``details``, and ``id/step`` sub-obligations); rows without either rest on nothing."""
+
+    def __init__(self, rows: Iterable[Mapping[str, Any]]) -> None:
+        self.rows = {str(r["id"]): r for r in rows}
+
+    def children(self, ident: str) -> list[str]:
+        row = self.rows[ident]
+        listed = row.get("rests_on") or (row.get("details") or {}).get("rests_on") or []
+        ids = [str(x.get("id") if isinstance(x, Mapping) else x) for x in listed]
+        ids += [k for k in self.rows if k.startswith(ident + "/")]
+        return [k for k in dict.fromkeys(ids) if k in self.rows and k != ident]
+
+    def closure(self, roots: Sequence[str]) -> list[str]:
+        """``roots`` and everything they rest on, transitively (cycles visited once)."""
+        seen: list[str] = []
+        todo = [r for r in roots if r in self.rows]
+        while todo:
+            ident = todo.pop(0)
+            if ident not in seen:
+                seen.append(ident)
+                todo += self.children(ident)
+        return seen
+
+    def status(self, ident: str) -> str:
+        return str(self.rows[ident]["status"])
+
+    def sources(self, ids: Sequence[str]) -> list[str]:
+        """The steps whose weakness is their own: weaker than everything they rest on (a
+        statement whose status is inherited from a weak step is not counted again)."""
+        out = []
+        for ident in ids:
+            below = [_rank(self.status(c)) for c in self.children(ident)]
+            rank = _rank(self.status(ident))
+            if rank < TOP and (not below or rank < min(below)):
+                out.append(ident)
+        return out
+
+
+def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
+    """The verdict and tone of a statement from the weakest links of what it rests on."""
+    ids = ledger.closure(roots)
+    if not ids:
+        return "not in the ledger", NOT_RUN
+    weak = ledger.sources(ids)
+    refuted = [i for i in weak if ledger.status(i) == "refuted"]
+    if refuted:
+        evidence = _first_clause(str(ledger.rows[refuted[0]]["evidence"]))
+        return f"refuted: {', '.join(refuted)} ({evidence})", REFUTED
+    if not weak:
+        statuses = {ledger.status(i) for i in ids}
+        errata = [i for i in ids if ledger.status(i) == "erratum"]
+        word = "certified" if "certified" in statuses else "proved"
+        return word + (f" (with {', '.join(errata)} corrected)" if errata else ""), HOLDS
+    if weak == [ids[0]] and len(roots) == 1:  # the statement alone is weak
+        status, evidence = ledger.status(ids[0]), str(ledger.rows[ids[0]]["evidence"])
+        if status == "checked":
+            return "checked numerically only", OPEN
+        if status in ("inconclusive", "hypothesis-violated") or status not in STEP_WORDS:
+            lead = "not established at these parameters" if status != "inconclusive" else status
+            return f"{lead}: {_first_clause(evidence)}", OPEN
+    counts = Counter(ledger.status(i) for i in weak)
+    parts = [_steps(n, STEP_WORDS.get(s, f"step '{s}'")) for s, n in counts.items()]
+    return "proof incomplete: " + ", ".join(parts), OPEN
+
+
+def _headline(name: str, verdict: str) -> str:
+    lead, sep, rest = verdict.partition(": ")
+    return f"{name} {lead} ({rest})" if sep and len(rest) <= 40 else f"{name} {lead}"
+
+
+def _proposition(ledger: Ledger, name: str, label: str, roots: list[str]) -> ClaimVerdict:
+    verdict, tone = proof_verdict(ledger, roots)
+    weak = [i for i in ledger.closure(roots) if _rank(ledger.status(i)) < TOP]
+    anchor = roots[0] if len(roots) == 1 else (weak or roots or [name])[0]
+    return ClaimVerdict(label, verdict, tone, f"#ledger-{anchor}", f"ledger {anchor}",
+                        _headline(name, verdict))  # fmt: skip
+
+
+def _p2_roots(ledger: Ledger) -> list[str]:
+    """``P2`` when the ledger has that statement, else every ``P2-*`` step."""
+    return ["P2"] if "P2" in ledger.rows else [k for k in ledger.rows if k.startswith("P2-")]
+
+
+def boundary_claim(ledger: Ledger) -> list[ClaimVerdict]:
+    """The rho boundary of Prop. 1 (``P1-boundary``), with rho* when the ledger gives it."""
+    if "P1-boundary" not in ledger.rows:
+        return []
+    verdict, tone = proof_verdict(ledger, ["P1-boundary"])
+    rho_star = (ledger.rows["P1-boundary"].get("details") or {}).get("rho_star")
+    if isinstance(rho_star, int | float) and tone != REFUTED:
+        verdict += f"; Prop. 1 holds down to rho* = {math.degrees(rho_star):.3f} deg"
+    label = "the rho boundary of Prop. 1 (the paper asks rho > 0)"
+    return [ClaimVerdict(label, verdict, tone, "#ledger-P1-boundary", "ledger P1-boundary")]
+
+
+def errata_claims(ledger: Ledger, covered: Iterable[str]) -> list[ClaimVerdict]:
+    """One row per ledger entry marked erratum or refuted, but those ``covered`` by a row."""
+    rows, skip = [], set(covered)
+    for ident, row in ledger.rows.items():
+        status = str(row["status"])
+        if status in ("erratum", "refuted") and ident not in skip:
+            rows.append(ClaimVerdict(
+                f"{row.get('equations', '')}: {row.get('title', ident)}",
+                f"{status}: {_first_clause(str(row['evidence']), ('; ', ': '))}",
+                ERRATUM if status == "erratum" else REFUTED, f"#ledger-{ident}", f"ledger {ident}",
+            ))  # fmt: skip
+    return rows
+
+
+def fig6_claim(fig6: Mapping[str, Any] | None) -> ClaimVerdict:
+    """Fig. 6's "3 times smaller median" turn rate, from the Fig. 6 study's own judgement."""
+    label = 'Fig. 6: the 3D law\'s median RMS turn rate "about 3 times" smaller than 2D'
+    if fig6 is None:
+        return ClaimVerdict(label, "not run", NOT_RUN, "#figures", "figures", "Fig. 6 not run")
+    ratio = float(fig6["ratio_2d_over_3d"])
+    agrees = [c.get("agrees") for c in fig6.get("claims", [])
+              if str(c.get("claim", "")).startswith("ratio of medians")]  # fmt: skip
+    others = [float(v["ratio_2d_over_3d"]) for v in (fig6.get("readings") or {}).values()]
+    spread = (f" ({min(others):.2f} to {max(others):.2f} under {len(others)} other readings)"
+              if others else "")  # fmt: skip
+    word, tone = ("reproduced", HOLDS) if agrees == [True] else ("not reproduced", OPEN)
+    verdict = f"{word}: {ratio:.2f} vs about 3 in {fig6['runs']} runs{spread}"
+    link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
+    return ClaimVerdict(label, verdict, tone, link, link, f'Fig. 6 "about 3x" {word} ({ratio:.2f})')
+
+
+def _tier_words(triages: Sequence[Mapping[str, Any]]) -> str:
+    """The statuses the confirming tiers reached, e.g. ``sampled_data not violated``."""
+    said = []
+    for tier in REAL_TIERS:
+        states = {str((tr["tiers"].get(tier) or {}).get("status", "not run")) for tr in triages}
+        said.append(f"{tier} {' / '.join(sorted(states))}")
+    return ", ".join(said)
+
+
+def _finding_words(findings: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
+    """What the counterexamples of one claim show, tier by tier (the triage contract)."""
+    faults = [f for f in findings if f.get("kind") == "numerical-fault"]
+    if faults:
+        runs = _count(len(faults), "run", "runs")
+        return f"numerical fault: {runs} went non-finite", str(faults[0]["file"])
+    triages = [f.get("triage") or {} for f in findings]
+    worst = fmt_margin(min((f["margin"] for f in findings if f.get("margin") is not None),
+                           default=None))  # fmt: skip
+    real = sorted({t for tr in triages for t in tr.get("real_in") or [] if t in REAL_TIERS})
+    count = _count(len(findings), "counterexample", "counterexamples")
+    if real:
+        words = f"refuted: {count}, real in {' and '.join(real)}, worst margin {worst}"
+    elif all(isinstance(tr.get("tiers"), Mapping) for tr in triages):
+        words = f"refuted as simulated only: {count}, worst margin {worst}; {_tier_words(triages)}"
+    else:  # records from before the tiers: their own verdict line, tiers unknown
+        said = "; ".join(dict.fromkeys(str(tr.get("verdict", "not triaged")) for tr in triages))
+        words = f"refuted as simulated: {count}, worst margin {worst} (triage: {said})"
+    return words, str(findings[0]["file"])
+
+
+def separation_claim(
+    campaigns: Sequence[Mapping[str, Any]],
+    findings: Sequence[Mapping[str, Any]],
+    fig6: Mapping[str, Any] | None,
+    two_r: float,
+) -> ClaimVerdict:
+    """The claim "no run below 2r", from the separation campaigns and Fig. 6 (never proof)."""
+    label = "no run comes closer than 2r (separation, Sec. II; Fig. 6)"
+    mine = [c for c in campaigns if c["property"] == "separation"]
+    searched = sum(int(c["simulations"]) for c in mine)
+    margins = [float(c["best_margin"]) for c in mine if c.get("best_margin") is not None]
+    random_runs = int(fig6["runs"]) if fig6 is not None else 0
+    if fig6 is not None:
+        margins.append(float(fig6["min_distance_3d"]) - two_r)
+    bad = [f for f in findings if f.get("property") == "separation"]
+    if bad:
+        words, link = _finding_words(bad)
+        return ClaimVerdict(label, words, REFUTED, link, link)
+    if fig6 is not None and int(fig6.get("below_2r_3d", 0)) > 0:
+        link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
+        return ClaimVerdict(label, f"refuted: {fig6['below_2r_3d']} of {random_runs} Fig. 6 "
+                            "runs below 2r", REFUTED, link, link)  # fmt: skip
+    if searched + random_runs == 0:
+        return ClaimVerdict(label, "not tested", NOT_RUN, "#campaigns", "campaigns")
+    parts = [f"{searched} searched"] * bool(mine) + [f"{random_runs} of Fig. 6"] * bool(fig6)
+    verdict = (f"not refuted in {searched + random_runs} simulations ({', '.join(parts)}), "
+               f"best margin {fmt_margin(min(margins, default=None))}")  # fmt: skip
+    return ClaimVerdict(label, verdict, OPEN, "#campaigns", "campaigns")
+
+
+def with_simulations(
+    claim: ClaimVerdict, name: str, prop: str, findings: Sequence[Mapping[str, Any]]
+) -> ClaimVerdict:
+    """A proposition's verdict with the counterexamples of its property: one refutes it as
+    simulated, whatever the ledger says (a model mismatch worth reading)."""
+    bad = [f for f in findings if f.get("property") == prop]
+    if not bad:
+        return claim
+    words, link = _finding_words(bad)
+    return ClaimVerdict(claim.claim, f"{words} in {prop} campaigns (ledger: {claim.verdict})",
+                        REFUTED, link, link, f"{name} refuted in simulation")  # fmt: skip
+
+
+def paper_claims(
+    ledger: Sequence[Mapping[str, Any]],
+    campaigns: Sequence[Mapping[str, Any]],
+    findings: Sequence[Mapping[str, Any]],
+    fig6: Mapping[str, Any] | None,
+    two_r: float,
+) -> list[ClaimVerdict]:
+    """Every claim of the paper with its verdict, Proposition 1 first.
+
+    Parameters
+    ----------
+    ledger
+        The ledger rows, as ``LedgerEntry.to_dict()`` gives them.
+    campaigns
+        The campaign summaries (``property``, ``simulations``, ``best_margin``).
+    findings
+        One mapping per counterexample written: ``property``, ``file`` (relative to the
+        report), ``margin``, ``kind`` and ``triage`` (with or without ``tiers``).
+    fig6
+        The Fig. 6 study (``Fig6Result.to_dict()`` plus ``claims_md``), or None if not run.
+    two_r
+        The collision distance ``2r``.
+
+    Returns
+    -------
+    list of ClaimVerdict
+        Props. 1 and 2, the rho boundary, Fig. 6, "no run below 2r", then each erratum.
+    """
+    book = Ledger(ledger)
+    p1 = _proposition(book, "Prop. 1", "Proposition 1: mutually blind aircraft never close in",
+                      ["P1"])  # fmt: skip
+    p2_roots = _p2_roots(book)
+    p2 = _proposition(book, "Prop. 2", "Proposition 2: an encounter at full avoidance weight "
+                      "turns away", p2_roots)  # fmt: skip
+    return [
+        with_simulations(p1, "Prop. 1", "blind-approach", findings),
+        with_simulations(p2, "Prop. 2", "turn-bound", findings),
+        *boundary_claim(book),
+        fig6_claim(fig6),
+        separation_claim(campaigns, findings, fig6, two_r),
+        *errata_claims(book, {"P1", "P1-boundary", "P2"}),
+    ]
+
+
+def headline(claims: Sequence[ClaimVerdict], simulations: int, failed: Sequence[str]) -> str:
+    """The report's first line: what was shown, in words (``failed``: why the exit code is 1)."""
+    lead = ("; ".join(failed) if failed
+            else f"no counterexample found in {simulations} campaign simulations")  # fmt: skip
+    named = [c.headline for c in claims if c.headline]
+    errata = sum(c.tone == ERRATUM for c in claims)
+    return "; ".join([lead, *named] + [_count(errata, "erratum", "errata")] * bool(errata))
+
+
+def headline_tone(claims: Sequence[ClaimVerdict], failed: bool) -> str:
+    """Red when the exit code is 1, green only when every claim holds, amber otherwise."""
+    if failed or any(c.tone == REFUTED for c in claims):
+        return REFUTED
+    return HOLDS if claims and all(c.tone == HOLDS for c in claims) else OPEN
