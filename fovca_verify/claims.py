@@ -143,8 +143,8 @@ def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
         if status in ("inconclusive", "hypothesis-violated") or status not in STEP_WORDS:
             lead = "not established at these parameters" if status != "inconclusive" else status
             return f"{lead}: {_first_clause(evidence)}", OPEN
-    counts = Counter(ledger.status(i) for i in weak)
-    parts = [_steps(n, STEP_WORDS.get(s, f"step '{s}'")) for s, n in counts.items()]
+    counts = sorted(Counter(ledger.status(i) for i in weak).items(), key=lambda sn: _rank(sn[0]))
+    parts = [_steps(n, STEP_WORDS.get(s, f"step '{s}'")) for s, n in counts]
     return "proof incomplete: " + ", ".join(parts), OPEN
 
 

@@ -16,7 +16,8 @@ from .triage import fmt_margin
 
 
 def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
-    """One cell per (space, property): its best margin, red where a counterexample was found."""
+    """One cell per (space, property): its best margin, red where a counterexample was found,
+    blue where none was (not green: a campaign that found nothing proves nothing)."""
     import matplotlib.pyplot as plt
     import numpy as np
 
@@ -34,11 +35,11 @@ def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
         state[i, j] = -1 if c["counterexamples"] else (0 if best is None else 1)
         label = "never applied" if best is None else f"{best:+.3g}"
         ax.text(j, i, f"{label}\n{c['simulations']} sims", ha="center", va="center", fontsize=9)
-    cmap = plt.matplotlib.colors.ListedColormap(["#f4a6a6", "#dddddd", "#a8dca8"])
+    cmap = plt.matplotlib.colors.ListedColormap(["#f4a6a6", "#dddddd", "#bcd6ee"])
     ax.imshow(state, cmap=cmap, vmin=-1, vmax=1, aspect="auto")
     ax.set_xticks(range(len(props)), props)
     ax.set_yticks(range(len(spaces)), spaces)
-    ax.set_title("best margin found per campaign (red: counterexample)")
+    ax.set_title("best margin found per campaign (red: counterexample; blue: none found)")
     save_figure(fig, path)
 
 
@@ -202,7 +203,7 @@ window.addEventListener("load", function () {
 
 def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> str:
     esc = html.escape
-    claim_rows = "".join(
+    paper_rows = "".join(
         f"<tr><td>{esc(c['claim'])}</td><td class='status {esc(c['tone'])}'>"
         f"{esc(c['verdict'])}</td><td><a href='{esc(c['evidence'])}'>"
         f"{esc(c['evidence_label'])}</a></td></tr>"
@@ -257,7 +258,7 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
 <div id="verdict" class="{esc(result["headline_tone"])}">fovca verify: {title}</div>
 <p>{esc(_exit_line(result))}</p>
 <h2 id="claims-title">The paper's claims</h2>
-<table id="claims"><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>{claim_rows}</table>
+<table id="claims"><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>{paper_rows}</table>
 <ul><li>controller: <code>{esc(json.dumps(result["controller"]))}</code>; seed {result["seed"]},
 falsifier <code>{esc(result["method"])}</code></li>
 <li>hypotheses of the paper violated by the parameters: {esc(hyp)}</li>

@@ -21,22 +21,55 @@ def report(tmp_path_factory):
     return code, out
 
 
-def test_verify_passes_on_the_paper_law(report):
+def test_verify_on_the_paper_law_says_what_was_shown(report):
     code, out = report
     result = json.loads((out / "verify.json").read_text())
-    assert code == 0 and result["verdict"] == "PASS"
+    assert code == 0 and result["verdict"] == "PASS"  # exit-code verdict: nothing refuted
     assert {e["id"] for e in result["ledger"]} >= {"P1", "P2-eq21", "E-eq3"}
     assert len(result["campaigns"]) == 12
     assert result["figures"]["fig6"]["runs"] == 1000
     assert {"proof ledger", "fuzz pair separation"} <= set(result["timings_s"])
+    claims = {c["claim"].split(":")[0]: c for c in result["claims"]}
+    assert claims["Proposition 2"]["verdict"].startswith("proof incomplete: ")
+    assert claims["Fig. 6"]["verdict"].startswith("not reproduced: 1.10 vs about 3")
+    assert claims["no run comes closer than 2r (separation, Sec. II; Fig. 6)"]["tone"] == "open"
+    assert result["headline"].startswith(f"no counterexample found in {result['simulations']} ")
+    assert "Prop. 2 proof incomplete" in result["headline"] and "PASS" not in result["headline"]
+    assert result["headline_tone"] == "open"  # not green: Prop. 2 rests on informal steps
+
+
+def test_report_md_opens_with_the_claims(report):
+    _, out = report
     md = (out / "report.md").read_text()
-    assert md.startswith("# fovca verify: PASS") and "## Proof ledger" in md
+    result = json.loads((out / "verify.json").read_text())
+    assert md.startswith(f"# fovca verify: {result['headline']}\n")
+    sections = re.findall(r"^## (.*)$", md, flags=re.M)
+    assert sections[0] == "The paper's claims" and "Proof ledger" in sections[1]
+    table = md.split("## The paper's claims")[1].split("\n\n")[1].splitlines()
+    assert table[0] == "| claim | verdict | evidence |"
+    assert [row.split(" | ")[0] for row in table[2:]] == [
+        "| " + c["claim"] for c in result["claims"]
+    ]
+    assert "[ledger P1](#ledger-P1)" in table[2] and '<a id="ledger-P1"></a>' in md
+    assert "(figures/fig6/claims.md)" in md and (out / "figures/fig6/claims.md").exists()
+
+
+def test_report_html_opens_with_the_claims(report):
+    _, out = report
+    page = (out / "report.html").read_text()
+    result = json.loads((out / "verify.json").read_text())
+    assert 'id="verdict" class="open"' in page and "PASS" not in page.split("</h2>")[0]
+    assert page.index('id="claims"') < page.index('id="ledger"') < page.index('id="campaigns"')
+    claims_table = page.split('<table id="claims">')[1].split("</table>")[0]
+    assert claims_table.count("<tr>") == len(result["claims"]) + 1
+    assert "Proposition 2" in claims_table and "proof incomplete" in claims_table
+    assert "<a href='#ledger-P1'>" in claims_table and "id='ledger-P1'" in page
+    assert "class='status holds'>certified<" in claims_table
 
 
 def test_report_html_is_self_contained(report):
     _, out = report
     page = (out / "report.html").read_text()
-    assert 'id="verdict" class="PASS"' in page
     assert re.findall(r'<img[^>]+src="([^"]+)"', page)
     assert all(src.startswith("data:image/png;base64,")
                for src in re.findall(r'<img[^>]+src="([^"]+)"', page))  # fmt: skip
@@ -49,9 +82,14 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
                        "--out", tmp_path, "--json")  # fmt: skip
     result = json.loads(out)
     assert code == 1 and result["verdict"] == "FAIL"
-    assert result["campaigns_with_counterexamples"]
+    assert result["campaigns_with_counterexamples"] == ["pair/separation"]
+    assert result["headline"].startswith("counterexamples in pair/separation; ")
+    separation = next(c for c in result["claims"] if c["claim"].startswith("no run"))
+    assert separation["tone"] == "refuted" and separation["verdict"].startswith("refuted")
+    assert separation["evidence"].startswith("campaigns/pair-separation/")
+    assert (tmp_path / separation["evidence"]).exists()
     page = (tmp_path / "report.html").read_text()
-    assert 'class="FAIL"' in page and "fovca replay" in page
+    assert 'id="verdict" class="refuted"' in page and "fovca replay" in page
 
 
 def test_verify_bad_input(cli, tmp_path):
@@ -81,7 +119,8 @@ def test_report_opens_in_headless_chromium(report, tmp_path):
     total = re.search(r'data-images-total="(\d+)"', dom)
     assert loaded and total, dom[:500]
     assert int(total.group(1)) >= 1 and loaded.group(1) == total.group(1)
-    assert re.search(r'id="verdict"[^>]*>fovca verify: PASS<', dom)
+    assert re.search(r'id="verdict"[^>]*>fovca verify: no counterexample found in \d+ ', dom)
+    assert re.search(r'<table id="claims">.*Proposition 1.*</table>', dom, flags=re.S)
     assert f"{total.group(1)} of {total.group(1)} figures loaded" in dom
     shot = tmp_path / "report.png"
     subprocess.run([*flags, f"--screenshot={shot}", "--window-size=1200,900", url],
