@@ -131,6 +131,8 @@ def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
     if refuted:
         evidence = _first_clause(str(ledger.rows[refuted[0]]["evidence"]))
         return f"refuted: {', '.join(refuted)} ({evidence})", REFUTED
+    if len(roots) == 1 and ledger.status(ids[0]) == "erratum":  # the statement as printed
+        return f"erratum: {_first_clause(str(ledger.rows[ids[0]]['evidence']))}", ERRATUM
     if not weak:
         statuses = {ledger.status(i) for i in ids}
         errata = [i for i in ids if ledger.status(i) == "erratum"]
@@ -203,7 +205,9 @@ def fig6_claim(fig6: Mapping[str, Any] | None) -> ClaimVerdict:
     others = [float(v["ratio_2d_over_3d"]) for v in (fig6.get("readings") or {}).values()]
     spread = (f" ({min(others):.2f} to {max(others):.2f} under {len(others)} other readings)"
               if others else "")  # fmt: skip
-    word, tone = ("reproduced", HOLDS) if agrees == [True] else ("not reproduced", OPEN)
+    word, tone = {(True,): ("reproduced", HOLDS), (False,): ("not reproduced", OPEN)}.get(
+        tuple(agrees), ("not judged", OPEN)
+    )
     verdict = f"{word}: {ratio:.2f} vs about 3 in {fig6['runs']} runs{spread}"
     link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
     return ClaimVerdict(label, verdict, tone, link, link, f'Fig. 6 "about 3x" {word} ({ratio:.2f})')
@@ -244,9 +248,14 @@ def separation_claim(
     findings: Sequence[Mapping[str, Any]],
     fig6: Mapping[str, Any] | None,
     two_r: float,
+    subject: str | None = None,
 ) -> ClaimVerdict:
-    """The claim "no run below 2r", from the separation campaigns and Fig. 6 (never proof)."""
+    """The claim "no run below 2r", from the separation campaigns and Fig. 6 (never proof);
+    the campaigns' runs are of ``subject`` when given (then Fig. 6, of the paper's law, is
+    left out)."""
     label = "no run comes closer than 2r (separation, Sec. II; Fig. 6)"
+    if subject is not None:
+        label, fig6 = f"no run of {subject} comes closer than 2r (separation, Sec. II)", None
     mine = [c for c in campaigns if c["property"] == "separation"]
     searched = sum(int(c["simulations"]) for c in mine)
     margins = [float(c["best_margin"]) for c in mine if c.get("best_margin") is not None]
@@ -257,10 +266,15 @@ def separation_claim(
     if bad:
         words, link = _finding_words(bad)
         return ClaimVerdict(label, words, REFUTED, link, link)
-    if fig6 is not None and int(fig6.get("below_2r_3d", 0)) > 0:
+    if fig6 is not None:
         link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
-        return ClaimVerdict(label, f"refuted: {fig6['below_2r_3d']} of {random_runs} Fig. 6 "
-                            "runs below 2r", REFUTED, link, link)  # fmt: skip
+        below, unfinished = int(fig6.get("below_2r_3d", 0)), int(fig6.get("not_ok_3d", 0))
+        if below:
+            words = f"refuted: {below} of {random_runs} Fig. 6 runs below 2r"
+            return ClaimVerdict(label, words, REFUTED, link, link)
+        if unfinished:  # stopped without contact: went non-finite
+            words = f"numerical fault: {unfinished} of {random_runs} Fig. 6 runs went non-finite"
+            return ClaimVerdict(label, words, REFUTED, link, link)
     if searched + random_runs == 0:
         return ClaimVerdict(label, "not tested", NOT_RUN, "#campaigns", "campaigns")
     parts = [f"{searched} searched"] * bool(mine) + [f"{random_runs} of Fig. 6"] * bool(fig6)
@@ -288,6 +302,7 @@ def paper_claims(
     findings: Sequence[Mapping[str, Any]],
     fig6: Mapping[str, Any] | None,
     two_r: float,
+    subject: str | None = None,
 ) -> list[ClaimVerdict]:
     """Every claim of the paper with its verdict, Proposition 1 first.
 
@@ -304,6 +319,9 @@ def paper_claims(
         The Fig. 6 study (``Fig6Result.to_dict()`` plus ``claims_md``), or None if not run.
     two_r
         The collision distance ``2r``.
+    subject
+        The controller the campaigns ran, when it is not the paper's law: its runs say
+        nothing about the paper's propositions, only about "no run below 2r" for it.
 
     Returns
     -------
@@ -316,12 +334,15 @@ def paper_claims(
     p2_roots = _p2_roots(book)
     p2 = _proposition(book, "Prop. 2", "Proposition 2: an encounter at full avoidance weight "
                       "turns away", p2_roots)  # fmt: skip
+    if subject is None:
+        p1 = with_simulations(p1, "Prop. 1", "blind-approach", findings)
+        p2 = with_simulations(p2, "Prop. 2", "turn-bound", findings)
     return [
-        with_simulations(p1, "Prop. 1", "blind-approach", findings),
-        with_simulations(p2, "Prop. 2", "turn-bound", findings),
+        p1,
+        p2,
         *boundary_claim(book),
         fig6_claim(fig6),
-        separation_claim(campaigns, findings, fig6, two_r),
+        separation_claim(campaigns, findings, fig6, two_r, subject),
         *errata_claims(book, {"P1", "P1-boundary", "P2"}),
     ]
 

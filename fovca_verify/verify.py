@@ -27,6 +27,7 @@ from .search.campaign import FuzzConfig, fuzz
 from .search.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from .search.runner import Pool
 from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
+from .simulate import controller_name
 
 KERNEL_BUDGET = 50_000
 """Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores)."""
@@ -159,9 +160,10 @@ def _run_verify(
     refuted = [e.id for e in entries if str(e.status) == "refuted"]
     found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
     ledger_rows = [e.to_dict() for e in entries]
+    subject = None if config.controller == PaperLaw() else controller_name(config.controller)
     claims = paper_claims(
         ledger_rows, campaigns, load_findings(campaigns, out), figures.get("fig6"),
-        2 * config.params.r,
+        2 * config.params.r, subject,
     )  # fmt: skip
     failed = [f"refuted: {', '.join(refuted)}"] * bool(refuted)
     failed += [f"counterexamples in {', '.join(found)}"] * bool(found)

@@ -86,6 +86,7 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
     assert result["headline"].startswith("counterexamples in pair/separation; ")
     separation = next(c for c in result["claims"] if c["claim"].startswith("no run"))
     assert separation["tone"] == "refuted" and separation["verdict"].startswith("refuted")
+    assert "broken_controllers:chaser" in separation["claim"]  # its runs, not the paper's
     assert separation["evidence"].startswith("campaigns/pair-separation/")
     assert (tmp_path / separation["evidence"]).exists()
     page = (tmp_path / "report.html").read_text()

@@ -87,6 +87,11 @@ def test_p1_verdict_follows_its_status(status, verdict, tone):
     assert (p1.verdict, p1.tone) == (verdict, tone)
 
 
+def test_a_statement_that_is_an_erratum():
+    p1 = claims(paper_ledger(P1="erratum"))["Proposition 1"]
+    assert (p1.verdict, p1.tone) == ("erratum: evidence", ERRATUM)
+
+
 def test_p1_missing_from_the_ledger():
     p1 = claims(paper_ledger(P1=None))["Proposition 1"]
     assert (p1.verdict, p1.tone) == ("not in the ledger", NOT_RUN)
@@ -147,6 +152,8 @@ def test_fig6_verdicts():
     good = fig6_claim(agreeing)
     assert (good.verdict, good.tone) == ("reproduced: 2.90 vs about 3 in 1000 runs", HOLDS)
     assert fig6_claim(None).tone == NOT_RUN
+    unjudged = fig6_claim({**FIG6, "claims": []})
+    assert unjudged.verdict.startswith("not judged: 1.10") and unjudged.tone == OPEN
 
 
 def _finding(prop="separation", **triage):
@@ -182,8 +189,11 @@ def test_no_run_below_2r_refuted():
     assert old.endswith("(triage: time-step artefact: gone at finer steps)")
     fault = sep([{**_finding(), "kind": "numerical-fault"}])
     assert (fault.verdict, fault.tone) == ("numerical fault: 1 run went non-finite", REFUTED)
-    below = sep(fig6={**FIG6, "below_2r_3d": 3})
+    below = sep(fig6={**FIG6, "below_2r_3d": 3, "not_ok_3d": 3})
     assert (below.verdict, below.tone) == ("refuted: 3 of 1000 Fig. 6 runs below 2r", REFUTED)
+    nan = sep(fig6={**FIG6, "not_ok_3d": 2})
+    assert (nan.verdict, nan.tone) == ("numerical fault: 2 of 1000 Fig. 6 runs went non-finite",
+                                       REFUTED)  # fmt: skip
     other_property = sep([_finding("input-bounds")])
     assert other_property.tone == OPEN
 
@@ -227,3 +237,15 @@ def test_boundary_without_rho_star():
     boundary = claims(ledger)["the rho boundary of Prop. 1 (the paper asks rho > 0)"]
     assert boundary.verdict == "proved"
     assert math.isclose(math.degrees(RHO_STAR), -1.3442, abs_tol=1e-4)
+
+
+def test_runs_of_another_controller_say_nothing_about_the_paper():
+    found = [_finding("blind-approach"), _finding("separation", verdict="real")]
+    got = paper_claims(paper_ledger(), CAMPAIGNS, found, FIG6, 2.0, subject="my:law")
+    c = {x.claim.split(":")[0]: x for x in got}
+    assert c["Proposition 1"].verdict == "certified"
+    sep_row = next(x for x in got if x.claim.startswith("no run"))
+    assert sep_row.claim == "no run of my:law comes closer than 2r (separation, Sec. II)"
+    assert sep_row.tone == REFUTED
+    clean = separation_claim(CAMPAIGNS, [], FIG6, 2.0, subject="my:law").verdict
+    assert clean == "not refuted in 250 simulations (250 searched), best margin +1.02"
