@@ -181,7 +181,7 @@ body { font-family: system-ui, sans-serif; max-width: 1100px; margin: 2em auto; 
 td.refuted { color: #c62828; } td.erratum { color: #6a1b9a; } td.not-run { color: #666; }
 table { border-collapse: collapse; margin: 1em 0; font-size: .9em; }
 td, th { border: 1px solid #ccc; padding: .25em .5em; vertical-align: top; text-align: left; }
-td.status { font-weight: bold; white-space: nowrap; }
+td.status { font-weight: bold; white-space: nowrap; } #claims td.status { white-space: normal; }
 img.figure { max-width: 100%; border: 1px solid #eee; margin: .5em 0; }
 code { background: #f4f4f4; padding: 0 .2em; }
 """
