@@ -93,6 +93,47 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
     assert 'id="verdict" class="refuted"' in page and "fovca replay" in page
 
 
+def _entry(ident, status):
+    from fovca_verify.symbolic import LedgerEntry, Status
+
+    return LedgerEntry(ident, "eq. (0)", f"title of {ident}", Status(status), "evidence", (), (),
+                       "statement", {})  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("p1", "code", "tone", "lead"),
+    [("refuted", 1, "refuted", "refuted: P1"),
+     ("inconclusive", 0, "open", "no counterexample found in 10 ")],
+)  # fmt: skip
+def test_verify_headline_follows_the_ledger(cli, tmp_path, monkeypatch, p1, code, tone, lead):
+    import fovca_verify.symbolic as symbolic
+
+    rows = [_entry("P1", p1), _entry("P2-a", "proved"), _entry("P2-b", "informal")]
+    monkeypatch.setattr(symbolic, "ledger", lambda params=None: rows)
+    got, out, _ = cli("verify", "--budget", "10", "--space", "pair", "--property", "separation",
+                      "--no-figures", "--out", tmp_path, "--json")  # fmt: skip
+    result = json.loads(out)
+    assert got == code and result["headline"].startswith(lead)
+    assert result["headline_tone"] == tone
+    assert "Prop. 2 proof incomplete (1 informal step)" in result["headline"]
+    p1_row = result["claims"][0]
+    assert p1_row["verdict"].startswith(p1) and p1_row["tone"] == tone
+    assert f'id="verdict" class="{tone}"' in (tmp_path / "report.html").read_text()
+
+
+def test_terminal_prints_the_headline_then_the_claims(report, capsys):
+    from fovca_verify.cli.verify import print_claims
+
+    _, out = report
+    result = json.loads((out / "verify.json").read_text())
+    print_claims(result)
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"verdict    {result['headline']}" and lines[1] == "claims"
+    assert lines[2].split()[0] == "shown" and "Proposition 1" in lines[2]
+    assert lines[3].strip() == result["claims"][0]["verdict"]
+    assert len(lines) == 2 + 2 * len(result["claims"])
+
+
 def test_verify_bad_input(cli, tmp_path):
     code, _, err = cli("verify", "--budget", "0", "--out", tmp_path)
     assert code == 2 and "--budget: 0" in err and len(err.splitlines()) == 1
