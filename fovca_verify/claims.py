@@ -347,6 +347,19 @@ def paper_claims(
     ]
 
 
+def failures(
+    refuted: Sequence[str], found: Sequence[str], claims: Sequence[ClaimVerdict]
+) -> list[str]:
+    """Why the exit code is 1, in words (empty: it is 0).
+
+    ``refuted`` are the refuted ledger ids, ``found`` the campaigns (``space/property``) with a
+    counterexample; a claim refuted by other evidence (Fig. 6's runs) counts too.
+    """
+    failed = [f"refuted: {', '.join(refuted)}"] * bool(refuted)
+    failed += [f"counterexamples in {', '.join(found)}"] * bool(found)
+    return failed or [f"refuted: {c.claim}" for c in claims if c.tone == REFUTED]
+
+
 def headline(claims: Sequence[ClaimVerdict], simulations: int, failed: Sequence[str]) -> str:
     """The report's first line: what was shown, in words (``failed``: why the exit code is 1)."""
     lead = ("; ".join(failed) if failed

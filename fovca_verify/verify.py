@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .claims import REFUTED, headline, headline_tone, paper_claims
+from .claims import failures, headline, headline_tone, paper_claims
 from .controller import Controller, PaperLaw
 from .files import atomic_write_text
 from .params import Params
@@ -165,10 +165,7 @@ def _run_verify(
         ledger_rows, campaigns, load_findings(campaigns, out), figures.get("fig6"),
         2 * config.params.r, subject,
     )  # fmt: skip
-    failed = [f"refuted: {', '.join(refuted)}"] * bool(refuted)
-    failed += [f"counterexamples in {', '.join(found)}"] * bool(found)
-    if not failed:  # a claim refuted by evidence outside ledger and campaigns (Fig. 6's runs)
-        failed = [f"refuted: {c.claim}" for c in claims if c.tone == REFUTED]
+    failed = failures(refuted, found, claims)
     result = {
         "verdict": "FAIL" if failed else "PASS",
         "headline": headline(claims, sum(c["simulations"] for c in campaigns), failed),

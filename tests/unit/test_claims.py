@@ -10,6 +10,7 @@ from fovca_verify.claims import (
     NOT_RUN,
     OPEN,
     REFUTED,
+    failures,
     fig6_claim,
     headline,
     headline_tone,
@@ -249,3 +250,13 @@ def test_runs_of_another_controller_say_nothing_about_the_paper():
     assert sep_row.tone == REFUTED
     clean = separation_claim(CAMPAIGNS, [], FIG6, 2.0, subject="my:law").verdict
     assert clean == "not refuted in 250 simulations (250 searched), best margin +1.02"
+
+
+def test_exit_reasons():
+    today = paper_claims(paper_ledger(), CAMPAIGNS, [], FIG6, 2.0)
+    assert failures([], [], today) == []
+    assert failures(["P1"], ["pair/separation"], today) == [
+        "refuted: P1", "counterexamples in pair/separation"]  # fmt: skip
+    below = paper_claims(paper_ledger(), CAMPAIGNS, [], {**FIG6, "below_2r_3d": 1}, 2.0)
+    assert failures([], [], below) == [
+        "refuted: no run comes closer than 2r (separation, Sec. II; Fig. 6)"]  # fmt: skip
