@@ -82,17 +82,46 @@ def _steps(n: int, words: str) -> str:
 
 
 class Ledger:
-    """The ledger rows by id, with what each rests on (``rests_on`` at the top level or in
-    ``details``, and ``id/step`` sub-obligations); rows without either rest on nothing."""
+    """The ledger rows by id and what each rests on.
+
+    A row rests on the ids of its ``rests_on`` (a list, or a mapping id -> status lent, at the
+    top level or in ``details``) and on its ``steps`` (``<id>/<name>`` sub-obligations, each a
+    row of its own here) whose ``rests`` is not false: a cross-check that cannot move the
+    status is not a link. An id known only from a ``rests_on`` mapping is a row with the
+    status lent. Rows with neither rest on nothing.
+    """
 
     def __init__(self, rows: Iterable[Mapping[str, Any]]) -> None:
-        self.rows = {str(r["id"]): r for r in rows}
+        self.rows: dict[str, Mapping[str, Any]] = {}
+        self.links: dict[str, list[str]] = {}
+        self.entries: list[str] = []
+        """The ids of the ledger's own rows (not their steps), in order."""
+        for row in rows:
+            self.entries.append(str(row["id"]))
+            self._add(row)
+        for ident, row in list(self.rows.items()):
+            lent = self._rests_on(row)
+            for k, v in lent.items() if isinstance(lent, Mapping) else ():
+                self.rows.setdefault(str(k), {"id": str(k), "status": str(v),
+                                              "evidence": f"status lent to {ident}"})  # fmt: skip
+
+    def _add(self, row: Mapping[str, Any]) -> None:
+        ident = str(row["id"])
+        steps = [st for st in row.get("steps") or [] if isinstance(st, Mapping) and "id" in st]
+        self.rows[ident] = row
+        listed = self._rests_on(row)
+        self.links[ident] = [str(x.get("id") if isinstance(x, Mapping) else x) for x in listed]
+        self.links[ident] += [str(st["id"]) for st in steps if st.get("rests", True)]
+        for st in steps:
+            self._add({"evidence": st.get("text", ""), **st})
+
+    @staticmethod
+    def _rests_on(row: Mapping[str, Any]) -> Any:
+        return row.get("rests_on") or (row.get("details") or {}).get("rests_on") or []
 
     def children(self, ident: str) -> list[str]:
-        row = self.rows[ident]
-        listed = row.get("rests_on") or (row.get("details") or {}).get("rests_on") or []
-        ids = [str(x.get("id") if isinstance(x, Mapping) else x) for x in listed]
-        ids += [k for k in self.rows if k.startswith(ident + "/")]
+        """What ``ident`` rests on: its links, and ``ident/...`` rows given flat."""
+        ids = self.links.get(ident, []) + [k for k in self.entries if k.startswith(ident + "/")]
         return [k for k in dict.fromkeys(ids) if k in self.rows and k != ident]
 
     def closure(self, roots: Sequence[str]) -> list[str]:
@@ -127,10 +156,12 @@ def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
     if not ids:
         return "not in the ledger", NOT_RUN
     weak = ledger.sources(ids)
+    if len(roots) == 1 and ledger.status(ids[0]) == "refuted":  # a witness against it
+        return f"refuted: {ids[0]} ({_first_clause(str(ledger.rows[ids[0]]['evidence']))})", REFUTED
     refuted = [i for i in weak if ledger.status(i) == "refuted"]
-    if refuted:
+    if refuted:  # a step refuted: the proof is broken, the statement not refuted
         evidence = _first_clause(str(ledger.rows[refuted[0]]["evidence"]))
-        return f"refuted: {', '.join(refuted)} ({evidence})", REFUTED
+        return f"not established: rests on refuted {', '.join(refuted)} ({evidence})", OPEN
     if len(roots) == 1 and ledger.status(ids[0]) == "erratum":  # the statement as printed
         return f"erratum: {_first_clause(str(ledger.rows[ids[0]]['evidence']))}", ERRATUM
     if not weak:
@@ -152,12 +183,13 @@ def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
 
 def _headline(name: str, verdict: str) -> str:
     lead, sep, rest = verdict.partition(": ")
-    return f"{name} {lead} ({rest})" if sep and len(rest) <= 40 else f"{name} {lead}"
+    return f"{name} {lead} ({rest})" if sep and len(rest) <= 60 else f"{name} {lead}"
 
 
 def _proposition(ledger: Ledger, name: str, label: str, roots: list[str]) -> ClaimVerdict:
     verdict, tone = proof_verdict(ledger, roots)
     weak = [i for i in ledger.closure(roots) if _rank(ledger.status(i)) < TOP]
+    weak = [i for i in ledger.entries if i in weak]  # rows the report's ledger table has
     anchor = roots[0] if len(roots) == 1 else (weak or roots or [name])[0]
     return ClaimVerdict(label, verdict, tone, f"#ledger-{anchor}", f"ledger {anchor}",
                         _headline(name, verdict))  # fmt: skip
@@ -165,7 +197,7 @@ def _proposition(ledger: Ledger, name: str, label: str, roots: list[str]) -> Cla
 
 def _p2_roots(ledger: Ledger) -> list[str]:
     """``P2`` when the ledger has that statement, else every ``P2-*`` step."""
-    return ["P2"] if "P2" in ledger.rows else [k for k in ledger.rows if k.startswith("P2-")]
+    return ["P2"] if "P2" in ledger.rows else [k for k in ledger.entries if k.startswith("P2-")]
 
 
 def boundary_claim(ledger: Ledger) -> list[ClaimVerdict]:
@@ -183,7 +215,8 @@ def boundary_claim(ledger: Ledger) -> list[ClaimVerdict]:
 def errata_claims(ledger: Ledger, covered: Iterable[str]) -> list[ClaimVerdict]:
     """One row per ledger entry marked erratum or refuted, but those ``covered`` by a row."""
     rows, skip = [], set(covered)
-    for ident, row in ledger.rows.items():
+    for ident in ledger.entries:
+        row = ledger.rows[ident]
         status = str(row["status"])
         if status in ("erratum", "refuted") and ident not in skip:
             rows.append(ClaimVerdict(

@@ -86,6 +86,18 @@ def _exit_line(result: dict[str, Any]) -> str:
     )
 
 
+def _ledger_rows(result: dict[str, Any]) -> list[tuple[str, str, str, str]]:
+    """(id, equations, status, evidence) per entry, each followed by its sub-obligations
+    (``steps``, when the ledger has them; a cross-check the status does not rest on says so)."""
+    rows = []
+    for e in result["ledger"]:
+        rows.append((e["id"], e["equations"], e["status"], e["evidence"]))
+        for st in e.get("steps") or []:
+            link = "" if st.get("rests", True) else " (cross-check)"
+            rows.append((st["id"], "", f"{st['status']}{link}", st.get("text", "")))
+    return rows
+
+
 def _claims_markdown(result: dict[str, Any]) -> list[str]:
     rows = [
         f"| {c['claim']} | **{c['verdict'].replace('|', '/')}** | "
@@ -117,9 +129,9 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
         "|---|---|---|---|",
     ]
     lines += [
-        f'| <a id="ledger-{e["id"]}"></a>{e["id"]} | {e["equations"]} | **{e["status"]}** | '
-        f"{e['evidence'].replace('|', '/')} |"
-        for e in result["ledger"]
+        f'| <a id="ledger-{ident}"></a>{ident} | {eqs} | **{status}** | '
+        f"{evidence.replace('|', '/')} |"
+        for ident, eqs, status, evidence in _ledger_rows(result)
     ]
     lines += [
         "",
@@ -210,9 +222,9 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
         for c in result["claims"]
     )
     ledger_rows = "".join(
-        f"<tr id='ledger-{esc(e['id'])}'><td>{esc(e['id'])}</td><td>{esc(e['equations'])}</td>"
-        f"<td class='status'>{esc(e['status'])}</td><td>{esc(e['evidence'])}</td></tr>"
-        for e in result["ledger"]
+        f"<tr id='ledger-{esc(ident)}'><td>{esc(ident)}</td><td>{esc(eqs)}</td>"
+        f"<td class='status'>{esc(status)}</td><td>{esc(evidence)}</td></tr>"
+        for ident, eqs, status, evidence in _ledger_rows(result)
     )
     campaign_rows = "".join(
         f"<tr><td>{esc(c['space']['space'])}</td><td>{esc(c['property'])}</td>"

@@ -67,6 +67,29 @@ def test_report_html_opens_with_the_claims(report):
     assert "class='status holds'>certified<" in claims_table
 
 
+def test_report_lists_sub_obligations_under_their_entry(report, tmp_path):
+    from fovca_verify.report_html import write_reports
+
+    _, out = report
+    copy = tmp_path / "report"
+    shutil.copytree(out, copy)
+    result = json.loads((copy / "verify.json").read_text())
+    entry = next(e for e in result["ledger"] if e["id"] == "P2-limit")
+    entry["steps"] = [
+        {"id": "P2-limit/substitution", "status": "informal", "text": "a length = an angle"},
+        {"id": "P2-limit/code", "status": "checked", "text": "sampled", "rests": False},
+    ]
+    write_reports(result, copy)
+    md = (copy / "report.md").read_text()
+    assert (
+        '| <a id="ledger-P2-limit/substitution"></a>P2-limit/substitution |  | **informal** ' in md
+    )
+    assert "**checked (cross-check)** | sampled |" in md
+    assert md.index('ledger-P2-limit"') < md.index("ledger-P2-limit/substitution")
+    page = (copy / "report.html").read_text()
+    assert "<tr id='ledger-P2-limit/code'><td>P2-limit/code</td>" in page
+
+
 def test_report_html_is_self_contained(report):
     _, out = report
     page = (out / "report.html").read_text()

@@ -105,8 +105,10 @@ def test_p1_rests_on_a_weak_step(where):
                row("P1-closed", "certified"), row("P1-grid", "checked")]  # fmt: skip
     p1 = claims(ledger)["Proposition 1"]
     assert (p1.verdict, p1.tone) == ("proof incomplete: 1 step checked numerically only", OPEN)
-    ledger[-1]["status"] = "refuted"
-    assert claims(ledger)["Proposition 1"].verdict.startswith("refuted: P1-grid")
+    ledger[-1]["status"] = "refuted"  # a broken proof, not a refuted statement
+    p1 = claims(ledger)["Proposition 1"]
+    assert p1.verdict == "not established: rests on refuted P1-grid (evidence)"
+    assert p1.tone == OPEN
 
 
 def test_p2_counts_its_informal_steps_from_the_ledger():
@@ -119,8 +121,8 @@ def test_p2_counts_its_informal_steps_from_the_ledger():
     assert (done["Proposition 2"].verdict, done["Proposition 2"].tone) == (
         "proved (with P2-eq21 corrected)", HOLDS)  # fmt: skip
     refuted = claims(paper_ledger(**{"P2-gain": "refuted"}))
-    assert refuted["Proposition 2"].tone == REFUTED
-    assert refuted["eq. of P2-gain"].tone == REFUTED  # a refuted step has its own row too
+    assert refuted["Proposition 2"].verdict.startswith("not established: rests on refuted P2-gain")
+    assert refuted["eq. of P2-gain"].tone == REFUTED  # the refuted step has its own row
 
 
 def test_p2_statement_with_rests_on_counts_each_weak_source_once():
@@ -135,6 +137,38 @@ def test_p2_statement_with_rests_on_counts_each_weak_source_once():
     assert c["Proposition 2"].verdict == "proof incomplete: 1 informal step"
     assert c["Proposition 2"].evidence == "#ledger-P2"
     assert "eq. of P2-eq21" in c  # the erratum P2 rests on keeps its row
+
+
+def _step(ident, status, rests=True):
+    return {"id": ident, "status": status, "text": f"text of {ident}", "rests": rests}
+
+
+def test_nested_steps_and_lent_statuses():
+    """The ledger as ``LedgerEntry.to_dict`` gives it with sub-obligations: ``steps`` nested,
+    ``rests`` false for cross-checks, ``rests_on`` a mapping id -> status lent."""
+    ledger = [r for r in paper_ledger() if not r["id"].startswith("P2-")]
+    ledger += [
+        {**row("P2-eq21", "erratum"), "steps": [_step("P2-eq21/corrected", "proved"),
+                                                _step("P2-eq21/code", "checked", False)]},
+        {**row("P2-integral", "informal", rests_on={"P2-eq21/corrected": "proved"}),
+         "steps": [_step("P2-integral/bound", "proved"),
+                   _step("P2-integral/weight-throughout", "informal")]},
+        {**row("P2-limit", "informal"), "steps": [_step("P2-limit/substitution", "informal")]},
+        {**row("P2-turn-away", "informal",
+               rests_on={"P2-integral": "informal", "P2-limit": "informal",
+                         "P2-elsewhere": "proved"}),
+         "steps": [_step("P2-turn-away/half-turn", "informal"),
+                   _step("P2-turn-away/closed-loop", "checked")]},
+    ]  # fmt: skip
+    p2 = claims(ledger)["Proposition 2"]
+    assert p2.verdict == "proof incomplete: 3 informal steps, 1 step checked numerically only"
+    assert p2.evidence == "#ledger-P2-integral"
+    ledger[-3]["steps"][1]["status"] = "proved"  # the weight shown throughout ...
+    assert claims(ledger)["Proposition 2"].verdict.startswith("proof incomplete: 3 informal")
+    ledger[-3]["status"] = "proved"  # ... and the ledger's weakest link recomputed
+    assert claims(ledger)["Proposition 2"].verdict.startswith("proof incomplete: 2 informal")
+    ledger[-4]["steps"][1]["status"] = "refuted"  # a cross-check is not a link
+    assert claims(ledger)["Proposition 2"].verdict.startswith("proof incomplete: 2 informal")
 
 
 def test_rests_on_cycles_end():
