@@ -269,10 +269,10 @@ def _finding_words(findings: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
     if real:
         words = f"refuted: {count}, real in {' and '.join(real)}, worst margin {worst}"
     elif all(isinstance(tr.get("tiers"), Mapping) for tr in triages):
-        words = f"refuted as simulated only: {count}, worst margin {worst}; {_tier_words(triages)}"
+        words = f"violated as simulated only: {count}, worst margin {worst}; {_tier_words(triages)}"
     else:  # records from before the tiers: their own verdict line, tiers unknown
         said = "; ".join(dict.fromkeys(str(tr.get("verdict", "not triaged")) for tr in triages))
-        words = f"refuted as simulated: {count}, worst margin {worst} (triage: {said})"
+        words = f"violated as simulated: {count}, worst margin {worst} (triage: {said})"
     return words, str(findings[0]["file"])
 
 
@@ -299,6 +299,10 @@ def separation_claim(
     if bad:
         words, link = _finding_words(bad)
         return ClaimVerdict(label, words, REFUTED, link, link)
+    faults = sum(int(c.get("numerical_faults") or 0) for c in mine)  # counted, none written
+    if faults:
+        words = f"numerical fault: {_count(faults, 'simulation', 'simulations')} went non-finite"
+        return ClaimVerdict(label, words, REFUTED, "#campaigns", "campaigns")
     if fig6 is not None:
         link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
         below, unfinished = int(fig6.get("below_2r_3d", 0)), int(fig6.get("not_ok_3d", 0))
@@ -319,14 +323,19 @@ def separation_claim(
 def with_simulations(
     claim: ClaimVerdict, name: str, prop: str, findings: Sequence[Mapping[str, Any]]
 ) -> ClaimVerdict:
-    """A proposition's verdict with the counterexamples of its property: one refutes it as
-    simulated, whatever the ledger says (a model mismatch worth reading)."""
+    """A proposition's verdict with the counterexamples of its property: one real in
+    sampled-data or continuous time (or of unknown tiers) refutes it in simulation, whatever
+    the ledger says (a model mismatch worth reading); one violated only as simulated is
+    reported, amber."""
     bad = [f for f in findings if f.get("property") == prop]
     if not bad:
         return claim
     words, link = _finding_words(bad)
+    lead = words.split(":")[0]  # refuted / violated as simulated (only) / numerical fault
+    # The propositions speak of continuous time: a step-size artefact does not refute them.
+    tone = OPEN if lead == "violated as simulated only" else REFUTED
     return ClaimVerdict(claim.claim, f"{words} in {prop} campaigns (ledger: {claim.verdict})",
-                        REFUTED, link, link, f"{name} refuted in simulation")  # fmt: skip
+                        tone, link, link, f"{name} {lead} ({prop} campaigns)")  # fmt: skip
 
 
 def paper_claims(

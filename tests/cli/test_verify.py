@@ -108,7 +108,7 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
     assert result["campaigns_with_counterexamples"] == ["pair/separation"]
     assert result["headline"].startswith("counterexamples in pair/separation; ")
     separation = next(c for c in result["claims"] if c["claim"].startswith("no run"))
-    assert separation["tone"] == "refuted" and separation["verdict"].startswith("refuted")
+    assert separation["tone"] == "refuted" and "1 counterexample" in separation["verdict"]
     assert "broken_controllers:chaser" in separation["claim"]  # its runs, not the paper's
     assert separation["evidence"].startswith("campaigns/pair-separation/")
     assert (tmp_path / separation["evidence"]).exists()

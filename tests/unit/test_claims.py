@@ -218,7 +218,7 @@ def test_no_run_below_2r_refuted():
     assert real.verdict == "refuted: 1 counterexample, real in sampled_data, worst margin -0.3"
     artefact = {**tiers, "sampled_data": {"status": "not violated"}}
     only = sep([_finding(tiers=artefact, real_in=["as_simulated"])]).verdict
-    assert only.startswith("refuted as simulated only: 1 counterexample")
+    assert only.startswith("violated as simulated only: 1 counterexample")
     assert "sampled_data not violated, continuous inconclusive" in only
     old = sep([_finding(verdict="time-step artefact: gone at finer steps")]).verdict
     assert old.endswith("(triage: time-step artefact: gone at finer steps)")
@@ -229,6 +229,9 @@ def test_no_run_below_2r_refuted():
     nan = sep(fig6={**FIG6, "not_ok_3d": 2})
     assert (nan.verdict, nan.tone) == ("numerical fault: 2 of 1000 Fig. 6 runs went non-finite",
                                        REFUTED)  # fmt: skip
+    counted = sep(campaigns=[{**CAMPAIGNS[0], "numerical_faults": 4}])
+    assert (counted.verdict, counted.tone) == ("numerical fault: 4 simulations went non-finite",
+                                               REFUTED)  # fmt: skip
     other_property = sep([_finding("input-bounds")])
     assert other_property.tone == OPEN
 
@@ -239,8 +242,14 @@ def test_a_counterexample_refutes_its_proposition_in_simulation():
     assert p1.tone == REFUTED and p1.verdict.endswith(
         "in blind-approach campaigns (ledger: certified)"
     )
-    assert p1.headline == "Prop. 1 refuted in simulation"
+    assert p1.headline == "Prop. 1 violated as simulated (blind-approach campaigns)"
+    fault = claims(findings=[{**_finding("blind-approach"), "kind": "numerical-fault"}])
+    assert fault["Proposition 1"].headline == "Prop. 1 numerical fault (blind-approach campaigns)"
     assert claims(findings=[_finding("turn-bound")])["Proposition 2"].tone == REFUTED
+    tiers = {"sampled_data": {"status": "not violated"}, "continuous": {"status": "not violated"}}
+    artefact = claims(findings=[_finding("blind-approach", tiers=tiers, real_in=[])])
+    assert artefact["Proposition 1"].tone == OPEN
+    assert artefact["Proposition 1"].verdict.startswith("violated as simulated only: ")
 
 
 def test_headline_words_and_colour():
