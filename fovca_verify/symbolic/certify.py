@@ -13,12 +13,18 @@ from __future__ import annotations
 import heapq
 import itertools
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from typing import TypeVar
 
 from flint import arb
 
+from .checker import exact_ball
+
+T = TypeVar("T", float, Fraction)
 Box = tuple[tuple[float, float], ...]
+ExactBox = tuple[tuple[Fraction, Fraction], ...]
 BallFunction = Callable[[Sequence[arb]], arb]
 
 
@@ -54,6 +60,25 @@ class Enclosure:
 
     def certifies_at_least(self, threshold: float) -> bool:
         return self.complete and self.lower >= threshold
+
+
+def probe_points(box: Sequence[tuple[T, T]], whole: Sequence[int]) -> Iterator[list[T]]:
+    """The midpoint in the split dimensions, each end of the ``whole`` ones (where a function
+    linear in them takes its extremes)."""
+    for corner in itertools.product(*[(0, 1)] * len(whole)):
+        point = [(lo + hi) / 2 for lo, hi in box]
+        for d, end in zip(whole, corner, strict=True):
+            point[d] = box[d][end]
+        yield point
+
+
+def end_boxes(box: ExactBox, whole: Sequence[int]) -> Iterator[ExactBox]:
+    """``box`` with each ``whole`` dimension collapsed to one of its ends, every way."""
+    for corner in itertools.product(*[(0, 1)] * len(whole)):
+        out = list(box)
+        for d, end in zip(whole, corner, strict=True):
+            out[d] = (box[d][end], box[d][end])
+        yield tuple(out)
 
 
 def _split(box: Box, dims: Sequence[int], widths: Sequence[float]) -> tuple[Box, Box]:
@@ -104,24 +129,27 @@ def minimize(
             discarded += 1
             return
         counter += 1
-        heapq.heappush(heap, (lower_float(f(balls)), counter, b))
+        value = f(balls)
+        # Undefined (NaN) or unbounded on part of the box: no bound at all, so split it.
+        low = lower_float(value) if value.is_finite() else -math.inf
+        heapq.heappush(heap, (low, counter, b))
 
     whole = [d for d in range(len(box)) if d not in dims]
 
-    def probe(b: Box) -> None:
-        # The midpoint in the split dimensions, each end of the whole ones (where a function
-        # linear in them takes its extremes).
+    def probe(b: Box) -> bool:
+        """Probe the :func:`probe_points`; False if ``f`` is undefined at a feasible one."""
         nonlocal best_upper, best_point
-        for corner in itertools.product(*[(0, 1)] * len(whole)):
-            point = [0.5 * (lo + hi) for lo, hi in b]
-            for d, end in zip(whole, corner, strict=True):
-                point[d] = b[d][end]
+        for point in probe_points(b, whole):
             balls = [arb(x) for x in point]
             if constraint is not None and not constraint(balls) >= 0:
                 continue
-            value = upper_float(f(balls))
+            ball_value = f(balls)
+            if not ball_value.is_finite():
+                return False
+            value = upper_float(ball_value)
             if value < best_upper:
                 best_upper, best_point = value, tuple(point)
+        return True
 
     push(box)
     while heap:
@@ -137,14 +165,136 @@ def minimize(
             return Enclosure(low, best_upper, best_point, boxes, discarded, True)
         if stop_below is not None and best_upper < stop_below:
             return Enclosure(low, best_upper, best_point, boxes, discarded, False)
-        if boxes >= max_boxes:
+        tiny = all(b[d][1] - b[d][0] <= 1e-12 * widths[d] for d in dims)
+        if boxes >= max_boxes or (low == -math.inf and tiny):
             return Enclosure(-math.inf, best_upper, best_point, boxes, discarded, False)
         heapq.heappop(heap)
-        probe(b)
+        if not probe(b):  # undefined at a point of the domain: nothing to certify
+            return Enclosure(-math.inf, best_upper, best_point, boxes, discarded, False)
         for child in _split(b, dims, widths):
             push(child)
     # Every box was discarded: the constrained set is empty.
     return Enclosure(math.inf, best_upper, best_point, boxes, discarded, True)
+
+
+# -- proving positivity, with the tree as a certificate ------------------------------------------
+
+
+def exact_lower(value: arb) -> Fraction:
+    """The exact rational of the lower end of a finite ball."""
+    mantissa, exponent = value.lower().man_exp()
+    return Fraction(int(mantissa)) * Fraction(2) ** int(exponent)
+
+
+@dataclass
+class Node:
+    """A box of the bisection tree: a leaf (``lower`` or ``infeasible``), open, or split."""
+
+    box: ExactBox
+    lower: Fraction | None = None
+    infeasible: bool = False
+    split: tuple[int, Fraction] | None = None
+    children: list[Node] = field(default_factory=list)
+
+
+@dataclass(frozen=True)
+class Proof:
+    """Result of :func:`prove_positive`.
+
+    ``outcome`` is ``"proved"`` (every leaf has a bound ``> 0`` or is infeasible),
+    ``"refuted"`` (``point`` is feasible and ``f(point) <= 0``, both certain in arb),
+    ``"undefined"`` (``f`` is NaN or infinite at the feasible ``point``) or ``"exhausted"``
+    (the budget ran out; ``lower`` is the least bound of the boxes reached).
+    """
+
+    outcome: str
+    tree: Node
+    lower: float
+    upper: float
+    point: tuple[Fraction, ...] | None
+    boxes: int
+
+
+def prove_positive(
+    f: BallFunction,
+    box: ExactBox,
+    *,
+    constraint: BallFunction | None = None,
+    split: Sequence[int] | None = None,
+    max_boxes: int = 20_000,
+) -> Proof:
+    """Bisect ``box`` until ``f > 0`` holds on every box that meets ``{constraint >= 0}``.
+
+    Best first (least lower bound first), so a point with ``f <= 0`` is met early. Endpoints
+    are exact rationals and every split is at the exact midpoint, so the leaves tile ``box``.
+    A ball that is NaN or unbounded (``f`` undefined on part of the box) gives no bound: the
+    box is split, and a probe point where ``f`` is undefined is never a leaf.
+    """
+    dims = list(range(len(box))) if split is None else list(split)
+    whole = [d for d in range(len(box)) if d not in dims]
+    widths = [hi - lo or Fraction(1) for lo, hi in box]
+    root = Node(box)
+    heap: list[tuple[float, int, Node]] = []
+    boxes, best_upper, least = 0, math.inf, math.inf
+
+    def balls(b: Sequence[tuple[Fraction, Fraction]]) -> list[arb]:
+        return [exact_ball(lo).union(exact_ball(hi)) for lo, hi in b]
+
+    def push(node: Node) -> None:
+        nonlocal boxes, least
+        boxes += 1
+        if constraint is not None and constraint(balls(node.box)) < 0:
+            node.infeasible = True
+            return
+        # f is affine in the whole dimensions (the caller's promise, checked by the checker):
+        # its bound is the least over their ends, as tight as the split dimensions allow.
+        values = [f(balls(b)) for b in end_boxes(node.box, whole)]
+        finite = all(v.is_finite() for v in values)
+        low = min(exact_lower(v) for v in values) if finite else None
+        if low is not None and low > 0:
+            node.lower = low
+            least = min(least, float(low))
+            return
+        heapq.heappush(heap, (-math.inf if low is None else float(low), boxes, node))
+
+    def probe(node: Node) -> tuple[str, tuple[Fraction, ...]] | None:
+        """A feasible probe point where ``f <= 0`` or ``f`` is undefined; records the least
+        value found."""
+        nonlocal best_upper
+        for point in probe_points(node.box, whole):
+            x = balls([(p, p) for p in point])
+            if constraint is not None and not constraint(x) >= 0:
+                continue
+            value = f(x)
+            if not value.is_finite():
+                return "undefined", tuple(point)
+            best_upper = min(best_upper, upper_float(value))
+            if value <= 0:
+                return "refuted", tuple(point)
+        return None
+
+    push(root)
+    if not root.infeasible and (found := probe(root)) is not None:  # also an upper bound
+        return Proof(found[0], root, -math.inf, best_upper, found[1], boxes)
+    while heap:
+        if boxes >= max_boxes:
+            low = min(least, heap[0][0])
+            return Proof("exhausted", root, low, best_upper, None, boxes)
+        _, _, node = heapq.heappop(heap)
+        found = probe(node)
+        if found is not None:
+            return Proof(found[0], root, -math.inf, best_upper, found[1], boxes)
+        if not dims:  # nothing left to split
+            return Proof("exhausted", root, -math.inf, best_upper, None, boxes)
+        k = max(dims, key=lambda d: (node.box[d][1] - node.box[d][0]) / widths[d])
+        lo, hi = node.box[k]
+        at = (lo + hi) / 2
+        node.split = (k, at)
+        for half in ((lo, at), (at, hi)):
+            child = Node((*node.box[:k], half, *node.box[k + 1 :]))
+            node.children.append(child)
+            push(child)
+    return Proof("proved", root, least, best_upper, None, boxes)
 
 
 def certify_sign(expr: Callable[[int], arb], *, max_prec: int = 2048) -> int:

@@ -23,6 +23,7 @@ iff ``m* >= 0`` iff ``L <= v tan a``; the paper's chain (eqs. 16–19) asks for 
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from functools import cache
 from typing import Any
 
@@ -34,7 +35,8 @@ from ..controller import PaperLaw
 from ..geometry import angle_between, in_field_of_view, sensing_weights
 from ..params import HALF_PI, Params
 from . import symbols as sym
-from .certify import Enclosure, certify_sign, lower_float, minimize
+from .certificate import Attempt, attempt, exact_params
+from .certify import ExactBox, certify_sign, lower_float, upper_float
 from .lemmas import check_lsat
 from .obligation import Evidence, Obligation, Status
 from .tools import ProofError, SignFact, open_interval_of, require_identity, require_sign
@@ -70,6 +72,11 @@ def p1_statement() -> sp.Expr:
     return sp.Ge(sp.Symbol("range_rate_on_blind_set", real=True), 0)
 
 
+def p1n_statement() -> sp.Expr:
+    """Prop. 1 for N aircraft: ``n . qdot_i >= 0`` and ``-n . qdot_j >= 0`` on the blind set."""
+    return sp.Ge(sp.Symbol("own_share_on_blind_set", real=True), 0)
+
+
 def reduction_statement() -> sp.Expr:
     """``inf_{blind} (n . qdot_i) = v sin a - L cos a`` (Prop. 1, eqs. 16–19 made exact)."""
     return sp.Eq(sp.Symbol("inf_blind_share", real=True), margin_expr())
@@ -88,49 +95,55 @@ def chain_statement() -> sp.Expr:
 # -- numbers: the model's vertical bound and the exact margin in arb -------------------------
 
 
-def sine_ball(x: float) -> arb:
-    """``sin(x)`` as an arb ball (x is an exact binary float)."""
+def sine_ball(x: float | arb) -> arb:
+    """``sin(x)`` as an arb ball (a float ``x`` is taken as the exact binary number it is)."""
     return arb(x).sin()
 
 
-def reachable_climb(params: Params) -> float:
-    """``L / v`` that the model can command on the blind set (``Params.climb_sine``).
+def margin_angle_ball(params: Params) -> arb:
+    """``alpha_s - pi/2 - rho`` in arb from the exact parameters (no float ``pi/2``)."""
+    return arb(params.alpha_s) - arb.pi() / 2 - arb(params.rho)
 
-    The vertical command is ``clamp(K_z z_t, +-l_sat)`` with ``z_t = -2 K_nav (z - z_dest)``:
-    every value in ``[-l_sat, l_sat]`` is reachable iff ``K_z K_nav > 0``, else ``l = 0``.
+
+def reachable_climb(params: Params, aircraft: int = 2) -> float:
+    """``L / v`` that the model can command to a member of a mutually blind pair.
+
+    The vertical command is ``clamp(K_z z_t, +-l_sat)`` (eq. 14), ``z_t`` the vertical part
+    of ``-grad V_tot`` (eq. 6). Blind to each other, the pair contributes no avoidance term.
+    With two aircraft ``z_t = -2 K_nav (z - z_dest)`` alone: every ``l`` in ``[-l_sat, l_sat]``
+    is reachable iff ``K_z K_nav > 0``, else ``l = 0``. With ``aircraft >= 3`` a third aircraft
+    that i senses adds ``beta_a beta_d K_avoid (z_i - z_k) / (d^2 D)``, unbounded as it comes
+    close: ``l`` reaches ``+-l_sat`` also when ``K_nav = 0``, as soon as ``K_avoid > 0``.
     """
-    return params.climb_sine if params.K_z > 0 and params.K_nav > 0 else 0.0
+    drive = params.K_nav > 0 or (aircraft >= 3 and params.K_avoid > 0)
+    return params.climb_sine if params.K_z > 0 and drive else 0.0
 
 
-def _sigma_ball(params: Params) -> arb:
-    if reachable_climb(params) == 0.0:
+def _sigma_ball(params: Params, aircraft: int = 2) -> arb:
+    """``max(sin(alpha_s - pi/2 - rho), 0)`` in arb, or 0 when no climb is reachable."""
+    if reachable_climb(params, aircraft) == 0.0:
         return arb(0)
-    sine = sine_ball(params.alpha_s - HALF_PI - params.rho)
-    if sine > 0:
-        return sine
-    if sine < 0:
-        return arb(0)
-    return arb(0).union(sine)
+    return sine_ball(margin_angle_ball(params)).max(arb(0))
 
 
-def margin_ball(params: Params) -> arb:
-    """``phi(s) / v = -(cos alpha_s + sigma sin alpha_s)``: its sign is the sign of Prop. 1."""
+def margin_ball(params: Params, aircraft: int = 2) -> arb:
+    """``m*/v = -(cos alpha_s + sigma sin alpha_s)``: its sign is the sign of Prop. 1."""
     alpha = arb(params.alpha_s)
-    return -(alpha.cos() + _sigma_ball(params) * alpha.sin())
+    return -(alpha.cos() + _sigma_ball(params, aircraft) * alpha.sin())
 
 
-def margin_sign(params: Params) -> int:
+def margin_sign(params: Params, aircraft: int = 2) -> int:
     """Certified sign of ``m*`` (+1: Prop. 1 holds, -1: fails, 0: undecided at 2048 bits)."""
-    return certify_sign(lambda _prec: margin_ball(params))
+    return certify_sign(lambda _prec: margin_ball(params, aircraft))
 
 
-def infimum_per_speed(params: Params) -> float:
+def infimum_per_speed(params: Params, aircraft: int = 2) -> float:
     """The exact infimum of i's share over the blind set, divided by ``v`` (float).
 
     ``phi`` is convex with its minimum ``-sqrt(1 + sigma^2)`` at ``c = -1/sqrt(1 + sigma^2)``;
     over ``c in (s, 1]`` the infimum is ``phi(s)`` if ``s`` lies right of that point.
     """
-    sigma = reachable_climb(params)
+    sigma = reachable_climb(params, aircraft)
     s = -math.cos(params.alpha_s)
     if s >= -1.0 / math.sqrt(1.0 + sigma * sigma):
         return s - sigma * math.sqrt(max(1.0 - s * s, 0.0))
@@ -150,36 +163,72 @@ def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
     return a - root, a - math.pi + root
 
 
-# -- branch-and-bound over the whole blind set --------------------------------------------
+# -- the certified statements: share per speed on the blind set, and the closed form -----------
+
+_C, _E, _LAM = sp.Symbol("c"), sp.Symbol("e"), sp.Symbol("lam")
+_ALPHA, _RHO, _REACH = sp.Symbol("alpha_s"), sp.Symbol("rho"), sp.Symbol("reach")
+BLIND_NOTE = (
+    "i's share of the range rate per unit speed, (n . qdot_i)/v = c + lam sigma sin e, on the "
+    "closure of the mutual-blind set: c = h_i . n >= -cos(alpha_s) (i blind to j), e the "
+    "elevation of n, cos e >= c (an azimuth realises c), lam = l/l_sat in [-1, 1]; "
+    "sigma = reach * max(sin(alpha_s - pi/2 - rho), 0) (eq. 12), reach = 1 iff the model can "
+    "command any l in [-l_sat, l_sat] there"
+)
 
 
-def certify_blind_set(params: Params, max_boxes: int = 60_000) -> Enclosure:
-    """Enclose ``inf (n . qdot_i) / v`` over the closure of the blind set, by arb B&B.
+def _sigma_expr() -> sp.Expr:
+    return _REACH * sp.Max(sp.sin(_ALPHA - sp.pi / 2 - _RHO), 0)
 
-    The state of the pair enters i's share only through ``c = h_i . n``, the elevation ``e``
-    of ``n`` and ``lam = l / l_sat``; every ``(c, e)`` with ``cos e >= c`` is realised by an
-    azimuth ``az = acos(c / cos e)``. So the blind set (closure) is the box
-    ``c in [s, 1]``, ``e in [-pi/2, pi/2]``, ``lam in [-1, 1]`` cut by ``cos e - c >= 0``, and
-    the share is ``c + lam sigma sin e`` (``sigma = l_sat / v``). ``lam`` is carried whole
-    (the share is linear in it). No use is made of the reduction to ``phi`` (P1-reduction):
-    this is an independent route to the same infimum.
+
+def share_per_speed_expr() -> sp.Expr:
+    """``c + lam sigma sin e``: i's share of the range rate over ``v`` (eq. 16, Fig. 2)."""
+    with sp.evaluate(False):
+        return _C + _LAM * _sigma_expr() * sp.sin(_E)
+
+
+def blind_domain_expr() -> sp.Expr:
+    """``min(cos e - c, c + cos alpha_s) >= 0``: realisable, and i blind to j (L-cone)."""
+    with sp.evaluate(False):
+        return sp.Min(sp.cos(_E) - _C, _C + sp.cos(_ALPHA))
+
+
+def closed_form_expr() -> sp.Expr:
+    """``m*/v = sin a - sigma cos a = -cos alpha_s - sigma sin alpha_s`` (P1-reduction)."""
+    with sp.evaluate(False):
+        return -sp.cos(_ALPHA) - _sigma_expr() * sp.sin(_ALPHA)
+
+
+def _exact_params(params: Params, aircraft: int) -> dict[str, Fraction]:
+    reach = int(reachable_climb(params, aircraft) > 0 or params.climb_sine == 0.0)
+    return exact_params({"alpha_s": params.alpha_s, "rho": params.rho, "reach": reach})
+
+
+def blind_root(params: Params) -> ExactBox:
+    """``c in [s-, 1]``, ``e in [-E, E]``, ``lam in [-1, 1]``: exact, around the blind set.
+
+    ``s- <= -cos(alpha_s)`` and ``E > pi/2`` are binary floats rounded outward from arb balls;
+    the domain constraint cuts the box down to the blind set exactly.
     """
-    s_ball = -arb(params.alpha_s).cos()
-    sigma = _sigma_ball(params)
+    s_low = max(lower_float(-arb(params.alpha_s).cos()), -1.0)
+    half_pi = upper_float(arb.pi() / 2)
+    return ((Fraction(s_low), Fraction(1)), (-Fraction(half_pi), Fraction(half_pi)),
+            (Fraction(-1), Fraction(1)))  # fmt: skip
 
-    def share(x: Any) -> arb:
-        cc, el, lam = x
-        return cc + lam * sigma * el.sin()
 
-    def realisable(x: Any) -> arb:
-        cc, el, _ = x
-        return el.cos() - cc
+def certify_blind_set(
+    params: Params, aircraft: int = 2, max_boxes: int = 20_000, obligation: str = "P1"
+) -> Attempt:
+    """Prove ``c + lam sigma sin e > 0`` on the closure of the blind set by arb bisection.
 
-    s_low = max(lower_float(s_ball), -1.0)
-    box = ((s_low, 1.0), (-HALF_PI, HALF_PI), (-1.0, 1.0))
-    return minimize(
-        share, box, constraint=realisable, split=(0, 1), abs_tol=1e-15, rel_tol=0.25,
-        stop_below=0.0, target=0.0, max_boxes=max_boxes,
+    Every ``(c, e)`` with ``cos e >= c`` is realised by an azimuth ``az = acos(c / cos e)``,
+    so the closure of the blind set is the box cut by ``min(cos e - c, c + cos alpha_s) >= 0``.
+    ``lam`` is carried whole (the share is linear in it). No use is made of the reduction to
+    ``phi`` (P1-reduction): this is an independent route to the sign of the infimum.
+    """
+    return attempt(
+        obligation, share_per_speed_expr(), ("c", "e", "lam"), blind_root(params),
+        _exact_params(params, aircraft), domain=blind_domain_expr(), split=(0, 1),
+        max_boxes=max_boxes, note=BLIND_NOTE,
     )  # fmt: skip
 
 
@@ -189,103 +238,181 @@ def certify_blind_set(params: Params, max_boxes: int = 60_000) -> Enclosure:
 def recheck_state(
     q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, law: PaperLaw
 ) -> dict[str, Any]:
-    """Both aircraft blind to each other? and the range rate of the law's commands."""
+    """Aircraft 0 and 1 blind to each other? Their shares and range rate under the law."""
     weights, lam, gaps = sensing_weights(q, theta, params, law.bearing)
     cmd = law(q, theta, dest, params)
     qdot = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
     n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
     seen = in_field_of_view(lam, params)
+    pair_weights = (weights[0, 1], weights[1, 0])
     return {
-        "both_blind": bool(not seen[0, 1] and not seen[1, 0] and np.all(weights == 0.0)),
+        "both_blind": bool(not seen[0, 1] and not seen[1, 0] and pair_weights == (0.0, 0.0)),
         "range_rate": float(n @ (qdot[0] - qdot[1])),
+        "share_i": float(n @ qdot[0]),
+        "share_j": float(-n @ qdot[1]),
         "gap": float(gaps[0, 1]),
         "bearings_deg": [float(np.degrees(lam[0, 1])), float(np.degrees(lam[1, 0]))],
+        "i_senses": [float(w) for w in weights[0, 2:]],
         "commands": {"v": cmd.v.tolist(), "l": cmd.l.tolist(), "u": cmd.u.tolist()},
     }
 
 
-def blind_state(c: float, params: Params, gap: float = 1.0) -> tuple[np.ndarray, ...]:
-    """A mutual-blind pair with ``h_i . n = h_j . (-n) = c``; i descends, j climbs.
+def blind_state(
+    c: float, params: Params, gap: float = 1.0, e: float | None = None, lam: float = -1.0
+) -> tuple[np.ndarray, ...]:
+    """A mutual-blind pair with ``h_i . n = h_j . (-n) = c``, elevation ``e`` of ``n``.
 
-    ``q_j = 0``, ``q_i = (2r + gap) n`` with ``n = (c, 0, sqrt(1 - c^2))``; ``th_i = 0``,
-    ``th_j = pi``; destinations far below i and far above j saturate ``l`` at ``-+l_sat``.
+    ``q_j = 0``, ``q_i = (2r + gap) n``, ``n = (c, sqrt(cos^2 e - c^2), sin e)`` (default
+    ``e = acos c``); ``th_i = 0``, ``th_j = pi``. The destinations ask for ``l_i = lam l_sat``
+    and ``l_j = -lam l_sat`` through the navigation term (saturated for ``|lam| = 1``).
     """
-    n = np.array([c, 0.0, math.sqrt(max(1.0 - c * c, 0.0))])
+    el = math.acos(min(max(c, -1.0), 1.0)) if e is None else e
+    n = np.array([c, math.sqrt(max(math.cos(el) ** 2 - c * c, 0.0)), math.sin(el)])
     q = np.array([(2.0 * params.r + gap) * n, np.zeros(3)])
     theta = np.array([0.0, math.pi])
     gain = 2.0 * params.K_z * params.K_nav
-    drop = 2.0 * params.l_sat(params.v_plus) / gain + 1.0 if gain > 0 else 1.0
-    dest = q + np.array([[0.0, 0.0, -drop], [0.0, 0.0, drop]])
+    drop = (
+        lam * params.l_sat(params.v_plus) / gain + (lam if abs(lam) == 1.0 else 0.0)
+        if gain > 0
+        else 0.0
+    )
+    dest = q + np.array([[0.0, 0.0, drop], [0.0, 0.0, -drop]])
     return q, theta, dest
 
 
-def find_witness(params: Params, law: PaperLaw = PaperLaw()) -> dict[str, Any] | None:
-    """A mutual-blind state whose commanded range rate is negative, re-checked; or None."""
-    sigma = reachable_climb(params)
+def with_third_aircraft(
+    q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, lam: float
+) -> tuple[np.ndarray, ...]:
+    """Add aircraft k ahead of i, 45 deg above (``lam < 0``) or below it, close: i senses it
+    (``beta_a = 1``) and its avoidance term drives ``l_i`` towards ``lam l_sat``; no one's
+    destination pulls (each is its own position)."""
+    up = -1.0 if lam > 0 else 1.0
+    gap = min(0.5, 0.5 * params.R_s)
+    k = q[0] + (2.0 * params.r + gap) * np.array([math.sqrt(0.5), 0.0, up * math.sqrt(0.5)])
+    q3 = np.vstack([q, k])
+    return q3, np.append(theta, 0.0), q3.copy()
+
+
+def point_witness(
+    point: tuple[Fraction, ...], params: Params, aircraft: int, law: PaperLaw
+) -> dict[str, Any] | None:
+    """The state of a negative point ``(c, e, lam)`` of the prover, re-checked; or None."""
+    c, e, lam = (float(x) for x in point)
+    gap = min(1.0, 0.5 * params.R_s)
+    state = blind_state(c, params, gap, e, lam)
+    if aircraft >= 3:
+        state = with_third_aircraft(state[0], state[1], state[2], params, lam)
+    return _rechecked(state, params, law, aircraft, {"c": c, "e": e, "lam": lam})
+
+
+def _rechecked(
+    state: tuple[np.ndarray, ...], params: Params, law: PaperLaw, aircraft: int,
+    where: dict[str, float],
+) -> dict[str, Any] | None:  # fmt: skip
+    q, theta, dest = state
+    check = recheck_state(q, theta, dest, params, law)
+    # two aircraft: the pair's range rate; N >= 3: i's own share (the statement of P1-N)
+    closing = check["range_rate"] if aircraft == 2 else check["share_i"]
+    if check["both_blind"] and closing < 0.0:
+        return {**where, "aircraft": len(q), "q": q.tolist(), "theta": theta.tolist(),
+                "dest": dest.tolist(), **check}  # fmt: skip
+    return None
+
+
+def find_witness(
+    params: Params, law: PaperLaw = PaperLaw(), aircraft: int = 2
+) -> dict[str, Any] | None:
+    """A mutual-blind state closing the range, found along ``e = acos c`` and re-checked."""
+    sigma = reachable_climb(params, aircraft)
     s = -math.cos(params.alpha_s)
     start = max(s, -1.0 / math.sqrt(1.0 + sigma * sigma))
     delta = 0.25 * (1.0 - start)
-    gap = min(1.0, 0.5 * params.R_s) if params.R_s > 0 else 1.0
     while delta > 1e-13:
         c = start + delta
         if c < 1.0 and c - sigma * math.sqrt(1.0 - c * c) < 0.0:
-            q, theta, dest = blind_state(c, params, gap)
-            check = recheck_state(q, theta, dest, params, law)
-            if check["both_blind"] and check["range_rate"] < 0.0:
-                return {"c": c, "q": q.tolist(), "theta": theta.tolist(), "dest": dest.tolist(),
-                        **check}  # fmt: skip
+            found = point_witness((Fraction(c), Fraction(math.acos(c)), Fraction(-1)), params,
+                                  aircraft, law)  # fmt: skip
+            if found is not None:
+                return found
         delta *= 0.5
     return None
 
 
-# -- P1: the geometric statement at one parameter set --------------------------------------------
+# -- P1 and P1-N: the statement, by its checked certificate ---------------------------------------
 
 
-def p1_instance(params: Params, law: PaperLaw = PaperLaw(), max_boxes: int = 60_000) -> Evidence:
-    """Prop. 1 checked directly for ``params``: certified (with margin) or refuted (witness)."""
-    sign = margin_sign(params)
-    exact = infimum_per_speed(params)
-    v = params.v_plus
-    details: dict[str, Any] = {
-        "alpha_s": params.alpha_s, "rho": params.rho, "climb_sine": reachable_climb(params),
-        "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * v * exact,
+def _bnb_details(result: Attempt, params: Params, aircraft: int) -> dict[str, Any]:
+    exact = infimum_per_speed(params, aircraft)
+    return {
+        "aircraft": "2" if aircraft == 2 else ">= 3", "alpha_s": params.alpha_s,
+        "rho": params.rho, "climb_sine": reachable_climb(params, aircraft),
+        "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * params.v_plus * exact,
+        "bnb": {**result.summary(), "complete": result.proof.outcome == "proved"},
     }  # fmt: skip
-    if sign > 0:
-        bb = certify_blind_set(params, max_boxes)
-        details["bnb"] = {"lower": bb.lower, "upper": bb.upper, "boxes": bb.boxes,
-                          "discarded": bb.discarded, "complete": bb.complete}  # fmt: skip
-        if bb.complete and not bb.lower <= exact <= bb.upper + 1e-15:
-            raise ProofError(f"B&B enclosure [{bb.lower}, {bb.upper}] misses m*/v = {exact}")
-        route = (
-            f"B&B {bb.boxes} boxes: inf in [{bb.lower:.6g}, {bb.upper:.6g}]"
-            if bb.certifies_at_least(0.0)
-            else f"B&B inconclusive after {bb.boxes} boxes; by the exact infimum (P1-reduction)"
-        )
+
+
+def blind_pair_instance(
+    params: Params, aircraft: int = 2, law: PaperLaw = PaperLaw(), max_boxes: int = 20_000
+) -> Evidence:
+    """P1 (``aircraft=2``) or P1-N at ``params``: the status is the certificate's, or a witness.
+
+    ``certified``: the checker accepts the certificate of ``share/v > 0`` on the blind set.
+    ``refuted``: the prover holds a point with ``share/v <= 0`` and its state, run through
+    ``law``, closes the range with both blind. ``inconclusive`` otherwise, with the bounds.
+    """
+    ident = "P1" if aircraft == 2 else "P1-N"
+    result = certify_blind_set(params, aircraft, max_boxes, ident)
+    details = _bnb_details(result, params, aircraft)
+    bounds = f"inf share/v in [{result.proof.lower:.6g}, {result.proof.upper:.6g}]"
+    speed = params.v_plus if aircraft == 2 else params.v_minus
+    if result.certified:
+        assert result.certificate is not None and result.check is not None
+        details["certificate"] = result.certificate
+        low = result.proof.lower
+        what = "range rate" if aircraft == 2 else "each member's share (range rate)"
         return Evidence(
             Status.CERTIFIED,
-            f"range rate >= 2 v_plus m*/v = {2 * v * exact:.6g} > 0 on the blind set "
-            f"(m*/v = {exact:.6g}, arb-certified > 0; {route})",
+            f"{what} >= 2 {'v_plus' if aircraft == 2 else 'v_minus'} x {low:.6g} = "
+            f"{2 * speed * low:.6g} > 0 on the blind set: certificate of {result.check.leaves} "
+            f"leaves ({result.proof.boxes} boxes) accepted by the checker; {bounds}",
             details,
         )
-    if sign < 0:
-        witness = find_witness(params, law)
+    if result.proof.outcome == "refuted" and result.proof.point is not None:
+        witness = point_witness(result.proof.point, params, aircraft, law)
+        witness = witness or find_witness(params, law, aircraft)
         if witness is not None:
             details["witness"] = witness
             return Evidence(
                 Status.REFUTED,
-                f"m*/v = {exact:.6g} < 0 (arb-certified); witness: both blind (bearings "
-                f"{witness['bearings_deg'][0]:.9g}, {witness['bearings_deg'][1]:.9g} deg > "
-                f"alpha_s), gap {witness['gap']:.3g}, range rate {witness['range_rate']:.3g} < 0",
+                f"prover's point share/v <= 0 at (c, e, lam) = ({witness['c']:.6g}, "
+                f"{witness['e']:.6g}, {witness['lam']:g}); re-checked with {witness['aircraft']} "
+                f"aircraft: both blind (bearings {witness['bearings_deg'][0]:.9g}, "
+                f"{witness['bearings_deg'][1]:.9g} deg), i's share {witness['share_i']:.3g}, "
+                f"range rate {witness['range_rate']:.3g}",
                 details,
             )
         return Evidence(
-            Status.INFORMAL,
-            f"m*/v = {exact:.3g} < 0 certified, but no float witness found (too near the edge)",
+            Status.INCONCLUSIVE,
+            "prover's point has share/v <= 0, but no state re-checked by the controller closes "
+            f"the range (too near the edge of the blind set); {bounds}",
             details,
         )
+    reason = result.check.reason if result.check is not None else f"{result.proof.outcome}"
     return Evidence(
-        Status.INFORMAL, "m* indistinguishable from 0 at 2048 bits: on the boundary", details
+        Status.INCONCLUSIVE,
+        f"no checked certificate ({reason} after {result.proof.boxes} boxes); {bounds}",
+        details,
     )
+
+
+def p1_instance(params: Params, law: PaperLaw = PaperLaw(), max_boxes: int = 20_000) -> Evidence:
+    """Prop. 1 for two aircraft at ``params`` (see :func:`blind_pair_instance`)."""
+    return blind_pair_instance(params, 2, law, max_boxes)
+
+
+def p1n_instance(params: Params, law: PaperLaw = PaperLaw(), max_boxes: int = 20_000) -> Evidence:
+    """Prop. 1 for a blind pair among ``N >= 3`` aircraft (see :func:`blind_pair_instance`)."""
+    return blind_pair_instance(params, 3, law, max_boxes)
 
 
 GRID_ALPHA_DEG = (95.0, 100.0, 110.0, 120.0, 135.0, 160.0, 180.0)
@@ -303,20 +430,81 @@ def check_p1() -> Evidence:
         for frac in GRID_RHO_FRACTIONS:
             alpha = math.radians(alpha_deg)
             p = Params(alpha_s=alpha, rho=frac * (alpha - HALF_PI))
-            ev = p1_instance(p, max_boxes=20_000)
+            ev = p1_instance(p)
             grid.append({"alpha_s_deg": alpha_deg, "rho_deg": math.degrees(p.rho),
-                         "status": str(ev.status),
-                         "infimum_per_speed": ev.details["exact_infimum_per_speed"],
-                         "boxes": ev.details.get("bnb", {}).get("boxes")})  # fmt: skip
+                         "status": str(ev.status), "boxes": ev.details["bnb"]["boxes"],
+                         "lower": ev.details["bnb"]["lower"]})  # fmt: skip
             if ev.status is not Status.CERTIFIED:
                 return Evidence(ev.status, f"grid point {alpha_deg} deg: {ev.summary}", ev.details)
-    boxes = sum(g["boxes"] or 0 for g in grid)
+    boxes = sum(g["boxes"] for g in grid)
     return Evidence(
         Status.CERTIFIED,
         f"Sec. VI: {main.summary}; also {len(grid)} grid points (alpha_s 95-180 deg, "
-        f"0 < rho < alpha_s - pi/2), {boxes} boxes",
+        f"0 < rho < alpha_s - pi/2) certified and checked, {boxes} boxes",
         {**main.details, "grid": grid},
     )
+
+
+@cache
+def check_p1n() -> Evidence:
+    """Prop. 1 for ``N >= 3`` aircraft at the Sec. VI values, and what changes from two."""
+    base = Params()
+    main = p1n_instance(base)
+    without_nav = p1n_instance(base.replace(K_nav=0.0))
+    change = (
+        "from 2 to N >= 3: others that i senses make v range over [v_minus, v_plus] (eq. 11) "
+        "and drive l up to +-l_sat(v) through their avoidance terms even with K_nav = 0 "
+        "(eqs. 6, 14); share/v keeps its sign, the range-rate bound becomes 2 v_minus x lower"
+    )
+    details = {
+        **main.details,
+        "changes_from_two": change,
+        "K_nav_0": {"status": str(without_nav.status), "summary": without_nav.summary},
+    }
+    if without_nav.status is not main.status:
+        return Evidence(Status.REFUTED, f"K_nav = 0: {without_nav.summary}", details)
+    return Evidence(main.status, f"{main.summary}; {change}", details)
+
+
+# -- P1-closed-form: the sign of m* = v sin a - l_sat cos a ---------------------------------------
+
+
+def closed_form_instance(params: Params, law: PaperLaw = PaperLaw()) -> Evidence:
+    """The closed form ``m*/v`` is ``> 0`` at ``params``: a certificate with no variables.
+
+    By P1-reduction ``m*`` is the infimum of i's share on the blind set (two aircraft). Its
+    sign is certified by the checker; a negative sign is refuted only by a re-checked state.
+    """
+    result = attempt(
+        "P1-closed-form",
+        closed_form_expr(),
+        (),
+        (),
+        _exact_params(params, 2),
+        note="m*/v = sin a - sigma cos a, a = alpha_s - pi/2 (P1-reduction: the infimum)",
+    )
+    exact = infimum_per_speed(params)
+    details: dict[str, Any] = {"exact_infimum_per_speed": exact, **result.summary()}
+    if result.certified:
+        details["certificate"] = result.certificate
+        return Evidence(Status.CERTIFIED, f"m*/v = {exact:.6g} > 0 (checked certificate)",
+                        details)  # fmt: skip
+    if result.proof.outcome == "refuted":
+        witness = find_witness(params, law)
+        if witness is not None:
+            details["witness"] = witness
+            return Evidence(Status.REFUTED, f"m*/v = {exact:.6g} <= 0; re-checked state with "
+                            f"range rate {witness['range_rate']:.3g}", details)  # fmt: skip
+    return Evidence(
+        Status.INCONCLUSIVE,
+        f"m*/v = {exact:.3g}: sign not certified ({result.proof.outcome})",
+        details,
+    )
+
+
+@cache
+def check_closed_form() -> Evidence:
+    return closed_form_instance(Params())
 
 
 # -- P1-reduction: the exact infimum, proved symbolically ----------------------------------------
@@ -637,6 +825,16 @@ OBLIGATIONS = (
         "P1", "Prop. 1, eqs. (1), (3), (11)-(15)",
         "mutually blind aircraft: commanded velocities never reduce their range",
         p1_statement, P1_HYPOTHESES, check_p1, p1_instance, direct=True,
+    ),
+    Obligation(
+        "P1-closed-form", "Prop. 1, eqs. (12), (16)", "the closed form m* = v sin a - l_sat cos a "
+        "is > 0 (two aircraft)", margin_expr, P1_HYPOTHESES, check_closed_form,
+        closed_form_instance, direct=True,
+    ),
+    Obligation(
+        "P1-N", "Prop. 1, eqs. (6), (11)-(15)", "N >= 3 aircraft: neither member of a mutually "
+        "blind pair reduces their range by its own velocity", p1n_statement, P1_HYPOTHESES,
+        check_p1n, p1n_instance, direct=True,
     ),
     Obligation(
         "P1-boundary", "Prop. 1, eqs. (12)-(13)", "the exact rho boundary of Prop. 1",

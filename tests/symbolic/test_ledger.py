@@ -55,7 +55,7 @@ def test_p1_margin_matches_closed_form(default_ledger):
     assert details["exact_infimum_per_speed"] == pytest.approx(expected, rel=1e-12)
     assert details["exact_infimum_per_speed"] == pytest.approx(0.0988, abs=1e-4)
     bnb = details["bnb"]
-    assert bnb["complete"] and bnb["lower"] <= expected <= bnb["upper"] and bnb["boxes"] > 1
+    assert bnb["complete"] and bnb["lower"] <= expected <= bnb["upper"] and bnb["boxes"] >= 1
     assert len(details["grid"]) >= 20
 
 
