@@ -16,10 +16,22 @@ from ..search.checkpoint import CampaignDirError
 from ..search.runner import ExecutorError
 from ..signals import Terminated, sigterm_unwinds
 from ..simulate import ControllerError
-from . import bench, envelope, fuzz, mutants, prove, replay, reproduce, simulate, verify
+from . import (
+    bench,
+    check_certificate,
+    envelope,
+    fuzz,
+    mutants,
+    prove,
+    replay,
+    reproduce,
+    simulate,
+    verify,
+)
 from .common import InputError
 
-SUBCOMMANDS = (verify, simulate, prove, fuzz, replay, mutants, bench, reproduce, envelope)
+SUBCOMMANDS = (verify, simulate, prove, check_certificate, fuzz, replay, mutants, bench, reproduce,
+               envelope)  # fmt: skip
 
 
 def one_line(text: str) -> str:

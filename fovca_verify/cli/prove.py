@@ -5,8 +5,10 @@ from __future__ import annotations
 import argparse
 import shutil
 import sys
+from pathlib import Path
+from typing import Any
 
-from .common import add_param_option, print_json, resolve_params
+from .common import InputError, add_param_option, print_json, resolve_params
 
 NAME = "prove"
 HELP = (
@@ -18,6 +20,12 @@ HELP = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_param_option(parser)
     parser.add_argument("--json", action="store_true", help="machine-readable output")
+    parser.add_argument(
+        "--certificates",
+        metavar="DIR",
+        type=Path,
+        help="write DIR/<id>.json for every certified obligation (check: fovca check-certificate)",
+    )
 
 
 def _table(rows: list[tuple[str, str, str, str]], width: int) -> str:
@@ -38,6 +46,8 @@ def run(args: argparse.Namespace) -> int:
 
     params = resolve_params(Params(), args.param) if args.param else None
     entries = ledger(params)
+    if args.certificates is not None:
+        _write_certificates(entries, args.certificates)
     if args.json:
         print_json([e.to_dict() for e in entries])
     else:
@@ -50,3 +60,25 @@ def run(args: argparse.Namespace) -> int:
             counts[str(e.status)] = counts.get(str(e.status), 0) + 1
         print("summary: " + ", ".join(f"{n} {s}" for s, n in counts.items()))
     return 1 if any_refuted(entries) else 0
+
+
+def _write_certificates(entries: list[Any], directory: Path) -> None:
+    """Each certified entry's certificate, atomically; a note names those that have none."""
+    from ..symbolic.certificate import Certificate, write_certificate
+    from ..symbolic.obligation import Status
+
+    if directory.exists() and not directory.is_dir():
+        raise InputError(f"--certificates {str(directory)!r}: exists and is not a directory")
+    certified = [e for e in entries if e.status is Status.CERTIFIED]
+    written, missing = [], []
+    for entry in certified:
+        cert = entry.details.get("certificate")
+        if isinstance(cert, Certificate):
+            try:
+                written.append(write_certificate(cert, directory).name)
+            except OSError as exc:
+                raise InputError(f"--certificates {str(directory)!r}: {exc}") from None
+        else:
+            missing.append(entry.id)
+    note = f"; certified without a certificate: {', '.join(missing)}" if missing else ""
+    sys.stderr.write(f"wrote {len(written)} certificates to {directory}{note}\n")
