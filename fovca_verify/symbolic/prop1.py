@@ -369,12 +369,13 @@ def blind_pair_instance(
         assert result.certificate is not None and result.check is not None
         details["certificate"] = result.certificate
         low = result.proof.lower
-        what = "range rate" if aircraft == 2 else "each member's share (range rate)"
+        name = "v_plus" if aircraft == 2 else "v_minus"
+        each = "" if aircraft == 2 else f"each member's share >= {name} x {low:.6g}, "
         return Evidence(
             Status.CERTIFIED,
-            f"{what} >= 2 {'v_plus' if aircraft == 2 else 'v_minus'} x {low:.6g} = "
-            f"{2 * speed * low:.6g} > 0 on the blind set: certificate of {result.check.leaves} "
-            f"leaves ({result.proof.boxes} boxes) accepted by the checker; {bounds}",
+            f"{each}range rate >= 2 {name} x {low:.6g} = {2 * speed * low:.6g} > 0 on the "
+            f"blind set: certificate of {result.check.leaves} leaves ({result.proof.boxes} "
+            f"boxes) accepted by the checker; {bounds}",
             details,
         )
     if result.proof.outcome == "refuted" and result.proof.point is not None:
@@ -445,25 +446,39 @@ def check_p1() -> Evidence:
     )
 
 
+CHANGES_FROM_TWO = (
+    "from 2 to N >= 3 aircraft: others that i senses make v range over [v_minus, v_plus] "
+    "(eq. 11) and, through their avoidance terms, drive l up to +-l_sat(v) even with K_nav = 0 "
+    "(eqs. 6, 14); share/v = c + lam sigma sin e is unchanged, so the sign is the same "
+    "certificate with reach = 1 whenever K_z > 0 and K_nav + K_avoid > 0, and the bound on each "
+    "member's share is v_minus x lower instead of v_plus x lower"
+)
+OLD_RULE_PROBE = {"K_nav": 0.0, "rho": -0.1}
+"""Where the two-aircraft rule (``l = 0`` when ``K_nav = 0``) certifies what N = 3 refutes."""
+
+
 @cache
 def check_p1n() -> Evidence:
-    """Prop. 1 for ``N >= 3`` aircraft at the Sec. VI values, and what changes from two."""
-    base = Params()
-    main = p1n_instance(base)
-    without_nav = p1n_instance(base.replace(K_nav=0.0))
-    change = (
-        "from 2 to N >= 3: others that i senses make v range over [v_minus, v_plus] (eq. 11) "
-        "and drive l up to +-l_sat(v) through their avoidance terms even with K_nav = 0 "
-        "(eqs. 6, 14); share/v keeps its sign, the range-rate bound becomes 2 v_minus x lower"
-    )
+    """Prop. 1 for ``N >= 3`` aircraft at the Sec. VI values, and what changes from two.
+
+    The evidence also runs both statements at ``K_nav = 0, rho = -0.1``: two aircraft are
+    certified (no vertical drive), N >= 3 is refuted by a re-checked three-aircraft state.
+    """
+    main = p1n_instance(Params())
+    probe = Params().replace(**OLD_RULE_PROBE)
+    two, many = p1_instance(probe), p1n_instance(probe)
     details = {
-        **main.details,
-        "changes_from_two": change,
-        "K_nav_0": {"status": str(without_nav.status), "summary": without_nav.summary},
-    }
-    if without_nav.status is not main.status:
-        return Evidence(Status.REFUTED, f"K_nav = 0: {without_nav.summary}", details)
-    return Evidence(main.status, f"{main.summary}; {change}", details)
+        **main.details, "changes_from_two": CHANGES_FROM_TWO,
+        "K_nav_0": {"params": OLD_RULE_PROBE, "two_aircraft": str(two.status),
+                    "n_aircraft": str(many.status), "witness": many.details.get("witness")},
+    }  # fmt: skip
+    return Evidence(
+        main.status,
+        f"{main.summary}; N >= 3 vs 2: v in [v_minus, v_plus] and l up to +-l_sat through "
+        f"others' avoidance terms even at K_nav = 0 (at K_nav = 0, rho = -0.1: two aircraft "
+        f"{two.status}, N >= 3 {many.status} by a three-aircraft state)",
+        details,
+    )
 
 
 # -- P1-closed-form: the sign of m* = v sin a - l_sat cos a ---------------------------------------

@@ -58,3 +58,62 @@ def test_bad_param_exit_2(capsys):
 
 def test_unknown_param_exit_2(capsys):
     assert main(["prove", "--param", "nope=1"]) == 2
+
+
+# -- certificates: prove --certificates DIR, check-certificate FILE ------------------------------
+
+
+@pytest.fixture(scope="module")
+def certificates(tmp_path_factory):
+    """The certificates of a run near the rho boundary (a tree of many leaves)."""
+    directory = tmp_path_factory.mktemp("certs")
+    rho = rho_boundary(math.radians(110))[0] + 1e-6
+    assert main(["prove", "--param", f"rho={rho!r}", "--certificates", str(directory)]) == 0
+    return directory
+
+
+def test_prove_writes_a_certificate_per_certified_obligation(certificates, capsys):
+    names = sorted(p.name for p in certificates.iterdir())
+    assert {"P1.json", "P1-N.json", "P1-closed-form.json"} <= set(names)
+    assert not [n for n in names if n.startswith(".")]  # no temporary file left behind
+    data = json.loads((certificates / "P1.json").read_text())
+    assert data["obligation"] == "P1" and data["variables"] == ["c", "e", "lam"]
+    assert all(isinstance(x, str) for pair in data["root"] for x in pair)
+    assert all(isinstance(x, str) for x in data["params"].values())
+    for name in names:
+        assert main(["check-certificate", str(certificates / name)]) == 0
+        assert capsys.readouterr().out.startswith("valid: ")
+
+
+def test_check_certificate_invalid_exit_1(certificates, tmp_path, capsys):
+    data = json.loads((certificates / "P1.json").read_text())
+    leaf = data["tree"]
+    while "children" in leaf:
+        leaf = leaf["children"][0]
+    leaf["lower"] = "1"
+    path = tmp_path / "broken.json"
+    path.write_text(json.dumps(data))
+    assert main(["check-certificate", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert out.startswith("invalid: P1: ") and out.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "content, words",
+    [("{not json", "not valid JSON"), ("[1, 2]", "not a JSON object"),
+     ('{"obligation": "P1"}', "missing field 'function'"), (None, "cannot be read")],
+)  # fmt: skip
+def test_check_certificate_unreadable_exit_2(tmp_path, capsys, content, words):
+    path = tmp_path / "cert.json"
+    if content is not None:
+        path.write_text(content)
+    assert main(["check-certificate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and words in err and "cert.json" in err
+
+
+def test_prove_certificates_dir_is_a_file_exit_2(tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("")
+    assert main(["prove", "--param", "rho=0.1", "--certificates", str(target)]) == 2
+    assert "not a directory" in capsys.readouterr().err
