@@ -33,7 +33,12 @@ def _shape(data: Any) -> dict[str, Any]:
 def run(args: argparse.Namespace) -> int:
     from ..symbolic.checker import check
 
-    data = load_json_file(args.file, "certificate", InputError, _shape)
+    try:
+        data = load_json_file(args.file, "certificate", InputError, _shape)
+    except InputError:
+        raise
+    except (ValueError, RecursionError) as exc:  # a NUL in the path; JSON nested too deep
+        raise InputError(f"certificate {str(args.file)!r}: cannot be read ({exc})") from None
     result = check(data)
     if result.valid:
         print(f"valid: {data['obligation']}: {result.leaves} leaves checked")

@@ -63,22 +63,31 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write_certificates(entries: list[Any], directory: Path) -> None:
-    """Each certified entry's certificate, atomically; a note names those that have none."""
+    """Each certified entry's certificate, atomically; a note names those that have none.
+
+    A file ``<id>.json`` of an obligation not certified in this run is removed: a stale
+    certificate (from other ``--param`` values) must not sit beside fresh ones.
+    """
     from ..symbolic.certificate import Certificate, write_certificate
     from ..symbolic.obligation import Status
 
     if directory.exists() and not directory.is_dir():
         raise InputError(f"--certificates {str(directory)!r}: exists and is not a directory")
-    certified = [e for e in entries if e.status is Status.CERTIFIED]
-    written, missing = [], []
-    for entry in certified:
-        cert = entry.details.get("certificate")
-        if isinstance(cert, Certificate):
-            try:
+    written, missing, removed = [], [], []
+    try:
+        for entry in entries:
+            cert = entry.details.get("certificate")
+            if entry.status is Status.CERTIFIED and isinstance(cert, Certificate):
                 written.append(write_certificate(cert, directory).name)
-            except OSError as exc:
-                raise InputError(f"--certificates {str(directory)!r}: {exc}") from None
-        else:
-            missing.append(entry.id)
+                continue
+            if entry.status is Status.CERTIFIED:
+                missing.append(entry.id)
+            stale = directory / f"{entry.id}.json"
+            if stale.is_file():
+                stale.unlink()
+                removed.append(stale.name)
+    except OSError as exc:
+        raise InputError(f"--certificates {str(directory)!r}: {exc}") from None
     note = f"; certified without a certificate: {', '.join(missing)}" if missing else ""
+    note += f"; removed stale {', '.join(removed)}" if removed else ""
     sys.stderr.write(f"wrote {len(written)} certificates to {directory}{note}\n")

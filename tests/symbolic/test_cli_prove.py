@@ -117,3 +117,13 @@ def test_prove_certificates_dir_is_a_file_exit_2(tmp_path, capsys):
     target.write_text("")
     assert main(["prove", "--param", "rho=0.1", "--certificates", str(target)]) == 2
     assert "not a directory" in capsys.readouterr().err
+
+
+def test_prove_certificates_removes_a_stale_one(tmp_path, capsys):
+    (tmp_path / "P1-N.json").write_text("{}")  # from a run where P1-N was certified
+    (tmp_path / "mine.json").write_text("{}")  # not an obligation's: left alone
+    assert main(["prove", "--param", "K_nav=0", "--param", "rho=-0.1", "--certificates",
+                 str(tmp_path)]) == 1  # fmt: skip
+    assert not (tmp_path / "P1-N.json").exists() and (tmp_path / "mine.json").exists()
+    assert (tmp_path / "P1.json").exists()
+    assert "removed stale P1-N.json" in capsys.readouterr().err
