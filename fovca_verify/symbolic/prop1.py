@@ -18,6 +18,13 @@ increasing, so the infimum over the (open) blind set is
 ``m* = phi(s) = v sin a - L cos a`` with ``a = alpha_s - pi/2`` — not attained. Prop. 1 holds
 iff ``m* >= 0`` iff ``L <= v tan a``; the paper's chain (eqs. 16–19) asks for the stronger
 ``L < v sin a``.
+
+Statuses come from certificates (:mod:`.certificate`, re-checked by :mod:`.checker`): ``P1``
+(two aircraft) and ``P1-N`` (a blind pair among ``N >= 3``) prove ``c + lam sigma sin e > 0``
+on the closure of the blind set by arb bisection, or hold a negative point that a state run
+through the controller confirms; ``P1-closed-form`` is the sign of ``m*`` alone. From two
+aircraft to many: others that i senses set ``v`` anywhere in ``[v_minus, v_plus]`` and, by
+their avoidance terms, drive ``l`` to ``+-l_sat`` even with ``K_nav = 0``.
 """
 
 from __future__ import annotations
@@ -281,16 +288,16 @@ def blind_state(
 
 
 def with_third_aircraft(
-    q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, lam: float
+    q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, lam: float, near: bool
 ) -> tuple[np.ndarray, ...]:
-    """Add aircraft k ahead of i, 45 deg above (``lam < 0``) or below it, close: i senses it
-    (``beta_a = 1``) and its avoidance term drives ``l_i`` towards ``lam l_sat``; no one's
-    destination pulls (each is its own position)."""
+    """Add aircraft k ahead of i, 45 deg above (``lam < 0``) or below it; its destination is
+    its own position. ``near``: so close that i senses it (``beta_a = beta_d = 1``) and its
+    avoidance term drives ``l_i`` towards ``lam l_sat`` even with ``K_nav = 0``; else beyond
+    ``R_s``, unsensed (the navigation term drives, as for two aircraft)."""
     up = -1.0 if lam > 0 else 1.0
-    gap = min(0.5, 0.5 * params.R_s)
+    gap = min(0.5, 0.5 * params.R_s) if near else params.R_s + 1.0
     k = q[0] + (2.0 * params.r + gap) * np.array([math.sqrt(0.5), 0.0, up * math.sqrt(0.5)])
-    q3 = np.vstack([q, k])
-    return q3, np.append(theta, 0.0), q3.copy()
+    return np.vstack([q, k]), np.append(theta, 0.0), np.vstack([dest, k])
 
 
 def point_witness(
@@ -299,10 +306,16 @@ def point_witness(
     """The state of a negative point ``(c, e, lam)`` of the prover, re-checked; or None."""
     c, e, lam = (float(x) for x in point)
     gap = min(1.0, 0.5 * params.R_s)
-    state = blind_state(c, params, gap, e, lam)
-    if aircraft >= 3:
-        state = with_third_aircraft(state[0], state[1], state[2], params, lam)
-    return _rechecked(state, params, law, aircraft, {"c": c, "e": e, "lam": lam})
+    q, theta, dest = blind_state(c, params, gap, e, lam)
+    where = {"c": c, "e": e, "lam": lam}
+    if aircraft == 2:
+        return _rechecked((q, theta, dest), params, law, aircraft, where)
+    for near in (True, False):
+        state = with_third_aircraft(q, theta, dest, params, lam, near)
+        found = _rechecked(state, params, law, aircraft, where)
+        if found is not None:
+            return found
+    return None
 
 
 def _rechecked(

@@ -126,6 +126,7 @@ def test_p1n_refuted_at_k_nav_0_by_three_aircraft():
     assert witness["aircraft"] == 3 and witness["both_blind"] and witness["share_i"] < 0
     assert witness["i_senses"][0] > 0 and witness["commands"]["l"][0] != 0
     assert status("P1", NO_NAV) is Status.CERTIFIED  # two aircraft: no vertical drive at all
+    assert status("P1-N", NO_NAV.replace(K_avoid=0.0)) is Status.CERTIFIED  # nothing drives l
 
 
 def test_p1n_reverting_to_the_two_aircraft_climb_rule_is_caught(monkeypatch):
