@@ -112,8 +112,9 @@ def margin_angle_ball(params: Params) -> arb:
     return arb(params.alpha_s) - arb.pi() / 2 - arb(params.rho)
 
 
-def reachable_climb(params: Params, aircraft: int = 2) -> float:
-    """``L / v`` that the model can command to a member of a mutually blind pair.
+def vertical_drive(params: Params, aircraft: int = 2) -> bool:
+    """Whether the law can command a member of a mutually blind pair any ``l`` in
+    ``[-l_sat, l_sat]`` (else ``l = 0``).
 
     The vertical command is ``clamp(K_z z_t, +-l_sat)`` (eq. 14), ``z_t`` the vertical part
     of ``-grad V_tot`` (eq. 6). Blind to each other, the pair contributes no avoidance term.
@@ -123,12 +124,17 @@ def reachable_climb(params: Params, aircraft: int = 2) -> float:
     close: ``l`` reaches ``+-l_sat`` also when ``K_nav = 0``, as soon as ``K_avoid > 0``.
     """
     drive = params.K_nav > 0 or (aircraft >= 3 and params.K_avoid > 0)
-    return params.climb_sine if params.K_z > 0 and drive else 0.0
+    return params.K_z > 0 and drive
+
+
+def reachable_climb(params: Params, aircraft: int = 2) -> float:
+    """``L / v`` that the model can command on the blind set (see :func:`vertical_drive`)."""
+    return params.climb_sine if vertical_drive(params, aircraft) else 0.0
 
 
 def _sigma_ball(params: Params, aircraft: int = 2) -> arb:
     """``max(sin(alpha_s - pi/2 - rho), 0)`` in arb, or 0 when no climb is reachable."""
-    if reachable_climb(params, aircraft) == 0.0:
+    if not vertical_drive(params, aircraft):
         return arb(0)
     return sine_ball(margin_angle_ball(params)).max(arb(0))
 
@@ -206,7 +212,7 @@ def closed_form_expr() -> sp.Expr:
 
 
 def _exact_params(params: Params, aircraft: int) -> dict[str, Fraction]:
-    reach = int(reachable_climb(params, aircraft) > 0 or params.climb_sine == 0.0)
+    reach = int(vertical_drive(params, aircraft))
     return exact_params({"alpha_s": params.alpha_s, "rho": params.rho, "reach": reach})
 
 
@@ -361,6 +367,14 @@ def _bnb_details(result: Attempt, params: Params, aircraft: int) -> dict[str, An
         "rho": params.rho, "climb_sine": reachable_climb(params, aircraft),
         "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * params.v_plus * exact,
         "bnb": {**result.summary(), "complete": result.proof.outcome == "proved"},
+        "rests_on": [
+            {"step": "share/v > 0 on the blind set", "status": "certified if the checker "
+             "accepts the certificate"},
+            {"step": "model: the law's commands on the blind set are share/v = c + lam sigma "
+             "sin e, sigma from vertical_drive (eqs. 6, 11, 14)", "status": "checked",
+             "evidence": "prose here; sampled against the controller (P1-reduction, "
+             "tests/symbolic/test_crosscheck.py)"},
+        ],
     }  # fmt: skip
 
 

@@ -130,8 +130,8 @@ def test_p1n_refuted_at_k_nav_0_by_three_aircraft():
 
 
 def test_p1n_reverting_to_the_two_aircraft_climb_rule_is_caught(monkeypatch):
-    old = prop1.reachable_climb
-    monkeypatch.setattr(prop1, "reachable_climb", lambda p, aircraft=2: old(p, 2))
+    old = prop1.vertical_drive
+    monkeypatch.setattr(prop1, "vertical_drive", lambda p, aircraft=2: old(p, 2))
     assert status("P1-N", NO_NAV) is Status.CERTIFIED  # the rule the brief calls wrong...
     monkeypatch.undo()
     assert status("P1-N", NO_NAV) is Status.REFUTED  # ...and the one the ledger uses
