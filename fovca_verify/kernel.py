@@ -14,8 +14,9 @@ yaw-rate command, the final state, and a status:
 * ``STATUS_OK`` — all steps ran;
 * ``STATUS_CONTACT`` — a sampled state had two collision spheres touching or overlapping; the
   law is undefined there (eq. 5 is singular), so the run stopped;
-* ``STATUS_NONFINITE`` — a command or state became NaN or infinite; the run stopped and the
-  non-finite value is reported, never hidden.
+* ``STATUS_NONFINITE`` — a command or state became NaN or infinite; the run stopped, and
+  every margin of the run is NaN (at the time it stopped): a finding of kind
+  ``numerical-fault``, never hidden and never a pass.
 """
 
 from __future__ import annotations
@@ -341,6 +342,9 @@ def _run_batch(
             if touching:
                 code = STATUS_CONTACT
         _worse(run_margins, run_times, run_where, _P_SEPARATION, best, best_t, best_i, best_j)
+        if code == STATUS_NONFINITE:  # no margin is defined past a NaN: never a pass
+            run_margins[:] = np.nan
+            run_times[:] = k * dt
         margins[b] = run_margins
         times[b] = run_times
         where[b] = run_where
@@ -356,8 +360,8 @@ class BatchResult:
     """Per-run results of a batch; every array has the batch as its first axis.
 
     ``margins[:, k]`` is the margin of property ``KERNEL_PROPERTIES[k]`` (negative: violated;
-    ``inf``: the property never applied), ``times[:, k]`` when it was worst and
-    ``where[:, k]`` the pair ``(i, j)`` (or the aircraft ``(i, i)``).
+    ``inf``: the property never applied; NaN: the run went non-finite), ``times[:, k]`` when
+    it was worst and ``where[:, k]`` the pair ``(i, j)`` (or the aircraft ``(i, i)``).
     """
 
     margins: Array

@@ -13,6 +13,9 @@
   slack ``-u_i d_ij / (2 pi v_max) - 1``.
 
 A property that never applied in a run (no blind moment, no full weight) has margin ``inf``.
+A run that went non-finite (``status="nonfinite"``) has margin NaN for every property: its
+margins are undefined, and a NaN margin is never "not violated" — it is a finding of kind
+``numerical-fault`` (:attr:`Margin.kind`).
 These functions read a :class:`~fovca_verify.simulate.Trace` from the generic engine; the
 kernel folds the same margins while it runs (a differential test holds the two together).
 """
@@ -32,7 +35,10 @@ from .simulate import Trace
 
 @dataclass(frozen=True)
 class Margin:
-    """A property's margin over one run: negative beyond ``tolerance`` is a violation."""
+    """A property's margin over one run: negative beyond ``tolerance`` is a violation.
+
+    NaN (a non-finite run) is violated too, of kind ``numerical-fault``.
+    """
 
     property_name: str
     value: float
@@ -42,23 +48,40 @@ class Margin:
 
     @property
     def violated(self) -> bool:
-        return self.value < -self.tolerance
+        """``not (value >= -tolerance)``: a NaN margin is violated, never a pass."""
+        return is_violated(self.value, self.tolerance)
+
+    @property
+    def kind(self) -> str:
+        """``"numerical-fault"`` for a NaN margin (a non-finite run), else ``"violation"``."""
+        return finding_kind(self.value)
 
     @property
     def applied(self) -> bool:
         """False when the property's condition never arose in the run (margin ``inf``)."""
-        return math.isfinite(self.value)
+        return self.value != math.inf
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "property": self.property_name,
-            "margin": self.value if self.applied else None,
+            "margin": self.value if math.isfinite(self.value) else None,
             "applied": self.applied,
             "violated": self.violated,
+            "kind": self.kind,
             "time": self.time if self.applied else None,
             "where": list(self.where) if self.where and self.applied else None,
             "tolerance": self.tolerance,
         }
+
+
+def is_violated(value: float, tolerance: float) -> bool:
+    """Whether a margin breaks its property: below ``-tolerance``, or NaN."""
+    return not value >= -tolerance
+
+
+def finding_kind(value: float) -> str:
+    """The kind of a finding with this margin: ``numerical-fault`` when NaN."""
+    return "numerical-fault" if math.isnan(value) else "violation"
 
 
 def _argmin_margin(name: str, values: np.ndarray, times: np.ndarray, where: np.ndarray) -> Margin:
@@ -168,8 +191,16 @@ if tuple(PROPERTIES) != KERNEL_PROPERTIES:  # the kernel's columns follow this o
 
 
 def trace_margins(trace: Trace) -> dict[str, Margin]:
-    """Every property's margin over a generic-engine trace."""
-    return {name: prop.on_trace(trace) for name, prop in PROPERTIES.items()}
+    """Every property's margin over a generic-engine trace (NaN for a non-finite run)."""
+    return {name: trace_margin(trace, name) for name in PROPERTIES}
+
+
+def trace_margin(trace: Trace, name: str) -> Margin:
+    """One property's margin over a trace; NaN, at the time it stopped, if it went non-finite."""
+    if trace.status == "nonfinite":
+        return Margin(name, math.nan, trace.steps_done * trace.params.dt, None,
+                      PROPERTIES[name].tolerance)  # fmt: skip
+    return PROPERTIES[name].on_trace(trace)
 
 
 def batch_margins(result: BatchResult, b: int) -> dict[str, Margin]:

@@ -4,7 +4,9 @@ One JSON document per finding (written atomically, with a PNG beside it): the sc
 tool version; property, margin and tolerance; the controller (built-in law fields or import
 path) and mutant name; every parameter; the full initial state, ``dt`` and steps; the search
 method, seed, simulation index and unit-cube point that found it; when and where it was worst;
-the triage; and the exact ``fovca replay`` command.
+the triage; and the exact ``fovca replay`` command. ``kind`` is ``"violation"`` or
+``"numerical-fault"`` (the run went non-finite; ``margin`` is then null); files without it
+are violations.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from . import __version__
 from .controller import Controller
 from .files import atomic_write_text, load_json_file
 from .loading import controller_from_spec
-from .properties import PROPERTIES, Margin
+from .properties import PROPERTIES, Margin, finding_kind
 from .scenarios import Scenario, ScenarioError
 from .search.evaluate import finite, scenario_margins
 
@@ -49,6 +51,11 @@ class Counterexample:
     def tolerance(self) -> float:
         return PROPERTIES[self.property_name].tolerance
 
+    @property
+    def kind(self) -> str:
+        """``"violation"``, or ``"numerical-fault"`` for a run that went non-finite (margin NaN)."""
+        return finding_kind(self.margin)
+
     def to_dict(self, path: str | None = None) -> dict[str, Any]:
         scenario = self.scenario.to_dict()
         return {
@@ -56,7 +63,8 @@ class Counterexample:
             "schema_version": SCHEMA_VERSION,
             "tool_version": self.tool_version,
             "property": self.property_name,
-            "margin": self.margin,
+            "kind": self.kind,
+            "margin": finite(self.margin),
             "tolerance": self.tolerance,
             "worst": {
                 "time": self.worst_time,
@@ -112,12 +120,14 @@ class Counterexample:
                 raise CounterexampleError(f"missing field {key!r}")
         if not isinstance(data["property"], str) or data["property"] not in PROPERTIES:
             raise CounterexampleError(f"field 'property': {data['property']!r} is unknown")
-        margin = data["margin"]
-        if (
-            isinstance(margin, bool)
-            or not isinstance(margin, int | float)
-            or not math.isfinite(margin)
-        ):
+        kind, margin = data.get("kind", "violation"), data["margin"]
+        if kind not in ("violation", "numerical-fault"):
+            raise CounterexampleError(
+                f"field 'kind': {kind!r:.60} is not 'violation' or 'numerical-fault'"
+            )
+        if kind == "numerical-fault" and margin is not None:
+            raise CounterexampleError(f"field 'margin': {margin!r} must be null for kind {kind!r}")
+        if kind == "violation" and not _finite_number(margin):
             raise CounterexampleError(f"field 'margin': {margin!r} is not a finite number")
         if not isinstance(data["scenario"], Mapping):
             raise CounterexampleError("field 'scenario': expected an object")
@@ -142,7 +152,7 @@ class Counterexample:
                 raise CounterexampleError(f"field {key!r}: {data[key]!r:.60} has the wrong type")
         return cls(
             property_name=data["property"],
-            margin=float(margin),
+            margin=math.nan if margin is None else float(margin),
             scenario=scenario,
             controller=data["controller"],
             worst_time=None if time is None else float(time),

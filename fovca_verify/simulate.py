@@ -7,10 +7,11 @@ Within a step every aircraft moves on a straight segment, so the closest approac
 inside a step is exact for the integrated trajectory (:func:`closest_approach`).
 
 A run stops early when a sampled state has touching collision spheres (``status="contact"``;
-the law is singular there). A controller that raises, returns the wrong shapes or a NaN/inf
-command is at fault: :class:`ControllerError`, with the state that caused it (the compiled
-kernel, which runs only the built-in laws, reports a non-finite command as
-``status="nonfinite"``).
+the law is singular there). Every controller call goes through the checked adapter
+(:mod:`fovca_verify.adapter`): a controller that raises or returns the wrong shapes is at
+fault (:class:`ControllerError`, with the state that caused it); a NaN/inf command stops the
+run with ``status="nonfinite"`` and the adapter's message in ``Trace.fault``, as the compiled
+kernel does for the built-in laws — a numerical fault, never a pass.
 """
 
 from __future__ import annotations
@@ -21,15 +22,17 @@ from typing import Any
 
 import numpy as np
 
-from .controller import Commands, Controller, PaperLaw
+from .adapter import ControllerError, NonFiniteCommandError, checked_commands, controller_name
+from .controller import Controller, PaperLaw
 from .geometry import Array, sensing_weights, wrap_angle
 from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
 from .scenarios import Scenario
 
-
-class ControllerError(RuntimeError):
-    """A controller raised or returned something that is not a valid ``Commands``."""
+__all__ = [
+    "ControllerError", "RunSummary", "Trace", "batch_summaries", "closest_approach",
+    "controller_name", "simulate", "summarize_scenarios",
+]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -97,6 +100,8 @@ class Trace:
     params: Params
     status: str
     controller: str
+    fault: str | None = None
+    """Why a ``nonfinite`` run stopped (the adapter's message), else None."""
 
     @property
     def steps_done(self) -> int:
@@ -130,41 +135,20 @@ class Trace:
         )
 
 
-def _checked_commands(
-    controller: Controller, q: Array, theta: Array, dest: Array, params: Params
-) -> Commands:
-    n = len(theta)
-    try:
-        out = controller(q.copy(), theta.copy(), dest, params)
-        commands = Commands(*(np.asarray(x, dtype=np.float64) for x in out))
-    except Exception as exc:
-        raise ControllerError(
-            f"controller raised {type(exc).__name__}: {exc} "
-            f"at q={q.tolist()}, theta={theta.tolist()}"
-        ) from exc
-    for name, value in zip(Commands._fields, commands, strict=True):
-        if value.shape != (n,):
-            raise ControllerError(
-                f"controller returned {name} of shape {value.shape}, expected ({n},)"
-            )
-        if not np.all(np.isfinite(value)):
-            raise ControllerError(
-                f"controller returned a non-finite {name}={value.tolist()} "
-                f"at q={q.tolist()}, theta={theta.tolist()}"
-            )
-    return commands
-
-
 def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     """Roll out ``scenario`` with any controller on the generic engine (forward Euler)."""
     params, dt, n = scenario.params, scenario.params.dt, scenario.n_aircraft
     q = scenario.q0.astype(np.float64).copy()
     theta = scenario.theta0.astype(np.float64).copy()
     qs, thetas, commands, weights, bearings = [q.copy()], [theta.copy()], [], [], []
-    status = "ok"
+    status, fault = "ok", None
     i, j = np.triu_indices(n, k=1)
     for _ in range(scenario.steps):
-        cmd = _checked_commands(controller, q, theta, scenario.dest, params)
+        try:
+            cmd = checked_commands(controller, q, theta, scenario.dest, params)
+        except NonFiniteCommandError as exc:
+            status, fault = "nonfinite", str(exc)
+            break
         w, lam, _ = sensing_weights(q, theta, params)
         q = q + dt * np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
         theta = wrap_angle(theta + dt * cmd.u)
@@ -190,16 +174,8 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
         params=params,
         status=status,
         controller=controller_name(controller),
+        fault=fault,
     )
-
-
-def controller_name(controller: object) -> str:
-    """A readable name for a controller (the law's name, or the callable's import path)."""
-    if isinstance(controller, PaperLaw):
-        return controller.name
-    module = getattr(controller, "__module__", None) or type(controller).__module__
-    qualname = getattr(controller, "__qualname__", None) or type(controller).__qualname__
-    return f"{module}:{qualname}"
 
 
 def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:

@@ -1,12 +1,22 @@
-"""Triage of a finding: real in continuous time, or an artefact of the time step?
+"""Triage of a finding: in which time models is it real?
 
-Three checks, all on the finding's own scenario and controller:
+Every finding is re-checked in three tiers, all on its own scenario and controller and all on
+the closed loop of eq. (1), ``x' = v cos(theta)``, ``y' = v sin(theta)``, ``z' = l``,
+``theta' = u``:
 
-* **finer steps** — the same horizon re-run at ``dt/2``, ``dt/4``, ``dt/8``: a time-step
-  artefact fades as ``dt`` shrinks;
-* **continuous time** — the closed loop integrated by scipy's adaptive ``solve_ivp`` (RK45,
-  tight tolerances, a terminal event at contact), then the property read off dense samples;
-* **hypotheses** — whether the parameters meet the paper's (``Params.hypotheses_violated``).
+* **as simulated** — forward Euler at ``dt``, the search's own model;
+* **sampled data** — a digital controller at ``1/dt`` Hz: the commands are computed at
+  ``k dt`` and held for ``dt``, and the plant is integrated *exactly* over each step (constant
+  ``u, v, l`` give a circular arc and a linear climb, :func:`held_step`), sampled
+  :data:`SUBSTEPS` times per step, so the closest approach inside steps is kept;
+* **continuous time** — the commands re-evaluated along the trajectory by scipy's adaptive
+  ``solve_ivp`` (RK45, tight tolerances, a terminal event at contact).
+
+Each tier has a status ``violated``, ``not violated`` or ``inconclusive`` (a failed, truncated
+or stalled integration, or a non-finite run — with the horizon it covered). A finding is
+*real* when it is violated in the sampled-data or the continuous tier. The same horizon at
+``dt/2, dt/4, dt/8`` (``finer_steps``) is kept as supporting evidence, and the hypotheses of
+the paper are checked (``Params.hypotheses_violated``).
 """
 
 from __future__ import annotations
@@ -18,19 +28,120 @@ from typing import Any
 import numpy as np
 
 from . import signals
+from .adapter import NonFiniteCommandError, checked_commands, controller_name
 from .controller import Controller
-from .geometry import sensing_weights, wrap_angle
+from .geometry import Array, angle_between, angle_weight, heading_vectors, range_weight, wrap_angle
 from .params import Params
-from .properties import PROPERTIES
+from .properties import PROPERTIES, Margin, is_violated, trace_margin
 from .scenarios import Scenario
 from .search.evaluate import finite, scenario_margins
-from .simulate import Trace, controller_name
+from .simulate import Trace
 
 DT_FACTORS = (2, 4, 8)
+SUBSTEPS = 64
+"""Samples per held step in the sampled-data tier (the plant itself is integrated exactly)."""
+TIERS = ("as_simulated", "sampled_data", "continuous")
+REAL_TIERS = ("sampled_data", "continuous")
+"""A finding violated in one of these is real; violated only as simulated, an artefact."""
 
 
 class StalledError(RuntimeError):
     """The adaptive integrator needed too many evaluations (discontinuous dynamics?)."""
+
+    def __init__(self, message: str, t: float) -> None:
+        super().__init__(message)
+        self.t = t
+
+
+def _sensing(q: Array, theta: Array, params: Params) -> tuple[Array, Array]:
+    """Physical weights ``beta_a beta_d`` (eqs. 7–8) and faithful bearings (eq. 3) of many
+    states at once: ``q`` (M, N, 3), ``theta`` (M, N) -> two (M, N, N) arrays."""
+    offsets = q[:, None, :, :] - q[:, :, None, :]  # [m, i, j] = q_j - q_i
+    gap = np.linalg.norm(offsets, axis=-1) - 2.0 * params.r
+    lam = angle_between(heading_vectors(theta)[:, :, None, :], offsets)
+    weights = angle_weight(lam, params) * range_weight(gap, params)
+    diagonal = np.arange(q.shape[1])
+    lam[:, diagonal, diagonal] = 0.0
+    weights[:, diagonal, diagonal] = 0.0
+    return weights, lam
+
+
+def held_step(q: Array, theta: Array, u: Array, l: Array, v: Array, tau: Array) -> Array:
+    """Exact solution of eq. (1) with ``u, l, v`` held, at times ``tau`` after the start.
+
+    .. math:: \\theta(\\tau) = \\theta + u\\tau,\\quad
+              x(\\tau) = x + v\\tau\\cos(\\theta + u\\tau/2)\\,\\mathrm{sinc}(u\\tau/2),
+
+    likewise ``y`` with ``sin``, and ``z(tau) = z + l tau`` (a circular arc of radius
+    ``v/u`` and a linear climb; the sinc form holds at ``u = 0`` too). Returns the positions,
+    shape ``(len(tau), N, 3)``; the headings are ``theta + u tau``.
+    """
+    t = tau[:, None]
+    half = u * t / 2.0
+    chord = v * t * np.sinc(half / math.pi)  # np.sinc(x) = sin(pi x) / (pi x)
+    mid = theta + half
+    step = np.stack([chord * np.cos(mid), chord * np.sin(mid), l * t], axis=-1)
+    return np.asarray(q[None] + step, dtype=np.float64)
+
+
+def _trace(
+    q: Array, theta: Array, commands: list[Any], params: Params, status: str, name: str,
+    fault: str | None, repeat: int,
+) -> Trace:  # fmt: skip
+    """A :class:`Trace` of samples ``q`` (T+1, N, 3) spaced ``params.dt``, each command
+    applying to ``repeat`` consecutive samples."""
+    n, steps = q.shape[1], q.shape[0] - 1
+    held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
+            for k in range(3)]  # fmt: skip
+    weights, lam = _sensing(q[:steps], theta[:steps], params)
+    return Trace(
+        times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
+        u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
+        status=status, controller=name, fault=fault,
+    )  # fmt: skip
+
+
+def sampled_data_trace(
+    scenario: Scenario, controller: Controller, substeps: int = SUBSTEPS
+) -> Trace:
+    """The closed loop as a digital controller at ``1/dt`` Hz runs it (zero-order hold).
+
+    Commands from the adapter at each ``k dt``, held for ``dt``; the plant of eq. (1) solved
+    exactly over the step (:func:`held_step`) and sampled ``substeps`` times in it. Stops at
+    contact (a sample with touching spheres) or at a non-finite command (``nonfinite``).
+    The trace's ``params.dt`` is the sample spacing ``dt / substeps``.
+    """
+    p, n = scenario.params, scenario.n_aircraft
+    q, theta = scenario.q0.astype(np.float64), scenario.theta0.astype(np.float64)
+    tau = np.arange(1, substeps + 1, dtype=np.float64) * (p.dt / substeps)
+    i, j = np.triu_indices(n, k=1)
+    qs, thetas, commands = [q[None]], [theta[None]], []
+    status, fault = "ok", None
+    for _ in range(scenario.steps):
+        signals.check()
+        try:
+            cmd = checked_commands(controller, q, theta, scenario.dest, p)
+        except NonFiniteCommandError as exc:
+            status, fault = "nonfinite", str(exc)
+            break
+        fine_q = held_step(q, theta, cmd.u, cmd.l, cmd.v, tau)
+        fine_theta = wrap_angle(theta + cmd.u * tau[:, None])
+        gaps = np.linalg.norm(fine_q[:, j] - fine_q[:, i], axis=-1) - 2.0 * p.r
+        touching = np.flatnonzero(np.any(gaps <= 0.0, axis=-1))
+        commands.append(cmd)
+        if touching.size:  # keep the samples up to the first contact
+            cut = int(touching[0]) + 1
+            qs.append(fine_q[:cut])
+            thetas.append(fine_theta[:cut])
+            status = "contact"
+            break
+        qs.append(fine_q)
+        thetas.append(fine_theta)
+        q, theta = fine_q[-1], fine_theta[-1]
+    fine = p.replace(dt=p.dt / substeps)
+    name = controller_name(controller) + f" (held, exact arcs, dt/{substeps} samples)"
+    return _trace(np.concatenate(qs), np.concatenate(thetas), commands, fine, status, name,
+                  fault, substeps)  # fmt: skip
 
 
 def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: int) -> Any:
@@ -40,11 +151,14 @@ def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: in
         signals.check()
         calls[0] += 1
         if calls[0] > max_evaluations:
-            raise StalledError(f"more than {max_evaluations} evaluations, stuck at t = {t:.6g}")
+            raise StalledError(f"more than {max_evaluations} evaluations, stuck at t = {t:.6g}", t)
         q, theta = y[: 3 * n].reshape(n, 3), wrap_angle(y[3 * n :])
-        cmd = controller(q, theta, scenario.dest, scenario.params)
+        try:
+            cmd = checked_commands(controller, q, theta, scenario.dest, scenario.params)
+        except NonFiniteCommandError as exc:
+            raise StalledError(f"non-finite command at t = {t:.6g}: {exc}", t) from None
         vel = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
-        return np.concatenate([vel.ravel(), np.asarray(cmd.u, dtype=float)])
+        return np.concatenate([vel.ravel(), cmd.u])
 
     return f
 
@@ -60,9 +174,11 @@ def continuous_trace(
     times per original step; stops at contact. The trace's ``params.dt`` is the sample
     spacing, so property times read off it are in seconds.
 
-    A controller with discontinuous commands can make the step size collapse; after
-    ``40 * steps`` right-hand-side evaluations (at least 20,000) :class:`StalledError` is
-    raised instead of running on.
+    Its ``status`` is ``contact`` (the event fired), ``ok`` (the whole horizon), or
+    ``failed`` (``sol.success`` false: the trace covers only the horizon reached). A
+    controller with discontinuous commands can make the step size collapse; after
+    ``40 * steps`` right-hand-side evaluations (at least 20,000), or at a non-finite command,
+    :class:`StalledError` is raised with the time reached.
     """
     from scipy.integrate import solve_ivp
 
@@ -92,27 +208,15 @@ def continuous_trace(
         )
     q = sol.y[: 3 * n].T.reshape(-1, n, 3)
     theta = wrap_angle(sol.y[3 * n :].T)
-    status = "contact" if sol.status == 1 else ("ok" if sol.success else "nonfinite")
+    status = "contact" if sol.status == 1 else ("ok" if sol.success else "failed")
     if sol.status == 1 and sol.t_events[0].size:  # append the contact state itself
         q = np.concatenate([q, sol.y_events[0][:, : 3 * n].reshape(-1, n, 3)[:1]])
         theta = np.concatenate([theta, wrap_angle(sol.y_events[0][:1, 3 * n :])])
     with np.errstate(divide="ignore", invalid="ignore"):  # the contact state itself is singular
-        commands = [controller(q[k], theta[k], scenario.dest, p) for k in range(len(q) - 1)]
-    sensed = [sensing_weights(q[k], theta[k], p) for k in range(len(q) - 1)]
-    steps = len(commands)
-    return Trace(
-        times=np.arange(len(q), dtype=np.float64) * fine,
-        q=q,
-        theta=theta,
-        u=np.array([c.u for c in commands]).reshape(steps, n),
-        l=np.array([c.l for c in commands]).reshape(steps, n),
-        v=np.array([c.v for c in commands]).reshape(steps, n),
-        weights=np.array([s[0] for s in sensed]).reshape(steps, n, n),
-        bearings=np.array([s[1] for s in sensed]).reshape(steps, n, n),
-        params=p.replace(dt=fine),
-        status=status,
-        controller=controller_name(controller) + " (RK45)",
-    )
+        commands = [checked_commands(controller, q[k], theta[k], scenario.dest, p)
+                    for k in range(len(q) - 1)]  # fmt: skip
+    name = controller_name(controller) + " (RK45)"
+    return _trace(q, theta, commands, p.replace(dt=fine), status, name, None, 1)
 
 
 def refined(scenario: Scenario, factor: int) -> Scenario:
@@ -126,65 +230,150 @@ def refined(scenario: Scenario, factor: int) -> Scenario:
     )
 
 
+def _status(margin: Margin, complete: bool) -> str:
+    """A tier's status: a violation seen is one; no violation over a partial run proves none."""
+    if math.isnan(margin.value):
+        return "inconclusive"  # a non-finite run: no margin is defined past it
+    if margin.violated:
+        return "violated"
+    return "not violated" if complete else "inconclusive"
+
+
+def as_simulated_tier(margin: Margin, dt: float) -> dict[str, Any]:
+    """The search's own model: forward Euler at ``dt`` (``margin`` measured on it)."""
+    tier = {
+        "status": _status(margin, True),
+        "margin": finite(margin.value),
+        "dt": dt,
+        "method": "forward Euler at dt, closest approach along each step's segment",
+    }
+    if math.isnan(margin.value):
+        tier["horizon_covered"] = margin.time
+        tier["reason"] = "the run went non-finite"
+    return tier
+
+
+def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> dict[str, Any]:
+    """Commands held for ``dt``, the plant integrated exactly (:func:`sampled_data_trace`)."""
+    trace = sampled_data_trace(scenario, controller)
+    m = trace_margin(trace, prop)
+    hit = prop == "separation" and trace.status == "contact"
+    tier = {
+        "status": "violated" if hit else _status(m, True),
+        "margin": finite(m.value),
+        "method": f"commands held for dt, eq. (1) solved exactly, sampled at dt/{SUBSTEPS}",
+        "horizon_covered": trace.steps_done * trace.params.dt,
+    }
+    if trace.fault:
+        tier["reason"] = trace.fault
+    return tier
+
+
+def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> dict[str, Any]:
+    """The commands re-evaluated along the trajectory (:func:`continuous_trace`)."""
+    method = "scipy solve_ivp RK45, rtol 1e-8, contact event"
+    try:
+        trace = continuous_trace(scenario, controller)
+    except StalledError as exc:
+        return {"status": "inconclusive", "margin": None, "method": method,
+                "horizon_covered": float(exc.t), "reason": str(exc)}  # fmt: skip
+    except NonFiniteCommandError as exc:  # at a dense sample the integrator stepped over
+        return {"status": "inconclusive", "margin": None, "method": method,
+                "horizon_covered": None, "reason": str(exc)}  # fmt: skip
+    m = trace_margin(trace, prop)
+    # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
+    hit = prop == "separation" and trace.status == "contact"
+    covered = trace.steps_done * trace.params.dt
+    tier = {
+        "status": "violated" if hit else _status(m, trace.status != "failed"),
+        "margin": finite(m.value),
+        "method": method,
+        "horizon_covered": covered,
+        "contact": trace.status == "contact",
+    }
+    if trace.status == "failed":
+        horizon = scenario.steps * scenario.params.dt
+        tier["reason"] = f"the integration failed at t = {covered:.6g} of {horizon:.6g} s"
+    return tier
+
+
 def triage(
     scenario: Scenario, controller: Controller, property_name: str, continuous: bool = True
 ) -> dict[str, Any]:
-    """Re-run a finding at finer steps and in continuous time; check the hypotheses."""
+    """The finding's three tiers (module doc), finer steps and hypotheses, and a verdict.
+
+    With ``continuous=False`` the continuous tier is skipped (status ``inconclusive``,
+    reason ``not run``).
+    """
     tolerance = PROPERTIES[property_name].tolerance
-    base = scenario_margins(scenario, controller)[property_name].value
+    base = scenario_margins(scenario, controller)[property_name]
+    tiers: dict[str, dict[str, Any]] = {
+        "as_simulated": as_simulated_tier(base, scenario.params.dt),
+        "sampled_data": sampled_data_tier(scenario, controller, property_name),
+        "continuous": (
+            continuous_tier(scenario, controller, property_name) if continuous
+            else {"status": "inconclusive", "margin": None, "reason": "not run"}
+        ),
+    }  # fmt: skip
     finer = []
     for factor in DT_FACTORS:
         m = scenario_margins(refined(scenario, factor), controller)[property_name].value
-        finer.append(
-            {"dt": scenario.params.dt / factor, "margin": finite(m), "violated": m < -tolerance}
-        )
+        finer.append({"dt": scenario.params.dt / factor, "margin": finite(m),
+                      "violated": is_violated(m, tolerance)})  # fmt: skip
     result: dict[str, Any] = {
+        "kind": base.kind,
+        "tiers": tiers,
+        "real_in": [name for name in TIERS if tiers[name]["status"] == "violated"],
         "dt": scenario.params.dt,
-        "margin": finite(base),
+        "margin": finite(base.value),
         "finer_steps": finer,
         "persists_at_finer_steps": all(f["violated"] for f in finer),
     }
-    if continuous:
-        try:
-            trace = continuous_trace(scenario, controller)
-        except StalledError as exc:
-            result["continuous"] = {"method": "scipy solve_ivp RK45", "stalled": str(exc),
-                                    "margin": None, "violated": None}  # fmt: skip
-            return _finish(result, scenario)
-        m = PROPERTIES[property_name].on_trace(trace).value
-        # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
-        hit = property_name == "separation" and trace.status == "contact"
-        result["continuous"] = {
-            "method": "scipy solve_ivp RK45, rtol 1e-8, contact event",
-            "margin": finite(m),
-            "contact": trace.status == "contact",
-            "violated": m < -tolerance or hit,
-        }
-    return _finish(result, scenario)
-
-
-def _finish(result: dict[str, Any], scenario: Scenario) -> dict[str, Any]:
+    if continuous:  # the record's older shape, kept for readers of old files
+        c = tiers["continuous"]
+        said = {"violated": True, "not violated": False}  # inconclusive: None
+        result["continuous"] = {"method": c["method"], "margin": c["margin"],
+                                "contact": c.get("contact", False),
+                                "violated": said.get(str(c["status"]))}  # fmt: skip
     violated = [h.name for h in scenario.params.hypotheses_violated()]
     result["hypotheses_violated"] = violated
     result["inside_hypotheses"] = not violated
-    result["verdict"] = _verdict(result)
+    result["verdict"] = verdict(result)
     return result
 
 
-def _verdict(result: dict[str, Any]) -> str:
-    continuous = result.get("continuous")
-    if continuous is not None and continuous["violated"] is None:
-        persists = "persists" if result["persists_at_finer_steps"] else "fades"
-        return f"inconclusive: the continuous-time integration stalled; {persists} at finer steps"
-    if continuous is not None:
-        if continuous["violated"]:
-            return "real: persists in continuous time"
-        if not result["finer_steps"][-1]["violated"]:
-            return "time-step artefact: gone at finer steps and in continuous time"
-        return "inconclusive: gone in continuous time but not at the finest step"
-    if result["persists_at_finer_steps"]:
-        return "persists at finer steps (continuous time not checked)"
-    return "time-step artefact: gone at finer steps"
+def is_real(triage_record: dict[str, Any] | None) -> bool | None:
+    """Whether a triage record shows the finding real (None: an old record without tiers)."""
+    if not triage_record or "tiers" not in triage_record:
+        return None
+    return any(t in triage_record["real_in"] for t in REAL_TIERS)
+
+
+def verdict(result: dict[str, Any]) -> str:
+    """One line in words: which tiers show the finding, and what that makes it."""
+    tiers = result["tiers"]
+    said = {name: tiers[name]["status"] for name in TIERS}
+    words = {"as_simulated": "as simulated", "sampled_data": "in sampled data",
+             "continuous": "in continuous time"}  # fmt: skip
+    if result["kind"] == "numerical-fault":
+        t = tiers["as_simulated"].get("horizon_covered")
+        return f"numerical fault: the run went non-finite at t = {t:.4g} s{_also(said, words)}"
+    real = [words[t] for t in REAL_TIERS if said[t] == "violated"]
+    if real:
+        return f"real: violated {' and '.join(real)}"
+    if all(said[t] == "not violated" for t in REAL_TIERS):
+        return (
+            "time-step artefact: violated only as simulated, not in sampled data nor in "
+            "continuous time"
+        )
+    open_ = [f"{words[t]} {said[t]}" + (f" ({tiers[t]['reason']})" if "reason" in tiers[t]
+             else "") for t in REAL_TIERS]  # fmt: skip
+    return "inconclusive: violated as simulated; " + "; ".join(open_)
+
+
+def _also(said: dict[str, str], words: dict[str, str]) -> str:
+    real = [words[t] for t in REAL_TIERS if said[t] == "violated"]
+    return f"; violated {' and '.join(real)}" if real else ""
 
 
 def fmt_margin(value: float | None) -> str:

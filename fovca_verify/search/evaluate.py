@@ -11,13 +11,20 @@ from .. import signals
 from ..controller import Controller, PaperLaw
 from ..geometry import Array
 from ..kernel import simulate_batch
-from ..properties import PROPERTIES, Margin, batch_margins
+from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margin
 from ..scenarios import Scenario
 from ..simulate import simulate
 from .spaces import SearchSpace
 
 BIG = 1e9
-"""Stands for ``inf`` (the property never applied) where an optimiser needs a finite value."""
+"""Stands for ``inf`` (the property never applied) where an optimiser needs a finite value;
+``-BIG`` stands for NaN (a non-finite run, a numerical fault: as bad as a run gets)."""
+
+
+def ranked(margins: Array) -> Array:
+    """Margins for ordering and optimising: ``inf`` -> :data:`BIG`, NaN -> ``-BIG``."""
+    margins = np.asarray(margins, dtype=np.float64)
+    return np.where(np.isnan(margins), -BIG, np.minimum(margins, BIG))
 
 
 @dataclass(frozen=True)
@@ -33,7 +40,8 @@ class Evaluator:
     """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
 
     Built-in laws run on the compiled kernel in one batch; any other controller runs point by
-    point on the generic engine. ``simulations`` counts every run.
+    point on the generic engine. ``simulations`` counts every run. A run that went
+    non-finite has margin NaN, which :meth:`violated` counts as a finding.
     """
 
     def __init__(self, space: SearchSpace, controller: Controller, property_name: str) -> None:
@@ -60,18 +68,22 @@ class Evaluator:
                 encounters.params, self.controller, monitor=self.property != "separation",
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
-        check = PROPERTIES[self.property].on_trace
         return np.array(
-            [check(simulate(encounters.scenario(b), self.controller)).value
+            [trace_margin(simulate(encounters.scenario(b), self.controller), self.property).value
              for b in range(len(encounters))]
         )  # fmt: skip
 
     def objective(self, x: Array) -> Array:
-        """The margins with ``inf`` replaced by :data:`BIG` (for optimisers)."""
-        return np.minimum(self(x), BIG)
+        """The margins, :func:`ranked` (for optimisers)."""
+        return ranked(self(x))
 
     def violated(self, margin: float) -> bool:
-        return margin < -self.tolerance
+        """Below ``-tolerance``, or NaN (a numerical fault)."""
+        return is_violated(margin, self.tolerance)
+
+    def violated_mask(self, margins: Array) -> np.ndarray:
+        """:meth:`violated` for an array of margins."""
+        return np.asarray(~(np.asarray(margins) >= -self.tolerance))
 
     def evaluate(self, x: Array) -> Evaluation:
         """One point in full: its scenario and all property margins (not counted)."""
@@ -95,5 +107,6 @@ def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Ma
 
 
 def finite(value: float) -> float | None:
-    """``value``, or None for the ``inf`` of a property that never applied (for JSON)."""
+    """``value``, or None for the ``inf`` of a property that never applied or the NaN of a
+    non-finite run (for JSON)."""
     return value if math.isfinite(value) else None

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..geometry import Array
-from .evaluate import BIG, Evaluator
+from .evaluate import BIG, Evaluator, ranked
 from .runner import TASK_SIZE, EvalSpec, Runner, Task, split
 
 
@@ -56,20 +56,24 @@ class SearchOutcome:
     elapsed: float = 0.0
     violations: int = 0
     """Simulations whose margin broke the property (all of them, beyond the cap)."""
+    numerical_faults: int = 0
+    """Of those, the simulations that went non-finite (margin NaN)."""
 
     def record(self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5) -> None:
         """Fold a batch whose first index is ``self.simulations`` (before this batch)."""
         start = self.simulations
         self.simulations += len(x)
-        k = int(np.argmin(margins))
-        if margins[k] < self.best_margin:
+        order = ranked(margins)  # a NaN margin (numerical fault) ranks below every other
+        k = int(np.argmin(order))
+        if order[k] < ranked(np.array([self.best_margin]))[0]:
             self.best_margin, self.best_x, self.best_index = (
                 float(margins[k]),
                 x[k].copy(),
                 start + k,
             )
-        violated = np.flatnonzero(margins < -evaluator.tolerance)
+        violated = np.flatnonzero(evaluator.violated_mask(margins))
         self.violations += len(violated)
+        self.numerical_faults += int(np.count_nonzero(np.isnan(margins)))
         for offset in violated:
             if self.first_counterexample_at is None:
                 self.first_counterexample_at = start + int(offset)
@@ -96,6 +100,7 @@ class SearchOutcome:
             "counterexamples": [[i, x.tolist(), m] for i, x, m in self.counterexamples],
             "history": [list(h) for h in self.history],
             "violations": self.violations,
+            "numerical_faults": self.numerical_faults,
         }
 
     @classmethod
@@ -115,6 +120,7 @@ class SearchOutcome:
             ],
             history=[(int(n), float(m)) for n, m in data["history"]],
             violations=data["violations"],
+            numerical_faults=data.get("numerical_faults", 0),
         )
 
 
@@ -212,9 +218,7 @@ def cross_entropy(
         evaluator.simulations += len(x)
         out.record(evaluator, x, margins)
         elite = x[
-            np.argsort(np.minimum(margins, BIG), kind="stable")[
-                : max(2, int(len(x) * elite_fraction))
-            ]
+            np.argsort(ranked(margins), kind="stable")[: max(2, int(len(x) * elite_fraction))]
         ]
         mean = smoothing * elite.mean(axis=0) + (1 - smoothing) * mean
         sigma = np.maximum(smoothing * elite.std(axis=0) + (1 - smoothing) * sigma, min_sigma)
@@ -265,7 +269,7 @@ def differential_evolution(
         margins = _run_points(evaluator, runner, out, x)
         progress(out, budget)
         full = np.full(xt.shape[1] if xt.ndim == 2 else 1, BIG)
-        full[: len(margins)] = np.minimum(margins, BIG)
+        full[: len(margins)] = ranked(margins)
         return full
 
     with contextlib.suppress(_BudgetSpentError):

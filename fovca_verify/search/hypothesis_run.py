@@ -20,7 +20,7 @@ import numpy as np
 
 from ..geometry import Array
 from ..scenarios import rng_for
-from .evaluate import BIG, Evaluator
+from .evaluate import Evaluator, ranked
 
 
 class _RunOver(BaseException):
@@ -89,7 +89,7 @@ def hypothesis_points(evaluator: Evaluator, n: int, seed: int, start: int) -> tu
         margin = float(evaluator(x)[0])
         points.append(x[0])
         margins.append(margin)
-        target(-min(margin, BIG), label="margin")
+        target(-float(ranked(np.array([margin]))[0]), label="margin")
         if len(points) >= n:
             raise _RunOver
 

@@ -5,10 +5,13 @@ the violation: the middle of its range first, then its ends and quarters (in the
 space: a heading of exactly 0, then +-pi, ...), then the value rounded to one or two decimals.
 Passes repeat until nothing changes. A simpler point is kept only while it fails by at least
 half as much as the original (``keep``), so that shrinking does not trade a deep violation
-for a grazing one. Hypothesis's findings arrive already shrunk by hypothesis.
+for a grazing one; a numerical fault (margin NaN) shrinks only to points that also go
+non-finite. Hypothesis's findings arrive already shrunk by hypothesis.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -29,7 +32,8 @@ def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3, keep: float = 0.
     margin = float(evaluator(best[None])[0])
     if not evaluator.violated(margin):
         raise ValueError(f"shrink: the point does not fail (margin {margin})")
-    threshold = min(-evaluator.tolerance, keep * margin)
+    fault = math.isnan(margin)  # a numerical fault shrinks to points that also go non-finite
+    threshold = -evaluator.tolerance if fault else min(-evaluator.tolerance, keep * margin)
     for _ in range(max_passes):
         changed = False
         for d in range(len(best)):
@@ -43,7 +47,7 @@ def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3, keep: float = 0.
             trial = np.repeat(best[None], len(options), axis=0)
             trial[:, d] = options
             margins = evaluator(trial)
-            failing = np.flatnonzero(margins < threshold)
+            failing = np.flatnonzero(np.isnan(margins) if fault else margins < threshold)
             if failing.size:  # the first failing option is the simplest
                 k = int(failing[0])
                 best, margin, changed = trial[k], float(margins[k]), True
