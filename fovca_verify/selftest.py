@@ -3,6 +3,11 @@
 For every mutant and falsifier, ``runs`` independent searches (seeds ``0..runs-1``) stop at
 their first counterexample or at ``budget``; the table gives the median number of simulations
 to the first counterexample (a search that found nothing counts as more than the budget).
+
+A kill is counted per tier (:mod:`fovca_verify.triage`): *killed as simulated* (forward Euler
+at ``dt``, what the search sees) and *confirmed real* when the same encounter is violated in
+sampled data or in continuous time (:func:`~fovca_verify.triage.confirm`). A kill that is
+not confirmed is a time-step artefact of the search's model, not a detected fault.
 """
 
 from __future__ import annotations
@@ -15,6 +20,17 @@ import numpy as np
 from .mutants import MUTANTS, Mutant
 from .search.evaluate import Evaluator
 from .search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
+from .triage import confirm
+
+
+@dataclass(frozen=True)
+class Kill:
+    """One search's first counterexample: when, and in which tier it was confirmed real."""
+
+    first: int | None
+    """Simulations before the first counterexample (None: none within the budget)."""
+    real_in: str | None = None
+    """``"sampled_data"`` or ``"continuous"`` when confirmed real, else None."""
 
 
 @dataclass(frozen=True)
@@ -22,10 +38,23 @@ class MutantRow:
     mutant: str
     property_name: str
     method: str
-    kills: int
     runs: int
     budget: int
-    first: tuple[int | None, ...]
+    hunts: tuple[Kill, ...]
+
+    @property
+    def first(self) -> tuple[int | None, ...]:
+        return tuple(k.first for k in self.hunts)
+
+    @property
+    def kills(self) -> int:
+        """Searches that found a counterexample as simulated."""
+        return sum(k.first is not None for k in self.hunts)
+
+    @property
+    def confirmed(self) -> int:
+        """Of those, the counterexamples confirmed real in sampled data or continuous time."""
+        return sum(k.real_in is not None for k in self.hunts)
 
     @property
     def median(self) -> float | None:
@@ -40,19 +69,25 @@ class MutantRow:
             "property": self.property_name,
             "method": self.method,
             "kills": self.kills,
+            "confirmed_real": self.confirmed,
             "runs": self.runs,
             "budget": self.budget,
             "median_simulations_to_first": self.median,
             "first_counterexample_at": list(self.first),
+            "real_in": [k.real_in for k in self.hunts],
         }
 
 
-def hunt(m: Mutant, method: str, budget: int, seed: int) -> int | None:
-    """Simulations before the first counterexample to ``m`` (None: none within budget)."""
+def hunt(m: Mutant, method: str, budget: int, seed: int, confirm_kill: bool = True) -> Kill:
+    """The first counterexample to ``m`` within ``budget`` and, with ``confirm_kill``, the
+    tier in which it is real (:func:`~fovca_verify.triage.confirm`)."""
     evaluator = Evaluator(m.space(), m.law, m.breaks)
-    return run_falsifier(
-        method, evaluator, budget, seed, stop_at_first=True
-    ).first_counterexample_at
+    outcome = run_falsifier(method, evaluator, budget, seed, stop_at_first=True)
+    if outcome.first_counterexample_at is None or not confirm_kill:
+        return Kill(outcome.first_counterexample_at)
+    _, x, _ = outcome.counterexamples[0]
+    scenario = evaluator.space.decode(x[None]).scenario(0)
+    return Kill(outcome.first_counterexample_at, confirm(scenario, m.law, m.breaks))
 
 
 def mutant_table(
@@ -62,19 +97,15 @@ def mutant_table(
     for name in names or list(MUTANTS):
         m = MUTANTS[name]
         for method in methods:
-            first = tuple(hunt(m, method, budget, seed) for seed in range(runs))
-            rows.append(
-                MutantRow(
-                    name, m.breaks, method, sum(f is not None for f in first), runs, budget, first
-                )
-            )
+            hunts = tuple(hunt(m, method, budget, seed) for seed in range(runs))
+            rows.append(MutantRow(name, m.breaks, method, runs, budget, hunts))
     return rows
 
 
 def table_markdown(rows: list[MutantRow], default: str = DEFAULT_FALSIFIER) -> str:
     methods = list(dict.fromkeys(r.method for r in rows))
     by = {(r.mutant, r.method): r for r in rows}
-    head = ["mutant", "property", *[f"{m} (median sims, kills)" for m in methods]]
+    head = ["mutant", "property", *[f"{m} (median sims, kills, real)" for m in methods]]
     if "random" in methods and default in methods:
         head.append(f"random / {default}")
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -83,7 +114,7 @@ def table_markdown(rows: list[MutantRow], default: str = DEFAULT_FALSIFIER) -> s
         for method in methods:
             r = by[(mutant, method)]
             median = f"{r.median:.0f}" if r.median is not None else f"> {r.budget}"
-            cells.append(f"{median} ({r.kills}/{r.runs})")
+            cells.append(f"{median} ({r.kills}/{r.runs}, real {r.confirmed}/{r.runs})")
         if "random" in methods and default in methods:
             rand, best = by[(mutant, "random")].median, by[(mutant, default)].median
             if best is None:

@@ -342,6 +342,18 @@ def triage(
     return result
 
 
+def confirm(scenario: Scenario, controller: Controller, property_name: str) -> str | None:
+    """The first tier of :data:`REAL_TIERS` in which the finding is violated, or None.
+
+    Cheaper than :func:`triage` (it stops at the first confirmation): for counting kills.
+    """
+    if sampled_data_tier(scenario, controller, property_name)["status"] == "violated":
+        return "sampled_data"
+    if continuous_tier(scenario, controller, property_name)["status"] == "violated":
+        return "continuous"
+    return None
+
+
 def is_real(triage_record: dict[str, Any] | None) -> bool | None:
     """Whether a triage record shows the finding real (None: an old record without tiers)."""
     if not triage_record or "tiers" not in triage_record:

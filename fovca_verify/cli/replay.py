@@ -6,6 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..report import Counterexample, margin_json, replay
+from ..search.evaluate import finite
 from ..triage import fmt_margin
 from .common import InputError, print_json
 
@@ -28,6 +29,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
     margin = replay(cx, args.dt)
     same = args.dt is None or args.dt == cx.scenario.params.dt
+    # a numerical fault (NaN margin) is reproduced when the re-run goes non-finite too
+    reproduced = same and (margin.value == cx.margin or margin.kind == cx.kind == "numerical-fault")
     if args.plot:
         try:
             cx.plot(Path(args.plot))
@@ -37,15 +40,15 @@ def run(args: argparse.Namespace) -> int:
         print_json(
             {
                 **margin_json(margin),
-                "stored_margin": cx.margin,
-                "reproduced": same and margin.value == cx.margin,
+                "stored_margin": finite(cx.margin),
+                "reproduced": reproduced,
                 "dt": args.dt or cx.scenario.params.dt,
             }
         )
     else:
         print(
             f"{cx.property_name} margin {fmt_margin(margin.value)} (stored {fmt_margin(cx.margin)}"
-            f"{', reproduced exactly' if same and margin.value == cx.margin else ''})"
+            f"{', reproduced exactly' if reproduced else ''})"
         )
         if margin.time is not None and margin.applied:
             print(f"worst at t = {margin.time:.6g} s, {margin.where}")

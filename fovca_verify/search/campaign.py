@@ -2,7 +2,9 @@
 
 ``fuzz`` runs one falsifier over one space against one property and writes into ``out``:
 ``summary.json`` (``best_margin``, ``simulations``, ``first_counterexample_at``,
-``counterexamples``: file names, ...), ``summary.md``, and per finding a counterexample JSON
+``counterexamples``: file names, ``findings``: per file its ``kind`` — ``violation`` or
+``numerical-fault`` — and the triage tiers it is real in, ``numerical_faults``: simulations
+that went non-finite, ...), ``summary.md``, and per finding a counterexample JSON
 and PNG (see :mod:`fovca_verify.report`).
 
 The search runs on a :class:`~fovca_verify.search.runner.Pool` (serial, local processes or
@@ -28,7 +30,7 @@ from ..controller import Controller, PaperLaw
 from ..files import atomic_write_text
 from ..report import Counterexample
 from ..scenarios import Scenario
-from ..triage import fmt_margin, triage
+from ..triage import fmt_margin, is_real, triage
 from .checkpoint import CampaignDir
 from .evaluate import Evaluator, finite, scenario_margins
 from .falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
@@ -172,6 +174,7 @@ def _fuzz(
     search_seconds = time.perf_counter() - start
     chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
     files: list[str] = []
+    findings: list[dict[str, Any]] = []
     seen: list[np.ndarray] = []
     on_kernel = isinstance(config.controller, PaperLaw)
     for index, x, _ in chosen:
@@ -183,6 +186,7 @@ def _fuzz(
         name = f"cx-{config.property}-{config.method}-s{config.seed}-{len(files)}.json"
         cx.save(out / name)
         files.append(name)
+        findings.append(finding_record(name, cx))
     summary = {
         "property": config.property,
         "method": config.method,
@@ -198,7 +202,9 @@ def _fuzz(
         "best_x": outcome.best_x.tolist() if outcome.best_x is not None else None,
         "first_counterexample_at": outcome.first_counterexample_at,
         "counterexamples": files,
+        "findings": findings,
         "violations": outcome.violations,
+        "numerical_faults": outcome.numerical_faults,
         "search_seconds": search_seconds,
         "simulations_per_second": (
             (outcome.simulations - already) / search_seconds if search_seconds else None
@@ -215,6 +221,18 @@ def _fuzz(
     return summary
 
 
+def finding_record(name: str, cx: Counterexample) -> dict[str, Any]:
+    """A written finding as the summary lists it: its file, kind and the tiers it is real in."""
+    return {
+        "file": name,
+        "kind": cx.kind,
+        "margin": finite(cx.margin),
+        "real_in": (cx.triage or {}).get("real_in"),
+        "real": is_real(cx.triage),
+        "verdict": (cx.triage or {}).get("verdict", "not triaged"),
+    }
+
+
 def summary_markdown(summary: dict[str, Any], out: Path) -> str:
     found = summary["counterexamples"]
     lines = [
@@ -228,7 +246,8 @@ def summary_markdown(summary: dict[str, Any], out: Path) -> str:
         + (f", mutant `{summary['mutant']}`" if summary["mutant"] else ""),
         f"- hypotheses of the paper violated by the parameters: "
         f"{', '.join(summary['hypotheses_violated']) or 'none'}",
-        f"- first counterexample at simulation {summary['first_counterexample_at']}",
+        f"- first counterexample at simulation {summary['first_counterexample_at']}; "
+        f"{summary.get('numerical_faults', 0)} simulations went non-finite (numerical faults)",
         f"- {summary['simulations_per_second'] or 0:.0f} simulations/s",
         "",
     ]
@@ -238,7 +257,8 @@ def summary_markdown(summary: dict[str, Any], out: Path) -> str:
         lines += [
             f"## {name}",
             "",
-            f"margin {fmt_margin(cx.margin)} at t = {cx.worst_time or 0:.4g} s, aircraft "
+            f"{cx.kind}, margin {fmt_margin(cx.margin)} at t = {cx.worst_time or 0:.4g} s, "
+            "aircraft "
             f"{cx.worst_where}; "
             f"triage: {verdict}",
             "",

@@ -16,7 +16,7 @@ from fovca_verify.controller import PaperLaw
 from fovca_verify.loading import controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
 from fovca_verify.search.campaign import FuzzConfig, make_counterexample
-from fovca_verify.search.evaluate import BIG, Evaluator
+from fovca_verify.search.evaluate import Evaluator, ranked
 from fovca_verify.search.spaces import PairSpace
 
 
@@ -74,7 +74,7 @@ def test_property_holds(subject: dict[str, Any], prop: str) -> None:
     @given(st.lists(unit, min_size=evaluator.dim, max_size=evaluator.dim))
     def check(point: list[float]) -> None:
         margin = float(evaluator(np.array([point]))[0])
-        target(-min(margin, BIG), label="margin")
+        target(-float(ranked(np.array([margin]))[0]), label="margin")
         if evaluator.violated(margin):
             failures.append((np.array(point), margin))
             raise AssertionError(f"margin {margin}")
