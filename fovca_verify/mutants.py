@@ -25,8 +25,9 @@ class Mutant:
     space_options: dict[str, Any] = field(default_factory=dict)
     """Options of the ``pair`` space under which it is hunted (e.g. a smaller initial gap)."""
     killable: bool = True
-    """False for a fault that no search here makes break its property (an equivalent mutant
-    for that property); ``why`` says what was tried."""
+    """False for a *survivor*: a fault that no search here has made break its property.
+    Not a claim of equivalence (a test shows its commands differ from the law's); ``why``
+    says what was tried."""
     why: str = ""
 
     def params(self, base: Params = Params()) -> Params:
@@ -71,8 +72,10 @@ MUTANTS: dict[str, Mutant] = {
             "theta_t - theta_i left unwrapped: turns the long way",
             PaperLaw(wrap_heading_error=False),
             killable=False,
-            why="the wrap only steers navigation; at full weight the avoidance term alone "
-            "turns, so separation survives 20000 simulations of every falsifier",
+            why="a survivor, not an equivalent mutant: its yaw command differs wherever the "
+            "heading error passes +-pi, but the wrap only steers navigation and at full weight "
+            "the avoidance term alone turns, so no falsifier has broken separation in 20000 "
+            "simulations",
         ),
         Mutant(
             "coarse-dt",

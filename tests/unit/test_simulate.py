@@ -57,13 +57,15 @@ def test_contact_stops_the_run():
     assert trace.summary().min_gap < 0
 
 
-def test_nonfinite_commands_are_a_controller_fault_with_the_state():
+def test_nonfinite_commands_stop_the_run_as_a_numerical_fault_with_the_state():
     def nan_law(q, theta, dest, params):
         cmd = paper_law(q, theta, dest, params)
         return Commands(cmd.u * np.nan, cmd.l, cmd.v)
 
-    with pytest.raises(ControllerError, match=r"non-finite u=\[nan, nan\] at q=\[\["):
-        simulate(example("head-on"), nan_law)
+    trace = simulate(example("head-on"), nan_law)
+    assert trace.status == "nonfinite" and trace.steps_done == 0
+    assert "non-finite u=[nan, nan] at q=[[" in trace.fault
+    assert "nan_law" in trace.fault  # the adapter names the controller
 
 
 def test_controller_faults_are_reported_with_the_state():
