@@ -130,19 +130,14 @@ CATALOGUE = [
     (["fuzz", "--controller", "broken_controllers:nothing", "--out", "{out}"], "no attribute"),
     (["fuzz", "--controller", "math:pi", "--out", "{out}"], "not callable"),
     (["fuzz", "--controller", "nonsense", "--out", "{out}"], "--controller 'nonsense'"),
-    # a user controller that raises, returns the wrong shapes, or NaN/inf
+    # a user controller that raises or returns the wrong shapes (a NaN/inf command is a
+    # finding of kind numerical-fault instead: tests/unit/test_numerical_faults.py)
     (["fuzz", "--controller", "broken_controllers:raises", "--budget", "2", "--out", "{out}"],
      "sensor offline at q="),
     (["fuzz", "--controller", "broken_controllers:wrong_shape", "--budget", "2", "--out",
       "{out}"], "of shape (1,)"),
-    (["fuzz", "--controller", "broken_controllers:returns_nan", "--budget", "2", "--out",
-      "{out}"], "non-finite u=[nan, nan] at q=[["),
-    (["fuzz", "--controller", "broken_controllers:returns_inf", "--budget", "2", "--workers",
-      "2", "--method", "random", "--out", "{out}"], "non-finite v=[inf, inf] at q=[["),
     (["fuzz", "--controller", "broken_controllers:raises", "--budget", "2", "--method",
       "hypothesis", "--out", "{out}"], "sensor offline at q="),
-    (["simulate", "--example", "head-on", "--controller", "broken_controllers:returns_nan"],
-     "controller returned a non-finite u"),
     # an output directory that cannot be written
     (["fuzz", "--out", "/proc/fovca"], "--out '/proc/fovca'"),
     (["fuzz", "--out", "{sc-list.json}/sub"], "cannot be created"),
