@@ -29,6 +29,9 @@ class Mutant:
     Not a claim of equivalence (a test shows its commands differ from the law's); ``why``
     says what was tried."""
     why: str = ""
+    real: bool = True
+    """Whether its kills are confirmed real in sampled data or continuous time (measured by
+    ``fovca mutants``; False: the searches kill it only as simulated, a time-step artefact)."""
 
     def params(self, base: Params = Params()) -> Params:
         return base.replace(**self.param_changes) if self.param_changes else base
@@ -53,7 +56,10 @@ MUTANTS: dict[str, Mutant] = {
             breaks="turn-bound",
         ),
         Mutant(
-            "yaw-gain-tenth", "a tenth of eq. 15's yaw-avoidance gain", param_changes={"k_yaw": 0.2}
+            "yaw-gain-tenth",
+            "a tenth of eq. 15's yaw-avoidance gain",
+            param_changes={"k_yaw": 0.2},
+            real=False,
         ),
         Mutant(
             "no-saturation",
@@ -72,6 +78,7 @@ MUTANTS: dict[str, Mutant] = {
             "theta_t - theta_i left unwrapped: turns the long way",
             PaperLaw(wrap_heading_error=False),
             killable=False,
+            real=False,
             why="a survivor, not an equivalent mutant: its yaw command differs wherever the "
             "heading error passes +-pi, but the wrap only steers navigation and at full weight "
             "the avoidance term alone turns, so no falsifier has broken separation in 20000 "
@@ -82,6 +89,7 @@ MUTANTS: dict[str, Mutant] = {
             "a 1 s time step instead of 0.05 s, from gaps down to 0.5",
             param_changes={"dt": 1.0},
             space_options={"min_gap": 0.5, "steps": 100},
+            real=False,
         ),
     ]
 }

@@ -1,9 +1,18 @@
-"""Quality: the search really finds planted faults (and does not cry wolf on the paper's law)."""
+"""Quality: the search really finds planted faults (and does not cry wolf on the paper's law).
 
+A kill counts per tier: *as simulated* (what the search sees), and *confirmed real* in sampled
+data or continuous time (:func:`fovca_verify.triage.confirm`). A mutant whose kills are only
+time-step artefacts (``Mutant.real`` false) is held to that too, so neither count can drift.
+"""
+
+import numpy as np
 import pytest
 
 from fovca_verify import PaperLaw
+from fovca_verify.controller import heading_error
+from fovca_verify.kernel import kernel_commands
 from fovca_verify.mutants import MUTANTS
+from fovca_verify.params import Params
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from fovca_verify.search.spaces import PairSpace
@@ -18,19 +27,39 @@ KILLABLE = [name for name, m in MUTANTS.items() if m.killable]
 
 @pytest.mark.parametrize("name", KILLABLE)
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_default_falsifier_kills_each_killable_mutant(name, seed):
-    first = hunt(MUTANTS[name], DEFAULT_FALSIFIER, QUALITY_BUDGET, seed)
-    assert first is not None, f"{DEFAULT_FALSIFIER} missed {name} in {QUALITY_BUDGET} simulations"
+def test_default_falsifier_kills_each_killable_mutant_in_the_tiers_it_claims(name, seed):
+    kill = hunt(MUTANTS[name], DEFAULT_FALSIFIER, QUALITY_BUDGET, seed)
+    assert kill.first is not None, f"{DEFAULT_FALSIFIER} missed {name} in {QUALITY_BUDGET} sims"
+    if MUTANTS[name].real:
+        assert kill.real_in in ("sampled_data", "continuous"), f"{name}: not confirmed real"
+    else:
+        assert kill.real_in is None, f"{name}: now confirmed in {kill.real_in}; update Mutant"
 
 
 @pytest.mark.parametrize("name", ["printed-eq3", "no-saturation-blind", "yaw-gain-pi"])
 def test_hypothesis_falsifier_kills_mutants(name):
-    assert hunt(MUTANTS[name], "hypothesis", 2000, seed=0) is not None
+    kill = hunt(MUTANTS[name], "hypothesis", 2000, seed=0)
+    assert kill.first is not None and kill.real_in is not None
 
 
 @pytest.mark.parametrize("method", ["de", "random"])
 def test_other_falsifiers_kill_an_easy_mutant(method):
-    assert hunt(MUTANTS["printed-eq3"], method, 3000, seed=0) is not None
+    kill = hunt(MUTANTS["printed-eq3"], method, 3000, seed=0)
+    assert kill.first is not None and kill.real_in is not None
+
+
+def test_the_surviving_mutant_is_not_equivalent():
+    """``no-heading-wrap`` survives the searches, but it is not an equivalent mutant: where the
+    raw heading error passes -pi its yaw command turns the long way."""
+    m = MUTANTS["no-heading-wrap"]
+    assert not m.killable and "not an equivalent mutant" in m.why
+    q = np.array([[0.0, 0.0, 0.0], [200.0, 0.0, 0.0]])  # 200 apart: nothing sensed
+    theta = np.array([3.0, 0.0])
+    dest = np.array([[-100.0, -1.0, 0.0], [300.0, 0.0, 0.0]])  # target heading about -pi
+    assert abs(heading_error(-(q - dest), theta, wrap=False)[0]) > np.pi
+    paper = kernel_commands(q, theta, dest, Params(), PaperLaw())
+    mutant = kernel_commands(q, theta, dest, Params(), m.law)
+    assert paper.u[0] > 0 > mutant.u[0]  # the short way left, the long way right
 
 
 def test_no_false_alarm_on_the_paper_law():
