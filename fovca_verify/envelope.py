@@ -177,7 +177,7 @@ class EnvelopeResult:
 
     @property
     def violated(self) -> np.ndarray:
-        return np.asarray(self.margins < -self.tolerance)
+        return np.asarray(~(self.margins >= -self.tolerance))  # NaN (non-finite run): violated
 
     @property
     def crosses_zero(self) -> bool:
@@ -199,7 +199,7 @@ class EnvelopeResult:
                 if (a < 0) != (b < 0):
                     t = a / (a - b) if a != b else 0.5
                     crossings.append(float(self.xs[k] + t * (self.xs[k + 1] - self.xs[k])))
-            bad = self.xs[m < -self.tolerance]
+            bad = self.xs[~(m >= -self.tolerance)]
             rows.append(
                 {
                     "y": None if self.y is None else float(y),

@@ -227,7 +227,7 @@ class CampaignDir(DirLock):
     # -- the findings -----------------------------------------------------------------------
     def write_findings(self, result: TaskResult) -> None:
         """Write the violating simulations of one task's result, if any, atomically."""
-        bad = np.flatnonzero(result.margins < -self.tolerance)
+        bad = np.flatnonzero(~(result.margins >= -self.tolerance))  # NaN: a numerical fault
         if not len(bad):
             return
         folder = self.path / FINDINGS

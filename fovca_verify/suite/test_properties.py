@@ -53,8 +53,13 @@ def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) ->
     subject["out"].mkdir(parents=True, exist_ok=True)
     path = cx.save(subject["out"] / f"suite-{prop}.json")
     verdict = (cx.triage or {}).get("verdict", "")
+    what = (
+        "a numerical fault (the run went non-finite)"
+        if cx.kind == "numerical-fault"
+        else (f"margin {margin:+.6g}")
+    )
     return (
-        f"{prop} violated by {subject['spec']}: margin {margin:+.6g} "
+        f"{prop} violated by {subject['spec']}: {what} "
         f"(shrunk state in {path}; triage: {verdict}); replay: fovca replay {path}"
     )
 

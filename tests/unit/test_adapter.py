@@ -180,3 +180,10 @@ def test_the_pytest_suite_reports_a_counterexample_of_a_tuple_controller(tmp_pat
 def test_the_pytest_suite_passes_the_paper_law_as_a_tuple(tmp_path):
     run = _suite("user_laws:tuple_law", tmp_path)
     assert run.returncode == 0, run.stdout
+
+
+def test_the_pytest_suite_reports_a_numerical_fault_of_a_controller_going_nan(tmp_path):
+    run = _suite("user_laws:nan_when_close", tmp_path)
+    assert run.returncode == 1, run.stdout
+    assert "violated by user_laws:nan_when_close: a numerical fault" in run.stdout
+    assert "triage: numerical fault: the run went non-finite" in run.stdout
