@@ -30,8 +30,9 @@ class Mutant:
     says what was tried."""
     why: str = ""
     real: bool = True
-    """Whether its kills are confirmed real in sampled data or continuous time (measured by
-    ``fovca mutants``; False: the searches kill it only as simulated, a time-step artefact)."""
+    """Whether the default falsifier's kills are confirmed real in sampled data or continuous
+    time (measured by ``fovca mutants``). False: its kills are time-step artefacts of forward
+    Euler; other falsifiers may still find a rare, grazing sampled-data collision."""
 
     def params(self, base: Params = Params()) -> Params:
         return base.replace(**self.param_changes) if self.param_changes else base
