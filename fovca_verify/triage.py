@@ -262,6 +262,7 @@ def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> 
         "status": "violated" if hit else _status(m, True),
         "margin": finite(m.value),
         "method": f"commands held for dt, eq. (1) solved exactly, sampled at dt/{SUBSTEPS}",
+        "closest_approach": "along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
         "horizon_covered": trace.steps_done * trace.params.dt,
     }
     if trace.fault:
