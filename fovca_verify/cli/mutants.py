@@ -10,7 +10,10 @@ from ..selftest import mutant_table, table_markdown
 from .common import MAX_BUDGET, InputError, count, print_json
 
 NAME = "mutants"
-HELP = "self-test: median simulations to kill each planted fault, per falsifier"
+HELP = (
+    "self-test: median simulations to kill each planted fault, per falsifier; kills as "
+    "simulated and confirmed real (sampled data or continuous time)"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
