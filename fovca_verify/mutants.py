@@ -25,9 +25,14 @@ class Mutant:
     space_options: dict[str, Any] = field(default_factory=dict)
     """Options of the ``pair`` space under which it is hunted (e.g. a smaller initial gap)."""
     killable: bool = True
-    """False for a fault that no search here makes break its property (an equivalent mutant
-    for that property); ``why`` says what was tried."""
+    """False for a *survivor*: a fault that no search here has made break its property.
+    Not a claim of equivalence (a test shows its commands differ from the law's); ``why``
+    says what was tried."""
     why: str = ""
+    real: bool = True
+    """Whether the default falsifier's kills are confirmed real in sampled data or continuous
+    time (measured by ``fovca mutants``). False: its kills are time-step artefacts of forward
+    Euler; other falsifiers may still find a rare, grazing sampled-data collision."""
 
     def params(self, base: Params = Params()) -> Params:
         return base.replace(**self.param_changes) if self.param_changes else base
@@ -52,7 +57,10 @@ MUTANTS: dict[str, Mutant] = {
             breaks="turn-bound",
         ),
         Mutant(
-            "yaw-gain-tenth", "a tenth of eq. 15's yaw-avoidance gain", param_changes={"k_yaw": 0.2}
+            "yaw-gain-tenth",
+            "a tenth of eq. 15's yaw-avoidance gain",
+            param_changes={"k_yaw": 0.2},
+            real=False,
         ),
         Mutant(
             "no-saturation",
@@ -71,14 +79,18 @@ MUTANTS: dict[str, Mutant] = {
             "theta_t - theta_i left unwrapped: turns the long way",
             PaperLaw(wrap_heading_error=False),
             killable=False,
-            why="the wrap only steers navigation; at full weight the avoidance term alone "
-            "turns, so separation survives 20000 simulations of every falsifier",
+            real=False,
+            why="a survivor, not an equivalent mutant: its yaw command differs wherever the "
+            "heading error passes +-pi, but the wrap only steers navigation and at full weight "
+            "the avoidance term alone turns, so no falsifier has broken separation in 20000 "
+            "simulations",
         ),
         Mutant(
             "coarse-dt",
             "a 1 s time step instead of 0.05 s, from gaps down to 0.5",
             param_changes={"dt": 1.0},
             space_options={"min_gap": 0.5, "steps": 100},
+            real=False,
         ),
     ]
 }

@@ -69,7 +69,7 @@ class ReplayCheck:
         return {
             **margin_json(self.margin),
             "file": self.file,
-            "stored_margin": self.stored_margin,
+            "stored_margin": finite(self.stored_margin),
             "dt": self.dt,
             "verdict": self.verdict,
             "difference": finite(self.difference),

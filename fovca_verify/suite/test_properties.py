@@ -16,7 +16,7 @@ from fovca_verify.controller import PaperLaw
 from fovca_verify.loading import controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
 from fovca_verify.search.campaign import FuzzConfig, make_counterexample
-from fovca_verify.search.evaluate import BIG, Evaluator
+from fovca_verify.search.evaluate import Evaluator, ranked
 from fovca_verify.search.spaces import PairSpace
 
 
@@ -53,8 +53,13 @@ def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) ->
     subject["out"].mkdir(parents=True, exist_ok=True)
     path = cx.save(subject["out"] / f"suite-{prop}.json", controller=controller)
     verdict = (cx.triage or {}).get("verdict", "")
+    what = (
+        "a numerical fault (the run went non-finite)"
+        if cx.kind == "numerical-fault"
+        else (f"margin {margin:+.6g}")
+    )
     return (
-        f"{prop} violated by {subject['spec']}: margin {margin:+.6g} "
+        f"{prop} violated by {subject['spec']}: {what} "
         f"(shrunk state in {path}; triage: {verdict}); replay: fovca replay {path}"
     )
 
@@ -74,7 +79,7 @@ def test_property_holds(subject: dict[str, Any], prop: str) -> None:
     @given(st.lists(unit, min_size=evaluator.dim, max_size=evaluator.dim))
     def check(point: list[float]) -> None:
         margin = float(evaluator(np.array([point]))[0])
-        target(-min(margin, BIG), label="margin")
+        target(-float(ranked(np.array([margin]))[0]), label="margin")
         if evaluator.violated(margin):
             failures.append((np.array(point), margin))
             raise AssertionError(f"margin {margin}")
