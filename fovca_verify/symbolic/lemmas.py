@@ -12,7 +12,16 @@ from ..geometry import angle_between, barrier, in_field_of_view
 from ..params import HALF_PI, Params
 from . import symbols as sym
 from .obligation import Evidence, Obligation, Status
-from .tools import ProofError, SignFact, open_interval_of, require_identity, require_sign
+from .tools import (
+    SignFact,
+    cross_check,
+    exact,
+    exact_sign,
+    open_interval_of,
+    require_identity,
+    require_sign,
+    sympy_step,
+)
 
 # -- L-beta ------------------------------------------------------------------------------------
 
@@ -51,28 +60,43 @@ def check_beta() -> Evidence:
     x = sym.x
     f = f_ramp(x)
     df = sp.diff(f, x)
-    steps = [
-        require_identity(f.subs(x, 0), 0, "f(0) = 0 = beta(0-): continuous at 0"),
-        require_identity(f.subs(x, 1), 1, "f(1) = 1 = beta(1+): continuous at 1"),
-        require_identity(df.subs(x, 0), 0, "f'(0) = 0: C^1 at 0"),
-        require_identity(df.subs(x, 1), 0, "f'(1) = 0: C^1 at 1"),
-        require_identity(df, 6 * x * (1 - x), "f' factors"),
-        require_sign(SignFact(sp.Lambda(x, 6 * x * (1 - x)), sp.Interval.open(0, 1))),
-        require_identity(f, x**2 * (3 - 2 * x), "f factors"),
-        require_sign(SignFact(sp.Lambda(x, 3 - 2 * x), sp.Interval(0, 1))),
-        require_identity(1 - f, (1 - x) ** 2 * (1 + 2 * x), "1 - f factors"),
-        require_sign(SignFact(sp.Lambda(x, 1 + 2 * x), sp.Interval(0, 1))),
-    ]
     second = sp.diff(f, x, 2).subs(x, 0)
     drift = _barrier_matches_code()
-    if drift > 1e-12:
-        raise ProofError(f"geometry.barrier differs from eqs. 9-10 by {drift}")
+    steps = (
+        sympy_step(
+            "continuity",
+            lambda: require_identity(f.subs(x, 0), 0, "f(0) = 0 = beta(0-)"),
+            lambda: require_identity(f.subs(x, 1), 1, "f(1) = 1 = beta(1+)"),
+        ),
+        sympy_step(
+            "c1",
+            lambda: require_identity(df.subs(x, 0), 0, "f'(0) = 0"),
+            lambda: require_identity(df.subs(x, 1), 0, "f'(1) = 0"),
+        ),
+        sympy_step(
+            "monotone",
+            lambda: require_identity(df, 6 * x * (1 - x), "f' factors"),
+            lambda: require_sign(SignFact(sp.Lambda(x, 6 * x * (1 - x)), sp.Interval.open(0, 1))),
+        ),
+        sympy_step(
+            "range",
+            lambda: require_identity(f, x**2 * (3 - 2 * x), "f factors"),
+            lambda: require_sign(SignFact(sp.Lambda(x, 3 - 2 * x), sp.Interval(0, 1))),
+            lambda: require_identity(1 - f, (1 - x) ** 2 * (1 + 2 * x), "1 - f factors"),
+            lambda: require_sign(SignFact(sp.Lambda(x, 1 + 2 * x), sp.Interval(0, 1))),
+        ),
+        cross_check(
+            "code", f"geometry.barrier = eqs. 9-10 on 405 points (max diff {drift:.1e})",
+            drift <= 1e-12, {"code_max_diff": drift},
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         f"f(0)=0, f(1)=1, f'(0)=f'(1)=0, f'=6a(1-a)>0 on (0,1), f=a^2(3-2a), "
         f"1-f=(1-a)^2(1+2a): continuous, C^1, increasing, in [0,1]; not C^2 "
         f"(f''(0)={second}); code matches (max diff {drift:.1e})",
-        {"steps": steps, "second_derivative_at_0": int(second), "code_max_diff": drift},
+        {"second_derivative_at_0": int(second), "code_max_diff": drift},
+        steps,
     )
 
 
@@ -107,42 +131,56 @@ def _cone_matches_code(params: Params, samples: int = 2000) -> int:
 def check_cone() -> Evidence:
     """Prove the aperture of the blind cone ``pi - 2 (alpha_s - pi/2)`` (Prop. 1)."""
     y = sp.Symbol("y", real=True)
-    steps = [
-        require_identity(
-            sp.diff(sp.acos(-y) + sp.acos(y), y), 0, "d/dy (acos(-y) + acos(y)) = 0 on (-1, 1)"
-        ),
-        require_identity(
-            (sp.acos(-y) + sp.acos(y)).subs(y, 0), sp.pi, "so angle(h, -n) = pi - angle(h, n)"
-        ),
-        require_identity(
-            2 * (sp.pi - sym.alpha_s), sp.pi - 2 * (sym.alpha_s - sp.pi / 2), "aperture"
-        ),
-    ]
-    # Aperture in (0, pi) exactly when pi/2 < alpha_s < pi.
     aperture = sp.Lambda(sym.x, sp.pi - 2 * (sym.x - sp.pi / 2))
-    steps.append(require_sign(SignFact(aperture, sp.Interval.open(sp.pi / 2, sp.pi))))
     mismatches = _cone_matches_code(Params())
-    if mismatches:
-        raise ProofError(f"in_field_of_view disagrees with the cone on {mismatches} samples")
+    steps = (
+        sympy_step(
+            "bearing",
+            lambda: require_identity(
+                sp.diff(sp.acos(-y) + sp.acos(y), y), 0, "d/dy (acos(-y) + acos(y)) = 0 on (-1, 1)"
+            ),
+            lambda: require_identity(
+                (sp.acos(-y) + sp.acos(y)).subs(y, 0), sp.pi, "so angle(h, -n) = pi - angle(h, n)"
+            ),
+        ),
+        sympy_step(
+            "aperture",
+            lambda: require_identity(
+                2 * (sp.pi - sym.alpha_s), sp.pi - 2 * (sym.alpha_s - sp.pi / 2), "aperture"
+            ),
+            # Aperture in (0, pi) exactly when pi/2 < alpha_s < pi.
+            lambda: require_sign(SignFact(aperture, sp.Interval.open(sp.pi / 2, sp.pi))),
+        ),
+        cross_check(
+            "code", f"geometry.in_field_of_view agrees with the cone on 2000 samples "
+            f"({mismatches} mismatches)", mismatches == 0, {"code_mismatches": mismatches},
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "lambda_ij = pi - angle(h_i, n): blind iff angle(h_i, n) < pi - alpha_s; aperture "
         "2(pi - alpha_s) = pi - 2(alpha_s - pi/2), in (0, pi) for alpha_s in (pi/2, pi); "
         "in_field_of_view agrees on 2000 samples",
-        {"steps": steps, "code_mismatches": mismatches},
+        {"code_mismatches": mismatches},
+        steps,
     )
 
 
 def cone_instance(params: Params) -> Evidence:
-    aperture = math.pi - 2 * (params.alpha_s - HALF_PI)
-    ok = 0 < aperture < math.pi
+    """The aperture at ``params``, decided exactly by sympy; the code cross-checked."""
+    aperture = sp.pi - 2 * (exact(params.alpha_s) - sp.pi / 2)
+    signs = (exact_sign(aperture), exact_sign(sp.pi - aperture))
+    ok = signs == (1, 1)
     mismatches = _cone_matches_code(params)
+    status = Status.PROVED if ok else (Status.INCONCLUSIVE if None in signs else Status.REFUTED)
     return Evidence(
-        Status.CERTIFIED if ok and not mismatches else Status.REFUTED,
-        f"aperture {math.degrees(aperture):.4g} deg "
+        status,
+        f"aperture {math.degrees(float(aperture)):.4g} deg "
         + ("(a cone behind the aircraft)" if ok else "(not a cone of blind directions behind)"),
-        {"aperture": aperture, "code_mismatches": mismatches},
-    )
+        {"aperture": float(aperture), "code_mismatches": mismatches},
+        (cross_check("code-at-values", f"{mismatches} mismatches on 2000 samples",
+                     mismatches == 0),),
+    )  # fmt: skip
 
 
 # -- L-lsat ------------------------------------------------------------------------------------
@@ -175,27 +213,40 @@ def check_lsat() -> Evidence:
     """
     a, rho = sym.a, sym.rho_pos
     x = sym.x
-    steps = [
-        f"a - rho in {open_interval_of(a - rho, LSAT_VERTICES)}",
-        require_sign(SignFact(sp.Lambda(x, sp.sin(x)), open_interval_of(a - rho, LSAT_VERTICES))),
-        require_identity(
-            sp.sin(a) - sp.sin(a - rho), 2 * sp.cos(a - rho / 2) * sp.sin(rho / 2), "difference"
-        ),
-        f"a - rho/2 in {open_interval_of(a - rho / 2, LSAT_VERTICES)}",
-        require_sign(
-            SignFact(sp.Lambda(x, sp.cos(x)), open_interval_of(a - rho / 2, LSAT_VERTICES))
-        ),
-        require_sign(SignFact(sp.Lambda(x, sp.sin(x)), open_interval_of(rho / 2, LSAT_VERTICES))),
-    ]
     drift = _lsat_matches_code()
-    if drift > 1e-12:
-        raise ProofError(f"Params.l_sat differs from eq. 12 by {drift}")
+    steps = (
+        sympy_step(
+            "positive",
+            lambda: f"a - rho in {open_interval_of(a - rho, LSAT_VERTICES)}",
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.sin(x)), open_interval_of(a - rho, LSAT_VERTICES))
+            ),
+        ),
+        sympy_step(
+            "below-sin-a",
+            lambda: require_identity(
+                sp.sin(a) - sp.sin(a - rho), 2 * sp.cos(a - rho / 2) * sp.sin(rho / 2),
+                "difference",
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.cos(x)), open_interval_of(a - rho / 2, LSAT_VERTICES))
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.sin(x)), open_interval_of(rho / 2, LSAT_VERTICES))
+            ),
+        ),
+        cross_check(
+            "code", f"Params.l_sat = eq. 12 on 300 random (alpha_s, rho, v) (max diff "
+            f"{drift:.1e})", drift <= 1e-12, {"code_max_diff": drift},
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "sin(a-rho) > 0 on a-rho in (0,pi/2); sin a - sin(a-rho) = 2cos(a-rho/2)sin(rho/2) > 0 "
         f"(a = alpha_s - pi/2, alpha_s = pi by continuity); Params.l_sat matches "
         f"(max diff {drift:.1e})",
-        {"steps": steps, "code_max_diff": drift},
+        {"code_max_diff": drift},
+        steps,
     )
 
 
@@ -213,21 +264,24 @@ def _lsat_matches_code(samples: int = 300) -> float:
 
 
 def lsat_instance(params: Params) -> Evidence:
-    """Eq. (12) at one parameter set, with the model's ``l_sat`` (``Params.l_sat``)."""
-    from .prop1 import sine_ball
-
+    """Eq. (12) at one parameter set, decided exactly by sympy; the model's ``l_sat`` too."""
+    a, rho = exact(params.alpha_s) - sp.pi / 2, exact(params.rho)
+    lower = exact_sign(sp.sin(a - rho))
+    upper = exact_sign(sp.sin(a) - sp.sin(a - rho))
     ratio = params.l_sat(1.0)
-    upper = math.sin(params.alpha_s - HALF_PI)
-    a_rho = sine_ball(params.alpha_s - HALF_PI - params.rho)
-    lower_ok = ratio > 0 and a_rho > 0
-    upper_ok = bool(sine_ball(params.alpha_s - HALF_PI) - a_rho > 0)
+    lower_ok, upper_ok = lower == 1, upper == 1
     holds = lower_ok and upper_ok
+    undecided = None in (lower, upper)
+    status = Status.PROVED if holds else (Status.INCONCLUSIVE if undecided else Status.REFUTED)
     return Evidence(
-        Status.CERTIFIED if holds else Status.REFUTED,
-        f"l_sat/v = {ratio:.6g} vs sin(alpha_s - pi/2) = {upper:.6g}: "
+        status,
+        f"l_sat/v = {float(sp.sin(a - rho)):.6g} vs sin(alpha_s - pi/2) = {float(sp.sin(a)):.6g}: "
         + ("0 < l_sat < v sin(alpha_s - pi/2)" if holds else "eq. 12 fails"),
-        {"l_sat_over_v": ratio, "sin_a": upper, "lower_holds": lower_ok, "upper_holds": upper_ok},
-    )
+        {"l_sat_over_v": ratio, "sin_a": float(sp.sin(a)), "lower_holds": lower_ok,
+         "upper_holds": upper_ok},
+        (cross_check("code-at-values", f"Params.l_sat(1) = {ratio:.6g}",
+                     abs(ratio - max(float(sp.sin(a - rho)), 0.0)) <= 1e-12),),
+    )  # fmt: skip
 
 
 OBLIGATIONS = (

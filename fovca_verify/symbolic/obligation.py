@@ -39,13 +39,57 @@ class Status(enum.StrEnum):
     """The method ran out of budget or precision; the bounds it reached are attached."""
 
 
+STRENGTH: dict[Status, int] = {
+    Status.PROVED: 4,
+    Status.CERTIFIED: 3,
+    Status.CHECKED: 2,
+    Status.INFORMAL: 1,
+    Status.INCONCLUSIVE: 0,
+}
+"""The order of evidence: proved > certified > checked > informal > inconclusive.
+
+``refuted``, ``erratum`` and ``hypothesis-violated`` are not ranks but verdicts about the
+statement itself; :func:`weakest_link` handles them explicitly.
+"""
+
+
+@dataclass(frozen=True)
+class Step:
+    """One sub-obligation of a statement's evidence, shown as ``<id>/<name>``.
+
+    A step that is prose is :attr:`Status.INFORMAL`; numeric evidence is
+    :attr:`Status.CHECKED`; a sympy step that went through is :attr:`Status.PROVED`, one that
+    did not is :attr:`Status.INCONCLUSIVE`. ``rests=False`` marks a cross-check (say, of the
+    package's code against the formula): shown, not part of the argument, so it cannot lift
+    the statement, but when it fails the statement drops (see :func:`weakest_link`).
+    """
+
+    name: str
+    status: Status
+    text: str
+    details: dict[str, Any] = field(default_factory=dict)
+    rests: bool = True
+
+    def link(self) -> Status | None:
+        """The status this step lends the statement it belongs to (None: lends nothing)."""
+        if self.rests or self.status in (Status.REFUTED, Status.INCONCLUSIVE):
+            return self.status
+        return None
+
+
 @dataclass(frozen=True)
 class Evidence:
-    """A status with a one-line summary and machine-readable details (JSON-ready)."""
+    """A check's own verdict, a one-line summary, details (JSON-ready) and its sub-steps.
+
+    ``status`` is the verdict of the check itself, given that every step holds; the status a
+    statement gets is computed from it and from ``steps`` and ``rests_on`` by
+    :func:`weakest_link`, never taken from ``status`` alone.
+    """
 
     status: Status
     summary: str
     details: dict[str, Any] = field(default_factory=dict)
+    steps: tuple[Step, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -54,8 +98,11 @@ class Obligation:
 
     ``check`` proves the statement in general (symbolic parameters, or the Sec. VI values for
     the certified statements). ``instance``, when given, checks the statement directly for one
-    parameter set. ``direct=True`` marks a statement of a proposition: with ``--param`` its
-    status is whatever ``instance`` finds (certified or refuted), whatever the hypotheses.
+    parameter set, and with ``--param`` its verdict replaces the general one (the general
+    steps and ``rests_on`` still count). ``direct=True`` marks a statement of a proposition:
+    with ``--param`` its status is whatever ``instance`` finds, whatever the hypotheses.
+    ``rests_on`` names the obligations (``"L-lsat"``) or steps (``"P2-eq21/corrected"``) the
+    argument uses; their computed statuses enter the weakest link.
     """
 
     id: str
@@ -66,11 +113,52 @@ class Obligation:
     check: Callable[[], Evidence]
     instance: Callable[[Params], Evidence] | None = None
     direct: bool = False
+    rests_on: tuple[str, ...] = ()
+
+
+def weakest_link(own: Status, links: Iterable[Status]) -> Status:
+    """The status of a statement from its own verdict and the statuses it rests on.
+
+    Parameters
+    ----------
+    own
+        The verdict of the statement's own check.
+    links
+        The statuses of its steps and of the statements it rests on (an erratum enters as
+        the status of its corrected form, see :attr:`LedgerEntry.support`).
+
+    Returns
+    -------
+    Status
+        In this order of precedence: ``refuted`` if ``own`` is (a re-checked witness stands
+        whatever the argument); ``hypothesis-violated`` if ``own`` or any link is (the
+        argument needs that hypothesis too); ``inconclusive`` if a link is refuted or
+        inconclusive (the argument is broken: the statement is not established; an
+        ``erratum`` link not resolved to its corrected form counts as broken too);
+        ``erratum`` if ``own`` is and every link is at least ``checked`` (else the weakest
+        link); otherwise the weakest of ``own`` and the links in :data:`STRENGTH` order.
+    """
+    links = list(links)
+    if own is Status.REFUTED:
+        return own
+    if own is Status.HYPOTHESIS_VIOLATED or Status.HYPOTHESIS_VIOLATED in links:
+        return Status.HYPOTHESIS_VIOLATED
+    if any(s in (Status.REFUTED, Status.INCONCLUSIVE, Status.ERRATUM) for s in links):
+        return Status.INCONCLUSIVE
+    weakest = min(links, key=STRENGTH.__getitem__, default=Status.PROVED)
+    if own is Status.ERRATUM:
+        return own if STRENGTH[weakest] >= STRENGTH[Status.CHECKED] else weakest
+    return min(own, weakest, key=STRENGTH.__getitem__)
 
 
 @dataclass(frozen=True)
 class LedgerEntry:
-    """The outcome of one obligation, as printed by ``fovca prove``."""
+    """The outcome of one obligation, as printed by ``fovca prove``.
+
+    ``status`` is computed (:func:`weakest_link`); ``own_status`` is the check's own verdict;
+    ``rests_on`` maps each id the obligation rests on to the status it lent; ``steps`` are the
+    sub-obligations ``<id>/<name>``.
+    """
 
     id: str
     equations: str
@@ -81,6 +169,25 @@ class LedgerEntry:
     violated: tuple[str, ...]
     statement: str
     details: dict[str, Any]
+    own_status: Status | None = None
+    steps: tuple[Step, ...] = ()
+    rests_on: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def support(self) -> Status:
+        """The status this entry lends what rests on it (an erratum: its corrected form)."""
+        if self.status is not Status.ERRATUM:
+            return self.status
+        lent = [s.link() for s in self.steps] + [Status(v) for v in self.rests_on.values()]
+        return weakest_link(Status.PROVED, [s for s in lent if s is not None])
+
+    def step(self, name: str) -> Step:
+        """The sub-obligation ``name`` (KeyError names the known steps)."""
+        for s in self.steps:
+            if s.name == name:
+                return s
+        known = ", ".join(s.name for s in self.steps)
+        raise KeyError(f"{self.id} has no step {name!r}; known: {known}")
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -88,10 +195,17 @@ class LedgerEntry:
             "equations": self.equations,
             "title": self.title,
             "status": str(self.status),
+            "own_status": str(self.own_status or self.status),
             "evidence": self.evidence,
             "hypotheses": list(self.hypotheses),
             "hypotheses_violated": list(self.violated),
             "statement": self.statement,
+            "rests_on": dict(self.rests_on),
+            "steps": [
+                {"id": f"{self.id}/{s.name}", "status": str(s.status), "text": s.text,
+                 "rests": s.rests, "details": _json_ready(s.details)}
+                for s in self.steps
+            ],  # fmt: skip
             "details": _json_ready(self.details),
         }
 
@@ -113,16 +227,44 @@ def _json_ready(value: Any) -> Any:
     return number if math.isfinite(number) else str(number)
 
 
-def evaluate(ob: Obligation, params: Params | None = None) -> LedgerEntry:
-    """Run one obligation, in general (``params=None``) or for one parameter set."""
+Resolver = Callable[[str], Status]
+"""Maps an id the obligation rests on (``"X"`` or ``"X/step"``) to the status it lends."""
+
+
+def evaluate(
+    ob: Obligation, params: Params | None = None, resolve: Resolver | None = None
+) -> LedgerEntry:
+    """Run one obligation, in general (``params=None``) or for one parameter set.
+
+    Parameters
+    ----------
+    ob
+        The obligation.
+    params
+        ``None`` for the general statement; otherwise its hypotheses are checked for these
+        values and, when they hold, ``ob.instance`` (if any) gives the verdict.
+    resolve
+        Status of each id in ``ob.rests_on``; by default the package's obligations are
+        evaluated with the same ``params`` (see :func:`run_ledger`).
+
+    Returns
+    -------
+    LedgerEntry
+        With the status computed by :func:`weakest_link`.
+    """
+    if resolve is None:
+        from . import OBLIGATIONS
+
+        resolve = _Resolver(OBLIGATIONS, params).status
+    general = ob.check()
     violated: tuple[str, ...] = ()
-    if params is None:
-        evidence = ob.check()
-    else:
+    evidence, steps = general, general.steps
+    if params is not None:
         broken = {h.name: str(h) for h in params.hypotheses_violated()}
         violated = tuple(h for h in ob.hypotheses if h in broken)
         if ob.direct and ob.instance is not None:
             evidence = ob.instance(params)
+            steps = evidence.steps
         elif violated:
             at_values = ob.instance(params) if ob.instance is not None else None
             summary = "breaks " + "; ".join(broken[h] for h in violated)
@@ -131,42 +273,99 @@ def evaluate(ob: Obligation, params: Params | None = None) -> LedgerEntry:
                 summary += f" | at these values: {at_values.summary}"
                 details["at_values"] = {"status": str(at_values.status), **at_values.details}
             evidence = Evidence(Status.HYPOTHESIS_VIOLATED, summary, details)
-        else:
-            general = ob.check()
-            evidence = general
-            if ob.instance is not None:
-                at_values = ob.instance(params)
-                if at_values.summary == general.summary:
-                    return _entry(ob, general, violated)
-                evidence = Evidence(
-                    general.status,
-                    f"{general.summary} | at these values: {at_values.summary}",
-                    {**general.details, "at_values": at_values.details},
-                )
-    return _entry(ob, evidence, violated)
-
-
-def _entry(ob: Obligation, evidence: Evidence, violated: tuple[str, ...]) -> LedgerEntry:
+        elif ob.instance is not None:
+            at_values = ob.instance(params)
+            steps = general.steps + at_values.steps
+            summary = general.summary
+            if at_values.summary != general.summary:
+                summary = f"{general.summary} | at these values: {at_values.summary}"
+            evidence = Evidence(
+                at_values.status, summary, {**general.details, "at_values": at_values.details}
+            )
+    lent = {identifier: resolve(identifier) for identifier in ob.rests_on}
+    links = [s.link() for s in steps] + list(lent.values())
+    status = weakest_link(evidence.status, [s for s in links if s is not None])
     return LedgerEntry(
         id=ob.id,
         equations=ob.equations,
         title=ob.title,
-        status=evidence.status,
-        evidence=evidence.summary,
+        status=status,
+        evidence=evidence.summary + _weakened(evidence.status, status, steps, lent),
         hypotheses=ob.hypotheses,
         violated=violated,
         statement=str(ob.statement()),
         details=evidence.details,
+        own_status=evidence.status,
+        steps=steps,
+        rests_on={k: str(v) for k, v in lent.items()},
     )
+
+
+def _weakened(
+    own: Status, status: Status, steps: Sequence[Step], lent: dict[str, Status]
+) -> str:
+    """`` [<status>: rests on ...]`` when the links, not the check, set the status."""
+    if status is own:
+        return ""
+    def weak(link: Status | None) -> bool:
+        return link is not None and (link is status or link not in STRENGTH)
+
+    culprits = [f"{s.name} {s.status}" for s in steps if weak(s.link())] + [
+        f"{k} {v}" for k, v in lent.items() if weak(v)
+    ]
+    return f" [{status}: rests on {', '.join(culprits) or 'a weaker link'}]"
+
+
+class _Resolver:
+    """Evaluates the obligations an obligation rests on, each once, with the same params."""
+
+    def __init__(self, obligations: Iterable[Obligation], params: Params | None) -> None:
+        self.by_id = {ob.id: ob for ob in obligations}
+        self.params = params
+        self.done: dict[str, LedgerEntry] = {}
+        self.running: list[str] = []
+
+    def entry(self, identifier: str) -> LedgerEntry:
+        if identifier not in self.done:
+            if identifier in self.running:
+                raise ValueError(f"obligations rest on each other: {' -> '.join(self.running)}")
+            if identifier not in self.by_id:
+                raise KeyError(f"rests on unknown obligation {identifier!r}")
+            self.running.append(identifier)
+            try:
+                self.done[identifier] = evaluate(self.by_id[identifier], self.params, self.status)
+            finally:
+                self.running.pop()
+        return self.done[identifier]
+
+    def status(self, identifier: str) -> Status:
+        head, _, step = identifier.partition("/")
+        entry = self.entry(head)
+        if not step:
+            return entry.support
+        if entry.status is Status.HYPOTHESIS_VIOLATED:
+            return entry.status
+        return entry.step(step).status
 
 
 def run_ledger(
     obligations: Iterable[Obligation], params: Params | None = None
 ) -> list[LedgerEntry]:
-    """Evaluate every obligation (see :func:`evaluate`)."""
-    return [evaluate(ob, params) for ob in obligations]
+    """Evaluate every obligation (see :func:`evaluate`); each is evaluated once."""
+    obligations = tuple(obligations)
+    resolver = _Resolver(obligations, params)
+    return [resolver.entry(ob.id) for ob in obligations]
 
 
 def any_refuted(entries: Sequence[LedgerEntry]) -> bool:
     """Whether any entry is refuted (an erratum alone is not a refutation)."""
     return any(e.status is Status.REFUTED for e in entries)
+
+
+def count_statuses(entries: Sequence[LedgerEntry], steps: bool = False) -> dict[str, int]:
+    """How many entries (``steps=True``: how many of their sub-steps) have each status."""
+    statuses = [s.status for e in entries for s in e.steps] if steps else [e.status for e in entries]
+    counts: dict[str, int] = {}
+    for status in statuses:
+        counts[str(status)] = counts.get(str(status), 0) + 1
+    return counts

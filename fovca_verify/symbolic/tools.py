@@ -1,5 +1,9 @@
 """Small sympy helpers shared by the obligation modules: identities and sign facts.
 
+Steps (:class:`~.obligation.Step`) are built here so that each carries the status its
+method earns: :func:`sympy_step` (proved, or inconclusive when sympy does not go through),
+:func:`numeric_step` (checked, or refuted by the counter-evidence), :func:`informal_step`.
+
 A *sign fact* is a claim ``g(x) > 0`` (or ``>= 0``) for one real variable ``x`` on an
 interval, decided by :func:`sympy.solveset` (the set where it fails must be empty). The
 interval of an argument that is linear in the parameters is found from the vertices of the
@@ -9,10 +13,13 @@ polytope onto the open interval between its extreme vertex values.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import sympy as sp
+
+from .obligation import Status, Step
 
 
 class ProofError(AssertionError):
@@ -68,3 +75,101 @@ def linear_range(
 def open_interval_of(expr: sp.Expr, vertices: Sequence[Mapping[sp.Symbol, sp.Expr]]) -> sp.Interval:
     lo, hi = linear_range(expr, vertices)
     return sp.Interval.open(lo, hi)
+
+
+def sympy_step(name: str, *checks: Callable[[], str]) -> Step:
+    """A machine-checked step: each ``check`` is a ``require_*`` call (a thunk).
+
+    Parameters
+    ----------
+    name
+        The step's name (shown as ``<obligation id>/<name>``).
+    *checks
+        Thunks that return their statement or raise :class:`ProofError`.
+
+    Returns
+    -------
+    Step
+        ``proved`` with the statements, or ``inconclusive`` naming the first that failed
+        (sympy not simplifying is no refutation).
+    """
+    texts = []
+    for check in checks:
+        try:
+            texts.append(check())
+        except ProofError as exc:
+            return Step(name, Status.INCONCLUSIVE, f"sympy did not establish it: {exc}")
+    return Step(name, Status.PROVED, "; ".join(texts))
+
+
+def numeric_step(
+    name: str, text: str, ok: bool, details: dict[str, Any] | None = None, rests: bool = True
+) -> Step:
+    """Numeric evidence (sampling, float comparisons, runs): ``checked``, or ``refuted``."""
+    return Step(name, Status.CHECKED if ok else Status.REFUTED, text, details or {}, rests)
+
+
+def cross_check(name: str, text: str, ok: bool, details: dict[str, Any] | None = None) -> Step:
+    """The package's code against the formula: shown, not rested on, drops the statement if it fails."""
+    return numeric_step(name, text, ok, details, rests=False)
+
+
+def informal_step(name: str, text: str, details: dict[str, Any] | None = None) -> Step:
+    """A step that is prose, not a formal consequence."""
+    return Step(name, Status.INFORMAL, text, details or {})
+
+
+def require_true(value: Any, what: str) -> str:
+    """``what`` when sympy decides ``value`` is True (an assumption query or relation)."""
+    if value is not True and value is not sp.true:
+        raise ProofError(f"{what}: sympy gives {value}")
+    return what
+
+
+def exact(value: float) -> sp.Rational:
+    """The exact binary value of a float parameter, as a sympy rational."""
+    return sp.Rational(value)
+
+
+def exact_sign(expr: sp.Expr) -> int | None:
+    """Sign of a closed numeric sympy expression (+1, -1, 0), or None if sympy cannot tell."""
+    if expr.is_zero:
+        return 0
+    if expr.is_positive:
+        return 1
+    if expr.is_negative:
+        return -1
+    return None
+
+
+def clamp_expr(arg: sp.Expr, bound: sp.Expr) -> sp.Piecewise:
+    """The saturation of eq. (14): ``clamp(arg, -bound, bound)``."""
+    return sp.Piecewise((-bound, arg < -bound), (bound, arg > bound), (arg, True))
+
+
+def clamp_steps() -> Step:
+    """Eq. (14)'s saturation ``l = clamp(x, -L, L)``, ``L > 0``: ``|l| <= L`` and ``x l >= 0``.
+
+    Written ``x = L y``; on each piece of the Piecewise (its region minus the earlier pieces)
+    solveset finds no ``y`` where the fact fails.
+    """
+    y = sp.Symbol("y", real=True)
+    bound = sp.Symbol("L", positive=True)
+    pieces = clamp_expr(bound * y, bound).args
+
+    def holds(relation: Callable[[sp.Expr], Any], what: str) -> str:
+        earlier: sp.Set = sp.S.EmptySet
+        for value, cond in pieces:
+            region = sp.solveset(cond, y, sp.S.Reals) if cond is not sp.true else sp.S.Reals
+            region = region - earlier
+            earlier = earlier | region
+            failing = sp.solveset(sp.Not(relation(value / bound)), y, region)
+            if failing is not sp.S.EmptySet:
+                raise ProofError(f"{what} fails for y in {failing} (piece {value})")
+        return what
+
+    return sympy_step(
+        "saturation",
+        lambda: holds(lambda val: sp.Abs(val) <= 1, "|clamp(x, -L, L)| <= L"),
+        lambda: holds(lambda val: y * val >= 0, "x clamp(x, -L, L) >= 0 (keeps the sign)"),
+    )
