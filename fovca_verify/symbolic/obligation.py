@@ -275,7 +275,7 @@ def evaluate(
             evidence = Evidence(Status.HYPOTHESIS_VIOLATED, summary, details)
         elif ob.instance is not None:
             at_values = ob.instance(params)
-            steps = general.steps + at_values.steps
+            steps = _merge_steps(general.steps, at_values.steps)
             summary = general.summary
             if at_values.summary != general.summary:
                 summary = f"{general.summary} | at these values: {at_values.summary}"
@@ -298,6 +298,15 @@ def evaluate(
         own_status=evidence.status,
         steps=steps,
         rests_on={k: str(v) for k, v in lent.items()},
+    )
+
+
+def _merge_steps(general: Sequence[Step], at_values: Sequence[Step]) -> tuple[Step, ...]:
+    """The general steps, each replaced by the instance's step of the same name if any."""
+    names = {s.name for s in general}
+    override = {s.name: s for s in at_values}
+    return tuple(override.get(s.name, s) for s in general) + tuple(
+        s for s in at_values if s.name not in names
     )
 
 

@@ -23,7 +23,17 @@ from ..kernel import simulate_batch
 from ..params import Params
 from . import symbols as sym
 from .obligation import Evidence, Obligation, Status
-from .tools import ProofError, require_identity
+from .tools import (
+    clamp_steps,
+    cross_check,
+    exact,
+    exact_sign,
+    informal_step,
+    numeric_step,
+    require_identity,
+    require_true,
+    sympy_step,
+)
 
 # -- P2-eq20 -------------------------------------------------------------------------------
 
@@ -59,25 +69,33 @@ def check_eq20() -> Evidence:
     sigma = sp.Symbol("sigma", nonnegative=True)
     w = sp.Symbol("w", nonnegative=True)  # v_plus^2 - v^2 >= 0 (eq. 2)
     vmax2 = sym.v_plus**2 * (1 + sigma**2)
-    gap = vmax2 - (sym.v_plus**2 - w) * (1 + sigma**2)
-    steps = [
-        require_identity(gap, w * (1 + sigma**2), "v_max^2 - v^2 (1 + sigma^2)"),
-        f"w (1 + sigma^2) >= 0: {bool((w * (1 + sigma**2)).is_nonnegative)}",
-        require_identity(
-            2 * sym.R / (2 * sym.v_max), sym.R / sym.v_max, "gap 2R at closing speed 2 v_max"
-        ),
-    ]
-    if not (w * (1 + sigma**2)).is_nonnegative:
-        raise ProofError("speed bound")
+    slack = vmax2 - (sym.v_plus**2 - w) * (1 + sigma**2)
     worst = _speed_check(Params())
-    if worst > 1 + 1e-12:
-        raise ProofError(f"the controller exceeds v_max: {worst}")
+    steps = (
+        clamp_steps(),
+        sympy_step(
+            "speed-bound",
+            lambda: require_identity(slack, w * (1 + sigma**2), "v_max^2 - v^2 (1 + sigma^2)"),
+            lambda: require_true((w * (1 + sigma**2)).is_nonnegative, "w (1 + sigma^2) >= 0"),
+        ),
+        sympy_step(
+            "closing-time",
+            lambda: require_identity(
+                2 * sym.R / (2 * sym.v_max), sym.R / sym.v_max, "gap 2R at closing speed 2 v_max"
+            ),
+        ),
+        cross_check(
+            "code", f"PaperLaw on 300 random 3-aircraft states: max ||qdot||/v_max = {worst:.6f}",
+            worst <= 1 + 1e-12, {"max_speed_ratio": worst},
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "||qdot|| = sqrt(v^2 + l^2) <= v_max, closing speed <= 2 v_max: Delta t >= R/v_max "
         f"(a lower bound) and d(t) <= 2R on [t_c - Delta t, t_c]; controller: max "
         f"||qdot||/v_max = {worst:.6f}",
-        {"steps": steps, "max_speed_ratio": worst},
+        {"max_speed_ratio": worst},
+        steps,
     )
 
 
@@ -113,6 +131,12 @@ def _two_aircraft_seen(params: Params, samples: int = 200) -> dict[str, Any]:
     return {"samples": count, "max_rel_diff": worst}
 
 
+def eq15_yaw(w_j: sp.Expr, w_k: sp.Expr, u_nav: sp.Expr, d_k: sp.Expr) -> sp.Expr:
+    """Eq. (15) for i with two others j, k: ``(1 - max w) u_nav + sum w (-2 pi v_max / d)``."""
+    avoid = -EQ15_COEFFICIENT * sym.v_max
+    return (1 - sp.Max(w_j, w_k)) * u_nav + w_j * avoid / sym.d + w_k * avoid / d_k
+
+
 @cache
 def check_eq21() -> Evidence:
     """Eq. (21) against eq. (15): the printed coefficient is ``pi``, eq. (15) has ``2 pi``.
@@ -121,17 +145,30 @@ def check_eq21() -> Evidence:
     ``u_i = -2 pi v_max / d_ij + sum_{k != j} w_ik (-2 pi v_max / d_ik) <= -2 pi v_max / d_ij``
     — with equality for two aircraft, so the strict ``<`` of eq. (21) fails too.
     """
-    w_k, d_k = sp.Symbol("w_k", nonnegative=True), sp.Symbol("d_k", positive=True)
+    d_k, u_nav = sp.Symbol("d_k", positive=True), sp.Symbol("u_nav", real=True)
+    w_free = sp.Symbol("w", nonnegative=True)
+    w_k = w_free / (1 + w_free)  # any weight in [0, 1) of another aircraft k
     other = w_k * (-EQ15_COEFFICIENT * sym.v_max / d_k)
-    corrected_ok = bool(other.is_nonpositive)
-    consistent = sp.simplify(EQ15_COEFFICIENT - EQ21_COEFFICIENT) == 0
+    u_eq15 = eq15_yaw(sp.Integer(1), w_k, u_nav, d_k)
+    printed_differs = exact_sign(EQ15_COEFFICIENT - EQ21_COEFFICIENT) != 0
     code = _two_aircraft_seen(Params())
-    if code["max_rel_diff"] > 1e-12:
-        raise ProofError(f"controller u differs from -k pi v_max/d: {code}")
-    if consistent:
-        return Evidence(Status.PROVED, "eq. (21) agrees with eq. (15)", code)
-    if not corrected_ok:
-        raise ProofError("the corrected eq. 21 does not follow")
+    steps = (
+        sympy_step(
+            "corrected",
+            lambda: require_identity(
+                u_eq15 - (-EQ15_COEFFICIENT * sym.v_max / sym.d), other,
+                "eq. 15 with w_ij = 1: u_i = -2 pi v_max/d_ij + w_k(-2 pi v_max/d_k)",
+            ),
+            lambda: require_true(other.is_nonpositive, "w_k (-2 pi v_max/d_k) <= 0"),
+        ),
+        cross_check(
+            "code", f"PaperLaw u = -k pi v_max/d on {code['samples']} face-to-face pairs "
+            f"(max rel diff {code['max_rel_diff']:.1e})",
+            code["samples"] > 0 and code["max_rel_diff"] <= 1e-12, code,
+        ),
+    )  # fmt: skip
+    if not printed_differs:
+        return Evidence(Status.PROVED, "eq. (21) agrees with eq. (15)", code, steps)
     return Evidence(
         Status.ERRATUM,
         "eq. 21 prints -pi v_max/d where eq. 15 has -2 pi v_max/d (a factor 2); and '<' is "
@@ -139,6 +176,7 @@ def check_eq21() -> Evidence:
         f"w(-2 pi v_max/d) <= 0); controller u = -k pi v_max/d on {code['samples']} states "
         f"(max rel diff {code['max_rel_diff']:.1e})",
         {"printed": str(EQ21_COEFFICIENT), "eq15": str(EQ15_COEFFICIENT), "code": code},
+        steps,
     )
 
 
@@ -158,33 +196,62 @@ def integral_statement() -> sp.Expr:
 
 @cache
 def check_integral() -> Evidence:
-    """Prove eqs. (22)–(23): ``|Delta theta| >= int 2 pi v_max / (2R) dt = pi`` exactly."""
-    value = sp.simplify(turn_bound_expr(sp.Integer(2)))
-    steps = [
-        "u_i <= -2 pi v_max / d_ij < 0 on the interval (P2-eq21, corrected)",
-        "d_ij <= 2R on [t_c - Delta t, t_c] (P2-eq20), so 2 pi v_max / d >= 2 pi v_max / (2R)",
-        f"integral = {value}",
-        "as d -> 0 the true bound int 2 pi v_max / (2 v_max (t_c - t)) dt diverges: "
-        "the bound pi is far from sharp",
-    ]
+    """Prove eqs. (22)–(23): ``|Delta theta| >= int 2 pi v_max / (2R) dt = pi`` exactly.
+
+    The integral is machine-checked; that ``beta_a beta_d = 1`` holds on the whole interval
+    is assumed by the paper, not shown (an informal step).
+    """
     tau = sp.Symbol("tau", positive=True)  # time to contact, t_c - t
     divergent = sp.integrate(sp.pi / tau, (tau, 0, sym.R / sym.v_max))
-    if value != sp.pi:
-        raise ProofError(f"eq. 23 integrates to {value}, not pi")
+    value = sp.simplify(turn_bound_expr(sp.Integer(2)))
+    steps = (
+        sympy_step(
+            "bound",
+            lambda: require_identity(
+                turn_bound_expr(), sym.k * sp.pi / 2, "int k pi v_max/(2R) dt over R/v_max"
+            ),
+            lambda: require_identity(value, sp.pi, "with k = 2 (eq. 15): pi"),
+        ),
+        informal_step(
+            "weight-throughout",
+            "beta_a beta_d = 1 on the whole [t_c - Delta t, t_c] is assumed, not shown: as i "
+            "turns, j can leave its field of view and the bound of eq. 21 then no longer holds",
+        ),
+        sympy_step(
+            "not-sharp",
+            lambda: require_true(
+                divergent == sp.oo, "with d <= 2 v_max (t_c - t) the turn bound diverges"
+            ),
+        ),
+    )
     return Evidence(
         Status.PROVED,
         f"int_(t_c - R/v_max)^t_c 2 pi v_max/(2R) dt = {value} exactly (assumes "
         f"beta_a beta_d = 1 throughout); with d <= 2 v_max (t_c - t) the turn is even {divergent}",
-        {"steps": steps, "value": str(value), "sharper": str(divergent)},
+        {"value": str(value), "sharper": str(divergent)},
+        steps,
     )
 
 
+def _turn_bound_at(k_yaw: float) -> tuple[sp.Expr, int | None]:
+    """The exact turn bound ``k pi / 2`` at ``k_yaw`` and the sign of ``bound - pi``."""
+    bound = sp.simplify(turn_bound_expr().subs(sym.k, exact(k_yaw)))
+    return bound, exact_sign(bound - sp.pi)
+
+
+def _instance_verdict(sign: int | None) -> Status:
+    if sign is None:
+        return Status.INCONCLUSIVE
+    return Status.PROVED if sign >= 0 else Status.REFUTED
+
+
 def integral_instance(params: Params) -> Evidence:
-    bound = params.k_yaw * math.pi / 2
+    """Eq. (23) at ``k_yaw``: the exact bound ``k pi / 2`` against ``pi``."""
+    bound, sign = _turn_bound_at(params.k_yaw)
     return Evidence(
-        Status.CERTIFIED if bound >= math.pi else Status.REFUTED,
-        f"with k_yaw = {params.k_yaw:g} the bound is {bound / math.pi:.4g} pi",
-        {"turn_bound": bound},
+        _instance_verdict(sign),
+        f"with k_yaw = {params.k_yaw:g} the bound is {float(bound) / math.pi:.4g} pi",
+        {"turn_bound": float(bound)},
     )
 
 
@@ -204,24 +271,37 @@ def check_gain() -> Evidence:
     roots = sp.solve(sp.Eq(bound, sp.pi), sym.k)
     slope = sp.diff(bound, sym.k)
     earlier = bound.subs(sym.k, 1)
-    if roots != [2] or not slope.is_positive:
-        raise ProofError(f"bound {bound}: roots {roots}, slope {slope}")
     confirmed = sp.simplify(earlier / sp.pi - sp.Rational(1, 2)) == 0
+    steps = (
+        sympy_step(
+            "k-min",
+            lambda: require_true(roots == [2], f"k pi/2 = pi iff k = 2 (roots {roots})"),
+            lambda: require_true(slope.is_positive, f"d/dk bound = {slope} > 0"),
+        ),
+        sympy_step(
+            "footnote", lambda: require_true(confirmed, f"k = 1 gives {earlier}: half of pi")
+        ),
+    )
+    k_min = roots[0] if len(roots) == 1 else None
     return Evidence(
         Status.PROVED,
-        f"turn bound = {bound}, increasing in k: reaches pi iff k >= {roots[0]}; [12]'s k = 1 "
+        f"turn bound = {bound}, increasing in k: reaches pi iff k >= {k_min}; [12]'s k = 1 "
         f"gives {earlier}: footnote {'confirmed' if confirmed else 'refuted'} (half)",
-        {"bound": str(bound), "k_min": int(roots[0]), "k1_bound": str(earlier),
-         "footnote_confirmed": bool(confirmed)},
+        {"bound": str(bound), "k_min": None if k_min is None else int(k_min),
+         "k1_bound": str(earlier), "footnote_confirmed": bool(confirmed)},
+        steps,
     )  # fmt: skip
 
 
 def gain_instance(params: Params) -> Evidence:
-    ok = params.k_yaw >= 2
+    """The gain in use against ``k_min = 2``: the exact bound ``k_yaw pi / 2`` vs ``pi``."""
+    bound, sign = _turn_bound_at(params.k_yaw)
+    ok = sign is not None and sign >= 0
     return Evidence(
-        Status.CERTIFIED if ok else Status.REFUTED,
-        f"k_yaw = {params.k_yaw:g} {'>=' if ok else '<'} 2",
-        {"k_yaw": params.k_yaw},
+        _instance_verdict(sign),
+        f"k_yaw = {params.k_yaw:g} {'>=' if ok else '<'} 2: the turn bound is "
+        f"{float(bound) / math.pi:.4g} pi" + ("" if ok else ", short of the pi the proof needs"),
+        {"k_yaw": params.k_yaw, "turn_bound": float(bound)},
     )
 
 
@@ -284,23 +364,33 @@ def check_eq24() -> Evidence:
     dist = sp.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (zi - zj) ** 2)
     z_t = vertical_target_expr().subs(dist, D)
     product = sp.simplify((sym.K_z * z_t * (zi - zj)).subs(D, sym.gap + 2 * sym.r))
-    nonneg = bool(product.is_nonnegative)
-    steps = [
-        require_identity(z_t, sym.K_avoid * (zi - zj) / ((D - 2 * sym.r) ** 2 * D), "z_t"),
-        f"K_z z_t (z_i - z_j) = {sp.sstr(product)} >= 0 (D = g + 2r, g > 0): {nonneg}",
-        "clamp(x, -l_sat, l_sat) has the sign of x (or is 0): eq. 14 keeps the sign",
-    ]
-    if not nonneg:
-        raise ProofError(f"eq. 24: {product} not provably >= 0")
     code = _eq24_code(Params())
-    if code["wrong_sign"] or code["max_mismatch"] > 1e-12:
-        raise ProofError(f"controller disagrees with eq. 24: {code}")
+    steps = (
+        sympy_step(
+            "target",
+            lambda: require_identity(
+                z_t, sym.K_avoid * (zi - zj) / ((D - 2 * sym.r) ** 2 * D), "z_t"
+            ),
+            lambda: require_true(
+                product.is_nonnegative,
+                f"K_z z_t (z_i - z_j) = {sp.sstr(product)} >= 0 (D = g + 2r, g > 0)",
+            ),
+        ),
+        clamp_steps(),
+        cross_check(
+            "code", f"PaperLaw on {code['samples']} sensed pairs: l = clamp(K_z z_t), "
+            f"{code['wrong_sign']} of wrong sign (max mismatch {code['max_mismatch']:.1e})",
+            code["samples"] > 0 and not code["wrong_sign"] and code["max_mismatch"] <= 1e-12,
+            code,
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "K_z z_t (z_i - z_j) = K_z K_avoid (z_i-z_j)^2/((D-2r)^2 D) >= 0, saturation keeps the "
         f"sign (two aircraft; a third sensed aircraft can flip it); controller: "
         f"{code['samples']} states, l matches clamp(K_z z_t), no wrong sign",
-        {"steps": steps, "code": code},
+        {"code": code},
+        steps,
     )
 
 
@@ -326,15 +416,27 @@ def check_limit() -> Evidence:
     from_right = sp.limit(expr, sym.phi, sp.pi / 2, "+")
     g = sym.gap
     along_cubic = sp.limit(sym.K_avoid * g**3 / (g**2 * (g + 2 * sym.r)), g, 0, "+")
-    if from_left != sp.oo:
-        raise ProofError(f"eq. 28 limit is {from_left}")
+    steps = (
+        sympy_step("limit", lambda: require_true(from_left == sp.oo, f"eq. 28: {from_left}")),
+        informal_step(
+            "substitution",
+            "R = pi/2 - phi sets a length (the gap) equal to an angle: not a formal step",
+        ),
+        sympy_step(
+            "counter-path",
+            lambda: require_true(
+                along_cubic == 0, f"with dz = g^3, K_avoid dz/(g^2 D) -> {along_cubic}"
+            ),
+        ),
+    )
     return Evidence(
-        Status.INFORMAL,
+        Status.PROVED,
         f"eq. 28's limit is {from_left} (from phi > pi/2: {from_right}), but R = pi/2 - phi sets "
         "a length equal to an angle: not a formal step; with dz = g^3 the vertical avoidance "
         f"term K_avoid dz/(g^2 D) -> {along_cubic}, so eq. 25 need not hold near contact",
         {"limit_left": str(from_left), "limit_right": str(from_right),
          "along_dz_g_cubed": str(along_cubic)},
+        steps,
     )  # fmt: skip
 
 
@@ -365,8 +467,21 @@ def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
     collisions = int(np.sum(result.min_gap < 0))
     dist, y, z, psi = labels[worst]
     verdict = "for" if collisions == 0 else "against"
+    steps = (
+        informal_step(
+            "half-turn",
+            "'more than half a turn, thus moving away from the collision point': a turn of pi "
+            "does not by itself increase the range",
+        ),
+        numeric_step(
+            "closed-loop",
+            f"{len(labels)} worst-case runs, {collisions} collisions, min gap "
+            f"{result.min_gap[worst]:.4g}",
+            collisions == 0 and bool(np.all(np.isfinite(result.min_gap))),
+        ),
+    )
     return Evidence(
-        Status.INFORMAL,
+        Status.PROVED,
         f"'more than half a turn, thus moving away' is not a formal consequence (a turn of pi "
         f"does not by itself increase the range); evidence {verdict}: {len(labels)} worst-case "
         f"runs (head-on, gap from 0.5, dt={params.dt:g}), {collisions} collisions, min gap "
@@ -377,6 +492,7 @@ def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
          "worst_start": {"distance": dist, "y": y, "z": z, "psi": psi},
          "k1_min_gap": float(weak.min_gap.min()),
          "k1_collisions": int(np.sum(weak.min_gap < 0))},
+        steps,
     )  # fmt: skip
 
 
@@ -423,6 +539,7 @@ OBLIGATIONS = (
         ("yaw-coefficient-2pi",),
         check_integral,
         integral_instance,
+        rests_on=("P2-eq20", "P2-eq21/corrected"),
     ),
     Obligation(
         "P2-gain",
@@ -432,6 +549,7 @@ OBLIGATIONS = (
         (),
         check_gain,
         gain_instance,
+        rests_on=("P2-integral/bound",),
     ),
     Obligation(
         "P2-eq24",
@@ -457,5 +575,6 @@ OBLIGATIONS = (
         ALL_HYPOTHESES,
         check_turn_away,
         turn_away_instance,
+        rests_on=("P2-integral", "P2-eq24", "P2-limit"),
     ),
 )
