@@ -4,7 +4,7 @@ Eq. (3) prints ``lambda_ij = arccos(h_i . (q_i - q_j) / ||q_i - q_j||)``: the an
 heading and the direction *from j to i*, i.e. ``pi`` minus the bearing drawn in Fig. 1. With
 it, "j inside i's field of view" means j lies *behind* i, and two aircraft flying straight at
 each other are both blind — Prop. 1 fails at once. The faithful reading (Fig. 1,
-``q_j - q_i``) is the one under which Prop. 1 is certified (P1).
+``q_j - q_i``) is the one under which Prop. 1 is certified (P1): the erratum rests on P1.
 """
 
 from __future__ import annotations
@@ -18,7 +18,8 @@ import sympy as sp
 from ..controller import PaperLaw
 from ..params import Params
 from .obligation import Evidence, Obligation, Status
-from .prop1 import p1_instance, recheck_state
+from .prop1 import recheck_state
+from .tools import numeric_step
 
 
 def eq3_statement() -> sp.Expr:
@@ -36,42 +37,43 @@ def head_on_state(params: Params, gap: float = 1.0) -> tuple[np.ndarray, ...]:
 
 
 def eq3_instance(params: Params) -> Evidence:
-    """Which reading of eq. (3) makes Prop. 1 true at ``params``."""
-    printed_law = PaperLaw(bearing="printed")
+    """Whether the printed reading of eq. (3) fails Prop. 1 at ``params`` (a re-checked witness).
+
+    The erratum's corrected form, Fig. 1's reading, is Prop. 1 itself: the obligation rests
+    on ``P1`` and on the bearing identity of ``L-cone``.
+    """
     q, theta, dest = head_on_state(params)
-    printed = recheck_state(q, theta, dest, params, printed_law)
+    printed = recheck_state(q, theta, dest, params, PaperLaw(bearing="printed"))
     printed_fails = printed["both_blind"] and printed["range_rate"] < 0
-    faithful = p1_instance(params)
-    details = {
-        "printed_witness": {"q": q.tolist(), "theta": theta.tolist(), "dest": dest.tolist(),
-                            **printed},
-        "faithful": {"status": str(faithful.status), **faithful.details},
-    }  # fmt: skip
-    if printed_fails and faithful.status is Status.CERTIFIED:
-        return Evidence(
-            Status.ERRATUM,
-            "printed eq. 3 (q_i - q_j) is pi minus Fig. 1's bearing: head-on pair is mutually "
-            f"blind (bearings {printed['bearings_deg'][0]:.4g}, {printed['bearings_deg'][1]:.4g}"
-            f" deg), range rate {printed['range_rate']:.3g} < 0: P1 refuted; corrected "
-            "(q_j - q_i, Fig. 1): P1 certified, margin "
-            f"{faithful.details['exact_infimum_per_speed']:.4g} v",
-            details,
-        )
+    witness = {"q": q.tolist(), "theta": theta.tolist(), "dest": dest.tolist(), **printed}
+    step = numeric_step(
+        "printed-witness",
+        f"head-on pair under the printed reading, re-checked with PaperLaw: both blind "
+        f"{printed['both_blind']}, range rate {printed['range_rate']:.3g}",
+        printed_fails,
+        rests=False,
+    )
     if not printed_fails:
         return Evidence(
-            Status.CERTIFIED if faithful.status is Status.CERTIFIED else faithful.status,
+            Status.INCONCLUSIVE,
             "the printed reading is not refuted by the head-on witness at these values",
-            details,
+            {"printed_witness": witness},
+            (step,),
         )
     return Evidence(
-        faithful.status,
-        f"printed reading refuted, and the faithful one is {faithful.status} here",
-        details,
+        Status.ERRATUM,
+        "printed eq. 3 (q_i - q_j) is pi minus Fig. 1's bearing: head-on pair is mutually "
+        f"blind (bearings {printed['bearings_deg'][0]:.4g}, {printed['bearings_deg'][1]:.4g}"
+        f" deg), range rate {printed['range_rate']:.3g} < 0: P1 refuted; corrected "
+        "(q_j - q_i, Fig. 1): P1",
+        {"printed_witness": witness},
+        (step,),
     )
 
 
 @cache
 def check_eq3() -> Evidence:
+    """The erratum at the Sec. VI values (see :func:`eq3_instance`)."""
     return eq3_instance(Params())
 
 
@@ -79,5 +81,6 @@ OBLIGATIONS = (
     Obligation(
         "E-eq3", "eq. (3), Fig. 1", "bearing as printed (q_i - q_j) vs Fig. 1 (q_j - q_i)",
         eq3_statement, ("fov-wider-than-hemisphere",), check_eq3, eq3_instance,
+        rests_on=("L-cone/bearing", "P1"),
     ),
 )  # fmt: skip

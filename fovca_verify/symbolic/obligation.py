@@ -202,10 +202,15 @@ class LedgerEntry:
             "statement": self.statement,
             "rests_on": dict(self.rests_on),
             "steps": [
-                {"id": f"{self.id}/{s.name}", "status": str(s.status), "text": s.text,
-                 "rests": s.rests, "details": _json_ready(s.details)}
+                {
+                    "id": f"{self.id}/{s.name}",
+                    "status": str(s.status),
+                    "text": s.text,
+                    "rests": s.rests,
+                    "details": _json_ready(s.details),
+                }
                 for s in self.steps
-            ],  # fmt: skip
+            ],
             "details": _json_ready(self.details),
         }
 
@@ -310,12 +315,11 @@ def _merge_steps(general: Sequence[Step], at_values: Sequence[Step]) -> tuple[St
     )
 
 
-def _weakened(
-    own: Status, status: Status, steps: Sequence[Step], lent: dict[str, Status]
-) -> str:
+def _weakened(own: Status, status: Status, steps: Sequence[Step], lent: dict[str, Status]) -> str:
     """`` [<status>: rests on ...]`` when the links, not the check, set the status."""
     if status is own:
         return ""
+
     def weak(link: Status | None) -> bool:
         return link is not None and (link is status or link not in STRENGTH)
 
@@ -373,7 +377,10 @@ def any_refuted(entries: Sequence[LedgerEntry]) -> bool:
 
 def count_statuses(entries: Sequence[LedgerEntry], steps: bool = False) -> dict[str, int]:
     """How many entries (``steps=True``: how many of their sub-steps) have each status."""
-    statuses = [s.status for e in entries for s in e.steps] if steps else [e.status for e in entries]
+    if steps:
+        statuses = [s.status for e in entries for s in e.steps]
+    else:
+        statuses = [e.status for e in entries]
     counts: dict[str, int] = {}
     for status in statuses:
         counts[str(status)] = counts.get(str(status), 0) + 1

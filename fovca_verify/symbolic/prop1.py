@@ -35,9 +35,19 @@ from ..geometry import angle_between, in_field_of_view, sensing_weights
 from ..params import HALF_PI, Params
 from . import symbols as sym
 from .certify import Enclosure, certify_sign, lower_float, minimize
-from .lemmas import check_lsat
 from .obligation import Evidence, Obligation, Status
-from .tools import ProofError, SignFact, open_interval_of, require_identity, require_sign
+from .tools import (
+    ProofError,
+    SignFact,
+    clamp_steps,
+    cross_check,
+    exact,
+    exact_sign,
+    open_interval_of,
+    require_identity,
+    require_sign,
+    sympy_step,
+)
 
 # -- the statements ------------------------------------------------------------------------
 
@@ -324,53 +334,89 @@ def check_p1() -> Evidence:
 
 @cache
 def check_reduction() -> Evidence:
-    """Prove the exact infimum ``m* = v sin a - L cos a`` of i's share on the blind set."""
-    c, e, az, x = sym.c, sym.e, sym.az, sym.x
-    steps = [
-        require_identity(
-            1 - (sp.cos(e) * sp.cos(az)) ** 2 - sp.sin(e) ** 2,
-            sp.cos(e) ** 2 * sp.sin(az) ** 2,
-            "1 - c^2 - n_z^2 = cos^2 e sin^2 az >= 0, so |n_z| <= sqrt(1 - c^2)",
-        ),
-        "lam L sin e >= -L |sin e| for |lam| <= 1, L >= 0; hence share >= phi(c)",
-        require_identity(
-            contribution_expr().subs({sym.az: 0, sym.lam: -1, sym.e: sp.acos(c)}),
-            phi_expr(c),
-            "equality at az = 0, lam = -1, e = acos(c) (c in [0, 1])",
-        ),
-        require_identity(sp.diff(phi_expr(c), c, 2), sym.L * (1 - c**2) ** sp.Rational(-3, 2),
-                         "phi''"),
-        require_sign(SignFact(sp.Lambda(x, (1 - x**2) ** sp.Rational(-3, 2)),
-                              sp.Interval.open(-1, 1))),
-        require_identity(sp.diff(phi_expr(c), c), sym.v + sym.L * c / sp.sqrt(1 - c**2), "phi'"),
-        require_sign(SignFact(sp.Lambda(x, x / sp.sqrt(1 - x**2)), sp.Interval.Ropen(0, 1),
-                              strict=False)),
-        "phi' >= v > 0 on [0, 1): the infimum over c in (s, 1] is phi(s), not attained",
-        require_identity(1 - sp.sin(sym.a) ** 2, sp.cos(sym.a) ** 2, "1 - sin^2 a = cos^2 a"),
-        require_sign(SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval(0, sp.pi / 2), strict=False)),
-        require_identity(
-            phi_expr(sp.sin(sym.a)).subs(sp.sqrt(1 - sp.sin(sym.a) ** 2), sp.cos(sym.a)),
-            margin_expr(),
-            "phi(sin a) = m*, with sqrt(cos^2 a) = cos a",
-        ),
-        require_identity(
-            margin_expr().subs(sym.a, sym.alpha_s - sp.pi / 2),
-            -sym.v * sp.cos(sym.alpha_s) - sym.L * sp.sin(sym.alpha_s),
-            "m* in terms of alpha_s",
-        ),
-        require_identity(
-            margin_expr().subs(sym.L, sym.v * sp.tan(sym.a)), 0, "m* = 0 iff L = v tan a"
-        ),
-    ]  # fmt: skip
+    """Prove the exact infimum ``m* = v sin a - L cos a`` of i's share on the blind set.
+
+    Every step is sympy: ``|n_z| <= sqrt(1 - c^2)``; the share is linear in ``lam`` so its
+    minimum over ``|lam| <= 1`` is ``-L |sin e|``; equality is reached; ``phi`` is convex and
+    increasing on ``[0, 1)``, so the infimum over ``c in (s, 1]`` is ``phi(s)``, not attained.
+    """
+    c, e, az, x, lam = sym.c, sym.e, sym.az, sym.x, sym.lam
+    share = contribution_expr()
+    absolute = sp.Max(x, -x)  # |x|, in the form solveset decides
     sampled = _sampled_share_gap(Params())
-    if sampled["below_margin"] or sampled["max_model_mismatch"] > 1e-9:
-        raise ProofError(f"code disagrees with the reduction: {sampled}")
+    steps = (
+        sympy_step(
+            "normal-bound",
+            lambda: require_identity(
+                1 - (sp.cos(e) * sp.cos(az)) ** 2 - sp.sin(e) ** 2,
+                sp.cos(e) ** 2 * sp.sin(az) ** 2,
+                "1 - c^2 - n_z^2 = cos^2 e sin^2 az >= 0, so |n_z| <= sqrt(1 - c^2)",
+            ),
+        ),
+        sympy_step(
+            "vertical-worst",
+            lambda: require_identity(sp.diff(share, lam, 2), 0, "share linear in lam"),
+            lambda: require_sign(SignFact(sp.Lambda(x, absolute + x), sp.S.Reals, strict=False)),
+            lambda: require_sign(SignFact(sp.Lambda(x, absolute - x), sp.S.Reals, strict=False)),
+        ),
+        sympy_step(
+            "tight",
+            lambda: require_identity(
+                share.subs({sym.az: 0, sym.lam: -1, sym.e: sp.acos(c)}), phi_expr(c),
+                "equality at az = 0, lam = -1, e = acos(c) (c in [0, 1])",
+            ),
+        ),
+        sympy_step(
+            "convex",
+            lambda: require_identity(
+                sp.diff(phi_expr(c), c, 2), sym.L * (1 - c**2) ** sp.Rational(-3, 2), "phi''"
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, (1 - x**2) ** sp.Rational(-3, 2)), sp.Interval.open(-1, 1))
+            ),
+        ),
+        sympy_step(
+            "increasing",
+            lambda: require_identity(
+                sp.diff(phi_expr(c), c), sym.v + sym.L * c / sp.sqrt(1 - c**2), "phi'"
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, x / sp.sqrt(1 - x**2)), sp.Interval.Ropen(0, 1),
+                         strict=False)
+            ),
+        ),
+        sympy_step(
+            "at-s",
+            lambda: require_identity(1 - sp.sin(sym.a) ** 2, sp.cos(sym.a) ** 2, "1 - sin^2 a"),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval(0, sp.pi / 2), strict=False)
+            ),
+            lambda: require_identity(
+                phi_expr(sp.sin(sym.a)).subs(sp.sqrt(1 - sp.sin(sym.a) ** 2), sp.cos(sym.a)),
+                margin_expr(), "phi(sin a) = m*, with sqrt(cos^2 a) = cos a",
+            ),
+            lambda: require_identity(
+                margin_expr().subs(sym.a, sym.alpha_s - sp.pi / 2),
+                -sym.v * sp.cos(sym.alpha_s) - sym.L * sp.sin(sym.alpha_s),
+                "m* in terms of alpha_s",
+            ),
+            lambda: require_identity(
+                margin_expr().subs(sym.L, sym.v * sp.tan(sym.a)), 0, "m* = 0 iff L = v tan a"
+            ),
+        ),
+        cross_check(
+            "code", f"{sampled['samples']} blind states of PaperLaw: none below m*, formula "
+            f"matches (max {sampled['max_model_mismatch']:.1e})",
+            not sampled["below_margin"] and sampled["max_model_mismatch"] <= 1e-9, sampled,
+        ),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "share >= v c - L sqrt(1-c^2) (tight), convex, increasing for c >= 0: inf = "
         f"v sin a - L cos a; {sampled['samples']} blind states of the controller: none below, "
         f"min/v {sampled['min_share']:.4g} vs m*/v {sampled['margin']:.4g}",
-        {"steps": steps, "code_check": sampled},
+        {"code_check": sampled},
+        steps,
     )
 
 
@@ -424,30 +470,40 @@ def check_chain() -> Evidence:
 
     (17) ``v sin mu >= v sin a`` for ``a <= mu <= pi/2``; (18) ``|l| cos gamma <= |l| <= l_sat``;
     (19) ``v sin a > v sin(a - rho)`` (L-lsat). Their conjunction gives eq. (16) with slack
-    ``v (sin a - sin(a - rho))``; the exact slack is ``m* = v sin a - l_sat cos a``.
+    ``v (sin a - sin(a - rho))``; the exact slack is ``m* = v sin a - l_sat cos a``. The ranges
+    of ``mu`` and ``gamma`` are those of ``P1-angles/corrected``.
     """
     mu, gamma, x = sp.Symbol("mu", positive=True), sp.Symbol("gamma", positive=True), sym.x
     a = sym.a
-    steps = [
-        require_identity(sp.sin(mu) - sp.sin(a), 2 * sp.cos((mu + a) / 2) * sp.sin((mu - a) / 2),
-                         "(17) sin mu - sin a"),
-        require_sign(SignFact(sp.Lambda(x, sp.cos(x)),
-                              open_interval_of((mu + a) / 2, CHAIN_VERTICES))),
-        require_sign(SignFact(sp.Lambda(x, sp.sin(x)),
-                              sp.Interval.Ropen(0, sp.pi / 4), strict=False)),
-        require_identity(1 - sp.cos(gamma), 2 * sp.sin(gamma / 2) ** 2, "(18) 1 - cos gamma"),
-        "(18) |v_z,n| = |l| cos gamma <= |l| <= l_sat (eq. 14)",
-        "(19) " + check_lsat().summary.split(";")[0],
-    ]  # fmt: skip
     numeric = _chain_numbers(Params())
-    if numeric["mu_below_a"] or numeric["gamma_below_a"]:
-        raise ProofError(f"blind states violate the angle ranges of eqs. 17-18: {numeric}")
+    steps = (
+        sympy_step(
+            "eq17",
+            lambda: require_identity(
+                sp.sin(mu) - sp.sin(a), 2 * sp.cos((mu + a) / 2) * sp.sin((mu - a) / 2),
+                "sin mu - sin a",
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.cos(x)), open_interval_of((mu + a) / 2, CHAIN_VERTICES))
+            ),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.sin(x)), sp.Interval.Ropen(0, sp.pi / 4), strict=False)
+            ),
+        ),
+        sympy_step(
+            "eq18",
+            lambda: require_identity(1 - sp.cos(gamma), 2 * sp.sin(gamma / 2) ** 2,
+                                     "1 - cos gamma = 2 sin^2(gamma/2) >= 0"),
+        ),
+        clamp_steps(),
+    )  # fmt: skip
     return Evidence(
         Status.PROVED,
         "valid for 0 < rho < alpha_s - pi/2 but loose: chain slack v(sin a - sin(a-rho)) = "
         f"{numeric['chain_slack']:.4g} vs exact m* = {numeric['exact_slack']:.4g} (Sec. VI); "
         "it drops cos gamma <= cos a and needs l_sat < v sin a where l_sat <= v tan a suffices",
-        {"steps": steps, "numbers": numeric},
+        {"numbers": numeric},
+        steps,
     )
 
 
@@ -473,16 +529,54 @@ def _chain_numbers(params: Params, samples: int = 2000) -> dict[str, Any]:
 
 
 def chain_instance(params: Params) -> Evidence:
+    """The chain's slack ``sin a - sin(a - rho)`` at ``params``, its sign decided by sympy."""
     numbers = _chain_numbers(params)
-    ok = numbers["chain_slack"] > 0
+    a = exact(params.alpha_s) - sp.pi / 2
+    sign = exact_sign(sp.sin(a) - sp.sin(a - exact(params.rho)))
+    status = {1: Status.PROVED, None: Status.INCONCLUSIVE}.get(sign, Status.REFUTED)
     return Evidence(
-        Status.CERTIFIED if ok else Status.REFUTED,
+        status,
         f"chain slack {numbers['chain_slack']:.4g}, exact {numbers['exact_slack']:.4g}",
         numbers,
     )
 
 
 # -- P1-angles: the ranges of mu and gamma as printed --------------------------------------------
+
+
+def angle_range_steps() -> tuple[Any, ...]:
+    """The corrected ranges ``mu, gamma in (a, pi/2]`` on the blind set ``c > sin a``, by sympy.
+
+    ``sin mu = c`` with ``mu in [-pi/2, pi/2]`` where sin increases, so ``mu > a``;
+    ``cos gamma = |n_z| <= sqrt(1 - c^2) < sqrt(1 - sin^2 a) = cos a`` with
+    ``gamma in [0, pi/2]`` where cos decreases, so ``gamma > a``. Sampling is a cross-check.
+    """
+    x, e, az = sym.x, sym.e, sym.az
+    numbers = _chain_numbers(Params())
+    return (
+        sympy_step(
+            "corrected",
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval.open(-sp.pi / 2, sp.pi / 2))
+            ),
+            lambda: "sin increasing on [-pi/2, pi/2] and sin mu = c > sin a: mu in (a, pi/2]",
+            lambda: require_identity(
+                1 - (sp.cos(e) * sp.cos(az)) ** 2 - sp.sin(e) ** 2,
+                sp.cos(e) ** 2 * sp.sin(az) ** 2, "|n_z| <= sqrt(1 - c^2)",
+            ),
+            lambda: require_identity(1 - sp.sin(sym.a) ** 2, sp.cos(sym.a) ** 2,
+                                     "sqrt(1 - c^2) < sqrt(1 - sin^2 a) = cos a"),
+            lambda: require_sign(
+                SignFact(sp.Lambda(x, sp.sin(x)), sp.Interval.open(0, sp.pi / 2))
+            ),
+            lambda: "cos decreasing on [0, pi/2] and cos gamma < cos a: gamma in (a, pi/2]",
+        ),
+        cross_check(
+            "sampled", f"{numbers['blind_samples']} random blind directions: "
+            f"{numbers['mu_below_a']} with mu < a, {numbers['gamma_below_a']} with gamma < a",
+            not (numbers["mu_below_a"] or numbers["gamma_below_a"]), numbers,
+        ),
+    )  # fmt: skip
 
 
 @cache
@@ -498,20 +592,26 @@ def check_angles() -> Evidence:
     n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
     mu = HALF_PI - float(angle_between(np.array([1.0, 0.0, 0.0]), n))
     gamma = float(math.acos(abs(n[2])))
-    if not (check["both_blind"] and mu == HALF_PI and gamma == HALF_PI):
-        return Evidence(Status.PROVED, "mu, gamma < pi/2 on every blind state found", check)
-    corrected = [
-        "sin mu = h.n = c > sin a  =>  mu in (a, pi/2]",
-        "cos gamma = |n_z| <= sqrt(1 - c^2) < cos a  =>  gamma in (a, pi/2]",
-        "(17)-(18) hold at mu = pi/2, gamma = pi/2 (sin, cos monotone on [0, pi/2]): the chain "
-        "does not rest on the misprinted upper bounds",
-    ]
+    printed_fails = check["both_blind"] and mu == HALF_PI and gamma == HALF_PI
+    witness = cross_check(
+        "printed-witness", f"j straight behind i at equal height, re-checked with PaperLaw: both "
+        f"blind {check['both_blind']}, mu = {math.degrees(mu):.6g}, gamma = "
+        f"{math.degrees(gamma):.6g} deg", printed_fails,
+    )  # fmt: skip
+    steps = (*angle_range_steps(), witness)
+    details = {"witness": {"q": q.tolist(), "theta": theta.tolist(), **check}}
+    if not printed_fails:
+        return Evidence(
+            Status.INCONCLUSIVE, "the printed upper bounds pi/2 > mu, gamma are not refuted by "
+            "the witness", details, steps,
+        )  # fmt: skip
     return Evidence(
         Status.ERRATUM,
         "as printed pi/2 > mu, gamma; but j straight behind i at equal height (both blind, "
         "re-checked) has mu = gamma = pi/2; corrected: mu, gamma in (alpha_s - pi/2, pi/2]; "
         "gamma = angle(v_z, normal line), not angle(v_z,n, -n) (that is 0 or pi)",
-        {"witness": {"q": q.tolist(), "theta": theta.tolist(), **check}, "corrected": corrected},
+        details,
+        steps,
     )
 
 
@@ -520,42 +620,59 @@ def check_angles() -> Evidence:
 
 @cache
 def check_boundary() -> Evidence:
-    """Derive ``rho* = a - asin(tan a)`` (Prop. 1 fails for ``rho < rho*``) and test it.
+    """Derive ``rho* = a - asin(tan a)`` (Prop. 1 fails for ``rho`` just below it) and test it.
 
     Symbolic: ``m*(rho) = v (sin a - sin(a - rho) cos a)`` vanishes at ``rho*`` and increases
-    with ``rho`` while ``a - rho in (-pi/2, pi/2)``. Cross-checks for the Sec. VI ``alpha_s``:
-    a certified bisection on the arb sign of ``m*`` finds the same root; just inside it P1 is
-    certified, just outside it is refuted by a re-checked witness.
+    with ``rho`` while ``a - rho in (-pi/2, pi/2)``; for ``tan a >= 1`` it never goes negative.
+    Cross-checks for the Sec. VI ``alpha_s``: a certified bisection on the arb sign of ``m*``
+    finds the same root; just inside it P1 is certified, just outside it is refuted by a
+    re-checked witness. (``alpha_s <= pi/2``: see P1-alpha.)
     """
-    a, rho = sym.a, sym.rho
+    a, rho, x = sym.a, sym.rho, sym.x
     m = sym.v * (sp.sin(a) - sp.sin(a - rho) * sp.cos(a))
-    steps = [
-        require_identity(m.subs(rho, rho_boundary_expr()), 0, "m*(rho*) = 0"),
-        require_identity(sp.diff(m, rho), sym.v * sp.cos(a - rho) * sp.cos(a), "dm*/drho"),
-        "dm*/drho > 0 for a - rho in (-pi/2, pi/2) (cos a > 0): m* < 0 for rho just below rho*",
-        "tan a >= 1 (alpha_s >= 135 deg): sin(a - rho) <= 1 <= tan a, every rho works",
-        "alpha_s <= pi/2 with rho >= 0: s <= 0 and l_sat = 0, m* = v sin a <= 0 (see P1-alpha)",
-    ]
     params = Params()
     low, high = rho_boundary(params.alpha_s) or (math.nan, math.nan)
     bis = _bisect_boundary(params)
-    if abs(bis - low) > 1e-12:
-        raise ProofError(f"bisection root {bis} differs from rho* = {low}")
     eps = 1e-6
     inside = p1_instance(params.replace(rho=low + eps))
     outside = p1_instance(params.replace(rho=low - eps))
-    ok = inside.status is Status.CERTIFIED and outside.status is Status.REFUTED
+    either_side = inside.status is Status.CERTIFIED and outside.status is Status.REFUTED
+    steps = (
+        sympy_step("root", lambda: require_identity(m.subs(rho, rho_boundary_expr()), 0,
+                                                    "m*(rho*) = 0")),
+        sympy_step(
+            "monotone",
+            lambda: require_identity(sp.diff(m, rho), sym.v * sp.cos(a - rho) * sp.cos(a),
+                                     "dm*/drho"),
+            lambda: require_sign(SignFact(sp.Lambda(x, sp.cos(x)),
+                                          sp.Interval.open(-sp.pi / 2, sp.pi / 2))),
+            lambda: "cos(a - rho) > 0 and cos a > 0: m* < 0 just below rho*, > 0 just above",
+        ),
+        sympy_step(
+            "wide-fov",
+            lambda: require_identity(sp.sin(a) - sp.cos(a), sp.cos(a) * (sp.tan(a) - 1),
+                                     "sin a - cos a = cos a (tan a - 1)"),
+            lambda: require_sign(SignFact(sp.Lambda(x, 1 - sp.sin(x)), sp.S.Reals,
+                                          strict=False)),
+            lambda: "so m*/v >= sin a - cos a >= 0 when tan a >= 1 (alpha_s >= 135 deg)",
+        ),
+        cross_check("bisection", f"arb-sign bisection root {bis:.15g} vs rho* {low:.15g}",
+                    abs(bis - low) <= 1e-12, {"bisection": bis}),
+        cross_check("either-side", f"P1 at rho* + 1e-6: {inside.status}, at rho* - 1e-6: "
+                    f"{outside.status}", either_side),
+    )  # fmt: skip
     table = {f"{deg:g}": (math.degrees(b[0]) if (b := rho_boundary(math.radians(deg))) else None)
              for deg in (91, 95, 100, 110, 120, 130, 135)}  # fmt: skip
     return Evidence(
-        Status.PROVED if ok else Status.REFUTED,
+        Status.PROVED,
         f"P1 holds iff l_sat <= v tan(alpha_s - pi/2); rho* = a - asin(tan a) = "
         f"{math.degrees(low):.6g} deg = {low:.12g} rad for alpha_s = 110 deg (paper's rho > 0 "
         f"not tight; also holds for rho <= {math.degrees(high):.5g} deg); at rho* +- 1e-6: "
         f"{inside.status} / {outside.status}; no boundary for alpha_s >= 135 deg",
-        {"steps": steps, "rho_star": low, "rho_star_high": high, "bisection": bis,
+        {"rho_star": low, "rho_star_high": high, "bisection": bis,
          "rho_star_deg_by_alpha_deg": table, "inside": inside.details,
          "outside": outside.details},
+        steps,
     )  # fmt: skip
 
 
@@ -576,17 +693,45 @@ def _bisect_boundary(params: Params, iterations: int = 80) -> float:
 
 
 def boundary_instance(params: Params) -> Evidence:
-    bounds = rho_boundary(params.alpha_s)
-    if bounds is None:
-        text = "no rho boundary for this alpha_s (tan a >= 1 or alpha_s <= pi/2)"
-        return Evidence(Status.CERTIFIED, text, {"rho_star": None})
-    low, high = bounds
-    inside = not (high < params.rho < low)
+    """The boundary at ``params``: the side of ``rho*`` against the exact sign of ``m*``.
+
+    Both are decided by sympy on the exact parameter values; they must agree (``m* >= 0``
+    exactly outside ``(rho*_high, rho*)``), else the derivation is refuted here. Whether
+    Prop. 1 holds at these values is P1's verdict, not this one's.
+    """
+    a, rho = exact(params.alpha_s) - sp.pi / 2, exact(params.rho)
+    sigma = sp.Max(sp.sin(a - rho), 0)
+    margin_sign_exact = exact_sign(sp.sin(a) - sigma * sp.cos(a))
+    wide = exact_sign(sp.tan(a) - 1)
+    if wide is not None and wide >= 0:
+        predicted: int | None = 1
+        text = "no rho boundary for this alpha_s (tan a >= 1)"
+        low = high = None
+    else:
+        low_x = a - sp.asin(sp.tan(a))
+        high_x = a - sp.pi + sp.asin(sp.tan(a))
+        between = (exact_sign(rho - high_x), exact_sign(low_x - rho))
+        predicted = None if None in between else (-1 if between == (1, 1) else 1)
+        low, high = float(low_x), float(high_x)
+        side = {1: "inside", -1: "outside", None: "undecided against"}[predicted]
+        text = (f"rho* = {low:.12g} rad ({math.degrees(low):.6g} deg) for this alpha_s: rho = "
+                f"{params.rho:.12g} is {side} the region where P1 holds")  # fmt: skip
+    got = None if margin_sign_exact is None else (1 if margin_sign_exact >= 0 else -1)
+    if predicted is None or got is None:
+        status = Status.INCONCLUSIVE
+    else:
+        status = Status.PROVED if predicted == got else Status.REFUTED
+    verdict = {1: "m* >= 0, P1 holds", -1: "m* < 0, P1 fails (see P1)", None: "m* undecided"}
     return Evidence(
-        Status.CERTIFIED,
-        f"rho* = {low:.12g} rad ({math.degrees(low):.6g} deg) for this alpha_s: rho = "
-        f"{params.rho:.12g} is {'inside' if inside else 'outside'} the region where P1 holds",
-        {"rho_star": low, "rho_star_high": high, "inside": inside},
+        status,
+        f"{text}; exact sign: {verdict[got]}"
+        + ("" if status is not Status.REFUTED else " - disagrees with rho*"),
+        {
+            "rho_star": low,
+            "rho_star_high": high,
+            "inside": predicted == 1,
+            "margin_sign": margin_sign_exact,
+        },
     )
 
 
@@ -597,24 +742,57 @@ def boundary_instance(params: Params) -> Evidence:
 def check_alpha() -> Evidence:
     """For ``rho >= 0`` Prop. 1 holds iff ``alpha_s >= pi/2``: the paper's bound is tight.
 
-    ``alpha_s < pi/2``: ``s < 0`` and the horizontal velocity alone closes (``c in (s, 0)``);
-    ``alpha_s = pi/2``: ``l_sat = 0`` and ``m* = 0`` (not attained: the range still grows).
+    ``alpha_s < pi/2``: ``s = sin a < 0`` and on the tight states of P1-reduction
+    (``c in (s, 0)``) the share ``v c - L sqrt(1 - c^2)`` is negative; ``alpha_s = pi/2``:
+    ``l_sat = 0`` and ``m* = 0`` (not attained: the range still grows); ``alpha_s > pi/2``:
+    ``sigma = max(sin(a - rho), 0) <= sin a`` (L-lsat; ``Params.climb_sine`` for
+    ``rho >= a``) so ``m*/v >= sin a (1 - cos a) > 0``.
     """
-    steps = [
-        require_identity(
-            margin_expr().subs(sym.L, 0), sym.v * sp.sin(sym.a), "l_sat = 0 for a <= rho"
-        ),
-        "a < 0: phi(s) = v s - L sqrt(1 - s^2) < 0",
-    ]
+    x = sym.x
     base = Params()
     below = p1_instance(base.replace(alpha_s=HALF_PI - 1e-3))
     above = p1_instance(base.replace(alpha_s=HALF_PI + 1e-3))
-    ok = below.status is Status.REFUTED and above.status is Status.CERTIFIED
+    either_side = below.status is Status.REFUTED and above.status is Status.CERTIFIED
+    climbs = [Params(rho=r).climb_sine for r in (0.0, 0.2, 0.35, 0.5, 1.0, 3.0)]
+    model_ok = all(
+        abs(cs - max(math.sin(base.alpha_s - HALF_PI - r), 0.0)) <= 1e-15
+        for cs, r in zip(climbs, (0.0, 0.2, 0.35, 0.5, 1.0, 3.0), strict=True)
+    )
+    steps = (
+        sympy_step(
+            "below",
+            lambda: require_sign(SignFact(sp.Lambda(x, -sp.sin(x)),
+                                          sp.Interval.open(-sp.pi / 2, 0))),
+            lambda: require_sign(SignFact(sp.Lambda(x, -x), sp.Interval.open(-1, 0))),
+            lambda: "a < 0: s = sin a < 0, and for c in (s, 0) phi(c) = v c - L sqrt(1-c^2) < 0",
+        ),
+        sympy_step(
+            "at",
+            lambda: require_identity(margin_expr().subs({sym.L: 0, sym.a: 0}), 0,
+                                     "a = 0, l_sat = 0: m* = 0"),
+        ),
+        sympy_step(
+            "above",
+            lambda: require_identity(
+                margin_expr().subs(sym.L, sym.v * sp.sin(sym.a)),
+                sym.v * sp.sin(sym.a) * (1 - sp.cos(sym.a)), "m* at sigma = sin a",
+            ),
+            lambda: require_sign(SignFact(sp.Lambda(x, sp.sin(x) * (1 - sp.cos(x))),
+                                          sp.Interval.open(0, sp.pi / 2))),
+            lambda: require_sign(SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval.open(0, sp.pi / 2))),
+            lambda: "m* decreases in sigma (cos a > 0) and sigma <= sin a: m* > 0",
+        ),
+        cross_check("model", "Params.climb_sine = max(sin(a - rho), 0) on 6 rho in [0, 3]",
+                    model_ok, {"climb_sines": climbs}),
+        cross_check("either-side", f"P1 at alpha_s = pi/2 -+ 1e-3, rho = 5 deg: "
+                    f"{below.status} / {above.status}", either_side),
+    )  # fmt: skip
     return Evidence(
-        Status.PROVED if ok else Status.REFUTED,
+        Status.PROVED,
         f"alpha_s = pi/2 -+ 1e-3 with rho = 5 deg: {below.status} / {above.status}; "
         "tight (for rho < 0 the alpha_s bound moves up: sin(a - rho) = tan a)",
-        {"steps": steps, "below": below.details, "above": above.details},
+        {"below": below.details, "above": above.details},
+        steps,
     )
 
 
@@ -624,6 +802,7 @@ OBLIGATIONS = (
     Obligation(
         "P1-chain", "eqs. (16)-(19)", "the chain of inequalities of the proof of Prop. 1",
         chain_statement, P1_HYPOTHESES, check_chain, chain_instance,
+        rests_on=("L-lsat", "P1-angles/corrected"),
     ),
     Obligation(
         "P1-angles", "eqs. (17)-(18)", "the ranges pi/2 > mu, gamma >= alpha_s - pi/2",
@@ -641,9 +820,10 @@ OBLIGATIONS = (
     Obligation(
         "P1-boundary", "Prop. 1, eqs. (12)-(13)", "the exact rho boundary of Prop. 1",
         rho_boundary_expr, ("fov-wider-than-hemisphere",), check_boundary, boundary_instance,
+        rests_on=("P1-reduction",),
     ),
     Obligation(
         "P1-alpha", "Prop. 1, Sec. II", "alpha_s > pi/2 is tight for rho >= 0",
-        margin_expr, (), check_alpha,
+        margin_expr, (), check_alpha, rests_on=("P1-reduction", "L-lsat/below-sin-a"),
     ),
 )  # fmt: skip

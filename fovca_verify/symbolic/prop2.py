@@ -467,7 +467,7 @@ def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
     collisions = int(np.sum(result.min_gap < 0))
     dist, y, z, psi = labels[worst]
     verdict = "for" if collisions == 0 else "against"
-    steps = (
+    sub_steps = (
         informal_step(
             "half-turn",
             "'more than half a turn, thus moving away from the collision point': a turn of pi "
@@ -492,7 +492,7 @@ def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
          "worst_start": {"distance": dist, "y": y, "z": z, "psi": psi},
          "k1_min_gap": float(weak.min_gap.min()),
          "k1_collisions": int(np.sum(weak.min_gap < 0))},
-        steps,
+        sub_steps,
     )  # fmt: skip
 
 

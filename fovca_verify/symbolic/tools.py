@@ -110,7 +110,7 @@ def numeric_step(
 
 
 def cross_check(name: str, text: str, ok: bool, details: dict[str, Any] | None = None) -> Step:
-    """The package's code against the formula: shown, not rested on, drops the statement if it fails."""
+    """Code against a formula: shown, not rested on; drops the statement if it fails."""
     return numeric_step(name, text, ok, details, rests=False)
 
 
