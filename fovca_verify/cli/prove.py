@@ -32,9 +32,14 @@ def _table(rows: list[tuple[str, str, str, str]], width: int) -> str:
     return "\n".join(lines)
 
 
+def _counts(counts: dict[str, int]) -> str:
+    return ", ".join(f"{n} {s}" for s, n in counts.items())
+
+
 def run(args: argparse.Namespace) -> int:
     from ..params import Params
     from ..symbolic import any_refuted, ledger
+    from ..symbolic.obligation import count_statuses
 
     params = resolve_params(Params(), args.param) if args.param else None
     entries = ledger(params)
@@ -43,10 +48,14 @@ def run(args: argparse.Namespace) -> int:
     else:
         # On a terminal the evidence is cut to the width; piped, every line is whole.
         width = shutil.get_terminal_size().columns if sys.stdout.isatty() else 0
-        rows = [(e.id, e.equations, str(e.status), e.evidence) for e in entries]
-        print(_table(rows, width if width > 100 else 1_000_000))
-        counts: dict[str, int] = {}
+        rows = []
         for e in entries:
-            counts[str(e.status)] = counts.get(str(e.status), 0) + 1
-        print("summary: " + ", ".join(f"{n} {s}" for s, n in counts.items()))
+            rows.append((e.id, e.equations, str(e.status), e.evidence))
+            # sub-obligations indented under their statement; a cross-check says so
+            rows += [(f"  {e.id}/{s.name}", "", str(s.status),
+                      ("" if s.rests else "(cross-check) ") + s.text) for s in e.steps]  # fmt: skip
+            rows += [(f"  {e.id} <- {k}", "", v, "rests on it") for k, v in e.rests_on.items()]
+        print(_table(rows, width if width > 100 else 1_000_000))
+        counts, steps = count_statuses(entries), count_statuses(entries, steps=True)
+        print(f"summary: {_counts(counts)}; sub-obligations: {_counts(steps)}")
     return 1 if any_refuted(entries) else 0

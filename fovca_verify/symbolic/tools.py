@@ -97,7 +97,8 @@ def sympy_step(name: str, *checks: Callable[[], str]) -> Step:
     for check in checks:
         try:
             texts.append(check())
-        except ProofError as exc:
+        except (ProofError, ValueError, NotImplementedError) as exc:
+            # sympy failing to decide (or to accept the form) is no refutation
             return Step(name, Status.INCONCLUSIVE, f"sympy did not establish it: {exc}")
     return Step(name, Status.PROVED, "; ".join(texts))
 

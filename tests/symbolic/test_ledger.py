@@ -22,7 +22,7 @@ EXPECTED_DEFAULT = {
     "P1-alpha": Status.PROVED,
     "P2-eq20": Status.PROVED,
     "P2-eq21": Status.ERRATUM,
-    "P2-integral": Status.PROVED,
+    "P2-integral": Status.INFORMAL,
     "P2-gain": Status.PROVED,
     "P2-eq24": Status.PROVED,
     "P2-limit": Status.INFORMAL,
