@@ -80,12 +80,16 @@ plt.show()
 # (17) $\|v_{h,n}\| = v\sin\mu \ge v\sin a$; (18) $\|v_{z,n}\|=|l|\cos\gamma<|l|\le l_{sat}$;
 # (19) $v\sin a > v\sin(a-\rho)$. The chain is valid for $0<\rho<a$, but the printed ranges
 # $\pi/2>\mu,\gamma$ fail (erratum `P1-angles`) and the chain is loose: it throws away
-# $\cos\gamma\le\cos a$.
+# $\cos\gamma\le\cos a$. The corrected ranges $\mu,\gamma\in(a,\pi/2]$ are sympy steps
+# (`P1-angles/corrected`, which `P1-chain` rests on); 2000 random directions only cross-check
+# them.
 
 # %%
 for identifier in ("P1-chain", "P1-angles"):
     entry = evaluate(obligation(identifier))
     print(identifier, entry.status, "-", entry.evidence)
+    for step in entry.steps:
+        print(f"  {identifier}/{step.name}: {step.status}{'' if step.rests else ' (cross-check)'}")
 
 # %% [markdown]
 # ## The exact infimum

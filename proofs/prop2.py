@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from fovca_verify import PaperLaw, Params, simulate_batch
-from fovca_verify.symbolic import obligation
+from fovca_verify.symbolic import ledger, obligation
 from fovca_verify.symbolic.obligation import evaluate
 from fovca_verify.symbolic.prop2 import turn_bound_expr, worst_case_encounters
 
@@ -45,12 +45,15 @@ print(evaluate(obligation("P2-eq21")).evidence)
 # %% [markdown]
 # **Eqs. 22–23 and the gain.** With $u=-k\pi v_{max}/d$ and $d\le2R$, the turn over $\Delta t$
 # is at least $\int k\pi v_{max}/(2R)\,dt = k\pi/2$: $\pi$ needs $k\ge 2$, and the earlier
-# work's $k=1$ gives half of it (the footnote is right).
+# work's $k=1$ gives half of it (the footnote is right). The integral is exact, but it assumes
+# $\beta_a\beta_d=1$ on the whole interval, which the proof does not show (as $i$ turns, $j$
+# can leave its field of view): `P2-integral` is informal through that step.
 
 # %%
 print("turn bound:", turn_bound_expr())
 for identifier in ("P2-integral", "P2-gain"):
-    print(identifier, "-", evaluate(obligation(identifier)).evidence)
+    entry = evaluate(obligation(identifier))
+    print(identifier, entry.status, "-", entry.evidence)
 ks = np.linspace(0, 3, 61)
 plt.figure(figsize=(4.5, 3))
 plt.plot(ks, ks * math.pi / 2)
@@ -92,3 +95,16 @@ plt.xlabel("initial gap")
 plt.ylabel("min gap in run")
 plt.legend()
 plt.show()
+
+# %% [markdown]
+# ## The informal steps of Prop. 2's proof
+# Every step is its own sub-obligation; a statement's status is the weakest link of its steps
+# and of what it rests on, computed by `fovca_verify.symbolic.obligation.weakest_link`. The
+# steps of Prop. 2 that are prose, not formal consequences:
+
+# %%
+informal = [(e.id, s) for e in ledger() if e.id.startswith("P2")
+            for s in e.steps if s.status == "informal"]  # fmt: skip
+for identifier, step in informal:
+    print(f"{identifier}/{step.name}: {step.text}")
+print(len(informal), "informal steps")

@@ -161,3 +161,57 @@ def test_eq3_printed_reading_with_faithful_failing():
 def test_unknown_obligation():
     with pytest.raises(KeyError, match="known"):
         obligation("P9")
+
+
+# -- sub-obligations, rests_on, and the output of fovca prove ----------------------------------
+
+
+def test_prop2_informal_steps_are_visible(default_ledger):
+    informal = [f"{e.id}/{s.name}" for e in default_ledger.values() if e.id.startswith("P2")
+                for s in e.steps if s.status is Status.INFORMAL]  # fmt: skip
+    assert {"P2-integral/weight-throughout", "P2-limit/substitution",
+            "P2-turn-away/half-turn"} <= set(informal)  # fmt: skip
+    assert default_ledger["P2-turn-away"].rests_on["P2-integral"] == "informal"
+
+
+def test_no_proved_statement_rests_on_less(default_ledger):
+    for entry in default_ledger.values():
+        if entry.status is Status.PROVED:
+            assert all(s.status is Status.PROVED for s in entry.steps if s.rests), entry.id
+            assert all(v == "proved" for v in entry.rests_on.values()), entry.id
+
+
+def test_prove_json_carries_steps_and_rests_on(capsys):
+    import json
+
+    from fovca_verify.cli import main
+
+    assert main(["prove", "--json"]) == 0
+    rows = {r["id"]: r for r in json.loads(capsys.readouterr().out)}
+    chain = rows["P1-chain"]
+    assert chain["rests_on"] == {"L-lsat": "proved", "P1-angles/corrected": "proved"}
+    assert {s["id"] for s in chain["steps"]} >= {"P1-chain/eq17", "P1-chain/saturation"}
+    assert rows["P2-integral"]["status"] == "informal"
+    assert rows["P2-integral"]["own_status"] == "proved"
+
+
+def test_prove_table_shows_sub_obligations_and_counts(capsys):
+    from fovca_verify.cli import main
+
+    assert main(["prove"]) == 0
+    out = capsys.readouterr().out
+    assert any(line.split()[0] == "P2-limit/substitution" for line in out.splitlines() if line)
+    summary = out.strip().splitlines()[-1]
+    assert summary.startswith("summary: ") and "sub-obligations: " in summary
+    assert "informal" in summary.split("sub-obligations: ")[1]
+
+
+def test_prove_weak_gain_refutes_p2_gain(capsys):
+    import json
+
+    from fovca_verify.cli import main
+
+    assert main(["prove", "--json", "--param", "k_yaw=1"]) == 1
+    rows = {r["id"]: r for r in json.loads(capsys.readouterr().out)}
+    assert rows["P2-gain"]["status"] == "refuted"
+    assert rows["P2-integral"]["status"] == "hypothesis-violated"
