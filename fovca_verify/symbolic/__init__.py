@@ -1,10 +1,12 @@
 """The proof ledger of Propositions 1 and 2 (Sec. V, eqs. 12–28).
 
-``ledger(params=None)`` runs every obligation and returns :class:`LedgerEntry` rows; the ids
-(``L-beta`` ... ``E-eq3``) are stable. Modules: :mod:`.lemmas` (eqs. 9–10, the blind cone,
-eq. 12), :mod:`.prop1` (eqs. 16–19 and the geometric statement), :mod:`.prop2` (eqs. 20–28),
-:mod:`.errata` (eq. 3); :mod:`.certify` is the arb branch-and-bound, :mod:`.obligation` the
-data types and the runner.
+``ledger(params=None)`` runs every obligation and returns :class:`LedgerEntry` rows, each with
+its sub-steps (``<id>/<step>``), what it rests on and a status computed as the weakest link
+(:func:`.obligation.weakest_link`); the ids (``L-beta`` ... ``E-eq3``) are stable.
+Modules: :mod:`.lemmas` (eqs. 9–10, the blind cone, eq. 12), :mod:`.prop1` (eqs. 16–19 and
+the geometric statement), :mod:`.prop2` (eqs. 20–28), :mod:`.errata` (eq. 3); :mod:`.certify`
+is the arb branch-and-bound, :mod:`.obligation` the data types and the runner, :mod:`.tools`
+the sympy helpers and the steps.
 """
 
 from __future__ import annotations
@@ -12,7 +14,16 @@ from __future__ import annotations
 from ..params import Params
 from . import errata, lemmas, prop1, prop2
 from .certify import Enclosure, minimize
-from .obligation import Evidence, LedgerEntry, Obligation, Status, any_refuted, run_ledger
+from .obligation import (
+    Evidence,
+    LedgerEntry,
+    Obligation,
+    Status,
+    Step,
+    any_refuted,
+    run_ledger,
+    weakest_link,
+)
 
 OBLIGATIONS: tuple[Obligation, ...] = (
     *lemmas.OBLIGATIONS, *prop1.OBLIGATIONS, *prop2.OBLIGATIONS, *errata.OBLIGATIONS,
@@ -44,8 +55,10 @@ __all__ = [
     "LedgerEntry",
     "Obligation",
     "Status",
+    "Step",
     "any_refuted",
     "ledger",
     "minimize",
     "obligation",
+    "weakest_link",
 ]

@@ -2,9 +2,12 @@
 
 An :class:`Obligation` restates one step of the paper: an id, the equations it restates, a
 sympy statement whose symbols carry their assumptions, the hypotheses of the paper it needs
-(names of :meth:`fovca_verify.params.Params.hypotheses_violated`), and a ``check()`` that
-*computes* a status and its :class:`Evidence`. Nothing here knows a result in advance: every
-status comes from a check that could fail.
+(names of :meth:`fovca_verify.params.Params.hypotheses_violated`), the obligations or steps it
+rests on, and a ``check()`` that *computes* its :class:`Evidence`: its own verdict and its
+sub-steps (:class:`Step`: a prose step is ``informal``, numeric evidence ``checked``, a sympy
+step ``proved``). The status a statement gets is never typed: :func:`weakest_link` computes it
+from the verdict, the steps and what it rests on (order: :data:`STRENGTH`). Nothing here knows
+a result in advance: every status comes from a check that could fail.
 """
 
 from __future__ import annotations
@@ -30,7 +33,11 @@ class Status(enum.StrEnum):
     REFUTED = "refuted"
     """A concrete witness, re-checked numerically with the package's own code."""
     ERRATUM = "erratum"
-    """The equation as printed is wrong; the corrected form is stated and proved."""
+    """The equation as printed is wrong (a witness); the corrected form is stated and shown.
+
+    Kept only while the corrected form is at least ``checked``; what rests on an erratum
+    rests on its corrected form (:attr:`LedgerEntry.support`).
+    """
     INFORMAL = "informal"
     """A step that is not a formal consequence; the reason and any evidence are attached."""
     HYPOTHESIS_VIOLATED = "hypothesis-violated"
