@@ -361,11 +361,9 @@ class _Resolver:
     def status(self, identifier: str) -> Status:
         head, _, step = identifier.partition("/")
         entry = self.entry(head)
-        if not step:
-            return entry.support
-        if entry.status is Status.HYPOTHESIS_VIOLATED:
-            return entry.status
-        return entry.step(step).status
+        # a step is a general fact (its status does not depend on params); a whole statement
+        # at these values lends its own status (hypothesis-violated included)
+        return entry.step(step).status if step else entry.support
 
 
 def run_ledger(

@@ -824,6 +824,9 @@ OBLIGATIONS = (
     ),
     Obligation(
         "P1-alpha", "Prop. 1, Sec. II", "alpha_s > pi/2 is tight for rho >= 0",
-        margin_expr, (), check_alpha, rests_on=("P1-reduction", "L-lsat/below-sin-a"),
+        margin_expr, (), check_alpha,
+        # general facts (P1-alpha quantifies over alpha_s): the steps, not P1-reduction at values
+        rests_on=("P1-reduction/tight", "P1-reduction/increasing", "P1-reduction/at-s",
+                  "L-lsat/below-sin-a"),
     ),
 )  # fmt: skip

@@ -215,3 +215,12 @@ def test_prove_weak_gain_refutes_p2_gain(capsys):
     rows = {r["id"]: r for r in json.loads(capsys.readouterr().out)}
     assert rows["P2-gain"]["status"] == "refuted"
     assert rows["P2-integral"]["status"] == "hypothesis-violated"
+
+
+def test_parameter_free_statement_rests_on_general_steps():
+    """P1-alpha quantifies over alpha_s: at alpha_s = 1.5 it rests on the general steps."""
+    entry = evaluate(obligation("P1-alpha"), Params(alpha_s=1.5))
+    assert entry.status is Status.PROVED and entry.rests_on["P1-reduction/tight"] == "proved"
+    assert evaluate(obligation("P1-reduction"), Params(alpha_s=1.5)).status is (
+        Status.HYPOTHESIS_VIOLATED
+    )

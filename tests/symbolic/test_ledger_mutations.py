@@ -252,6 +252,7 @@ def test_wrong_identity_drops(monkeypatch, identifier):
         ("P1-chain", "P1-angles/corrected", Status.CHECKED, Status.CHECKED),
         ("P1-boundary", "P1-reduction", Status.INFORMAL, Status.INFORMAL),
         ("P1-alpha", "L-lsat/below-sin-a", Status.INCONCLUSIVE, Status.INCONCLUSIVE),
+        ("P1-alpha", "P1-reduction/tight", Status.INFORMAL, Status.INFORMAL),
         ("P2-integral", "P2-eq21/corrected", Status.REFUTED, Status.INCONCLUSIVE),
         ("P2-gain", "P2-integral/bound", Status.CHECKED, Status.CHECKED),
         ("P2-turn-away", "P2-eq24", Status.INCONCLUSIVE, Status.INCONCLUSIVE),
