@@ -288,6 +288,21 @@ def test_instance_refutation_wins_over_the_general_proof(monkeypatch):
     assert status("P1-chain", Params(rho=0.1)) is Status.REFUTED
 
 
+@pytest.mark.parametrize(
+    "identifier, module",
+    [("L-cone", lemmas), ("L-lsat", lemmas), ("P1-chain", prop1), ("P1-boundary", prop1),
+     ("P2-integral", prop2), ("P2-gain", prop2)],
+)  # fmt: skip
+def test_instance_sign_wrong_refutes_at_values(monkeypatch, identifier, module):
+    """Every exact instance check decides the entry with --param (hypotheses holding)."""
+    params = Params(rho=0.1)
+    before = status(identifier, params)
+    monkeypatch.setattr(module, "exact_sign", lambda expr: -1)
+    assert status(identifier, params) is Status.REFUTED and before is not Status.REFUTED
+    monkeypatch.setattr(module, "exact_sign", lambda expr: None)
+    assert status(identifier, params) is Status.INCONCLUSIVE
+
+
 def test_instance_checked_lowers_the_entry():
     ob = obligation("L-lsat")
     checked = dataclasses.replace(ob, instance=lambda p: Evidence(Status.CHECKED, "float"))
