@@ -88,9 +88,11 @@ class Step:
 class Evidence:
     """A check's own verdict, a one-line summary, details (JSON-ready) and its sub-steps.
 
-    ``status`` is the verdict of the check itself, given that every step holds; the status a
-    statement gets is computed from it and from ``steps`` and ``rests_on`` by
-    :func:`weakest_link`, never taken from ``status`` alone.
+    ``status`` is what the check itself found: a verdict (``refuted``, ``erratum``,
+    ``inconclusive``) or, when the statement follows from its steps, the strongest its method
+    can give (``proved`` for a sympy derivation). The status a statement gets is computed from
+    it and from ``steps`` and ``rests_on`` by :func:`weakest_link`, never taken from
+    ``status`` alone.
     """
 
     status: Status

@@ -559,7 +559,6 @@ def angle_range_steps() -> tuple[Any, ...]:
             lambda: require_sign(
                 SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval.open(-sp.pi / 2, sp.pi / 2))
             ),
-            lambda: "sin increasing on [-pi/2, pi/2] and sin mu = c > sin a: mu in (a, pi/2]",
             lambda: require_identity(
                 1 - (sp.cos(e) * sp.cos(az)) ** 2 - sp.sin(e) ** 2,
                 sp.cos(e) ** 2 * sp.sin(az) ** 2, "|n_z| <= sqrt(1 - c^2)",
@@ -569,7 +568,8 @@ def angle_range_steps() -> tuple[Any, ...]:
             lambda: require_sign(
                 SignFact(sp.Lambda(x, sp.sin(x)), sp.Interval.open(0, sp.pi / 2))
             ),
-            lambda: "cos decreasing on [0, pi/2] and cos gamma < cos a: gamma in (a, pi/2]",
+            hence="mu in (a, pi/2] (sin increases on [-pi/2, pi/2], sin mu = c > sin a) and "
+            "gamma in (a, pi/2] (cos decreases on [0, pi/2], cos gamma < cos a)",
         ),
         cross_check(
             "sampled", f"{numbers['blind_samples']} random blind directions: "
@@ -646,7 +646,8 @@ def check_boundary() -> Evidence:
                                      "dm*/drho"),
             lambda: require_sign(SignFact(sp.Lambda(x, sp.cos(x)),
                                           sp.Interval.open(-sp.pi / 2, sp.pi / 2))),
-            lambda: "cos(a - rho) > 0 and cos a > 0: m* < 0 just below rho*, > 0 just above",
+            hence="dm*/drho > 0 while a - rho in (-pi/2, pi/2) (cos a > 0 too): m* < 0 just "
+            "below rho*, > 0 just above",
         ),
         sympy_step(
             "wide-fov",
@@ -654,7 +655,8 @@ def check_boundary() -> Evidence:
                                      "sin a - cos a = cos a (tan a - 1)"),
             lambda: require_sign(SignFact(sp.Lambda(x, 1 - sp.sin(x)), sp.S.Reals,
                                           strict=False)),
-            lambda: "so m*/v >= sin a - cos a >= 0 when tan a >= 1 (alpha_s >= 135 deg)",
+            hence="m*/v = sin a - sin(a - rho) cos a >= sin a - cos a >= 0 when tan a >= 1 "
+            "(alpha_s >= 135 deg)",
         ),
         cross_check("bisection", f"arb-sign bisection root {bis:.15g} vs rho* {low:.15g}",
                     abs(bis - low) <= 1e-12, {"bisection": bis}),
@@ -764,7 +766,8 @@ def check_alpha() -> Evidence:
             lambda: require_sign(SignFact(sp.Lambda(x, -sp.sin(x)),
                                           sp.Interval.open(-sp.pi / 2, 0))),
             lambda: require_sign(SignFact(sp.Lambda(x, -x), sp.Interval.open(-1, 0))),
-            lambda: "a < 0: s = sin a < 0, and for c in (s, 0) phi(c) = v c - L sqrt(1-c^2) < 0",
+            hence="a < 0: s = sin a < 0, and for c in (s, 0) the tight share "
+            "phi(c) = v c - L sqrt(1-c^2) < 0",
         ),
         sympy_step(
             "at",
@@ -780,7 +783,9 @@ def check_alpha() -> Evidence:
             lambda: require_sign(SignFact(sp.Lambda(x, sp.sin(x) * (1 - sp.cos(x))),
                                           sp.Interval.open(0, sp.pi / 2))),
             lambda: require_sign(SignFact(sp.Lambda(x, sp.cos(x)), sp.Interval.open(0, sp.pi / 2))),
-            lambda: "m* decreases in sigma (cos a > 0) and sigma <= sin a: m* > 0",
+            lambda: require_identity(sp.diff(margin_expr(), sym.L), -sp.cos(sym.a), "dm*/dL"),
+            hence="m* decreases in L = sigma v (cos a > 0) and sigma <= sin a (L-lsat; 0 for "
+            "rho >= a): m* >= v sin a (1 - cos a) > 0",
         ),
         cross_check("model", "Params.climb_sine = max(sin(a - rho), 0) on 6 rho in [0, 3]",
                     model_ok, {"climb_sines": climbs}),

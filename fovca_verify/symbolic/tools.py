@@ -77,7 +77,7 @@ def open_interval_of(expr: sp.Expr, vertices: Sequence[Mapping[sp.Symbol, sp.Exp
     return sp.Interval.open(lo, hi)
 
 
-def sympy_step(name: str, *checks: Callable[[], str]) -> Step:
+def sympy_step(name: str, *checks: Callable[[], str], hence: str = "") -> Step:
     """A machine-checked step: each ``check`` is a ``require_*`` call (a thunk).
 
     Parameters
@@ -86,6 +86,9 @@ def sympy_step(name: str, *checks: Callable[[], str]) -> Step:
         The step's name (shown as ``<obligation id>/<name>``).
     *checks
         Thunks that return their statement or raise :class:`ProofError`.
+    hence
+        The conclusion drawn from the checked facts by one elementary inference (a monotone
+        function, a product of signs), written out so that a reader can check it.
 
     Returns
     -------
@@ -100,7 +103,7 @@ def sympy_step(name: str, *checks: Callable[[], str]) -> Step:
         except (ProofError, ValueError, NotImplementedError) as exc:
             # sympy failing to decide (or to accept the form) is no refutation
             return Step(name, Status.INCONCLUSIVE, f"sympy did not establish it: {exc}")
-    return Step(name, Status.PROVED, "; ".join(texts))
+    return Step(name, Status.PROVED, "; ".join(texts) + (f"; hence {hence}" if hence else ""))
 
 
 def numeric_step(
