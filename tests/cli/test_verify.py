@@ -21,22 +21,78 @@ def report(tmp_path_factory):
     return code, out
 
 
-def test_verify_passes_on_the_paper_law(report):
+def test_verify_on_the_paper_law_says_what_was_shown(report):
     code, out = report
     result = json.loads((out / "verify.json").read_text())
-    assert code == 0 and result["verdict"] == "PASS"
+    assert code == 0 and result["verdict"] == "PASS"  # exit-code verdict: nothing refuted
     assert {e["id"] for e in result["ledger"]} >= {"P1", "P2-eq21", "E-eq3"}
     assert len(result["campaigns"]) == 12
     assert result["figures"]["fig6"]["runs"] == 1000
     assert {"proof ledger", "fuzz pair separation"} <= set(result["timings_s"])
+    claims = {c["claim"].split(":")[0]: c for c in result["claims"]}
+    assert claims["Proposition 2"]["verdict"].startswith("proof incomplete: ")
+    assert claims["Fig. 6"]["verdict"].startswith("not reproduced: 1.10 vs about 3")
+    assert claims["no run comes closer than 2r (separation, Sec. II; Fig. 6)"]["tone"] == "open"
+    assert result["headline"].startswith(f"no counterexample found in {result['simulations']} ")
+    assert "Prop. 2 proof incomplete" in result["headline"] and "PASS" not in result["headline"]
+    assert result["headline_tone"] == "open"  # not green: Prop. 2 rests on informal steps
+
+
+def test_report_md_opens_with_the_claims(report):
+    _, out = report
     md = (out / "report.md").read_text()
-    assert md.startswith("# fovca verify: PASS") and "## Proof ledger" in md
+    result = json.loads((out / "verify.json").read_text())
+    assert md.startswith(f"# fovca verify: {result['headline']}\n")
+    sections = re.findall(r"^## (.*)$", md, flags=re.M)
+    assert sections[0] == "The paper's claims" and "Proof ledger" in sections[1]
+    table = md.split("## The paper's claims")[1].split("\n\n")[1].splitlines()
+    assert table[0] == "| claim | verdict | evidence |"
+    assert [row.split(" | ")[0] for row in table[2:]] == [
+        "| " + c["claim"] for c in result["claims"]
+    ]
+    assert "[ledger P1](#ledger-P1)" in table[2] and '<a id="ledger-P1"></a>' in md
+    assert "(figures/fig6/claims.md)" in md and (out / "figures/fig6/claims.md").exists()
+
+
+def test_report_html_opens_with_the_claims(report):
+    _, out = report
+    page = (out / "report.html").read_text()
+    result = json.loads((out / "verify.json").read_text())
+    assert 'id="verdict" class="open"' in page and "PASS" not in page.split("</h2>")[0]
+    assert page.index('id="claims"') < page.index('id="ledger"') < page.index('id="campaigns"')
+    claims_table = page.split('<table id="claims">')[1].split("</table>")[0]
+    assert claims_table.count("<tr>") == len(result["claims"]) + 1
+    assert "Proposition 2" in claims_table and "proof incomplete" in claims_table
+    assert "<a href='#ledger-P1'>" in claims_table and "id='ledger-P1'" in page
+    assert "class='status holds'>certified<" in claims_table
+
+
+def test_report_lists_sub_obligations_under_their_entry(report, tmp_path):
+    from fovca_verify.report_html import write_reports
+
+    _, out = report
+    copy = tmp_path / "report"
+    shutil.copytree(out, copy)
+    result = json.loads((copy / "verify.json").read_text())
+    entry = next(e for e in result["ledger"] if e["id"] == "P2-limit")
+    entry["steps"] = [
+        {"id": "P2-limit/substitution", "status": "informal", "text": "a length = an angle"},
+        {"id": "P2-limit/code", "status": "checked", "text": "sampled", "rests": False},
+    ]
+    write_reports(result, copy)
+    md = (copy / "report.md").read_text()
+    assert (
+        '| <a id="ledger-P2-limit/substitution"></a>P2-limit/substitution |  | **informal** ' in md
+    )
+    assert "**checked (cross-check)** | sampled |" in md
+    assert md.index('ledger-P2-limit"') < md.index("ledger-P2-limit/substitution")
+    page = (copy / "report.html").read_text()
+    assert "<tr id='ledger-P2-limit/code'><td>P2-limit/code</td>" in page
 
 
 def test_report_html_is_self_contained(report):
     _, out = report
     page = (out / "report.html").read_text()
-    assert 'id="verdict" class="PASS"' in page
     assert re.findall(r'<img[^>]+src="([^"]+)"', page)
     assert all(src.startswith("data:image/png;base64,")
                for src in re.findall(r'<img[^>]+src="([^"]+)"', page))  # fmt: skip
@@ -49,9 +105,56 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
                        "--out", tmp_path, "--json")  # fmt: skip
     result = json.loads(out)
     assert code == 1 and result["verdict"] == "FAIL"
-    assert result["campaigns_with_counterexamples"]
+    assert result["campaigns_with_counterexamples"] == ["pair/separation"]
+    assert result["headline"].startswith("counterexamples in pair/separation; ")
+    separation = next(c for c in result["claims"] if c["claim"].startswith("no run"))
+    assert separation["tone"] == "refuted" and "1 counterexample" in separation["verdict"]
+    assert "broken_controllers:chaser" in separation["claim"]  # its runs, not the paper's
+    assert separation["evidence"].startswith("campaigns/pair-separation/")
+    assert (tmp_path / separation["evidence"]).exists()
     page = (tmp_path / "report.html").read_text()
-    assert 'class="FAIL"' in page and "fovca replay" in page
+    assert 'id="verdict" class="refuted"' in page and "fovca replay" in page
+
+
+def _entry(ident, status):
+    from fovca_verify.symbolic import LedgerEntry, Status
+
+    return LedgerEntry(ident, "eq. (0)", f"title of {ident}", Status(status), "evidence", (), (),
+                       "statement", {})  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("p1", "code", "tone", "lead"),
+    [("refuted", 1, "refuted", "refuted: P1"),
+     ("inconclusive", 0, "open", "no counterexample found in 10 ")],
+)  # fmt: skip
+def test_verify_headline_follows_the_ledger(cli, tmp_path, monkeypatch, p1, code, tone, lead):
+    import fovca_verify.symbolic as symbolic
+
+    rows = [_entry("P1", p1), _entry("P2-a", "proved"), _entry("P2-b", "informal")]
+    monkeypatch.setattr(symbolic, "ledger", lambda params=None: rows)
+    got, out, _ = cli("verify", "--budget", "10", "--space", "pair", "--property", "separation",
+                      "--no-figures", "--out", tmp_path, "--json")  # fmt: skip
+    result = json.loads(out)
+    assert got == code and result["headline"].startswith(lead)
+    assert result["headline_tone"] == tone
+    assert "Prop. 2 proof incomplete (1 informal step)" in result["headline"]
+    p1_row = result["claims"][0]
+    assert p1_row["verdict"].startswith(p1) and p1_row["tone"] == tone
+    assert f'id="verdict" class="{tone}"' in (tmp_path / "report.html").read_text()
+
+
+def test_terminal_prints_the_headline_then_the_claims(report, capsys):
+    from fovca_verify.cli.verify import print_claims
+
+    _, out = report
+    result = json.loads((out / "verify.json").read_text())
+    print_claims(result)
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == f"verdict    {result['headline']}" and lines[1] == "claims"
+    assert lines[2].split()[0] == "shown" and "Proposition 1" in lines[2]
+    assert lines[3].strip() == result["claims"][0]["verdict"]
+    assert len(lines) == 2 + 2 * len(result["claims"])
 
 
 def test_verify_bad_input(cli, tmp_path):
@@ -81,7 +184,8 @@ def test_report_opens_in_headless_chromium(report, tmp_path):
     total = re.search(r'data-images-total="(\d+)"', dom)
     assert loaded and total, dom[:500]
     assert int(total.group(1)) >= 1 and loaded.group(1) == total.group(1)
-    assert re.search(r'id="verdict"[^>]*>fovca verify: PASS<', dom)
+    assert re.search(r'id="verdict"[^>]*>fovca verify: no counterexample found in \d+ ', dom)
+    assert re.search(r'<table id="claims">.*Proposition 1.*</table>', dom, flags=re.S)
     assert f"{total.group(1)} of {total.group(1)} figures loaded" in dom
     shot = tmp_path / "report.png"
     subprocess.run([*flags, f"--screenshot={shot}", "--window-size=1200,900", url],
