@@ -159,7 +159,9 @@ def test_verdicts_and_outcomes_of_a_built_in_law(tmp_path):
     tool = {**cx.fingerprint, "versions": {**cx.fingerprint["versions"], "fovca-verify": "0"}}
     fixed = _check(_far_apart(dataclasses.replace(cx, fingerprint=tool)), file)
     assert fixed.outcome == "fixed"  # a built-in law's code is fovca-verify's
-    old = _check(_far_apart(Counterexample.load(CORPUS / "coarse-dt.json")), file)
+    stored = Counterexample.load(CORPUS / "coarse-dt.json")
+    unprinted = dataclasses.replace(stored, fingerprint=None)
+    old = _check(_far_apart(unprinted), file)  # a file written before fingerprints
     assert old.outcome == "no longer violating" and not old.fingerprinted
     assert old.changed_text() == "the file records no fingerprint"
 
@@ -225,7 +227,7 @@ def test_pytest_corpus_passes_on_the_corpus_and_fails_on_what_changed(tmp_path):
     run = _pytest_corpus(tmp_path)
     assert run.returncode == 1 and "1 passed" in run.stdout and "3 failed" in run.stdout
     assert "b-differs.json: still fails but differs" in run.stdout
-    assert "c-stopped.json: stopped failing (no longer violating)" in run.stdout
+    assert "c-stopped.json: stopped failing (drifted)" in run.stdout  # same law, same code
     assert "pass --fovca-controller evil:controller" in run.stdout
     assert not (tmp_path / "pwned.txt").exists()
     allowed = _pytest_corpus(tmp_path, "--fovca-controller", "evil:controller", "-k", "evil")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import json
 import os
 import sys
 from pathlib import Path
@@ -62,7 +63,9 @@ def test_changes_name_each_item_and_whether_the_controller_changed():
 
 
 def test_old_files_load_without_a_fingerprint_and_new_ones_round_trip(tmp_path):
-    old = Counterexample.load(CORPUS / "printed-eq3.json")
+    data = json.loads((CORPUS / "printed-eq3.json").read_text())
+    del data["fingerprint"]  # as written before fingerprints
+    old = Counterexample.from_dict(data)
     assert old.fingerprint is None
     new = dataclasses.replace(old, fingerprint=fingerprint(old.controller))
     new.save(tmp_path / "cx.json", plot=False)
