@@ -156,7 +156,8 @@ def test_fuzz_of_a_controller_going_nan_writes_numerical_faults(tmp_path):
     tiers = stored["triage"]["tiers"]
     assert tiers["as_simulated"]["status"] == "inconclusive"
     assert "returned a non-finite u=[nan, nan]" in tiers["sampled_data"]["reason"]
-    replay = _fovca("replay", "--json", tmp_path / finding["file"])
+    replay = _fovca("replay", "--json", tmp_path / finding["file"],
+                    "--controller", "user_laws:nan_when_close")  # fmt: skip
     assert replay.returncode == 1 and json.loads(replay.stdout)["reproduced"] is True
 
 
