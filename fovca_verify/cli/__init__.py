@@ -8,12 +8,12 @@ from collections.abc import Sequence
 from contextlib import nullcontext
 from typing import NoReturn
 
+from ..campaigns.checkpoint import CampaignDirError
+from ..campaigns.runner import ExecutorError
+from ..findings.counterexample import CounterexampleError
 from ..loading import ControllerLoadError
 from ..params import ParamError
-from ..report import CounterexampleError
 from ..scenarios import ScenarioError
-from ..search.checkpoint import CampaignDirError
-from ..search.runner import ExecutorError
 from ..signals import Terminated, sigterm_unwinds
 from ..simulate import ControllerError
 from . import (

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..bench import run_benchmarks
+from ..studies.bench import run_benchmarks
 from .common import count, print_json
 
 NAME = "bench"

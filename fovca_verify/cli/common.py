@@ -8,9 +8,9 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from ..campaigns.runner import ExecutorChoice, Pool
 from ..loading import load_controller
 from ..params import Params, params_with
-from ..search.runner import ExecutorChoice, Pool
 
 __all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "InputError", "add_controller_option",
            "add_executor_options", "add_param_option", "count", "load_controller", "make_pool",

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from ..envelope import (
+from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
+from ..params import Params
+from ..properties import PROPERTIES
+from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
+from ..search.spaces import SPACES
+from ..studies.envelope import (
     EnvelopeError,
     parse_axis,
     parse_grid,
@@ -12,11 +17,6 @@ from ..envelope import (
     run_envelope,
     write_envelope,
 )
-from ..params import Params
-from ..properties import PROPERTIES
-from ..search.checkpoint import CellJournal, DirLock, check_journals
-from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
-from ..search.spaces import SPACES
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,

@@ -6,16 +6,16 @@ import argparse
 import os
 from pathlib import Path
 
+from ..campaigns.checkpoint import CHECKPOINT, stored_controller
+from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..controller import Controller
+from ..findings.triage import fmt_margin
 from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
 from ..mutants import MUTANTS
 from ..params import Params
 from ..properties import PROPERTIES
-from ..search.campaign import FuzzConfig, fuzz
-from ..search.checkpoint import CHECKPOINT, stored_controller
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, make_space
-from ..triage import fmt_margin
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,

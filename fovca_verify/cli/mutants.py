@@ -6,7 +6,7 @@ import argparse
 
 from ..mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
-from ..selftest import mutant_table, table_markdown
+from ..studies.selftest import mutant_table, table_markdown
 from .common import MAX_BUDGET, InputError, count, print_json
 
 NAME = "mutants"

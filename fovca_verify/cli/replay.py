@@ -13,10 +13,10 @@ import argparse
 from collections.abc import Mapping
 from pathlib import Path
 
+from ..findings.counterexample import Counterexample
+from ..findings.replay import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
+from ..findings.triage import fmt_margin
 from ..loading import Consent, controller_from_spec
-from ..replay_check import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
-from ..report import Counterexample
-from ..triage import fmt_margin
 from .common import InputError, print_json
 
 NAME = "replay"

@@ -5,15 +5,15 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..envelope import EnvelopeError, parse_grid
-from ..reproduce import (
+from ..campaigns.checkpoint import check_journals
+from ..studies.envelope import EnvelopeError, parse_grid
+from ..studies.reproduce import (
     ENVELOPES,
     reproduce_envelopes,
     reproduce_fig3,
     reproduce_fig4,
     reproduce_fig6,
 )
-from ..search.checkpoint import check_journals
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
     trace = simulate(scenario, controller)
     summary = trace.summary()
     if args.plot:
-        from ..plots import save_figure, trace_figure
+        from ..findings.plots import save_figure, trace_figure
 
         try:
             save_figure(

@@ -7,11 +7,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..findings.triage import fmt_margin
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
-from ..triage import fmt_margin
-from ..verify import KERNEL_BUDGET, VerifyConfig, run_verify
+from ..studies.verify import KERNEL_BUDGET, VerifyConfig, run_verify
 from .common import (
     MAX_BUDGET,
     add_controller_option,

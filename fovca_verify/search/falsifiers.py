@@ -8,13 +8,13 @@ All are driven by the margin and counted in simulations:
 * ``de`` — scipy's differential evolution, vectorised over each generation (deterministic
   for a seed; its draws are scipy's own).
 * ``hypothesis`` — hypothesis's generation with ``target()`` steering toward low margins; each
-  task of :data:`~fovca_verify.search.runner.TASK_SIZE` simulations is a hypothesis run of its
+  task of :data:`~fovca_verify.campaigns.runner.TASK_SIZE` simulations is a hypothesis run of its
   own (see :mod:`~fovca_verify.search.hypothesis_run` for why), seeded from ``(seed, k)``.
 
 Every falsifier stops at its budget; with ``stop_at_first`` at its first counterexample.
 Findings are shrunk afterwards by :mod:`~fovca_verify.search.shrink`, whatever the falsifier.
 
-On a :class:`~fovca_verify.search.runner.Runner` with a pool of workers: ``random`` and
+On a :class:`~fovca_verify.campaigns.runner.Runner` with a pool of workers: ``random`` and
 ``hypothesis`` hand out tasks whose points the workers make; ``cem`` keeps its Gaussian in the
 driver and splits each generation into one task per worker (ask, then tell); ``de`` farms out
 each generation's points, chosen by scipy in the driver.
@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
+from ..campaigns.runner import TASK_SIZE, EvalSpec, Runner, Task, split
 from ..geometry import Array
 from .evaluate import BIG, Evaluator, ranked
-from .runner import TASK_SIZE, EvalSpec, Runner, Task, split
 
 
 @dataclass

@@ -2,7 +2,7 @@
 and a corpus of known counterexamples as a regression suite.
 
 ``pytest --fovca-corpus DIR`` adds one test per ``DIR/*.json``: it replays the file (see
-:mod:`fovca_verify.replay_check`) and fails when the counterexample no longer violates its
+:mod:`fovca_verify.findings.replay`) and fails when the counterexample no longer violates its
 property (fixed, or drifted?) or when its margin ``differs`` from the stored one; ``identical``
 and ``equal within tolerance`` pass. A file naming a module is replayed only if
 ``--fovca-controller`` names the same import path or ``--fovca-trust-corpus`` is given; else
@@ -17,11 +17,11 @@ from typing import Any
 
 import pytest
 
+from ..findings.counterexample import CounterexampleError
+from ..findings.replay import REPLAY_TOLERANCE, check_replay, load_for_replay
+from ..findings.triage import fmt_margin
 from ..loading import Consent, ControllerLoadError
-from ..replay_check import REPLAY_TOLERANCE, check_replay, load_for_replay
-from ..report import CounterexampleError
 from ..simulate import ControllerError
-from ..triage import fmt_margin
 
 
 def pytest_addoption(parser: Any) -> None:

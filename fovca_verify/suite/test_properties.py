@@ -12,10 +12,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings, target
 from hypothesis import strategies as st
 
+from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
 from fovca_verify.controller import PaperLaw
 from fovca_verify.loading import controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
-from fovca_verify.search.campaign import FuzzConfig, make_counterexample
 from fovca_verify.search.evaluate import Evaluator, ranked
 from fovca_verify.search.spaces import PairSpace
 

@@ -6,11 +6,11 @@ import json
 
 import pytest
 
+from fovca_verify.campaigns.fuzz import TIMING_FIELDS, FuzzConfig, fuzz
+from fovca_verify.campaigns.runner import ExecutorChoice, Pool
 from fovca_verify.controller import PaperLaw
 from fovca_verify.loading import controller_spec
 from fovca_verify.mutants import MUTANTS
-from fovca_verify.search.campaign import TIMING_FIELDS, FuzzConfig, fuzz
-from fovca_verify.search.runner import ExecutorChoice, Pool
 from fovca_verify.search.spaces import PairSpace
 
 pytest.importorskip("distributed")
@@ -96,9 +96,9 @@ def test_cli_serial_and_dask_local_agree(cli, tmp_path):
 
 
 def test_envelope_cells_are_the_same_on_two_processes():
-    from fovca_verify.envelope import parse_axis, run_envelope
+    from fovca_verify.campaigns.runner import ExecutorChoice, Pool
     from fovca_verify.params import Params
-    from fovca_verify.search.runner import ExecutorChoice, Pool
+    from fovca_verify.studies.envelope import parse_axis, run_envelope
 
     x = parse_axis("dt=0.6:1.0", "--x", Params())
     y = parse_axis("min-gap=0.25:1.0", "--y", Params())

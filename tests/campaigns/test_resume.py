@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from fovca_verify.search.campaign import TIMING_FIELDS
+from fovca_verify.campaigns.fuzz import TIMING_FIELDS
 
 CAMPAIGNS = {
     "random": ["--method", "random", "--budget", 40_000, "--steps", 300, "--seed", 5],

@@ -13,10 +13,10 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fovca_verify.fingerprint import fingerprint
+from fovca_verify.findings.counterexample import Counterexample
+from fovca_verify.findings.fingerprint import fingerprint
+from fovca_verify.findings.replay import check_replay
 from fovca_verify.loading import Consent
-from fovca_verify.replay_check import check_replay
-from fovca_verify.report import Counterexample
 
 ROOT = Path(__file__).parents[2]
 CORPUS = ROOT / "fuzz" / "corpus"

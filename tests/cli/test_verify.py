@@ -68,7 +68,7 @@ def test_report_html_opens_with_the_claims(report):
 
 
 def test_report_lists_sub_obligations_under_their_entry(report, tmp_path):
-    from fovca_verify.report_html import write_reports
+    from fovca_verify.findings.verify_report import write_reports
 
     _, out = report
     copy = tmp_path / "report"

@@ -1,8 +1,9 @@
 """Quality: the search really finds planted faults (and does not cry wolf on the paper's law).
 
 A kill counts per tier: *as simulated* (what the search sees), and *confirmed real* in sampled
-data or continuous time (:func:`fovca_verify.triage.confirm`). A mutant whose kills are only
-time-step artefacts (``Mutant.real`` false) is held to that too, so neither count can drift.
+data or continuous time (:func:`fovca_verify.findings.triage.confirm`). A mutant whose kills
+are only time-step artefacts (``Mutant.real`` false) is held to that too, so neither count can
+drift.
 """
 
 import numpy as np
@@ -16,7 +17,7 @@ from fovca_verify.params import Params
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from fovca_verify.search.spaces import PairSpace
-from fovca_verify.selftest import hunt
+from fovca_verify.studies.selftest import hunt
 
 QUALITY_BUDGET = 5000
 """The default falsifier kills every killable mutant within this many simulations (seeds 0-2).

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fovca_verify.envelope import (
+from fovca_verify.studies.envelope import (
     EnvelopeError,
     cell_seed,
     envelope_figure,
@@ -18,7 +18,7 @@ from fovca_verify.envelope import (
     parse_grid,
     run_envelope,
 )
-from fovca_verify.reproduce import FIG6_COLUMNS, prop1_boundary, reproduce_fig6
+from fovca_verify.studies.reproduce import FIG6_COLUMNS, prop1_boundary, reproduce_fig6
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:

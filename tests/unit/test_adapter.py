@@ -15,9 +15,9 @@ import pytest
 from fovca_verify import paper_law
 from fovca_verify.adapter import ControllerError, NonFiniteCommandError, checked_commands
 from fovca_verify.controller import Commands
+from fovca_verify.findings.triage import triage
 from fovca_verify.params import Params
 from fovca_verify.scenarios import example
-from fovca_verify.triage import triage
 
 HERE = Path(__file__).parent
 sys.path.insert(0, str(HERE))

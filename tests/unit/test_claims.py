@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fovca_verify.claims import (
+from fovca_verify.studies.claims import (
     ERRATUM,
     HOLDS,
     NOT_RUN,
@@ -267,7 +267,7 @@ def test_headline_words_and_colour():
 
 
 def test_green_only_when_every_claim_holds():
-    from fovca_verify.claims import ClaimVerdict
+    from fovca_verify.studies.claims import ClaimVerdict
 
     shown = [ClaimVerdict("a", "proved", HOLDS, "#a", "a")]
     assert headline_tone(shown, failed=False) == HOLDS

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
+from fovca_verify.findings.counterexample import Counterexample, replay
+from fovca_verify.findings.triage import TIERS, is_real, triage
 from fovca_verify.loading import controller_from_spec
-from fovca_verify.report import Counterexample, replay
-from fovca_verify.triage import TIERS, is_real, triage
 
 CORPUS = sorted((Path(__file__).parents[2] / "fuzz" / "corpus").glob("*.json"))
 

@@ -11,7 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from fovca_verify.fingerprint import changes, controller_changed, controller_identity, fingerprint
+from fovca_verify.findings.counterexample import Counterexample
+from fovca_verify.findings.fingerprint import (
+    changes,
+    controller_changed,
+    controller_identity,
+    fingerprint,
+)
 from fovca_verify.loading import (
     Consent,
     ConsentError,
@@ -21,7 +27,6 @@ from fovca_verify.loading import (
     load_controller,
 )
 from fovca_verify.mutants import MUTANTS
-from fovca_verify.report import Counterexample
 
 CORPUS = Path(__file__).parents[2] / "fuzz" / "corpus"
 LAW = "from fovca_verify import paper_law\n\n\ndef law(q, theta, dest, params):\n" \

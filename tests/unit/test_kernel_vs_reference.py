@@ -4,11 +4,11 @@ import numpy as np
 from hypothesis import event, example, given
 from hypothesis import strategies as st
 
-from fovca_verify import strategies
 from fovca_verify.controller import PaperLaw
 from fovca_verify.kernel import STATUS_NAMES, kernel_commands, simulate_batch
 from fovca_verify.params import Params
 from fovca_verify.scenarios import Scenario
+from fovca_verify.search import strategies
 from fovca_verify.simulate import simulate
 
 laws = st.builds(

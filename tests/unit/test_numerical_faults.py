@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from fovca_verify.controller import PaperLaw
+from fovca_verify.findings.counterexample import Counterexample, CounterexampleError
 from fovca_verify.kernel import STATUS_NONFINITE, simulate_batch
 from fovca_verify.params import Params
 from fovca_verify.properties import PROPERTIES, Margin, batch_margins, trace_margins
-from fovca_verify.report import Counterexample, CounterexampleError
 from fovca_verify.scenarios import Scenario
 from fovca_verify.search.evaluate import BIG, Evaluator, ranked, scenario_margins
 from fovca_verify.search.falsifiers import SearchOutcome

@@ -120,7 +120,7 @@ def test_every_example_builds():
 @given(st.data())
 def test_space_strategies_draw_valid_scenarios(data):
     from fovca_verify.search.spaces import Fig5Space, PairSpace, ParamRange, SwarmSpace
-    from fovca_verify.strategies import space_scenarios
+    from fovca_verify.search.strategies import space_scenarios
 
     base = Params()
     pair = PairSpace(min_gap=2.0, max_gap=5.0, search_params=(ParamRange("K_avoid", 10, 90),))

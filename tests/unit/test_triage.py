@@ -10,8 +10,7 @@ import pytest
 import scipy.integrate
 
 from fovca_verify.controller import Commands
-from fovca_verify.scenarios import Scenario
-from fovca_verify.triage import (
+from fovca_verify.findings.triage import (
     continuous_tier,
     held_step,
     is_real,
@@ -19,6 +18,7 @@ from fovca_verify.triage import (
     triage,
     verdict,
 )
+from fovca_verify.scenarios import Scenario
 
 HEAD_ON = Scenario([[-10, 0, 0], [10, 0, 0]], [0.0, math.pi], [[100, 0, 0], [-100, 0, 0]], 400)
 """Flown straight, the pair collides at t = (20 - 2) / (2 * 0.5) = 18 s of a 20 s horizon."""

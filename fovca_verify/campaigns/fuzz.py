@@ -5,11 +5,11 @@
 ``counterexamples``: file names, ``findings``: per file its ``kind`` — ``violation`` or
 ``numerical-fault`` — and the triage tiers it is real in, ``numerical_faults``: simulations
 that went non-finite, ...), ``summary.md``, and per finding a counterexample JSON
-and PNG (see :mod:`fovca_verify.report`).
+and PNG (see :mod:`fovca_verify.findings.counterexample`).
 
-The search runs on a :class:`~fovca_verify.search.runner.Pool` (serial, local processes or
+The search runs on a :class:`~fovca_verify.campaigns.runner.Pool` (serial, local processes or
 Dask); while it runs, ``out`` is locked, raw findings are written as they arrive and the
-search is checkpointed (:mod:`fovca_verify.search.checkpoint`), so ``fuzz(..., resume=True)``
+search is checkpointed (:mod:`fovca_verify.campaigns.checkpoint`), so ``fuzz(..., resume=True)``
 continues a killed campaign and ends with the same summary. Only the timing fields
 (:data:`TIMING_FIELDS`) depend on the executor.
 """
@@ -28,16 +28,16 @@ import numpy as np
 
 from ..controller import Controller, PaperLaw
 from ..files import atomic_write_text
-from ..fingerprint import fingerprint as finding_fingerprint
-from ..report import Counterexample
+from ..findings.counterexample import Counterexample
+from ..findings.fingerprint import fingerprint as finding_fingerprint
+from ..findings.triage import fmt_margin, is_real, triage
 from ..scenarios import Scenario
-from ..triage import fmt_margin, is_real, triage
+from ..search.evaluate import Evaluator, finite, scenario_margins
+from ..search.falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
+from ..search.shrink import shrink
+from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
-from .evaluate import Evaluator, finite, scenario_margins
-from .falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
 from .runner import EvalSpec, Pool, Runner
-from .shrink import shrink
-from .spaces import SearchSpace
 
 TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "execution")
 """Summary fields that depend on the machine and the executor (all others never do)."""

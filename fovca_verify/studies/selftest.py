@@ -4,10 +4,11 @@ For every mutant and falsifier, ``runs`` independent searches (seeds ``0..runs-1
 their first counterexample or at ``budget``; the table gives the median number of simulations
 to the first counterexample (a search that found nothing counts as more than the budget).
 
-A kill is counted per tier (:mod:`fovca_verify.triage`): *killed as simulated* (forward Euler
-at ``dt``, what the search sees) and *confirmed real* when the same encounter is violated in
-sampled data or in continuous time (:func:`~fovca_verify.triage.confirm`). A kill that is
-not confirmed is a time-step artefact of the search's model, not a detected fault.
+A kill is counted per tier (:mod:`fovca_verify.findings.triage`): *killed as simulated*
+(forward Euler at ``dt``, what the search sees) and *confirmed real* when the same encounter is
+violated in sampled data or in continuous time (:func:`~fovca_verify.findings.triage.confirm`).
+A kill that is not confirmed is a time-step artefact of the search's model, not a detected
+fault.
 """
 
 from __future__ import annotations
@@ -17,10 +18,10 @@ from typing import Any
 
 import numpy as np
 
-from .mutants import MUTANTS, Mutant
-from .search.evaluate import Evaluator
-from .search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
-from .triage import confirm
+from ..findings.triage import confirm
+from ..mutants import MUTANTS, Mutant
+from ..search.evaluate import Evaluator
+from ..search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 
 
 @dataclass(frozen=True)
@@ -80,7 +81,7 @@ class MutantRow:
 
 def hunt(m: Mutant, method: str, budget: int, seed: int, confirm_kill: bool = True) -> Kill:
     """The first counterexample to ``m`` within ``budget`` and, with ``confirm_kill``, the
-    tier in which it is real (:func:`~fovca_verify.triage.confirm`)."""
+    tier in which it is real (:func:`~fovca_verify.findings.triage.confirm`)."""
     evaluator = Evaluator(m.space(), m.law, m.breaks)
     outcome = run_falsifier(method, evaluator, budget, seed, stop_at_first=True)
     if outcome.first_counterexample_at is None or not confirm_kill:

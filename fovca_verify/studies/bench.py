@@ -20,15 +20,15 @@ from typing import Any
 
 import numpy as np
 
-from .controller import paper_law
-from .kernel import simulate_batch
-from .params import Params
-from .scenarios import Scenario, fig5_scenario, swarm
-from .search.evaluate import Evaluator
-from .search.falsifiers import hypothesis_search, random_search
-from .search.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
-from .search.spaces import PairSpace
-from .simulate import simulate
+from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
+from ..controller import paper_law
+from ..kernel import simulate_batch
+from ..params import Params
+from ..scenarios import Scenario, fig5_scenario, swarm
+from ..search.evaluate import Evaluator
+from ..search.falsifiers import hypothesis_search, random_search
+from ..search.spaces import PairSpace
+from ..simulate import simulate
 
 
 def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

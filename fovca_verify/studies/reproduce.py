@@ -29,12 +29,13 @@ from typing import Any
 
 import numpy as np
 
-from .controller import Controller, baseline_2d, paper_law
-from .envelope import Axis, EnvelopeResult, parse_axis, progress_bar, run_envelope, write_envelope
-from .files import atomic_write_text
-from .kernel import STATUS_NAMES, simulate_batch
-from .params import Params
-from .scenarios import (
+from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
+from ..campaigns.runner import Pool
+from ..controller import Controller, baseline_2d, paper_law
+from ..files import atomic_write_text
+from ..kernel import STATUS_NAMES, simulate_batch
+from ..params import Params
+from ..scenarios import (
     FIG5_HALF_LENGTH,
     FIG5_STEPS,
     Scenario,
@@ -44,10 +45,9 @@ from .scenarios import (
     head_on,
     ring,
 )
-from .scenarios import above as above_scenario
-from .search.checkpoint import CellJournal, DirLock, check_journals
-from .search.runner import Pool
-from .simulate import Trace, simulate
+from ..scenarios import above as above_scenario
+from ..simulate import Trace, simulate
+from .envelope import Axis, EnvelopeResult, parse_axis, progress_bar, run_envelope, write_envelope
 
 FIGURES = ("fig3", "fig4", "fig6", "envelopes")
 
@@ -192,7 +192,7 @@ def _trajectory_figure(traces: list[list[Trace]], titles: list[list[str]], supti
     import matplotlib.pyplot as plt
     from matplotlib.colors import Normalize
 
-    from . import plots  # noqa: F401  (Agg backend)
+    from ..findings import plots  # noqa: F401  (Agg backend)
 
     heights = np.concatenate([t.q[:, :, 2].ravel() for row in traces for t in row])
     low, high = float(heights.min()), float(heights.max())
@@ -216,7 +216,7 @@ def _side_figure(traces: list[Trace], titles: list[str]) -> Any:
     """Separation over time and height over time for each trace (the 3D side information)."""
     import matplotlib.pyplot as plt
 
-    from . import plots  # noqa: F401
+    from ..findings import plots  # noqa: F401
 
     fig, axes = plt.subplots(2, len(traces), figsize=(5 * len(traces), 6.5), squeeze=False,
                              constrained_layout=True)  # fmt: skip
@@ -279,7 +279,7 @@ def reproduce_fig3(out: Path, params: Params = Params()) -> TrajectoryResult:
             for t, s in zip(row, encounters, strict=True)]  # fmt: skip
     titles = [[f"({chr(97 + 3 * r + c)}) {s.name}, {label}" for c, s in enumerate(encounters)]
               for r, label in enumerate(["3D law", "2D baseline [12]"])]  # fmt: skip
-    from .plots import save_figure
+    from ..findings.plots import save_figure
 
     files = {"png": str(out / "fig3.png"), "side_png": str(out / "fig3-side.png"),
              "csv": str(out / "fig3.csv"), "claims": str(out / "claims.md"),
@@ -317,7 +317,7 @@ def reproduce_fig4(out: Path, params: Params = Params()) -> TrajectoryResult:
     traces = [simulate(scenario, paper_law), simulate(scenario, baseline_2d)]
     rows = [_row(traces[0], scenario.name, "paper"), _row(traces[1], scenario.name, "baseline2d")]
     titles = [f"{scenario.name}, 3D law", f"{scenario.name}, 2D baseline [12]"]
-    from .plots import save_figure
+    from ..findings.plots import save_figure
 
     files = {"png": str(out / "fig4.png"), "side_png": str(out / "fig4-side.png"),
              "csv": str(out / "fig4.csv"), "claims": str(out / "claims.md"),
@@ -437,7 +437,7 @@ class Fig6Result:
 def _fig6_figure(study: StudyRun, two_r: float, runs: int) -> Any:
     import matplotlib.pyplot as plt
 
-    from . import plots  # noqa: F401
+    from ..findings import plots  # noqa: F401
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 5), constrained_layout=True)
     left.boxplot([study.rms_2d, study.rms_3d], tick_labels=["2D [12]", "3D"])
@@ -537,7 +537,7 @@ def reproduce_fig6(out: Path, runs: int = 1000, seed: int = 0, params: Params = 
          STATUS_NAMES[int(study.status_3d[i])], STATUS_NAMES[int(study.status_2d[i])]]
         for i, (e, psi, h) in enumerate(draws)
     ]  # fmt: skip
-    from .plots import save_figure
+    from ..findings.plots import save_figure
 
     atomic_write_text(Path(files["csv"]), _csv(FIG6_COLUMNS, rows))
     save_figure(_fig6_figure(study, two_r, runs), files["png"])
@@ -672,7 +672,7 @@ def reproduce_envelopes(
     Time step x initial gap, yaw coefficient x initial gap, alpha_s x rho (Prop. 1, with the
     analytic boundary drawn over it; and separation), and a fleet-size sweep. ``grid``
     overrides every map's grid (a 1D sweep uses its first number); ``only`` picks maps by stem.
-    The cells run on ``pool`` (see :func:`~fovca_verify.envelope.run_envelope`); ``out`` is
+    The cells run on ``pool`` (see :func:`~fovca_verify.studies.envelope.run_envelope`); ``out`` is
     locked while they run, each map journals its finished cells (``<stem>.cells.json``), and
     ``resume`` takes those instead of running them again.
     """

@@ -5,7 +5,7 @@ tool version; property, margin and tolerance; the controller (built-in law field
 path) and mutant name; every parameter; the full initial state, ``dt`` and steps; the search
 method, seed, simulation index and unit-cube point that found it; when and where it was worst;
 the triage; the fingerprint of what produced it (controller identity, versions, CPU features:
-:mod:`fovca_verify.fingerprint`; files written before it have none and still load); and the
+:mod:`fovca_verify.findings.fingerprint`; files written before it have none and still load); and the
 exact ``fovca replay`` command. ``kind`` is ``"violation"`` or ``"numerical-fault"`` (the run
 went non-finite; ``margin`` is then null); files without it are violations.
 
@@ -22,13 +22,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .controller import Controller
-from .files import atomic_write_text, load_json_file
-from .loading import Consent, controller_from_spec
-from .properties import PROPERTIES, Margin, finding_kind
-from .scenarios import Scenario, ScenarioError
-from .search.evaluate import finite, scenario_margins
+from .. import __version__
+from ..controller import Controller
+from ..files import atomic_write_text, load_json_file
+from ..loading import Consent, controller_from_spec
+from ..properties import PROPERTIES, Margin, finding_kind
+from ..scenarios import Scenario, ScenarioError
+from ..search.evaluate import finite, scenario_margins
 
 SCHEMA = "fovca-verify/counterexample"
 SCHEMA_VERSION = 1
@@ -51,8 +51,8 @@ class Counterexample:
     triage: dict[str, Any] | None = None
     tool_version: str = __version__
     fingerprint: dict[str, Any] | None = None
-    """What produced the finding (:func:`fovca_verify.fingerprint.fingerprint`); None if the
-    file records none."""
+    """What produced the finding (:func:`fovca_verify.findings.fingerprint.fingerprint`); None
+    if the file records none."""
 
     @property
     def tolerance(self) -> float:
@@ -102,8 +102,8 @@ class Counterexample:
 
     def plot(self, png: Path, controller: Controller | None = None) -> None:
         """Draw the run into ``png`` (by default with the file's controller, if a built-in law)."""
+        from ..simulate import simulate
         from .plots import save_figure, trace_figure
-        from .simulate import simulate
 
         trace = simulate(self.scenario, controller or controller_from_spec(self.controller))
         mark = (

@@ -18,7 +18,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from .triage import fmt_margin
+from ..findings.triage import fmt_margin
 
 HOLDS, OPEN, ERRATUM, REFUTED, NOT_RUN = "holds", "open", "erratum", "refuted", "not-run"
 """Tones: fully proved or certified; shown in part only; the paper as printed is wrong;

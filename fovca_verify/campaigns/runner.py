@@ -38,9 +38,9 @@ from .. import signals
 from ..controller import Controller, PaperLaw
 from ..geometry import Array
 from ..scenarios import rng_for
-from .evaluate import Evaluator
-from .hypothesis_run import hypothesis_points
-from .spaces import SearchSpace
+from ..search.evaluate import Evaluator
+from ..search.hypothesis_run import hypothesis_points
+from ..search.spaces import SearchSpace
 
 TASK_SIZE = 500
 """Simulations per task of a random search (a few hundred: the per-task overhead stays small)."""

@@ -32,17 +32,17 @@ from typing import Any
 
 import numpy as np
 
-from . import signals
-from .controller import Controller, PaperLaw
-from .files import atomic_write_text
-from .loading import ControllerLoadError, controller_spec
-from .params import ParamError, Params, field_names, parse_assignment
-from .properties import PROPERTIES
-from .search.checkpoint import CellJournal
-from .search.evaluate import Evaluator
-from .search.falsifiers import FALSIFIERS, SearchOutcome, run_falsifier
-from .search.runner import Pool
-from .search.spaces import SPACES, SearchSpace, make_space
+from .. import signals
+from ..campaigns.checkpoint import CellJournal
+from ..campaigns.runner import Pool
+from ..controller import Controller, PaperLaw
+from ..files import atomic_write_text
+from ..loading import ControllerLoadError, controller_spec
+from ..params import ParamError, Params, field_names, parse_assignment
+from ..properties import PROPERTIES
+from ..search.evaluate import Evaluator
+from ..search.falsifiers import FALSIFIERS, SearchOutcome, run_falsifier
+from ..search.spaces import SPACES, SearchSpace, make_space
 
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 """Space knobs an axis can name (both spellings of the gap), mapped to the space option."""
@@ -424,7 +424,7 @@ def envelope_figure(result: EnvelopeResult, title: str = "", overlay: Overlay | 
     import matplotlib.pyplot as plt
     from matplotlib.colors import TwoSlopeNorm
 
-    from . import plots  # noqa: F401  (selects the Agg backend)
+    from ..findings import plots  # noqa: F401  (selects the Agg backend)
 
     xs, xlabel = _display(result.x, result.xs)
     finite = result.margins[np.isfinite(result.margins)]
@@ -548,7 +548,7 @@ def write_envelope(
     overlay: Overlay | None = None,
 ) -> dict[str, str]:
     """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``."""
-    from .plots import save_figure
+    from ..findings.plots import save_figure
 
     out.mkdir(parents=True, exist_ok=True)
     files = {kind: str(out / f"{stem}.{kind}") for kind in ("png", "csv", "md", "json")}

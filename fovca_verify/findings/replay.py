@@ -6,8 +6,8 @@ The replayed margin is compared with the stored one:
 * ``equal within tolerance`` — within ``tolerance * max(1, |stored|)`` (the difference given);
 * ``differs`` — farther than that.
 
-and the file's fingerprint with the current one (:mod:`fovca_verify.fingerprint`): the items
-that changed say why a margin moved. The *outcome* is ``still violating``, or, when the run
+and the file's fingerprint with the current one (:mod:`fovca_verify.findings.fingerprint`): the
+items that changed say why a margin moved. The *outcome* is ``still violating``, or, when the run
 no longer violates its property, ``fixed`` (the controller's code changed), ``drifted`` (the
 same controller: only the environment changed, or nothing recorded did) or ``no longer
 violating`` (the file has no fingerprint to tell the two apart).
@@ -20,13 +20,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .controller import Controller
+from .. import __version__
+from ..controller import Controller
+from ..loading import Consent, check_consent, controller_from_spec
+from ..properties import Margin
+from ..search.evaluate import finite
+from .counterexample import Counterexample, margin_json, replay
 from .fingerprint import changes, controller_changed, fingerprint
-from .loading import Consent, check_consent, controller_from_spec
-from .properties import Margin
-from .report import Counterexample, margin_json, replay
-from .search.evaluate import finite
 
 REPLAY_TOLERANCE = 1e-9
 """Default relative tolerance of ``equal within tolerance`` (a few ulps amplified by the loop

@@ -10,8 +10,8 @@ import json
 from pathlib import Path
 from typing import Any
 
-from .files import atomic_write_text
-from .report import Counterexample
+from ..files import atomic_write_text
+from .counterexample import Counterexample
 from .triage import fmt_margin
 
 

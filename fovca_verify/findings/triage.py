@@ -27,15 +27,15 @@ from typing import Any
 
 import numpy as np
 
-from . import signals
-from .adapter import NonFiniteCommandError, checked_commands, controller_name
-from .controller import Controller
-from .geometry import Array, angle_between, angle_weight, heading_vectors, range_weight, wrap_angle
-from .params import Params
-from .properties import PROPERTIES, Margin, is_violated, trace_margin
-from .scenarios import Scenario
-from .search.evaluate import finite, scenario_margins
-from .simulate import Trace
+from .. import signals
+from ..adapter import NonFiniteCommandError, checked_commands, controller_name
+from ..controller import Controller
+from ..geometry import Array, angle_between, angle_weight, heading_vectors, range_weight, wrap_angle
+from ..params import Params
+from ..properties import PROPERTIES, Margin, is_violated, trace_margin
+from ..scenarios import Scenario
+from ..search.evaluate import finite, scenario_margins
+from ..simulate import Trace
 
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64

@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from . import __version__
+from .. import __version__
 
 
 def controller_identity(spec: Mapping[str, Any]) -> dict[str, Any]:

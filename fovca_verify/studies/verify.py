@@ -18,16 +18,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
+from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.runner import Pool
+from ..controller import Controller, PaperLaw
+from ..files import atomic_write_text
+from ..params import Params
+from ..properties import PROPERTIES
+from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
+from ..simulate import controller_name
 from .claims import failures, headline, headline_tone, paper_claims
-from .controller import Controller, PaperLaw
-from .files import atomic_write_text
-from .params import Params
-from .properties import PROPERTIES
-from .search.campaign import FuzzConfig, fuzz
-from .search.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
-from .search.runner import Pool
-from .search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
-from .simulate import controller_name
 
 KERNEL_BUDGET = 50_000
 """Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores)."""
@@ -89,7 +89,7 @@ def run_verify(
 ) -> dict[str, Any]:
     """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``.
 
-    The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.search.runner`).
+    The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.campaigns.runner`).
     With ``resume``, a campaign that finished in ``out`` is read back, an interrupted one is
     continued from its checkpoint, and the others run; the ledger and Fig. 6 (seconds) run
     again. The result is the one an uninterrupted run gives. ``out`` is locked meanwhile (each
@@ -110,8 +110,8 @@ def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
 def _run_verify(
     config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
 ) -> dict[str, Any]:
-    from .report_html import load_findings, margin_overview, write_reports
-    from .symbolic import ledger
+    from ..findings.verify_report import load_findings, margin_overview, write_reports
+    from ..symbolic import ledger
 
     timings: dict[str, float] = {}
     start = time.perf_counter()
