@@ -11,7 +11,6 @@ from typing import Any
 
 from .controller import PaperLaw
 from .params import Params
-from .search.spaces import PairSpace
 
 
 @dataclass(frozen=True)
@@ -23,7 +22,8 @@ class Mutant:
     breaks: str = "separation"
     """The property this fault is expected to violate."""
     space_options: dict[str, Any] = field(default_factory=dict)
-    """Options of the ``pair`` space under which it is hunted (e.g. a smaller initial gap)."""
+    """Options of the ``pair`` space under which it is hunted (e.g. a smaller initial gap; see
+    :func:`~fovca_verify.search.spaces.mutant_space`)."""
     killable: bool = True
     """False for a *survivor*: a fault that no search here has made break its property.
     Not a claim of equivalence (a test shows its commands differ from the law's); ``why``
@@ -36,10 +36,6 @@ class Mutant:
 
     def params(self, base: Params = Params()) -> Params:
         return base.replace(**self.param_changes) if self.param_changes else base
-
-    def space(self, base: Params = Params(), **options: Any) -> PairSpace:
-        """The ``pair`` space this mutant is hunted in."""
-        return PairSpace(base=self.params(base), **{**self.space_options, **options})
 
 
 MUTANTS: dict[str, Mutant] = {

@@ -27,7 +27,7 @@ from typing import Any, Self
 import numpy as np
 
 from ..files import atomic_write_text
-from ..search.falsifiers import Resume, SearchOutcome
+from ..search.outcome import Resume, SearchOutcome
 from .runner import TaskResult
 
 CHECKPOINT = "checkpoint.json"

@@ -33,7 +33,8 @@ from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
 from ..scenarios import Scenario
 from ..search.evaluate import Evaluator, finite, scenario_margins
-from ..search.falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
+from ..search.outcome import Resume, SearchOutcome
+from ..search.protocol import get_falsifier, run_falsifier
 from ..search.shrink import shrink
 from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
@@ -152,7 +153,9 @@ def _fuzz(
     resumed: Resume | None,
 ) -> dict[str, Any]:
     resuming = resumed is not None
-    if resumed is not None and (config.method not in RESUMABLE or not resumed[0].simulations):
+    if resumed is not None and (
+        not get_falsifier(config.method).resumable or not resumed[0].simulations
+    ):
         resumed = None  # de, or killed before its first fold: run from the start (same result)
     spec = EvalSpec(config.space, config.controller, config.property, config.controller_spec)
     runner = Runner(spec, pool, on_result=folder.write_findings)

@@ -1,12 +1,12 @@
 """The campaign runner: a search cut into tasks, run on any ``concurrent.futures.Executor``.
 
-A :class:`Task` is a run of consecutive simulation indices ``[start, stop)``; its points are a
-pure function of ``(seed, index)`` (drawn inside the worker from :func:`rng_for`) or, for an
-optimiser whose points come from its own state, carried with the task. :func:`evaluate_task`
-is the top-level, picklable function a worker runs: it rebuilds the evaluator and returns the
-margins. The driver folds results strictly in index order (:meth:`Runner.run` yields them so),
-so a campaign's outcome is the same on one process, on ``K`` local processes or on a Dask
-cluster.
+A :class:`~fovca_verify.search.tasks.Task` is a run of consecutive simulation indices
+``[start, stop)``; its points are a pure function of ``(seed, index)`` (drawn inside the worker
+by the task's point source) or, for an optimiser whose points come from its own state, carried
+with the task. :func:`evaluate_task` is the top-level, picklable function a worker runs: it
+rebuilds the evaluator and returns the margins. The driver folds results strictly in index
+order (:meth:`Runner.run` yields them so), so a campaign's outcome is the same on one process,
+on ``K`` local processes or on a Dask cluster.
 
 Executors (:class:`Pool`): ``serial`` runs tasks in the calling process, ``processes`` a
 ``ProcessPoolExecutor`` of ``K`` forked workers, ``dask-local`` a ``distributed.LocalCluster``
@@ -16,7 +16,6 @@ is opened only when a search has more than one task to hand out.
 
 from __future__ import annotations
 
-import itertools
 import json
 import logging
 import multiprocessing
@@ -32,19 +31,24 @@ from contextlib import ExitStack
 from dataclasses import dataclass
 from typing import Any
 
-import numpy as np
-
 from .. import signals
 from ..controller import Controller, PaperLaw
-from ..geometry import Array
-from ..scenarios import rng_for
-from ..search.evaluate import Evaluator
-from ..search.hypothesis_run import hypothesis_points
+from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
+from ..search.tasks import TASK_SIZE, Task, TaskResult
 
-TASK_SIZE = 500
-"""Simulations per task of a random search (a few hundred: the per-task overhead stays small)."""
-
+__all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the campaign's users
+    "MAX_WORKERS",
+    "TASK_SIZE",
+    "EvalSpec",
+    "ExecutorChoice",
+    "ExecutorError",
+    "Pool",
+    "Runner",
+    "Task",
+    "TaskResult",
+    "evaluate_task",
+]
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
@@ -85,57 +89,9 @@ def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) 
     return EvalSpec(space, _CONTROLLERS[key], property_name, spec)
 
 
-@dataclass(frozen=True)
-class Task:
-    """Simulations ``[start, stop)`` of a search with ``seed``.
-
-    ``draw`` says where the points come from: ``uniform`` (``rng_for(seed, k).random``),
-    ``normal`` (``clip(mean + sigma * rng_for(seed, k).standard_normal)``, cross-entropy),
-    ``given`` (``points``, chosen by the driver) or ``hypothesis`` (a hypothesis run of the
-    task's own, seeded from ``(seed, start)``: see :func:`evaluate_task`).
-    """
-
-    start: int
-    stop: int
-    seed: int
-    draw: str = "uniform"
-    mean: Array | None = None
-    sigma: Array | None = None
-    points: Array | None = None
-
-    def __len__(self) -> int:
-        return self.stop - self.start
-
-    def draw_points(self, dim: int) -> Array:
-        """The unit-cube points of this task (a pure function of the task)."""
-        indices = range(self.start, self.stop)
-        if self.draw == "uniform":
-            return np.array([rng_for(self.seed, k).random(dim) for k in indices]).reshape(-1, dim)
-        if self.draw == "normal":
-            assert self.mean is not None and self.sigma is not None
-            z = np.array([rng_for(self.seed, k).standard_normal(dim) for k in indices])
-            return np.clip(self.mean + self.sigma * z.reshape(-1, dim), 0.0, 1.0)
-        assert self.points is not None
-        return np.asarray(self.points, dtype=np.float64)
-
-
-@dataclass(frozen=True)
-class TaskResult:
-    """The points of a task and their margins."""
-
-    start: int
-    x: Array
-    margins: Array
-
-
 def evaluate_task(spec: EvalSpec, task: Task) -> TaskResult:
     """Run one task (the function a worker executes)."""
-    evaluator = Evaluator(spec.space, spec.controller, spec.property)
-    if task.draw == "hypothesis":
-        x, margins = hypothesis_points(evaluator, len(task), task.seed, task.start)
-        return TaskResult(task.start, x, margins)
-    x = task.draw_points(spec.space.dim)
-    return TaskResult(task.start, x, evaluator(x) if len(x) else np.zeros(0))
+    return search_tasks.evaluate_task(spec.space, spec.controller, spec.property, task)
 
 
 @dataclass(frozen=True)
@@ -278,7 +234,8 @@ def _worker_start() -> None:
 
 
 class Runner:
-    """Runs tasks on a pool and yields their results in task order.
+    """Runs tasks on a pool and yields their results in task order (a
+    :class:`~fovca_verify.search.tasks.TaskRunner`).
 
     ``on_result`` sees every result the moment it arrives (before the in-order fold), which is
     where a campaign writes its raw findings.
@@ -341,10 +298,3 @@ def _result(future: Future[TaskResult]) -> TaskResult:
         raise ExecutorError(
             "a worker process died (out of memory or killed); --resume DIR continues"
         ) from None
-
-
-def split(start: int, stop: int, parts: int) -> list[tuple[int, int]]:
-    """``[start, stop)`` cut into at most ``parts`` consecutive, nearly equal ranges."""
-    parts = max(1, min(parts, stop - start))
-    edges = np.linspace(start, stop, parts + 1).round().astype(int)
-    return [(int(a), int(b)) for a, b in itertools.pairwise(edges) if b > a]

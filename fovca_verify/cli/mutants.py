@@ -19,7 +19,7 @@ HELP = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--methods",
-        default="cem,hypothesis,de,random",
+        default=",".join(FALSIFIERS),
         help="comma-separated falsifiers (default: all)",
     )
     parser.add_argument("--mutants", default=",".join(MUTANTS), help="comma-separated names")

@@ -14,6 +14,7 @@ import threading
 import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -21,6 +22,7 @@ import numpy as np
 from ..geometry import Array
 from ..scenarios import rng_for
 from .evaluate import Evaluator, ranked
+from .tasks import Task
 
 
 class _RunOver(BaseException):
@@ -115,3 +117,14 @@ def hypothesis_points(evaluator: Evaluator, n: int, seed: int, start: int) -> tu
         if len(points) == before:
             raise RuntimeError("hypothesis proposed no point")  # cannot happen on a cube
     return np.array(points).reshape(-1, evaluator.dim), np.array(margins)
+
+
+@dataclass(frozen=True)
+class HypothesisRun:
+    """A task's points: a hypothesis run of its own, seeded from ``(seed, start)``."""
+
+    def evaluate(self, evaluator: Evaluator, task: Task) -> tuple[Array, Array]:
+        return hypothesis_points(evaluator, len(task), task.seed, task.start)
+
+
+HYPOTHESIS_RUN = HypothesisRun()

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry import Array
+from ..mutants import Mutant
 from ..params import ParamError, Params, field_names, parse_assignment
 from ..scenarios import Scenario, fig5_encounter
 
@@ -258,6 +259,12 @@ class SwarmSpace(SearchSpace):
         else:
             dest = (2.0 * rest.reshape(len(x), n, 3) - 1.0) * half
         return q0, theta0, dest
+
+
+def mutant_space(m: Mutant, base: Params = Params(), **options: object) -> PairSpace:
+    """The ``pair`` space mutant ``m`` is hunted in: its parameters on ``base``, its
+    ``space_options`` under ``options``."""
+    return PairSpace(base=m.params(base), **{**m.space_options, **options})
 
 
 SPACES: dict[str, type[SearchSpace]] = {"pair": PairSpace, "fig5": Fig5Space, "swarm": SwarmSpace}

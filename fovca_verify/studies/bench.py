@@ -12,6 +12,7 @@ round trip of an empty task through each executor.
 
 from __future__ import annotations
 
+import functools
 import os
 import platform
 import time
@@ -26,7 +27,7 @@ from ..kernel import simulate_batch
 from ..params import Params
 from ..scenarios import Scenario, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
-from ..search.falsifiers import hypothesis_search, random_search
+from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
 from ..simulate import simulate
 
@@ -57,8 +58,9 @@ CAMPAIGN_EXECUTORS = {
 
 
 CAMPAIGN_METHODS: dict[str, tuple[Callable[..., Any], int]] = {
-    "random": (random_search, 1),
-    "hypothesis": (hypothesis_search, 5),  # its engine costs about a simulation per point
+    "random": (functools.partial(run_falsifier, "random"), 1),
+    # hypothesis's engine costs about a simulation per point
+    "hypothesis": (functools.partial(run_falsifier, "hypothesis"), 5),
 }
 """Falsifiers timed per executor, with the share of the campaign budget each is given."""
 
@@ -126,7 +128,7 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     t_ref = _best_of(1, lambda: simulate(reference, paper_law))
     examples = 100 if quick else 2000
     evaluator = Evaluator(PairSpace(steps=1000), paper_law, "separation")
-    t_hyp = _best_of(1, lambda: hypothesis_search(evaluator, examples, seed=0))
+    t_hyp = _best_of(1, lambda: run_falsifier("hypothesis", evaluator, examples, seed=0))
 
     n2_rate = n2_runs * n2_steps * 2 / t_n2
     ref_rate = ref_steps * 2 / t_ref

@@ -41,7 +41,8 @@ from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names, parse_assignment
 from ..properties import PROPERTIES
 from ..search.evaluate import Evaluator
-from ..search.falsifiers import FALSIFIERS, SearchOutcome, run_falsifier
+from ..search.outcome import SearchOutcome
+from ..search.protocol import FALSIFIERS, run_falsifier
 from ..search.spaces import SPACES, SearchSpace, make_space
 
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
@@ -273,10 +274,8 @@ def _search(method: str, evaluator: Evaluator, budget: int, seed: int) -> Search
     ``run_falsifier``'s default cem generation is 200 points, so a budget of 200 would be a
     single (random) generation; smaller generations let it adapt inside a cell's budget.
     """
-    if method in ("cem", "random"):
-        batch = max(16, budget // 8)
-        return FALSIFIERS[method](evaluator, budget, seed, batch=batch)
-    return run_falsifier(method, evaluator, budget, seed)
+    batch = max(16, budget // 8) if method in ("cem", "random") else None
+    return run_falsifier(method, evaluator, budget, seed, batch=batch)
 
 
 def _cell_job(job: tuple[SearchSpace, Controller, str, str, int, int]) -> tuple[float, int]:

@@ -22,6 +22,7 @@ from ..findings.triage import confirm
 from ..mutants import MUTANTS, Mutant
 from ..search.evaluate import Evaluator
 from ..search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
+from ..search.spaces import mutant_space
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,7 @@ class MutantRow:
 def hunt(m: Mutant, method: str, budget: int, seed: int, confirm_kill: bool = True) -> Kill:
     """The first counterexample to ``m`` within ``budget`` and, with ``confirm_kill``, the
     tier in which it is real (:func:`~fovca_verify.findings.triage.confirm`)."""
-    evaluator = Evaluator(m.space(), m.law, m.breaks)
+    evaluator = Evaluator(mutant_space(m), m.law, m.breaks)
     outcome = run_falsifier(method, evaluator, budget, seed, stop_at_first=True)
     if outcome.first_counterexample_at is None or not confirm_kill:
         return Kill(outcome.first_counterexample_at)

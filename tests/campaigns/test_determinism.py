@@ -11,7 +11,7 @@ from fovca_verify.campaigns.runner import ExecutorChoice, Pool
 from fovca_verify.controller import PaperLaw
 from fovca_verify.loading import controller_spec
 from fovca_verify.mutants import MUTANTS
-from fovca_verify.search.spaces import PairSpace
+from fovca_verify.search.spaces import PairSpace, mutant_space
 
 pytest.importorskip("distributed")
 
@@ -48,7 +48,7 @@ def test_serial_two_processes_and_dask_agree_bit_for_bit(
     tmp_path, dask_pool, method, mutant, budget
 ):
     law = MUTANTS[mutant].law if mutant else PaperLaw()
-    space = MUTANTS[mutant].space(steps=400) if mutant else PairSpace(steps=400)
+    space = mutant_space(MUTANTS[mutant], steps=400) if mutant else PairSpace(steps=400)
     config = FuzzConfig(
         space=space,
         controller=law,
