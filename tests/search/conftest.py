@@ -22,13 +22,15 @@ CENTRE, HALF_WIDTH = 0.7, 0.3
 
 
 class PlantedEvaluator(Evaluator):
+    half_width = HALF_WIDTH
+
     def __init__(self) -> None:
         super().__init__(PairSpace(), PaperLaw(), "separation")
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         x = np.atleast_2d(x)
         self.simulations += len(x)
-        return np.max(np.abs(x - CENTRE), axis=1) - HALF_WIDTH
+        return np.max(np.abs(x - CENTRE), axis=1) - self.half_width
 
 
 class PlantedRunner:

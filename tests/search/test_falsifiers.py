@@ -133,3 +133,19 @@ def test_a_falsifier_that_is_not_resumable_gets_no_checkpoint(planted, planted_r
         resume=(stale, {}),
     )
     assert calls == [] and outcome is not stale and 0 < outcome.simulations <= 200
+
+
+@pytest.mark.parametrize("method", ["cem", "de"])
+def test_the_optimisers_descend_to_a_fault_random_search_cannot_find(
+    method, planted, planted_runner
+):
+    class Small(planted):
+        half_width = 0.12  # the fault is 3e-6 of the cube: out of reach of 4000 random points
+
+    def hunt(m: str) -> SearchOutcome:
+        runner = planted_runner(evaluator=Small)
+        return run_falsifier(m, Small(), 4000, 0, stop_at_first=True, runner=runner)
+
+    assert not hunt("random").found
+    found = hunt(method)
+    assert found.found and found.first_counterexample_at < 2000
