@@ -1,31 +1,27 @@
-"""Adversarial search: search spaces, the margin evaluator, falsifiers and shrinking.
+"""Adversarial search: search spaces, the margin evaluator, falsifiers and shrinking."""
 
-The names below are loaded on first use (PEP 562), so that importing a submodule, as a Dask
-worker does when it unpickles a task of :mod:`fovca_verify.campaigns.runner`, never runs the
-package's imports in an order that closes a circle.
-"""
+from .evaluate import Evaluator
+from .falsifiers import DEFAULT_FALSIFIER
+from .outcome import SearchOutcome
+from .protocol import FALSIFIERS, Falsifier, SearchContext, register, run_falsifier
+from .spaces import SPACES, Encounters, ParamRange, SearchSpace, make_space
+from .tasks import Task, TaskResult, TaskRunner
 
-from __future__ import annotations
-
-import importlib
-from typing import Any
-
-_EXPORTS = {
-    "Evaluator": "evaluate",
-    "FALSIFIERS": "falsifiers",
-    "SearchOutcome": "falsifiers",
-    "run_falsifier": "falsifiers",
-    "SPACES": "spaces",
-    "Encounters": "spaces",
-    "ParamRange": "spaces",
-    "SearchSpace": "spaces",
-    "make_space": "spaces",
-}
-
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name not in _EXPORTS:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+__all__ = [
+    "DEFAULT_FALSIFIER",
+    "FALSIFIERS",
+    "SPACES",
+    "Encounters",
+    "Evaluator",
+    "Falsifier",
+    "ParamRange",
+    "SearchContext",
+    "SearchOutcome",
+    "SearchSpace",
+    "Task",
+    "TaskResult",
+    "TaskRunner",
+    "make_space",
+    "register",
+    "run_falsifier",
+]
