@@ -1,17 +1,23 @@
 """Break what P1, P1-closed-form and P1-N rest on, and see each status drop.
 
 Each test fails under the status logic these obligations had before (a closed-form sign that
-decided P1, no certificate, the two-aircraft climb rule for every N).
+decided P1, no certificate, the two-aircraft climb rule for every N). The P1-model tests break
+the step from the law to the certificate's function (a sub-step turned into prose, a wrong
+sympy identity, a controller that fails the cross-check) and check that P1, P1-N and
+P1-closed-form drop through their ``rests_on``, and stay certified without it.
 """
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
+import sympy as sp
 from flint import arb
 
 from fovca_verify import PaperLaw, Params
-from fovca_verify.symbolic import Status, certificate, obligation, prop1
+from fovca_verify.symbolic import Status, certificate, obligation, prop1, tools
 from fovca_verify.symbolic.obligation import evaluate
 
 RHO_STAR = prop1.rho_boundary(Params().alpha_s)[0]
@@ -132,7 +138,14 @@ def test_p1n_refuted_at_k_nav_0_by_three_aircraft():
 def test_p1n_reverting_to_the_two_aircraft_climb_rule_is_caught(monkeypatch):
     old = prop1.vertical_drive
     monkeypatch.setattr(prop1, "vertical_drive", lambda p, aircraft=2: old(p, 2))
-    assert status("P1-N", NO_NAV) is Status.CERTIFIED  # the rule the brief calls wrong...
+    # the rule the brief calls wrong: its certificate alone would pass (reach = 0)...
+    assert prop1.p1n_instance(NO_NAV).status is Status.CERTIFIED
+    # ...but the controller, sampled at these values, commands l beyond reach * l_sat = 0
+    entry = evaluate(obligation("P1-N"), NO_NAV)
+    assert entry.status is Status.INCONCLUSIVE and entry.rests_on["P1-model"] == "inconclusive"
+    assert evaluate(obligation("P1-model"), NO_NAV).step("code-at-values").status is (
+        Status.REFUTED
+    )
     monkeypatch.undo()
     assert status("P1-N", NO_NAV) is Status.REFUTED  # ...and the one the ledger uses
 
@@ -158,3 +171,131 @@ def test_p1n_evidence_says_what_changes_from_two():
     assert entry.status is Status.CERTIFIED
     assert "v_minus" in entry.evidence
     assert prop1.check_p1n().details["K_nav_0"]["n_aircraft"] == "refuted"
+
+
+# -- P1-model: the step from the law to the certificate's function -------------------------------
+
+RESTING = ("P1", "P1-N", "P1-closed-form")
+SEC_VI = Params()
+MODEL_STEPS = ("blind-weights", "speed", "climb", "no-drive", "share", "blind-set")
+
+
+@pytest.fixture
+def fresh_model():
+    prop1.check_model.cache_clear()
+    yield
+    prop1.check_model.cache_clear()
+
+
+def unwired(identifier):
+    """The obligation with its rests_on removed: what the status would be without the wiring."""
+    return dataclasses.replace(obligation(identifier), rests_on=())
+
+
+def assert_drops(params=SEC_VI):
+    """P1, P1-N, P1-closed-form fall below certified, and only through their rests_on."""
+    for identifier in RESTING:
+        entry = evaluate(obligation(identifier), params)
+        assert entry.status not in (Status.CERTIFIED, Status.PROVED), identifier
+        assert entry.rests_on["P1-model"] == str(entry.status), identifier
+        assert evaluate(unwired(identifier), params).status is Status.CERTIFIED, identifier
+
+
+def test_model_is_proved_and_p1_rests_on_it(fresh_model):
+    model = evaluate(obligation("P1-model"))
+    assert model.status is Status.PROVED
+    assert [s.name for s in model.steps if s.rests] == list(MODEL_STEPS)
+    assert all(model.step(name).status is Status.PROVED for name in MODEL_STEPS)
+    assert set(model.rests_on) == {"L-cone/bearing", "P1-chain/saturation", "L-beta/range"}
+    for identifier in RESTING:
+        for params in (None, Params()):
+            entry = evaluate(obligation(identifier), params)
+            assert entry.status is Status.CERTIFIED and entry.rests_on["P1-model"] == "proved"
+    assert "rests_on" not in prop1.p1_instance(Params()).details  # no prose list left
+
+
+@pytest.mark.parametrize("name", MODEL_STEPS)
+def test_a_model_step_turned_into_prose_drops_p1(fresh_model, monkeypatch, name):
+    real = prop1.model_steps
+
+    def prose():
+        return tuple(tools.informal_step(s.name, "prose") if s.name == name else s
+                     for s in real())  # fmt: skip
+
+    monkeypatch.setattr(prop1, "model_steps", prose)
+    assert evaluate(obligation("P1-model")).status is Status.INFORMAL
+    assert_drops()
+    assert evaluate(obligation("P1"), None).status is Status.INFORMAL  # the general run too
+
+
+def _wrong_barrier(arg):
+    return sp.Piecewise((1, arg < 0), (1, True))  # beta_a = 1 behind the camera
+
+
+def _wrong_speed(weight_max):
+    return prop1.sym.v_plus + weight_max * (prop1.sym.v_plus - prop1._V_MINUS)
+
+
+def _wrong_lsat(speed):
+    return speed * sp.Max(sp.sin(prop1._ALPHA - sp.pi / 2 + prop1._RHO), 0)  # + rho
+
+
+def _wrong_kinematics(speed, heading, climb):
+    return sp.Matrix([speed * sp.cos(heading), speed * sp.sin(heading), 2 * climb])
+
+
+def _wrong_domain():
+    with sp.evaluate(False):
+        return sp.Min(sp.cos(prop1._E) - prop1._C, prop1._C + sp.cos(prop1._ALPHA) / 2)
+
+
+WRONG = {
+    "blind-weights": ("beta_expr", _wrong_barrier),
+    "speed": ("speed_law_expr", _wrong_speed),
+    "climb": ("lsat_model_expr", _wrong_lsat),
+    "share": ("kinematics_expr", _wrong_kinematics),
+    "blind-set": ("blind_domain_expr", _wrong_domain),
+}
+
+
+@pytest.mark.parametrize("step", sorted(WRONG))
+def test_a_wrong_model_identity_drops_p1(fresh_model, monkeypatch, step):
+    attribute, wrong = WRONG[step]
+    monkeypatch.setattr(prop1, attribute, wrong)
+    model = evaluate(obligation("P1-model"))
+    assert model.step(step).status is Status.INCONCLUSIVE
+    assert model.status is Status.INCONCLUSIVE
+    assert_drops()
+
+
+def test_a_wrong_vertical_target_drops_p1(fresh_model, monkeypatch):
+    real = prop1.vertical_target_expr
+    monkeypatch.setattr(prop1, "vertical_target_expr", lambda others: 1 + real(others))
+    assert evaluate(obligation("P1-model")).step("no-drive").status is Status.INCONCLUSIVE
+    assert_drops()
+
+
+class ClimbLaw(PaperLaw):
+    """The paper's law with the vertical command doubled: beyond l_sat on the blind set."""
+
+    __slots__ = ()
+
+    def __call__(self, q, theta, dest, params):
+        cmd = PaperLaw.__call__(self, q, theta, dest, params)
+        return cmd._replace(l=2.0 * cmd.l)
+
+
+def test_a_failing_controller_cross_check_drops_p1(fresh_model, monkeypatch):
+    monkeypatch.setattr(prop1, "PaperLaw", ClimbLaw)
+    model = evaluate(obligation("P1-model"), Params())
+    assert model.step("code").status is Status.REFUTED and not model.step("code").rests
+    assert model.step("code-at-values").status is Status.REFUTED
+    assert model.status is Status.INCONCLUSIVE
+    assert_drops()
+    assert_drops(None)
+
+
+def test_the_cross_check_sees_the_third_aircraft(fresh_model):
+    sampled = prop1.check_model().details["code_check"]
+    assert sampled["samples"] >= 200 and sampled["third_sensed"] > 0
+    assert sampled["max_pair_weight"] == 0.0 and sampled["max_climb"] <= 1e-12
