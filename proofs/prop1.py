@@ -107,6 +107,26 @@ print(evaluate(obligation("P1-reduction")).evidence)
 print(evaluate(obligation("P1")).evidence)
 
 # %% [markdown]
+# ## From the law to the certificate
+# `P1` and `P1-N` are certified by a checked certificate of
+# $c+\lambda\sigma\sin e>0$ on the closure of the blind set. The step from the law to that
+# function is the obligation `P1-model`, one sympy sub-step per equation: eqs. (8)–(9) give
+# every weight $\beta_a\beta_d$ of the blind pair $0$; eq. (11) gives $v=v_+$ (two aircraft)
+# or $v\in[v_-,v_+]$ ($N\ge3$); eqs. (12), (14) give $l/v=\lambda\sigma$, $|\lambda|\le1$,
+# $\sigma$ independent of $v$, and $l=0$ without vertical drive (eq. 6); eq. (1) gives
+# $\mathbf n\cdot\dot{\mathbf q}_i/v=c+\lambda\sigma\sin e$; the blind set lies in the
+# certificate's domain (resting on `L-cone/bearing`). The controller, sampled on blind states
+# of two and three aircraft, is a cross-check: it can only lower the status. The status of
+# `P1` is the weakest link of its certificate and `P1-model`.
+
+# %%
+for identifier in ("P1-model", "P1", "P1-N", "P1-closed-form"):
+    entry = evaluate(obligation(identifier))
+    print(identifier, entry.status, "- rests on", entry.rests_on)
+    for step in entry.steps:
+        print(f"  {identifier}/{step.name}: {step.status}{'' if step.rests else ' (cross-check)'}")
+
+# %% [markdown]
 # ## Where Prop. 1 stops being true
 # $m^*(\rho)=v(\sin a-\sin(a-\rho)\cos a)$ vanishes at $\rho^*=a-\arcsin(\tan a)$: the
 # paper's $\rho>0$ is **not** tight. For $\alpha_s\ge 135^\circ$ every $\rho$ works; for

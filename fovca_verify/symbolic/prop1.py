@@ -810,12 +810,6 @@ def closed_form_instance(params: Params, law: PaperLaw = PaperLaw()) -> Evidence
     )
 
 
-CLOSED_FORM_REQUIRES = tuple(f"P1-reduction/{step}" for step in (
-    "normal-bound", "vertical-worst", "tight", "convex", "increasing", "at-s"))  # fmt: skip
-"""The steps that make ``m*`` the infimum of i's share (general facts, not P1-reduction at
-values: the closed form is a direct statement, its hypotheses are its instance's business)."""
-
-
 @cache
 def check_closed_form() -> Evidence:
     return closed_form_instance(Params())
@@ -1311,7 +1305,7 @@ OBLIGATIONS = (
         reduction_statement, ("fov-wider-than-hemisphere",), check_reduction,
     ),
     Obligation(
-        "P1-model", "eqs. (1), (6), (8)-(9), (11), (12), (14)", "on the mutual-blind set the "
+        "P1-model", "eqs. (1), (6), (8)-(9), (11)-(14)", "on the mutual-blind set the "
         "law's commands give (n . qdot_i)/v = c + lam sigma sin e (the certificate's function)",
         model_statement, (), check_model, model_instance, rests_on=MODEL_REQUIRES,
     ),
@@ -1323,7 +1317,9 @@ OBLIGATIONS = (
     Obligation(
         "P1-closed-form", "Prop. 1, eqs. (12), (16)", "the closed form m* = v sin a - l_sat cos a "
         "is > 0 (two aircraft)", margin_expr, P1_HYPOTHESES, check_closed_form,
-        closed_form_instance, direct=True, rests_on=("P1-model", *CLOSED_FORM_REQUIRES),
+        closed_form_instance, direct=True,
+        # m* is the infimum by P1-reduction (at these values: alpha_s > pi/2 too), sigma by P1-model
+        rests_on=("P1-model", "P1-reduction"),
     ),
     Obligation(
         "P1-N", "Prop. 1, eqs. (6), (11)-(15)", "N >= 3 aircraft: neither member of a mutually "
