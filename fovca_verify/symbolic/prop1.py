@@ -421,10 +421,10 @@ def model_steps() -> tuple[Step, ...]:
     or ``reach = 0`` where the law commands ``l = 0`` (:func:`vertical_drive` false).
     """
     a, x, m = sym.a, sym.x, sp.Symbol("m", real=True)
-    t, beta_d = sp.Symbol("t", positive=True), sp.Symbol("beta_d", nonnegative=True)
+    t, beta_d = sp.Symbol("delta", positive=True), sp.Symbol("beta_d", nonnegative=True)
     th, el, az, lam, speed = sp.Symbol("theta", real=True), sym.e, sym.az, sym.lam, sym.v
     alpha, delta_v = sp.pi / 2 + a, sym.v_plus - _V_MINUS
-    ramp_arg = (alpha - sp.Abs(alpha + t)) / (alpha - sp.pi / 2)  # eq. (8) at lambda = alpha + t
+    ramp_arg = (alpha - sp.Abs(alpha + t)) / (alpha - sp.pi / 2)  # eq. (8), lambda = alpha + delta
     n = sp.Matrix([sp.cos(el) * sp.cos(th + az), sp.cos(el) * sp.sin(th + az), sp.sin(el)])
     heading = sp.Matrix([sp.cos(th), sp.sin(th), 0])
     c_of = heading.dot(n)
@@ -434,19 +434,21 @@ def model_steps() -> tuple[Step, ...]:
     gain, target = sp.Symbol("K_z", nonnegative=True), sp.Symbol("z_t", real=True)
     bound_l = sp.Symbol("L", nonnegative=True)
     zt = vertical_target_expr(sp.Symbol("N_sensed", integer=True, positive=True))
-    time = sp.Symbol("t", real=True)
+    time = sp.Symbol("time", real=True)
     path = [sp.Function(f)(time) for f in ("x", "y", "z")]
     norm = sp.sqrt(sum(f**2 for f in path))
     return (
         sympy_step(
             "blind-weights",
             lambda: require_identity(ramp_arg, -t / a, "eq. (8)'s argument at lambda_ij = "
-                                     "alpha_s + t, alpha_s = pi/2 + a"),
-            lambda: require_true((-t / a).is_negative, "-t/a < 0 (t, a > 0)"),
-            lambda: require_identity(beta_expr(-t / a) * beta_d, 0,
-                                     "beta_a beta_d = beta(-t/a) beta_d = 0 (eq. 9)"),
-            lambda: require_identity(sp.Piecewise((1, alpha + t < alpha), (0, True)), 0,
-                                     "the model's step beta_a for alpha_s <= pi/2: 0"),
+                                     "alpha_s + delta, alpha_s = pi/2 + a"),
+            lambda: require_true((-t / a).is_negative, "-delta/a < 0 (delta, a > 0)"),
+            lambda: require_identity(beta_expr(ramp_arg) * beta_d, 0,
+                                     "beta_a beta_d = beta(-delta/a) beta_d = 0 (eq. 9)"),
+            lambda: require_identity(
+                sp.Piecewise((1, sym.alpha_s + t < sym.alpha_s), (0, True)), 0,
+                "the model's step beta_a (geometry.angle_weight) for alpha_s <= pi/2: 0",
+            ),
             hence="lambda_ij > alpha_s and lambda_ji > alpha_s give w_ij = w_ji = 0: every "
             "weight of the pair is 0",
         ),
