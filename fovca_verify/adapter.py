@@ -17,12 +17,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from .controller import Commands, Controller, PaperLaw
+from .errors import ControllerError
 from .geometry import Array
 from .params import Params
-
-
-class ControllerError(RuntimeError):
-    """A controller raised or returned something that is not a valid ``Commands``."""
 
 
 class NonFiniteCommandError(ControllerError):

@@ -23,11 +23,12 @@ from collections.abc import Iterator, Mapping
 from typing import Any
 
 from .controller import Controller, PaperLaw, baseline_2d, paper_law
+from .errors import InputError
 
 BUILTIN_CONTROLLERS: dict[str, PaperLaw] = {"paper": paper_law, "baseline2d": baseline_2d}
 
 
-class ControllerLoadError(ValueError):
+class ControllerLoadError(InputError):
     """A controller cannot be found or built; the message says which and why."""
 
 

@@ -19,10 +19,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from .errors import InputError
+
 HALF_PI = math.pi / 2
 
 
-class ParamError(ValueError):
+class ParamError(InputError):
     """A parameter value breaks a physical rule; the message names field, value and rule."""
 
 

@@ -18,12 +18,13 @@ from typing import Any
 
 import numpy as np
 
+from .errors import InputError
 from .files import atomic_write_text, load_json_file
 from .geometry import Array
 from .params import ParamError, Params
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InputError):
     """A scenario is malformed; the message names the field, the value and the rule."""
 
 

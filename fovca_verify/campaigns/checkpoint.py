@@ -26,6 +26,7 @@ from typing import Any, Self
 
 import numpy as np
 
+from ..errors import CampaignStateError
 from ..files import atomic_write_text
 from ..search.falsifiers import Resume, SearchOutcome
 from .runner import TaskResult
@@ -37,7 +38,7 @@ LOCK = ".lock"
 FINDINGS = "findings"
 
 
-class CampaignDirError(ValueError):
+class CampaignDirError(CampaignStateError):
     """The directory is locked, holds another campaign, or has no checkpoint: one line."""
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from .. import signals
 from ..controller import Controller, PaperLaw
+from ..errors import ExecutorError
 from ..geometry import Array
 from ..scenarios import rng_for
 from ..search.evaluate import Evaluator
@@ -48,10 +49,6 @@ TASK_SIZE = 500
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
-
-
-class ExecutorError(ValueError):
-    """An executor cannot be parsed, started or reached, or lost a worker: one line, exit 2."""
 
 
 @dataclass(frozen=True)

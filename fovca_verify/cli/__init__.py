@@ -8,14 +8,11 @@ from collections.abc import Sequence
 from contextlib import nullcontext
 from typing import NoReturn
 
-from ..campaigns.checkpoint import CampaignDirError
-from ..campaigns.runner import ExecutorError
-from ..findings.counterexample import CounterexampleError
-from ..loading import ControllerLoadError
-from ..params import ParamError
-from ..scenarios import ScenarioError
+# search before campaigns: search/falsifiers still imports campaigns/runner (a circle the
+# pure moves left; importing runner first would find falsifiers half-loaded)
+from .. import search  # noqa: F401  # isort: skip
+from ..errors import FovcaError
 from ..signals import Terminated, sigterm_unwinds
-from ..simulate import ControllerError
 from . import (
     bench,
     check_certificate,
@@ -28,7 +25,17 @@ from . import (
     simulate,
     verify,
 )
-from .common import InputError
+from .common import HelpFormatter
+
+DESCRIPTION = """\
+Formal verification and property testing of the paper's collision-avoidance law.
+
+Start with: fovca verify --out DIR (the proof ledger, then every campaign, one report).
+Each command has its own help: fovca COMMAND --help."""
+
+EPILOG = """\
+exit codes: 0 everything held, 1 something failed (a refuted claim, a counterexample),
+2 bad usage or input (one line on stderr naming the flag, the value and the rule)."""
 
 SUBCOMMANDS = (verify, simulate, prove, check_certificate, fuzz, replay, mutants, bench, reproduce,
                envelope)  # fmt: skip
@@ -48,19 +55,28 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="fovca", description=__doc__)
+    """The ``fovca`` parser: one subcommand per module of :data:`SUBCOMMANDS`."""
+    parser = _Parser(
+        prog="fovca",
+        description=DESCRIPTION,
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     from .. import __version__
 
     parser.add_argument("--version", action="version", version=f"fovca-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for module in SUBCOMMANDS:
-        command = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        command = sub.add_parser(
+            module.NAME, help=module.HELP, description=module.HELP, formatter_class=HelpFormatter
+        )
         module.add_arguments(command)
         command.set_defaults(run=module.run)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``fovca ARGV``; the exit code (an error of the family is one line, exit 2)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
@@ -68,16 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)
-    except (
-        InputError,
-        ParamError,
-        ScenarioError,
-        ControllerError,
-        ControllerLoadError,
-        CounterexampleError,
-        ExecutorError,
-        CampaignDirError,
-    ) as exc:
+    except FovcaError as exc:
         sys.stderr.write(f"fovca {args.command}: error: {one_line(str(exc))}\n")
         return 2
     except (KeyboardInterrupt, Terminated) as exc:

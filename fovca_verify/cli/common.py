@@ -1,24 +1,48 @@
-"""Pieces shared by the ``fovca`` subcommands: input errors, controllers, ``--param``."""
+"""Pieces shared by the ``fovca`` subcommands: the help format and the option builders.
+
+The grammar every subcommand follows: a flag that may name several things is singular and
+repeatable (``--property P --property Q``), one that names one thing is singular; metavars
+are upper case and say what a value is; every help line ends with the default (``default:``
+the value, or what happens without the flag). ``--out DIR`` is the one rule for output: the
+directory a command writes into, created if need be; required, unless the command resumes
+(``--resume DIR`` is then the directory) or names its default.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from ..campaigns.runner import ExecutorChoice, Pool
+from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
 
-__all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "InputError", "add_controller_option",
-           "add_executor_options", "add_param_option", "count", "load_controller", "make_pool",
-           "print_json", "resolve_params", "seed"]  # fmt: skip
+__all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
+           "add_choice_option", "add_controller_option", "add_executor_options",
+           "add_json_option", "add_out_option", "add_param_option", "add_seed_option", "count",
+           "load_controller", "make_pool", "print_json", "resolve_params", "seed",
+           "split_names"]  # fmt: skip
 
 
-class InputError(ValueError):
-    """Bad usage or bad input: reported as one line, exit code 2."""
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help, with ``(default: X)`` after every option that has a default value.
+
+    An option whose help already says ``default`` (what happens without it) is left as it
+    is, and so are switches (``store_true``) and repeatables that start empty.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        unset = action.default is None or action.default is argparse.SUPPRESS
+        if "default" in text or unset or action.default == []:
+            return text
+        if not action.option_strings or action.nargs == 0:  # a positional, a switch
+            return text
+        return f"{text} (default: %(default)s)"
 
 
 def add_param_option(parser: argparse.ArgumentParser) -> None:
@@ -27,17 +51,68 @@ def add_param_option(parser: argparse.ArgumentParser) -> None:
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a parameter (radians, or suffix deg), e.g. alpha_s=100deg; repeatable",
+        help="override a parameter (radians, or suffix deg), e.g. alpha_s=100deg; "
+        "repeatable (default: the paper's values)",
     )
 
 
-def add_controller_option(parser: argparse.ArgumentParser) -> None:
+def add_controller_option(parser: argparse.ArgumentParser, help: str | None = None) -> None:
     parser.add_argument(
         "--controller",
         default="paper",
         metavar="SPEC",
-        help="paper (default), baseline2d, or your own: package.module:name",
+        help=help or "paper, baseline2d, or your own: package.module:name",
     )
+
+
+def add_choice_option(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    flag: str,
+    choices: list[str],
+    default: str | None = None,
+    help: str = "",
+    repeatable: bool = False,
+) -> None:
+    """``--NAME VALUE`` with ``VALUE`` one of ``choices``; ``repeatable`` appends to a list.
+
+    The metavar is the flag's name in upper case and the help lists the choices, so a long
+    list does not stretch the usage line.
+    """
+    name = flag.removeprefix("--")
+    text = f"{help}; one of {', '.join(choices)}" if help else f"one of {', '.join(choices)}"
+    parser.add_argument(
+        flag,
+        action="append" if repeatable else "store",
+        default=default,
+        choices=choices,
+        metavar=name.upper().replace("-", "_"),
+        help=text + ("; repeatable" if repeatable else ""),
+    )
+
+
+def add_seed_option(parser: argparse.ArgumentParser, help: str = "random seed") -> None:
+    parser.add_argument("--seed", type=seed, default=0, metavar="S", help=help)
+
+
+def add_json_option(parser: argparse.ArgumentParser, what: str = "machine-readable output") -> None:
+    parser.add_argument("--json", action="store_true", help=what)
+
+
+def add_out_option(parser: argparse.ArgumentParser, default: str | None = None) -> None:
+    """``--out DIR`` (the module docstring's rule): required unless ``default`` is given."""
+    where = f"default: {default}" if default else "required, or --resume DIR"
+    parser.add_argument("--out", metavar="DIR", help=f"output directory ({where})")
+
+
+def split_names(flag: str, given: list[str], known: Iterable[str]) -> list[str]:
+    """The names of a repeatable ``flag``, each value also split at commas; InputError on one
+    that is not ``known`` (naming the flag, the value and the choices)."""
+    known = list(known)
+    names = [name for text in given for name in text.split(",") if name]
+    for name in names:
+        if name not in known:
+            raise InputError(f"{flag} {name!r}: unknown; choose from {', '.join(known)}")
+    return names
 
 
 def seed(text: str) -> int:
@@ -83,12 +158,13 @@ def add_executor_options(parser: argparse.ArgumentParser) -> None:
         "--workers",
         type=int,
         metavar="K",
-        help="local worker processes (default: one per CPU; 1 runs in this process)",
+        help="local worker processes; 1 runs in this process (default: one per CPU)",
     )
     parser.add_argument(
         "--executor",
         metavar="SPEC",
-        help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT",
+        help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT "
+        "(default: local processes, see --workers)",
     )
 
 

@@ -20,14 +20,17 @@ from .common import (
     MAX_BUDGET,
     MAX_STEPS,
     InputError,
+    add_choice_option,
     add_executor_options,
+    add_json_option,
+    add_out_option,
     add_param_option,
+    add_seed_option,
     count,
     load_controller,
     make_pool,
     print_json,
     resolve_params,
-    seed,
 )
 
 NAME = "fuzz"
@@ -35,48 +38,58 @@ HELP = "search for counterexamples to a property; write them as replayable repor
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--property", default="separation", choices=list(PROPERTIES))
-    parser.add_argument("--space", default="pair", choices=list(SPACES))
-    parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
+    add_choice_option(parser, "--property", list(PROPERTIES), "separation")
+    add_choice_option(parser, "--space", list(SPACES), "pair")
+    add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
     parser.add_argument(
-        "--budget", type=count(MAX_BUDGET), default=10_000, help="simulations (default 10000)"
+        "--budget", type=count(MAX_BUDGET), default=10_000, metavar="N", help="simulations"
     )
-    parser.add_argument("--seed", type=seed, default=0)
-    parser.add_argument("--min-gap", type=float, help="pair: smallest initial gap (default 2)")
-    parser.add_argument("--max-gap", type=float, help="pair: largest initial gap (default 20)")
-    parser.add_argument("--fleet", type=int, help="swarm: number of aircraft (default 4)")
+    add_seed_option(parser)
+    parser.add_argument(
+        "--min-gap", type=float, metavar="M", help="pair: smallest initial gap (default: 2)"
+    )
+    parser.add_argument(
+        "--max-gap", type=float, metavar="M", help="pair: largest initial gap (default: 20)"
+    )
+    parser.add_argument(
+        "--fleet", type=int, metavar="N", help="swarm: number of aircraft (default: 4)"
+    )
     parser.add_argument(
         "--shared-destination",
         action="store_true",
         help="swarm: every aircraft bound for one point",
     )
     parser.add_argument(
-        "--steps", type=count(MAX_STEPS), help="steps per simulation (space default)"
+        "--steps",
+        type=count(MAX_STEPS),
+        metavar="N",
+        help="steps per simulation (default: the space's)",
     )
     who = parser.add_mutually_exclusive_group()
     who.add_argument(
         "--controller",
         metavar="SPEC",
-        help="paper (default; on --resume, the checkpoint's), baseline2d, or package.module:name",
+        help="paper, baseline2d, or package.module:name (default: paper; on --resume, the "
+        "checkpoint's)",
     )
-    who.add_argument("--mutant", choices=list(MUTANTS), help="a planted fault of the paper's law")
+    add_choice_option(who, "--mutant", list(MUTANTS), help="a planted fault of the paper's law (default: none)")
     add_param_option(parser)
     parser.add_argument(
         "--search-param",
         action="append",
         default=[],
         metavar="NAME=LO:HI",
-        help="also search a parameter over [LO, HI]; repeatable",
+        help="also search a parameter over [LO, HI]; repeatable (default: none)",
     )
     parser.add_argument(
-        "--max-reports", type=count(1000), default=3, help="findings written (default 3)"
+        "--max-reports", type=count(1000), default=3, metavar="N", help="findings written"
     )
     parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
-    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    add_out_option(parser)
     add_resume_option(parser, "campaign")
     add_trust_option(parser)
     add_executor_options(parser)
-    parser.add_argument("--json", action="store_true", help="print summary.json")
+    add_json_option(parser, "print summary.json")
 
 
 def add_resume_option(parser: argparse.ArgumentParser, what: str) -> None:

@@ -24,6 +24,7 @@ from typing import Any
 
 from .. import __version__
 from ..controller import Controller
+from ..errors import InputError
 from ..files import atomic_write_text, load_json_file
 from ..loading import Consent, controller_from_spec
 from ..properties import PROPERTIES, Margin, finding_kind
@@ -34,7 +35,7 @@ SCHEMA = "fovca-verify/counterexample"
 SCHEMA_VERSION = 1
 
 
-class CounterexampleError(ValueError):
+class CounterexampleError(InputError):
     """A counterexample file is malformed; one line names the file, the field and the rule."""
 
 

@@ -36,6 +36,7 @@ from .. import signals
 from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
 from ..controller import Controller, PaperLaw
+from ..errors import InputError
 from ..files import atomic_write_text
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names, parse_assignment
@@ -50,7 +51,7 @@ KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 PAPER_DT = Params().dt
 
 
-class EnvelopeError(ValueError):
+class EnvelopeError(InputError):
     """A bad axis, grid or option: one line naming the option, the value and the rule."""
 
 

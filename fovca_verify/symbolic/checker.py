@@ -24,6 +24,8 @@ from typing import Any, cast
 import sympy as sp
 from flint import arb, ctx
 
+from ..errors import InputError
+
 PRECISION = 128
 """Working precision (bits) of every check; a producer that shares it gets the same balls."""
 
@@ -50,7 +52,7 @@ _OPS: dict[type, Callable[[arb, arb], arb]] = {
 }  # fmt: skip
 
 
-class CertificateError(ValueError):
+class CertificateError(InputError):
     """The certificate breaks a rule; the message is the reason (one line)."""
 
 
