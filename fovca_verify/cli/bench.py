@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 
 from ..studies.bench import run_benchmarks
-from .common import count, print_json
+from .common import add_json_option, count, print_json
 
 NAME = "bench"
 HELP = "measure throughput: kernel (N=2, N=10), hypothesis, campaigns on 1/2 workers and Dask"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    add_json_option(parser)
     parser.add_argument("--quick", action="store_true", help="a small workload (a smoke test)")
     parser.add_argument(
-        "--repeats", type=count(100), default=3, help="best of this many runs (default 3)"
+        "--repeats", type=count(100), default=3, metavar="N", help="best of this many runs"
     )
     parser.add_argument(
         "--no-campaigns", action="store_true", help="skip the campaign (executor) figures"

@@ -72,11 +72,13 @@ def add_choice_option(
     default: str | None = None,
     help: str = "",
     repeatable: bool = False,
+    unset: str | None = None,
 ) -> None:
     """``--NAME VALUE`` with ``VALUE`` one of ``choices``; ``repeatable`` appends to a list.
 
     The metavar is the flag's name in upper case and the help lists the choices, so a long
-    list does not stretch the usage line.
+    list does not stretch the usage line. ``unset`` says what happens without the flag when
+    there is no ``default``.
     """
     name = flag.removeprefix("--")
     text = f"{help}; one of {', '.join(choices)}" if help else f"one of {', '.join(choices)}"
@@ -86,7 +88,9 @@ def add_choice_option(
         default=default,
         choices=choices,
         metavar=name.upper().replace("-", "_"),
-        help=text + ("; repeatable" if repeatable else ""),
+        help=text
+        + ("; repeatable" if repeatable else "")
+        + (f" (default: {unset})" if unset else ""),
     )
 
 
@@ -98,9 +102,11 @@ def add_json_option(parser: argparse.ArgumentParser, what: str = "machine-readab
     parser.add_argument("--json", action="store_true", help=what)
 
 
-def add_out_option(parser: argparse.ArgumentParser, default: str | None = None) -> None:
+def add_out_option(
+    parser: argparse.ArgumentParser, default: str | None = None, resumes: bool = True
+) -> None:
     """``--out DIR`` (the module docstring's rule): required unless ``default`` is given."""
-    where = f"default: {default}" if default else "required, or --resume DIR"
+    where = f"default: {default}" if default else "required" + (", or --resume DIR" * resumes)
     parser.add_argument("--out", metavar="DIR", help=f"output directory ({where})")
 
 

@@ -21,14 +21,18 @@ from .common import (
     MAX_BUDGET,
     MAX_STEPS,
     InputError,
+    add_choice_option,
+    add_controller_option,
     add_executor_options,
+    add_json_option,
+    add_out_option,
     add_param_option,
+    add_seed_option,
     count,
     load_controller,
     make_pool,
     print_json,
     resolve_params,
-    seed,
 )
 from .fuzz import add_resume_option, output_dir, writable_dir
 
@@ -40,32 +44,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x", required=True, metavar="NAME=LO:HI",
                         help="a parameter (dt, K_avoid, alpha_s, rho, v_plus, k_yaw, ...; deg "
                              "suffix allowed) or a space knob (min-gap, fleet)")  # fmt: skip
-    parser.add_argument("--y", metavar="NAME=LO:HI", help="second axis (omit for a 1D sweep)")
-    parser.add_argument("--grid", default="20x20", help="cells, NXxNY or N (default 20x20)")
+    parser.add_argument("--y", metavar="NAME=LO:HI", help="second axis (default: none, a 1D sweep)")
+    parser.add_argument("--grid", default="20x20", metavar="NXxNY", help="cells, NXxNY or N")
+    add_choice_option(parser, "--space", list(SPACES), help="search space",
+                      unset="pair; swarm when an axis is fleet")  # fmt: skip
+    add_choice_option(parser, "--property", list(PROPERTIES), "separation")
+    add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
+    parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), default=200, metavar="N",
+                        help="simulations per cell")  # fmt: skip
+    add_seed_option(parser)
     parser.add_argument(
-        "--space",
-        choices=list(SPACES),
-        help="search space (default pair; swarm when an axis is fleet)",
+        "--steps",
+        type=count(MAX_STEPS),
+        metavar="N",
+        help="steps per simulation at dt = 0.05 (default: the space's)",
     )
-    parser.add_argument("--property", default="separation", choices=list(PROPERTIES))
-    parser.add_argument("--method", default=DEFAULT_FALSIFIER, choices=list(FALSIFIERS))
-    parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), default=200,
-                        help="simulations per cell (default 200)")  # fmt: skip
-    parser.add_argument("--seed", type=seed, default=0)
-    parser.add_argument(
-        "--steps", type=count(MAX_STEPS), help="steps per simulation at dt = 0.05 (space default)"
-    )
-    parser.add_argument(
-        "--controller",
-        default="paper",
-        metavar="SPEC",
-        help="paper (default) or baseline2d; others run on the slow engine",
-    )
+    add_controller_option(parser, "paper or baseline2d; others run on the slow engine")
     add_param_option(parser)
     add_executor_options(parser)
-    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
+    add_out_option(parser)
     add_resume_option(parser, "envelope")
-    parser.add_argument("--json", action="store_true", help="print envelope.json")
+    add_json_option(parser, "print envelope.json")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -72,7 +72,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="paper, baseline2d, or package.module:name (default: paper; on --resume, the "
         "checkpoint's)",
     )
-    add_choice_option(who, "--mutant", list(MUTANTS), help="a planted fault of the paper's law (default: none)")
+    add_choice_option(
+        who, "--mutant", list(MUTANTS), help="a planted fault of the paper's law", unset="none"
+    )
     add_param_option(parser)
     parser.add_argument(
         "--search-param",

@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import json
 
+from ..files import atomic_write_text
 from ..mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
 from ..studies.selftest import mutant_table, table_markdown
-from .common import MAX_BUDGET, InputError, count, print_json
+from .common import (
+    MAX_BUDGET,
+    add_choice_option,
+    add_json_option,
+    add_seed_option,
+    count,
+    print_json,
+    split_names,
+)
+from .fuzz import writable_dir
 
 NAME = "mutants"
 HELP = (
@@ -17,31 +28,45 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_choice_option(parser, "--method", list(FALSIFIERS), help="a falsifier", repeatable=True,
+                      unset="all")  # fmt: skip
+    add_choice_option(parser, "--mutant", list(MUTANTS), help="a planted fault", repeatable=True,
+                      unset="all")  # fmt: skip
+    # the comma-separated forms of old (README), kept working but not shown
+    parser.add_argument("--methods", action="append", default=[], help=argparse.SUPPRESS)
+    parser.add_argument("--mutants", action="append", default=[], help=argparse.SUPPRESS)
+    parser.add_argument("--runs", type=count(1000), default=5, metavar="N", help="seeds per cell")
+    add_seed_option(parser, "the first seed (a cell runs seeds S..S+N-1)")
     parser.add_argument(
-        "--methods",
-        default="cem,hypothesis,de,random",
-        help="comma-separated falsifiers (default: all)",
+        "--budget",
+        type=count(MAX_BUDGET),
+        default=20_000,
+        metavar="N",
+        help="simulations per search",
     )
-    parser.add_argument("--mutants", default=",".join(MUTANTS), help="comma-separated names")
-    parser.add_argument("--runs", type=count(1000), default=5, help="seeds per cell (default 5)")
     parser.add_argument(
-        "--budget", type=count(MAX_BUDGET), default=20_000, help="simulations per search"
+        "--out",
+        metavar="DIR",
+        help="also write DIR/mutants.md and DIR/mutants.json (default: print only)",
     )
-    parser.add_argument("--json", action="store_true")
+    add_json_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:
-    methods = [m for m in args.methods.split(",") if m]
-    names = [m for m in args.mutants.split(",") if m]
-    for m in methods:
-        if m not in FALSIFIERS:
-            raise InputError(f"--methods {m!r}: unknown; choose from {', '.join(FALSIFIERS)}")
-    for name in names:
-        if name not in MUTANTS:
-            raise InputError(f"--mutants {name!r}: unknown; choose from {', '.join(MUTANTS)}")
-    rows = mutant_table(methods, args.runs, args.budget, names)
+    methods = (args.method or []) + split_names("--methods", args.methods, FALSIFIERS)
+    names = (args.mutant or []) + split_names("--mutants", args.mutants, MUTANTS)
+    out = writable_dir(args.out) if args.out is not None else None  # before the long work
+    rows = mutant_table(list(dict.fromkeys(methods or FALSIFIERS)), args.runs, args.budget,
+                        list(dict.fromkeys(names or MUTANTS)), seed=args.seed)  # fmt: skip
+    table = table_markdown(rows)
+    data = [r.to_dict() for r in rows]
+    if out is not None:
+        atomic_write_text(out / "mutants.md", table)
+        atomic_write_text(
+            out / "mutants.json", json.dumps(data, indent=2, allow_nan=False, default=str) + "\n"
+        )
     if args.json:
-        print_json([r.to_dict() for r in rows])
+        print_json(data)
     else:
-        print(table_markdown(rows), end="")
+        print(table, end="")
     return 0

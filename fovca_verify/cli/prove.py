@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .common import InputError, add_param_option, print_json, resolve_params
+from .common import InputError, add_json_option, add_param_option, print_json, resolve_params
 
 NAME = "prove"
 HELP = (
@@ -19,12 +19,13 @@ HELP = (
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_param_option(parser)
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    add_json_option(parser)
     parser.add_argument(
         "--certificates",
         metavar="DIR",
         type=Path,
-        help="write DIR/<id>.json for every certified obligation (check: fovca check-certificate)",
+        help="write DIR/<id>.json for every certified obligation (check: fovca "
+        "check-certificate; default: none written)",
     )
 
 

@@ -17,7 +17,7 @@ from ..findings.counterexample import Counterexample
 from ..findings.replay import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
 from ..loading import Consent, controller_from_spec
-from .common import InputError, print_json
+from .common import InputError, add_json_option, print_json
 
 NAME = "replay"
 HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
@@ -37,15 +37,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="allow any module the files name (never from the current directory)",
     )
-    parser.add_argument("--dt", type=float, help="re-run the same horizon at this time step")
+    parser.add_argument(
+        "--dt",
+        type=float,
+        metavar="SECONDS",
+        help="re-run the same horizon at this time step (default: the file's)",
+    )
     parser.add_argument(
         "--tolerance",
         type=float,
         default=REPLAY_TOLERANCE,
-        help=f"relative tolerance of 'equal within tolerance' (default {REPLAY_TOLERANCE:g})",
+        metavar="REL",
+        help="relative tolerance of 'equal within tolerance'",
     )
-    parser.add_argument("--plot", metavar="PNG", help="draw the replayed run (one file)")
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    parser.add_argument(
+        "--plot", metavar="PNG", help="draw the replayed run (one file; default: no plot)"
+    )
+    add_json_option(parser)
 
 
 def _paths(names: list[str]) -> list[Path]:

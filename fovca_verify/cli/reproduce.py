@@ -19,10 +19,12 @@ from .common import (
     MAX_RUNS,
     InputError,
     add_executor_options,
+    add_json_option,
+    add_out_option,
+    add_seed_option,
     count,
     make_pool,
     print_json,
-    seed,
 )
 from .fuzz import add_resume_option, output_dir, writable_dir
 
@@ -31,27 +33,54 @@ HELP = "re-run the paper's Figs. 3, 4 and 6 and the envelope maps; write PNG, CS
 
 CHOICES = ("fig3", "fig4", "fig6", "envelopes", "all")
 
+_WHAT = {
+    "fig3": "Fig. 3: head-on and crossing trajectories, 3D law and 2D baseline",
+    "fig4": "Fig. 4: the four-aircraft encounter",
+    "fig6": "Fig. 6: random encounters, the turn-rate ratio 2D/3D and the closest distances",
+    "envelopes": "the guarantee as envelope maps (resumable)",
+    "all": "everything above, each in its own folder of --out",
+}
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("figure", choices=CHOICES, help="what to reproduce")
-    parser.add_argument("--out", metavar="DIR", help="output directory (required)")
-    add_resume_option(parser, "envelopes")
-    parser.add_argument(
-        "--runs", type=count(MAX_RUNS), default=1000, help="fig6: encounters (default 1000)"
-    )
-    parser.add_argument("--seed", type=seed, default=0, help="random seed (default 0)")
-    parser.add_argument(
-        "--grid",
-        help="envelopes: one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
-    )
-    parser.add_argument(
-        "--budget-per-cell",
-        type=count(MAX_BUDGET),
-        default=200,
-        help="envelopes: simulations per cell",
-    )
-    parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
-    add_executor_options(parser)
+    figures = parser.add_subparsers(dest="figure", required=True, metavar="FIGURE")
+    for name in CHOICES:
+        figure = figures.add_parser(name, help=_WHAT[name], description=_WHAT[name],
+                                    formatter_class=parser.formatter_class)  # fmt: skip
+        _add_figure_arguments(figure, name)
+
+
+def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
+    """The options of one figure; the run-time defaults of the others (so ``run`` reads all)."""
+    resumes = figure in ("envelopes", "all")
+    add_out_option(parser, resumes=resumes)
+    if resumes:
+        add_resume_option(parser, "envelopes")
+    else:  # taken only to say that this figure does not resume
+        parser.add_argument("--resume", metavar="DIR", help=argparse.SUPPRESS)
+    parser.set_defaults(runs=1000, seed=0, grid=None, budget_per_cell=200, workers=None,
+                        executor=None)  # fmt: skip
+    if figure in ("fig6", "all"):
+        parser.add_argument(
+            "--runs", type=count(MAX_RUNS), default=1000, metavar="N", help="fig6: encounters"
+        )
+    if figure in ("fig6", "envelopes", "all"):
+        add_seed_option(parser)
+    if resumes:
+        parser.add_argument(
+            "--grid",
+            metavar="NXxNY",
+            help="one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
+        )
+        parser.add_argument(
+            "--budget-per-cell",
+            type=count(MAX_BUDGET),
+            default=200,
+            metavar="N",
+            help="simulations per cell",
+        )
+        add_executor_options(parser)
+    add_json_option(parser, "print the summaries as JSON")
 
 
 def run(args: argparse.Namespace) -> int:

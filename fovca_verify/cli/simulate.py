@@ -8,7 +8,9 @@ from ..scenarios import EXAMPLES, Scenario, example
 from ..simulate import simulate
 from .common import (
     InputError,
+    add_choice_option,
     add_controller_option,
+    add_json_option,
     add_param_option,
     load_controller,
     print_json,
@@ -22,11 +24,13 @@ HELP = "run one scenario (a JSON file or a built-in example) and report its clos
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("scenario", nargs="?", help="scenario JSON file")
-    source.add_argument("--example", choices=sorted(EXAMPLES), help="a built-in scenario")
+    add_choice_option(source, "--example", sorted(EXAMPLES), help="a built-in scenario")
     add_controller_option(parser)
     add_param_option(parser)
-    parser.add_argument("--plot", metavar="PNG", help="write top view, side view, separation")
-    parser.add_argument("--json", action="store_true", help="machine-readable output")
+    parser.add_argument(
+        "--plot", metavar="PNG", help="write top view, side view, separation (default: no plot)"
+    )
+    add_json_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:

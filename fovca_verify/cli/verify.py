@@ -14,14 +14,17 @@ from ..search.falsifiers import FALSIFIERS
 from ..studies.verify import KERNEL_BUDGET, VerifyConfig, run_verify
 from .common import (
     MAX_BUDGET,
+    add_choice_option,
     add_controller_option,
     add_executor_options,
+    add_json_option,
+    add_out_option,
     add_param_option,
+    add_seed_option,
     count,
     make_pool,
     print_json,
     resolve_params,
-    seed,
 )
 from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
 
@@ -30,38 +33,33 @@ HELP = "the main job: the proof ledger, then every property in every space; one 
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--out", metavar="DIR", help="report directory (default ./fovca-report)")
+    add_out_option(parser, default="./fovca-report")
     add_resume_option(parser, "verify")
     add_trust_option(parser)
     parser.add_argument(
         "--budget",
         type=count(MAX_BUDGET),
         metavar="N",
-        help=f"simulations per pair campaign (default {KERNEL_BUDGET} for the "
+        help=f"simulations per pair campaign (default: {KERNEL_BUDGET} for the "
         "built-in laws, 60 for your own controller)",
     )
-    add_controller_option(parser)
+    add_controller_option(
+        parser,
+        "paper, baseline2d, or package.module:name (default: paper; on --resume, the checkpoints')",
+    )
     parser.set_defaults(controller=None)  # paper, or on --resume the checkpoints' controller
     add_param_option(parser)
     add_executor_options(parser)
-    parser.add_argument("--seed", type=seed, default=0)
-    parser.add_argument("--method", default="cem", choices=list(FALSIFIERS))
-    parser.add_argument(
-        "--property",
-        action="append",
-        choices=list(PROPERTIES),
-        help="only this property (repeatable; default: all)",
-    )
-    parser.add_argument(
-        "--space",
-        action="append",
-        choices=["pair", "fig5", "swarm"],
-        help="only this search space (repeatable; default: all)",
-    )
+    add_seed_option(parser)
+    add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
+    add_choice_option(parser, "--property", list(PROPERTIES), help="only this property",
+                      repeatable=True, unset="all")  # fmt: skip
+    add_choice_option(parser, "--space", ["pair", "fig5", "swarm"], help="only this search space",
+                      repeatable=True, unset="all")  # fmt: skip
     parser.add_argument(
         "--no-figures", action="store_true", help="skip reproducing Fig. 6 in the report"
     )
-    parser.add_argument("--json", action="store_true", help="print verify.json")
+    add_json_option(parser, "print verify.json")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,6 +1,7 @@
 """The mutant table: how many simulations each falsifier needs to kill each planted fault.
 
-For every mutant and falsifier, ``runs`` independent searches (seeds ``0..runs-1``) stop at
+For every mutant and falsifier, ``runs`` independent searches (seeds ``seed..seed+runs-1``,
+by default ``0..runs-1``) stop at
 their first counterexample or at ``budget``; the table gives the median number of simulations
 to the first counterexample (a search that found nothing counts as more than the budget).
 
@@ -92,13 +93,13 @@ def hunt(m: Mutant, method: str, budget: int, seed: int, confirm_kill: bool = Tr
 
 
 def mutant_table(
-    methods: list[str], runs: int, budget: int, names: list[str] | None = None
+    methods: list[str], runs: int, budget: int, names: list[str] | None = None, seed: int = 0
 ) -> list[MutantRow]:
     rows = []
     for name in names or list(MUTANTS):
         m = MUTANTS[name]
         for method in methods:
-            hunts = tuple(hunt(m, method, budget, seed) for seed in range(runs))
+            hunts = tuple(hunt(m, method, budget, s) for s in range(seed, seed + runs))
             rows.append(MutantRow(name, m.breaks, method, runs, budget, hunts))
     return rows
 
