@@ -98,7 +98,8 @@ def add_resume_option(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument(
         "--resume",
         metavar="DIR",
-        help=f"continue the interrupted {what} in DIR (repeat its options; --out is DIR)",
+        help=f"continue the interrupted {what} in DIR (repeat its options; --out is DIR; "
+        "default: a fresh start)",
     )
 
 

@@ -30,7 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--controller",
         metavar="SPEC",
-        help="allow the import path package.module:name a file names (the same one)",
+        help="allow the import path package.module:name a file names (the same one; "
+        "default: only the built-in controllers)",
     )
     parser.add_argument(
         "--trust-file",

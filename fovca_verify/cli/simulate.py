@@ -24,7 +24,9 @@ HELP = "run one scenario (a JSON file or a built-in example) and report its clos
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
     source.add_argument("scenario", nargs="?", help="scenario JSON file")
-    add_choice_option(source, "--example", sorted(EXAMPLES), help="a built-in scenario")
+    add_choice_option(
+        source, "--example", sorted(EXAMPLES), help="a built-in scenario (required unless a FILE)"
+    )
     add_controller_option(parser)
     add_param_option(parser)
     parser.add_argument(
