@@ -51,15 +51,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
-    """The options of one figure; the run-time defaults of the others (so ``run`` reads all)."""
+    """The options of one figure (``run`` reads only those of the figures it makes)."""
     resumes = figure in ("envelopes", "all")
     add_out_option(parser, resumes=resumes)
     if resumes:
         add_resume_option(parser, "envelopes")
     else:  # taken only to say that this figure does not resume
         parser.add_argument("--resume", metavar="DIR", help=argparse.SUPPRESS)
-    parser.set_defaults(runs=1000, seed=0, grid=None, budget_per_cell=200, workers=None,
-                        executor=None)  # fmt: skip
     if figure in ("fig6", "all"):
         parser.add_argument(
             "--runs", type=count(MAX_RUNS), default=1000, metavar="N", help="fig6: encounters"
@@ -80,6 +78,8 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
             help="simulations per cell",
         )
         add_executor_options(parser)
+    else:
+        parser.set_defaults(grid=None)
     add_json_option(parser, "print the summaries as JSON")
 
 
