@@ -33,6 +33,7 @@ from typing import Any
 
 from .. import signals
 from ..controller import Controller, PaperLaw
+from ..errors import ExecutorError
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -52,10 +53,6 @@ __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the c
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
-
-
-class ExecutorError(ValueError):
-    """An executor cannot be parsed, started or reached, or lost a worker: one line, exit 2."""
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,7 @@ def test_a_registered_toy_falsifier_runs_through_fuzz(toy, tmp_path):
 def test_the_cli_choices_read_the_registry(toy, cli):
     parser = build_parser()
     assert parser.parse_args(["fuzz", "--method", "toy", "--out", "x"]).method == "toy"
-    assert parser.parse_args(["mutants"]).methods == "cem,hypothesis,de,random,toy"
+    assert parser.parse_args(["mutants", "--method", "toy"]).method == ["toy"]
     code, _, err = cli("fuzz", "--method", "nope", "--out", "x")
     assert code == 2 and "'toy'" in err, err
 
