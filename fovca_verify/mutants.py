@@ -16,6 +16,8 @@ from .search.spaces import PairSpace
 
 @dataclass(frozen=True)
 class Mutant:
+    """A planted fault: a variant of the paper's law or parameters the search must kill."""
+
     name: str
     description: str
     law: PaperLaw = PaperLaw()

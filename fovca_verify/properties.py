@@ -148,6 +148,8 @@ def turn_bound_margin(trace: Trace) -> Margin:
 
 @dataclass(frozen=True)
 class Property:
+    """A property as a signed margin over a trace (negative: violated), with its tolerance."""
+
     name: str
     description: str
     equations: str

@@ -45,6 +45,8 @@ TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "e
 
 @dataclass(frozen=True)
 class FuzzConfig:
+    """What one fuzz campaign attacks, how, and with how many simulations (``fovca fuzz``)."""
+
     space: SearchSpace
     controller: Controller
     controller_spec: dict[str, Any]

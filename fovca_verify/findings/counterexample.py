@@ -40,6 +40,8 @@ class CounterexampleError(ValueError):
 
 @dataclass(frozen=True)
 class Counterexample:
+    """One finding, as written to and read from a versioned counterexample file."""
+
     property_name: str
     margin: float
     scenario: Scenario

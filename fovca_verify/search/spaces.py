@@ -149,6 +149,8 @@ class SearchSpace(ABC):
 
 @dataclass(frozen=True)
 class PairSpace(SearchSpace):
+    """Two aircraft, j anywhere on the sphere of surface gap ``[min_gap, max_gap]`` around i."""
+
     min_gap: float = 2.0
     max_gap: float = 20.0
     destination_distance: float = 200.0
@@ -197,6 +199,8 @@ class PairSpace(SearchSpace):
 
 @dataclass(frozen=True)
 class Fig5Space(SearchSpace):
+    """The paper's randomised Fig. 5 two-track encounters (offset, track angle, height)."""
+
     steps: int = 3600
 
     name = "fig5"
@@ -219,6 +223,8 @@ class Fig5Space(SearchSpace):
 
 @dataclass(frozen=True)
 class SwarmSpace(SearchSpace):
+    """``fleet`` aircraft anywhere in a box, any heading, each (or all) bound for a point in it."""
+
     fleet: int = 4
     box: float = 40.0
     height: float = 8.0

@@ -36,6 +36,8 @@ class Kill:
 
 @dataclass(frozen=True)
 class MutantRow:
+    """One row of the mutant table: the hunts of one falsifier for one planted fault."""
+
     mutant: str
     property_name: str
     method: str

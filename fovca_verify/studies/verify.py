@@ -39,6 +39,8 @@ SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
 
 @dataclass(frozen=True)
 class VerifyConfig:
+    """What ``fovca verify`` runs: the controller, parameters, budget and which campaigns."""
+
     controller: Controller
     controller_spec: dict[str, Any]
     params: Params = field(default_factory=Params)
