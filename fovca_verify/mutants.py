@@ -15,6 +15,8 @@ from .params import Params
 
 @dataclass(frozen=True)
 class Mutant:
+    """A planted fault: a variant of the paper's law or parameters the search must kill."""
+
     name: str
     description: str
     law: PaperLaw = PaperLaw()
