@@ -9,14 +9,8 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
-from ..studies.envelope import (
-    EnvelopeError,
-    parse_axis,
-    parse_grid,
-    progress_bar,
-    run_envelope,
-    write_envelope,
-)
+from ..studies.envelope import EnvelopeError, parse_axis, progress_bar, run_envelope
+from ..studies.envelope_render import write_envelope
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,
@@ -34,6 +28,35 @@ from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "envelope"
 HELP = "map the worst margin found over one or two parameters; heatmap with the zero contour"
+
+FLAGS = {
+    "x": "--x",
+    "y": "--y",
+    "space": "--space",
+    "property_name": "--property",
+    "method": "--method",
+    "budget_per_cell": "--budget-per-cell",
+}
+"""The flag of each argument the envelope library names in an :class:`EnvelopeError`."""
+
+
+def flag_error(exc: EnvelopeError) -> InputError:
+    """The library's error with its argument named by the flag (``x`` becomes ``--x``)."""
+    return InputError(exc.render(lambda name: FLAGS.get(name, name)))
+
+
+def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
+    """``--grid NXxNY`` (or ``N`` for both / for a 1D sweep): each between 2 and 200."""
+    parts = text.lower().split("x")
+    try:
+        sizes = [int(p) for p in parts]
+    except ValueError:
+        raise InputError(f"--grid {text!r}: expected NX x NY, e.g. 20x20, or N") from None
+    if len(sizes) == 1:
+        sizes = sizes * 2
+    if len(sizes) != 2 or not all(2 <= s <= 200 for s in sizes):
+        raise InputError(f"--grid {text!r}: expected NXxNY with each between 2 and 200")
+    return (sizes[0], sizes[1] if two_d else 1)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,8 +95,8 @@ def run(args: argparse.Namespace) -> int:
     base = resolve_params(Params(), args.param)
     controller = load_controller(args.controller)
     try:
-        x = parse_axis(args.x, "--x", base)
-        y = parse_axis(args.y, "--y", base) if args.y else None
+        x = parse_axis(args.x, "x", base)
+        y = parse_axis(args.y, "y", base) if args.y else None
         grid = parse_grid(args.grid, two_d=y is not None)
         out = writable_dir(output_dir(args))
         if args.resume is not None:
@@ -94,7 +117,7 @@ def run(args: argparse.Namespace) -> int:
         finally:
             close()
     except EnvelopeError as exc:
-        raise InputError(str(exc)) from None
+        raise flag_error(exc) from None
     d = result.to_dict()
     if args.json:
         print_json(d)

@@ -6,14 +6,9 @@ import argparse
 from typing import Any
 
 from ..campaigns.checkpoint import check_journals
-from ..studies.envelope import EnvelopeError, parse_grid
-from ..studies.reproduce import (
-    ENVELOPES,
-    reproduce_envelopes,
-    reproduce_fig3,
-    reproduce_fig4,
-    reproduce_fig6,
-)
+from ..studies.envelope_maps import ENVELOPES, reproduce_envelopes
+from ..studies.fig6 import reproduce_fig6
+from ..studies.fig34 import reproduce_fig3, reproduce_fig4
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,
@@ -24,6 +19,7 @@ from .common import (
     print_json,
     seed,
 )
+from .envelope import parse_grid
 from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "reproduce"
@@ -55,10 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    try:
-        grid = parse_grid(args.grid, two_d=True) if args.grid else None
-    except EnvelopeError as exc:
-        raise InputError(str(exc)) from None
+    grid = parse_grid(args.grid, two_d=True) if args.grid else None
     out = writable_dir(output_dir(args))
     if args.resume is not None and args.figure not in ("envelopes", "all"):
         raise InputError(f"--resume: only envelopes resume ({args.figure} takes seconds)")

@@ -19,15 +19,11 @@ so a coarse step does not buy a longer run and a fine one is not cut short.
 
 from __future__ import annotations
 
-import csv
-import io
-import json
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,7 +32,6 @@ from .. import signals
 from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
 from ..controller import Controller, PaperLaw
-from ..files import atomic_write_text
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names, parse_assignment
 from ..properties import PROPERTIES
@@ -50,8 +45,31 @@ KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 PAPER_DT = Params().dt
 
 
+@dataclass(frozen=True)
+class Ref:
+    """A mention of another argument inside an :class:`EnvelopeError`'s message."""
+
+    argument: str
+
+
 class EnvelopeError(ValueError):
-    """A bad axis, grid or option: one line naming the option, the value and the rule."""
+    """A bad axis or argument: one line naming the argument, the value and the rule.
+
+    ``argument`` is the offending argument's name in this module (``x``, ``y``, ``space``,
+    ``property_name``, ...); the rest of the line is ``parts``, text and :class:`Ref` mentions
+    of other arguments. ``str()`` names every argument as this module does; an interface
+    names them in its own spelling with :meth:`render` (the CLI: by its flags).
+    """
+
+    def __init__(self, argument: str, *parts: str | Ref) -> None:
+        self.argument = argument
+        self.parts = parts
+        super().__init__(self.render(lambda name: name))
+
+    def render(self, spell: Callable[[str], str]) -> str:
+        """The message with each argument named by ``spell(name)``."""
+        rest = "".join(spell(p.argument) if isinstance(p, Ref) else p for p in self.parts)
+        return f"{spell(self.argument)} {rest}"
 
 
 @dataclass(frozen=True)
@@ -64,8 +82,8 @@ class Axis:
     high: float
     text: str = ""
     """The text it was parsed from (for messages and labels)."""
-    option: str = "--x"
-    """The option it came from (for messages)."""
+    argument: str = "x"
+    """The argument it came from (for messages): ``x`` or ``y``."""
 
     @property
     def is_param(self) -> bool:
@@ -88,29 +106,38 @@ class Axis:
         return np.linspace(self.low, self.high, n)
 
 
-def parse_axis(text: str, option: str = "--x", base: Params = Params()) -> Axis:
+def parse_axis(text: str, argument: str = "x", base: Params = Params()) -> Axis:
     """Parse ``NAME=LO:HI`` into a validated :class:`Axis`.
 
     Parameters take ``deg`` suffixes and must be valid (physical rules of :class:`Params`) at
     both ends; ``min-gap`` must be ``> 0``; ``fleet`` must be whole numbers ``>= 2``.
+
+    Parameters
+    ----------
+    text : str
+        ``NAME=LO:HI``.
+    argument : str
+        The name of the axis (``x`` or ``y``): an :class:`EnvelopeError` names it.
+    base : Params
+        The parameters the axis varies (each end is checked against their rules).
     """
     name, sep, bounds = text.partition("=")
     name = name.strip()
     low_text, colon, high_text = bounds.partition(":")
     if not sep or not colon or not name:
-        raise EnvelopeError(f"{option} {text!r}: expected NAME=LO:HI, e.g. dt=0.02:0.5")
+        raise EnvelopeError(argument, f"{text!r}: expected NAME=LO:HI, e.g. dt=0.02:0.5")
     if name in KNOBS:
         canonical = KNOBS[name]
         try:
             low, high = float(low_text), float(high_text)
         except ValueError:
-            raise EnvelopeError(f"{option} {text!r}: LO and HI must be numbers") from None
+            raise EnvelopeError(argument, f"{text!r}: LO and HI must be numbers") from None
         if not (math.isfinite(low) and math.isfinite(high)):
-            raise EnvelopeError(f"{option} {text!r}: LO and HI must be finite")
+            raise EnvelopeError(argument, f"{text!r}: LO and HI must be finite")
         if canonical == "min_gap" and low <= 0:
-            raise EnvelopeError(f"{option} {text!r}: min-gap must be > 0")
+            raise EnvelopeError(argument, f"{text!r}: min-gap must be > 0")
         if canonical == "fleet" and (low < 2 or low != int(low) or high != int(high)):
-            raise EnvelopeError(f"{option} {text!r}: fleet must be whole numbers >= 2")
+            raise EnvelopeError(argument, f"{text!r}: fleet must be whole numbers >= 2")
     elif name in field_names():
         canonical = name
         try:
@@ -118,33 +145,19 @@ def parse_axis(text: str, option: str = "--x", base: Params = Params()) -> Axis:
             _, high = parse_assignment(f"{name}={high_text}")
         except ParamError:
             raise EnvelopeError(
-                f"{option} {text!r}: LO and HI must be numbers (optionally with deg)"
+                argument, f"{text!r}: LO and HI must be numbers (optionally with deg)"
             ) from None
         for value in (low, high):  # every physical rule is an interval: both ends suffice
             try:
                 base.replace(**{name: value})
             except ParamError as exc:
-                raise EnvelopeError(f"{option} {text!r}: {exc}") from None
+                raise EnvelopeError(argument, f"{text!r}: {exc}") from None
     else:
         known = ", ".join([*field_names(), "min-gap", "fleet"])
-        raise EnvelopeError(f"{option} {text!r}: unknown name {name!r}; known are {known}")
+        raise EnvelopeError(argument, f"{text!r}: unknown name {name!r}; known are {known}")
     if not low < high:
-        raise EnvelopeError(f"{option} {text!r}: needs LO < HI")
-    return Axis(canonical, low, high, text, option)
-
-
-def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
-    """``--grid NXxNY`` (or ``N`` for both / for a 1D sweep): each between 2 and 200."""
-    parts = text.lower().split("x")
-    try:
-        sizes = [int(p) for p in parts]
-    except ValueError:
-        raise EnvelopeError(f"--grid {text!r}: expected NX x NY, e.g. 20x20, or N") from None
-    if len(sizes) == 1:
-        sizes = sizes * 2
-    if len(sizes) != 2 or not all(2 <= s <= 200 for s in sizes):
-        raise EnvelopeError(f"--grid {text!r}: expected NXxNY with each between 2 and 200")
-    return (sizes[0], sizes[1] if two_d else 1)
+        raise EnvelopeError(argument, f"{text!r}: needs LO < HI")
+    return Axis(canonical, low, high, text, argument)
 
 
 def cell_seed(seed: int, index: int) -> int:
@@ -322,24 +335,26 @@ def run_envelope(
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
-        raise EnvelopeError(f"{y.option} {y.text!r}: names the same quantity as --x")
+        raise EnvelopeError(y.argument, f"{y.text!r}: names the same quantity as ", Ref(x.argument))
     if space is None:
         space = "swarm" if any(a.name == "fleet" for a in axes) else "pair"
     if space not in SPACES:
-        raise EnvelopeError(f"--space {space!r}: unknown; choose from {', '.join(SPACES)}")
+        raise EnvelopeError("space", f"{space!r}: unknown; choose from {', '.join(SPACES)}")
     for a in axes:
         if a.name == "fleet" and space != "swarm":
             raise EnvelopeError(
-                f"{a.option} {a.text!r}: fleet is a knob of --space swarm, not {space}"
+                a.argument, f"{a.text!r}: fleet is a knob of ", Ref("space"), f" swarm, not {space}"
             )
         if a.name == "min_gap" and space == "fig5":
-            raise EnvelopeError(f"{a.option} {a.text!r}: the fig5 space has no min-gap knob")
+            raise EnvelopeError(a.argument, f"{a.text!r}: the fig5 space has no min-gap knob")
     if property_name not in PROPERTIES:
-        raise EnvelopeError(f"--property {property_name!r}: choose from {', '.join(PROPERTIES)}")
+        raise EnvelopeError(
+            "property_name", f"{property_name!r}: choose from {', '.join(PROPERTIES)}"
+        )
     if method not in FALSIFIERS:
-        raise EnvelopeError(f"--method {method!r}: choose from {', '.join(FALSIFIERS)}")
+        raise EnvelopeError("method", f"{method!r}: choose from {', '.join(FALSIFIERS)}")
     if budget_per_cell < 1:
-        raise EnvelopeError(f"--budget-per-cell {budget_per_cell}: must be >= 1")
+        raise EnvelopeError("budget_per_cell", f"{budget_per_cell}: must be >= 1")
     xs = x.values(grid[0])
     ys = y.values(grid[1]) if y is not None else np.array([math.nan])
     shape = (len(ys), len(xs))
@@ -359,7 +374,7 @@ def run_envelope(
             try:
                 cell = _cell_space(space, base, assignment, options)
             except ParamError as exc:
-                raise EnvelopeError(f"cell {assignment}: {exc}") from None
+                raise EnvelopeError("cell", f"{assignment}: {exc}") from None
             seeds[iy, ix] = cell_seed(seed, index)
             jobs.append((cell, controller, property_name, method, budget_per_cell,
                          int(seeds[iy, ix])))  # fmt: skip
@@ -403,163 +418,6 @@ def run_envelope(
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,
         seconds=time.perf_counter() - start,
     )  # fmt: skip
-
-
-# -- output ------------------------------------------------------------------------------------
-
-
-def _display(a: Axis, values: np.ndarray) -> tuple[np.ndarray, str]:
-    """Angles are shown in degrees."""
-    if a.name in ("alpha_s", "rho"):
-        return np.degrees(values), f"{a.name} (deg)"
-    return values, a.label
-
-
-Overlay = Callable[[Any, EnvelopeResult], None]
-"""Draws extra curves on a heatmap axes (e.g. an analytic boundary), in display units."""
-
-
-def envelope_figure(result: EnvelopeResult, title: str = "", overlay: Overlay | None = None) -> Any:
-    """Heatmap of the worst margin with the zero contour (2D), or margin against x (1D)."""
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import TwoSlopeNorm
-
-    from ..findings import plots  # noqa: F401  (selects the Agg backend)
-
-    xs, xlabel = _display(result.x, result.xs)
-    finite = result.margins[np.isfinite(result.margins)]
-    top = float(finite.max()) if finite.size else 1.0
-    shown = np.where(np.isfinite(result.margins), result.margins, top)
-    fig, ax = plt.subplots(figsize=(7.5, 5.5), constrained_layout=True)
-    if result.y is None:
-        ax.plot(xs, shown[0], "o-", color="tab:blue", label=f"worst {result.property_name} margin")
-        ax.axhline(0.0, color="red", ls="--", label="0 (violation below)")
-        bad = result.violated[0]
-        if bad.any():
-            ax.plot(xs[bad], shown[0][bad], "x", color="red", ms=9, label="violation found")
-        ax.set(xlabel=xlabel, ylabel="worst margin found")
-        ax.legend(loc="best", fontsize=8)
-    else:
-        ys, ylabel = _display(result.y, result.ys)
-        low, high = float(np.min(shown)), float(np.max(shown))
-        if low < 0.0 < high:
-            norm: Any = TwoSlopeNorm(vmin=low, vcenter=0.0, vmax=high)
-        else:
-            norm = None
-        mesh = ax.pcolormesh(xs, ys, shown, cmap="RdBu", norm=norm, shading="nearest")
-        fig.colorbar(mesh, ax=ax, label=f"worst {result.property_name} margin (<0: violated)")
-        if result.crosses_zero:
-            ax.contour(xs, ys, shown, levels=[0.0], colors="k", linewidths=2)
-            ax.plot([], [], "k-", lw=2, label="margin 0 (where safety ends)")
-        bad = result.violated
-        if bad.any():
-            gx, gy = np.meshgrid(xs, ys)
-            ax.plot(gx[bad], gy[bad], "x", color="k", ms=4, alpha=0.6, label="violation found")
-        if overlay is not None:
-            overlay(ax, result)
-        ax.set(xlabel=xlabel, ylabel=ylabel, xlim=(xs.min(), xs.max()), ylim=(ys.min(), ys.max()))
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(loc="best", fontsize=8)
-    ax.set_title(
-        title
-        or f"{result.property_name} on {result.space}: {result.method}, "
-        f"{result.budget_per_cell} simulations per cell"
-    )
-    return fig
-
-
-def envelope_csv(result: EnvelopeResult) -> str:
-    """One row per cell: x, y, margin (``inf``: never applied), violated, simulations, seed."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    header = [result.x.name] + ([result.y.name] if result.y is not None else [])
-    writer.writerow([*header, "margin", "violated", "simulations", "seed"])
-    for iy, yv in enumerate(result.ys):
-        for ix, xv in enumerate(result.xs):
-            coords = [repr(float(xv))] + ([repr(float(yv))] if result.y is not None else [])
-            m = float(result.margins[iy, ix])
-            writer.writerow(
-                [*coords, repr(m) if math.isfinite(m) else "inf", int(result.violated[iy, ix]),
-                 int(result.simulations[iy, ix]), int(result.seeds[iy, ix])]
-            )  # fmt: skip
-    return buffer.getvalue()
-
-
-def _fmt(v: float | None, a: Axis | None = None) -> str:
-    """A coordinate for the report; angles also in degrees."""
-    if v is None:
-        return "—"
-    if a is not None and a.name in ("alpha_s", "rho"):
-        return f"{v:.4g} ({math.degrees(v):.3g} deg)"
-    return f"{v:.4g}"
-
-
-def envelope_markdown(result: EnvelopeResult, title: str = "", notes: Sequence[str] = ()) -> str:
-    """A short report: the setting, the worst margin, and the boundary row by row."""
-    d = result.to_dict()
-    lines = [
-        f"# {title or 'Envelope'}",
-        "",
-        f"- x: `{result.x.name}` in [{result.x.low:.4g}, {result.x.high:.4g}] "
-        f"({len(result.xs)} values)",
-    ]
-    if result.y is not None:
-        lines.append(
-            f"- y: `{result.y.name}` in [{result.y.low:.4g}, {result.y.high:.4g}] "
-            f"({len(result.ys)} values)"
-        )
-    lines += [
-        f"- space `{result.space}`, property `{result.property_name}`, falsifier "
-        f"`{result.method}`, {result.budget_per_cell} simulations per cell, seed {result.seed} "
-        f"(cell seeds derived from (seed, cell index))",
-        f"- {d['cells_violated']} of {d['cells']} cells violated; worst margin "
-        f"{d['worst_margin']:.4g}; {d['simulations']} simulations in {result.seconds:.1f} s",
-        "- a positive cell means the falsifier found nothing there, not that it is proven safe",
-        *[f"- {n}" for n in notes],
-        "",
-    ]
-    if result.y is None:
-        lines += [f"| {result.x.name} | worst margin | violated |", "|---|---|---|"]
-        for ix, xv in enumerate(result.xs):
-            m = float(result.margins[0, ix])
-            lines.append(
-                f"| {_fmt(xv, result.x)} | {m:.4g} | {'yes' if result.violated[0, ix] else 'no'} |"
-            )
-    else:
-        lines += [
-            f"| {result.y.name} | safety ends at {result.x.name} ≈ (sign changes) | "
-            f"{result.x.name} range violated |",
-            "|---|---|---|",
-        ]
-        for row in result.boundary():
-            crossings = ", ".join(_fmt(c, result.x) for c in row["crossings_x"]) or "none"
-            bad = row["violated_x"]
-            span = "none" if bad is None else f"{_fmt(bad[0], result.x)} … {_fmt(bad[1], result.x)}"
-            lines.append(f"| {_fmt(row['y'], result.y)} | {crossings} | {span} |")
-    return "\n".join(lines) + "\n"
-
-
-def write_envelope(
-    result: EnvelopeResult,
-    out: Path,
-    stem: str = "envelope",
-    title: str = "",
-    notes: Sequence[str] = (),
-    overlay: Overlay | None = None,
-) -> dict[str, str]:
-    """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``."""
-    from ..findings.plots import save_figure
-
-    out.mkdir(parents=True, exist_ok=True)
-    files = {kind: str(out / f"{stem}.{kind}") for kind in ("png", "csv", "md", "json")}
-    result.files = files
-    save_figure(envelope_figure(result, title, overlay), files["png"])
-    atomic_write_text(Path(files["csv"]), envelope_csv(result))
-    atomic_write_text(Path(files["md"]), envelope_markdown(result, title, notes))
-    data = result.to_dict()
-    data["title"], data["notes"] = title, list(notes)
-    atomic_write_text(Path(files["json"]), json.dumps(data, indent=2, allow_nan=False) + "\n")
-    return files
 
 
 def progress_bar(total: int, unit: str = "cell") -> tuple[CellProgress | None, Callable[[], None]]:

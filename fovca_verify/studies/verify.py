@@ -145,7 +145,7 @@ def _run_verify(
                 progress(summary)
     figures: dict[str, Any] = {}
     if config.figures and isinstance(config.controller, PaperLaw):
-        from .reproduce import reproduce_fig6
+        from .fig6 import reproduce_fig6
 
         tick = time.perf_counter()
         fig6 = reproduce_fig6(

@@ -10,15 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fovca_verify.studies.envelope import (
-    EnvelopeError,
-    cell_seed,
-    envelope_figure,
-    parse_axis,
-    parse_grid,
-    run_envelope,
-)
-from fovca_verify.studies.reproduce import FIG6_COLUMNS, prop1_boundary, reproduce_fig6
+from fovca_verify.cli.envelope import parse_grid
+from fovca_verify.studies.envelope import EnvelopeError, cell_seed, parse_axis, run_envelope
+from fovca_verify.studies.envelope_maps import prop1_boundary
+from fovca_verify.studies.envelope_render import envelope_figure
+from fovca_verify.studies.fig6 import FIG6_COLUMNS, reproduce_fig6
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -145,7 +141,7 @@ def test_envelope_2d_map_crosses_zero_and_draws_the_contour(cli, tmp_path):
 
 
 def test_heatmap_has_a_zero_contour_only_when_the_map_crosses_zero():
-    x, y = parse_axis("dt=0.05:1.0"), parse_axis("min-gap=0.25:3", "--y")
+    x, y = parse_axis("dt=0.05:1.0"), parse_axis("min-gap=0.25:3", "y")
     result = run_envelope(x, y, (4, 3), budget_per_cell=48)
     assert result.crosses_zero
     fig = envelope_figure(result)
