@@ -9,7 +9,8 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
-from ..studies.envelope import EnvelopeError, parse_axis, progress_bar, run_envelope
+from ..studies.envelope import progress_bar, run_envelope
+from ..studies.envelope_axes import EnvelopeError, parse_axis
 from ..studies.envelope_render import write_envelope
 from .common import (
     MAX_BUDGET,

@@ -21,7 +21,8 @@ from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ..campaigns.runner import Pool
 from ..files import atomic_write_text
 from ..params import Params
-from .envelope import Axis, EnvelopeResult, parse_axis, progress_bar, run_envelope
+from .envelope import EnvelopeResult, progress_bar, run_envelope
+from .envelope_axes import Axis, parse_axis
 from .envelope_render import write_envelope
 from .tables import write_json
 

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 
 from ..files import atomic_write_text
-from .envelope import Axis, EnvelopeResult
+from .envelope import EnvelopeResult
+from .envelope_axes import Axis
 from .tables import csv_text, write_json
 
 

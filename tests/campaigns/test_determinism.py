@@ -98,7 +98,8 @@ def test_cli_serial_and_dask_local_agree(cli, tmp_path):
 def test_envelope_cells_are_the_same_on_two_processes():
     from fovca_verify.campaigns.runner import ExecutorChoice, Pool
     from fovca_verify.params import Params
-    from fovca_verify.studies.envelope import parse_axis, run_envelope
+    from fovca_verify.studies.envelope import run_envelope
+    from fovca_verify.studies.envelope_axes import parse_axis
 
     x = parse_axis("dt=0.6:1.0", "--x", Params())
     y = parse_axis("min-gap=0.25:1.0", "--y", Params())

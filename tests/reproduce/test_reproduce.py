@@ -5,16 +5,19 @@ from __future__ import annotations
 import csv
 import json
 import math
+import tomllib
+from fnmatch import fnmatch
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fovca_verify.cli.envelope import parse_grid
-from fovca_verify.studies.envelope import EnvelopeError, cell_seed, parse_axis, run_envelope
+from fovca_verify.studies.envelope import cell_seed, run_envelope
+from fovca_verify.studies.envelope_axes import EnvelopeError, parse_axis
 from fovca_verify.studies.envelope_maps import prop1_boundary
 from fovca_verify.studies.envelope_render import envelope_figure
-from fovca_verify.studies.fig6 import FIG6_COLUMNS, reproduce_fig6
+from fovca_verify.studies.fig6 import FIG6_COLUMNS, NOTES_TEMPLATE, fig6_notes, reproduce_fig6
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -54,6 +57,21 @@ def test_fig6_small_run_writes_consistent_files(cli, tmp_path):
     claims = (tmp_path / "claims.md").read_text()
     assert "| claim | paper claims | we measured |" in claims
     assert "ratio of medians 2D / 3D" in claims and "runs below 2r, 3D law" in claims
+
+
+def test_fig6_notes_are_the_template_filled_and_shipped_as_package_data():
+    notes = fig6_notes(seed=7, runs=12, half_length=30.0, steps=800, dt=0.05, duration=40.0,
+                       l_max=0.123, ratio_low=1.05, ratio_high=1.2)  # fmt: skip
+    assert len(notes) == 6
+    assert notes[0].startswith("Encounters: `fig5_draw(seed=7, i)` for i < 12; geometry as in")
+    assert "both start 30 before" in notes[0] and "800 steps of 0.05 s (40 s)." in notes[0]
+    assert "= 0.123 at full speed" in notes[4] and notes[4].endswith("ranges 1.05 to 1.2.")
+    assert not any("{" in n or "  " in n or "\n" in n for n in notes)
+    with pytest.raises(KeyError):
+        fig6_notes(seed=7)  # a placeholder left unfilled is an error, not literal braces
+    pyproject = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())
+    shipped = pyproject["tool"]["setuptools"]["package-data"]["fovca_verify.studies"]
+    assert any(fnmatch(NOTES_TEMPLATE, pattern) for pattern in shipped)
 
 
 def test_fig6_is_a_pure_function_of_the_seed(tmp_path):

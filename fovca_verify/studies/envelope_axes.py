@@ -1,0 +1,136 @@
+"""The axes of an envelope map and their text ``NAME=LO:HI``; the envelope's one error class.
+
+``NAME`` is a :class:`~fovca_verify.params.Params` field (``dt``, ``K_avoid``, ``alpha_s``,
+``rho``, ``v_plus``, ``k_yaw``, ...; ``deg`` suffix allowed) or a space knob: ``min-gap``
+(smallest initial surface gap, pair and swarm spaces) or ``fleet`` (number of aircraft, swarm
+space; integer-valued). Errors name the argument as the library knows it (``x``, ``y``,
+``space``, ...); an interface renders them in its own spelling (the CLI: by its flags).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import ParamError, Params, field_names, parse_assignment
+
+KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
+"""Space knobs an axis can name (both spellings of the gap), mapped to the space option."""
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A mention of another argument inside an :class:`EnvelopeError`'s message."""
+
+    argument: str
+
+
+class EnvelopeError(ValueError):
+    """A bad axis or argument: one line naming the argument, the value and the rule.
+
+    ``argument`` is the offending argument's name in this module (``x``, ``y``, ``space``,
+    ``property_name``, ...); the rest of the line is ``parts``, text and :class:`Ref` mentions
+    of other arguments. ``str()`` names every argument as this module does; an interface
+    names them in its own spelling with :meth:`render` (the CLI: by its flags).
+    """
+
+    def __init__(self, argument: str, *parts: str | Ref) -> None:
+        self.argument = argument
+        self.parts = parts
+        super().__init__(self.render(lambda name: name))
+
+    def render(self, spell: Callable[[str], str]) -> str:
+        """The message with each argument named by ``spell(name)``."""
+        rest = "".join(spell(p.argument) if isinstance(p, Ref) else p for p in self.parts)
+        return f"{spell(self.argument)} {rest}"
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One axis of an envelope: a parameter or a space knob over ``[low, high]``."""
+
+    name: str
+    """Canonical name: a Params field, ``min_gap`` or ``fleet``."""
+    low: float
+    high: float
+    text: str = ""
+    """The text it was parsed from (for messages and labels)."""
+    argument: str = "x"
+    """The argument it came from (for messages): ``x`` or ``y``."""
+
+    @property
+    def is_param(self) -> bool:
+        return self.name in field_names()
+
+    @property
+    def is_integer(self) -> bool:
+        return self.name == "fleet"
+
+    @property
+    def label(self) -> str:
+        return {"min_gap": "min-gap (initial surface gap)", "fleet": "fleet size"}.get(
+            self.name, self.name
+        )
+
+    def values(self, n: int) -> np.ndarray:
+        """``n`` evenly spaced values (integer axes: the distinct rounded ones)."""
+        if self.is_integer:
+            return np.unique(np.round(np.linspace(self.low, self.high, n))).astype(float)
+        return np.linspace(self.low, self.high, n)
+
+
+def parse_axis(text: str, argument: str = "x", base: Params = Params()) -> Axis:
+    """Parse ``NAME=LO:HI`` into a validated :class:`Axis`.
+
+    Parameters take ``deg`` suffixes and must be valid (physical rules of :class:`Params`) at
+    both ends; ``min-gap`` must be ``> 0``; ``fleet`` must be whole numbers ``>= 2``.
+
+    Parameters
+    ----------
+    text : str
+        ``NAME=LO:HI``.
+    argument : str
+        The name of the axis (``x`` or ``y``): an :class:`EnvelopeError` names it.
+    base : Params
+        The parameters the axis varies (each end is checked against their rules).
+    """
+    name, sep, bounds = text.partition("=")
+    name = name.strip()
+    low_text, colon, high_text = bounds.partition(":")
+    if not sep or not colon or not name:
+        raise EnvelopeError(argument, f"{text!r}: expected NAME=LO:HI, e.g. dt=0.02:0.5")
+    if name in KNOBS:
+        canonical = KNOBS[name]
+        try:
+            low, high = float(low_text), float(high_text)
+        except ValueError:
+            raise EnvelopeError(argument, f"{text!r}: LO and HI must be numbers") from None
+        if not (math.isfinite(low) and math.isfinite(high)):
+            raise EnvelopeError(argument, f"{text!r}: LO and HI must be finite")
+        if canonical == "min_gap" and low <= 0:
+            raise EnvelopeError(argument, f"{text!r}: min-gap must be > 0")
+        if canonical == "fleet" and (low < 2 or low != int(low) or high != int(high)):
+            raise EnvelopeError(argument, f"{text!r}: fleet must be whole numbers >= 2")
+    elif name in field_names():
+        canonical = name
+        try:
+            _, low = parse_assignment(f"{name}={low_text}")
+            _, high = parse_assignment(f"{name}={high_text}")
+        except ParamError:
+            raise EnvelopeError(
+                argument, f"{text!r}: LO and HI must be numbers (optionally with deg)"
+            ) from None
+        for value in (low, high):  # every physical rule is an interval: both ends suffice
+            try:
+                base.replace(**{name: value})
+            except ParamError as exc:
+                raise EnvelopeError(argument, f"{text!r}: {exc}") from None
+    else:
+        known = ", ".join([*field_names(), "min-gap", "fleet"])
+        raise EnvelopeError(argument, f"{text!r}: unknown name {name!r}; known are {known}")
+    if not low < high:
+        raise EnvelopeError(argument, f"{text!r}: needs LO < HI")
+    return Axis(canonical, low, high, text, argument)
