@@ -13,31 +13,25 @@ certified.
 from __future__ import annotations
 
 import math
-from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 from ..findings.triage import fmt_margin
+from .ledger_verdict import (
+    ERRATUM,
+    HOLDS,
+    NOT_RUN,
+    OPEN,
+    REFUTED,
+    TOP,
+    Ledger,
+    first_clause,
+    plural,
+    proof_verdict,
+    rank,
+)
 
-HOLDS, OPEN, ERRATUM, REFUTED, NOT_RUN = "holds", "open", "erratum", "refuted", "not-run"
-"""Tones: fully proved or certified; shown in part only; the paper as printed is wrong;
-refuted (a witness, a counterexample or a numerical fault); no evidence gathered."""
-
-RANK = {
-    "refuted": 0, "hypothesis-violated": 1, "inconclusive": 2, "informal": 3, "checked": 4,
-    "certified": 5, "erratum": 6, "proved": 6,
-}  # fmt: skip
-"""Weakest link first. An erratum step counts as its corrected form, which the ledger proves;
-a status this module does not know ranks as inconclusive."""
-TOP = RANK["certified"]
-STEP_WORDS = {
-    "informal": "informal step",
-    "inconclusive": "inconclusive step",
-    "checked": "step checked numerically only",
-    "hypothesis-violated": "step whose hypotheses the parameters break",
-}
-"""How a weak step is counted (``step`` becomes ``steps`` for more than one)."""
 REAL_TIERS = ("sampled_data", "continuous")
 """A finding is real when it is violated in one of these tiers (the triage contract)."""
 
@@ -62,125 +56,6 @@ class ClaimVerdict:
         return asdict(self)
 
 
-def _rank(status: str) -> int:
-    return RANK.get(status, RANK["inconclusive"])
-
-
-def _first_clause(text: str, cuts: Sequence[str] = ("; ", " | "), limit: int = 140) -> str:
-    """The lead of an evidence line (the report links to the rest)."""
-    for cut in cuts:
-        text = text.split(cut)[0]
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def _count(n: int, one: str, many: str) -> str:
-    return f"{n} {one if n == 1 else many}"
-
-
-def _steps(n: int, words: str) -> str:
-    return _count(n, words, words.replace("step", "steps", 1))
-
-
-class Ledger:
-    """The ledger rows by id and what each rests on.
-
-    A row rests on the ids of its ``rests_on`` (a list, or a mapping id -> status lent, at the
-    top level or in ``details``) and on its ``steps`` (``<id>/<name>`` sub-obligations, each a
-    row of its own here) whose ``rests`` is not false: a cross-check that cannot move the
-    status is not a link. An id known only from a ``rests_on`` mapping is a row with the
-    status lent. Rows with neither rest on nothing.
-    """
-
-    def __init__(self, rows: Iterable[Mapping[str, Any]]) -> None:
-        self.rows: dict[str, Mapping[str, Any]] = {}
-        self.links: dict[str, list[str]] = {}
-        self.entries: list[str] = []
-        """The ids of the ledger's own rows (not their steps), in order."""
-        for row in rows:
-            self.entries.append(str(row["id"]))
-            self._add(row)
-        for ident, row in list(self.rows.items()):
-            lent = self._rests_on(row)
-            for k, v in lent.items() if isinstance(lent, Mapping) else ():
-                self.rows.setdefault(str(k), {"id": str(k), "status": str(v),
-                                              "evidence": f"status lent to {ident}"})  # fmt: skip
-
-    def _add(self, row: Mapping[str, Any]) -> None:
-        ident = str(row["id"])
-        steps = [st for st in row.get("steps") or [] if isinstance(st, Mapping) and "id" in st]
-        self.rows[ident] = row
-        listed = self._rests_on(row)
-        self.links[ident] = [str(x.get("id") if isinstance(x, Mapping) else x) for x in listed]
-        self.links[ident] += [str(st["id"]) for st in steps if st.get("rests", True)]
-        for st in steps:
-            self._add({"evidence": st.get("text", ""), **st})
-
-    @staticmethod
-    def _rests_on(row: Mapping[str, Any]) -> Any:
-        return row.get("rests_on") or (row.get("details") or {}).get("rests_on") or []
-
-    def children(self, ident: str) -> list[str]:
-        """What ``ident`` rests on: its links, and ``ident/...`` rows given flat."""
-        ids = self.links.get(ident, []) + [k for k in self.entries if k.startswith(ident + "/")]
-        return [k for k in dict.fromkeys(ids) if k in self.rows and k != ident]
-
-    def closure(self, roots: Sequence[str]) -> list[str]:
-        """``roots`` and everything they rest on, transitively (cycles visited once)."""
-        seen: list[str] = []
-        todo = [r for r in roots if r in self.rows]
-        while todo:
-            ident = todo.pop(0)
-            if ident not in seen:
-                seen.append(ident)
-                todo += self.children(ident)
-        return seen
-
-    def status(self, ident: str) -> str:
-        return str(self.rows[ident]["status"])
-
-    def sources(self, ids: Sequence[str]) -> list[str]:
-        """The steps whose weakness is their own: weaker than everything they rest on (a
-        statement whose status is inherited from a weak step is not counted again)."""
-        out = []
-        for ident in ids:
-            below = [_rank(self.status(c)) for c in self.children(ident)]
-            rank = _rank(self.status(ident))
-            if rank < TOP and (not below or rank < min(below)):
-                out.append(ident)
-        return out
-
-
-def proof_verdict(ledger: Ledger, roots: Sequence[str]) -> tuple[str, str]:
-    """The verdict and tone of a statement from the weakest links of what it rests on."""
-    ids = ledger.closure(roots)
-    if not ids:
-        return "not in the ledger", NOT_RUN
-    weak = ledger.sources(ids)
-    if len(roots) == 1 and ledger.status(ids[0]) == "refuted":  # a witness against it
-        return f"refuted: {ids[0]} ({_first_clause(str(ledger.rows[ids[0]]['evidence']))})", REFUTED
-    refuted = [i for i in weak if ledger.status(i) == "refuted"]
-    if refuted:  # a step refuted: the proof is broken, the statement not refuted
-        evidence = _first_clause(str(ledger.rows[refuted[0]]["evidence"]))
-        return f"not established: rests on refuted {', '.join(refuted)} ({evidence})", OPEN
-    if len(roots) == 1 and ledger.status(ids[0]) == "erratum":  # the statement as printed
-        return f"erratum: {_first_clause(str(ledger.rows[ids[0]]['evidence']))}", ERRATUM
-    if not weak:
-        statuses = {ledger.status(i) for i in ids}
-        errata = [i for i in ids if ledger.status(i) == "erratum"]
-        word = "certified" if "certified" in statuses else "proved"
-        return word + (f" (with {', '.join(errata)} corrected)" if errata else ""), HOLDS
-    if weak == [ids[0]] and len(roots) == 1:  # the statement alone is weak
-        status, evidence = ledger.status(ids[0]), str(ledger.rows[ids[0]]["evidence"])
-        if status == "checked":
-            return "checked numerically only", OPEN
-        if status in ("inconclusive", "hypothesis-violated") or status not in STEP_WORDS:
-            lead = "not established at these parameters" if status != "inconclusive" else status
-            return f"{lead}: {_first_clause(evidence)}", OPEN
-    counts = sorted(Counter(ledger.status(i) for i in weak).items(), key=lambda sn: _rank(sn[0]))
-    parts = [_steps(n, STEP_WORDS.get(s, f"step '{s}'")) for s, n in counts]
-    return "proof incomplete: " + ", ".join(parts), OPEN
-
-
 def _headline(name: str, verdict: str) -> str:
     lead, sep, rest = verdict.partition(": ")
     return f"{name} {lead} ({rest})" if sep and len(rest) <= 60 else f"{name} {lead}"
@@ -188,7 +63,7 @@ def _headline(name: str, verdict: str) -> str:
 
 def _proposition(ledger: Ledger, name: str, label: str, roots: list[str]) -> ClaimVerdict:
     verdict, tone = proof_verdict(ledger, roots)
-    weak = [i for i in ledger.closure(roots) if _rank(ledger.status(i)) < TOP]
+    weak = [i for i in ledger.closure(roots) if rank(ledger.status(i)) < TOP]
     weak = [i for i in ledger.entries if i in weak]  # rows the report's ledger table has
     anchor = roots[0] if len(roots) == 1 else (weak or roots or [name])[0]
     return ClaimVerdict(label, verdict, tone, f"#ledger-{anchor}", f"ledger {anchor}",
@@ -221,7 +96,7 @@ def errata_claims(ledger: Ledger, covered: Iterable[str]) -> list[ClaimVerdict]:
         if status in ("erratum", "refuted") and ident not in skip:
             rows.append(ClaimVerdict(
                 f"{row.get('equations', '')}: {row.get('title', ident)}",
-                f"{status}: {_first_clause(str(row['evidence']), ('; ', ': '))}",
+                f"{status}: {first_clause(str(row['evidence']), ('; ', ': '))}",
                 ERRATUM if status == "erratum" else REFUTED, f"#ledger-{ident}", f"ledger {ident}",
             ))  # fmt: skip
     return rows
@@ -259,13 +134,13 @@ def _finding_words(findings: Sequence[Mapping[str, Any]]) -> tuple[str, str]:
     """What the counterexamples of one claim show, tier by tier (the triage contract)."""
     faults = [f for f in findings if f.get("kind") == "numerical-fault"]
     if faults:
-        runs = _count(len(faults), "run", "runs")
+        runs = plural(len(faults), "run", "runs")
         return f"numerical fault: {runs} went non-finite", str(faults[0]["file"])
     triages = [f.get("triage") or {} for f in findings]
     worst = fmt_margin(min((f["margin"] for f in findings if f.get("margin") is not None),
                            default=None))  # fmt: skip
     real = sorted({t for tr in triages for t in tr.get("real_in") or [] if t in REAL_TIERS})
-    count = _count(len(findings), "counterexample", "counterexamples")
+    count = plural(len(findings), "counterexample", "counterexamples")
     if real:
         words = f"refuted: {count}, real in {' and '.join(real)}, worst margin {worst}"
     elif all(isinstance(tr.get("tiers"), Mapping) for tr in triages):
@@ -301,7 +176,7 @@ def separation_claim(
         return ClaimVerdict(label, words, REFUTED, link, link)
     faults = sum(int(c.get("numerical_faults") or 0) for c in mine)  # counted, none written
     if faults:
-        words = f"numerical fault: {_count(faults, 'simulation', 'simulations')} went non-finite"
+        words = f"numerical fault: {plural(faults, 'simulation', 'simulations')} went non-finite"
         return ClaimVerdict(label, words, REFUTED, "#campaigns", "campaigns")
     if fig6 is not None:
         link = str(fig6.get("claims_md", "figures/fig6/claims.md"))
@@ -408,7 +283,7 @@ def headline(claims: Sequence[ClaimVerdict], simulations: int, failed: Sequence[
             else f"no counterexample found in {simulations} campaign simulations")  # fmt: skip
     named = [c.headline for c in claims if c.headline]
     errata = sum(c.tone == ERRATUM for c in claims)
-    return "; ".join([lead, *named] + [_count(errata, "erratum", "errata")] * bool(errata))
+    return "; ".join([lead, *named] + [plural(errata, "erratum", "errata")] * bool(errata))
 
 
 def headline_tone(claims: Sequence[ClaimVerdict], failed: bool) -> str:
