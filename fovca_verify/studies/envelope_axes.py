@@ -42,6 +42,9 @@ class EnvelopeError(ValueError):
         self.parts = parts
         super().__init__(self.render(lambda name: name))
 
+    def __reduce__(self) -> tuple[type[EnvelopeError], tuple[str | Ref, ...]]:
+        return (type(self), (self.argument, *self.parts))  # picklable with its parts
+
     def render(self, spell: Callable[[str], str]) -> str:
         """The message with each argument named by ``spell(name)``."""
         rest = "".join(spell(p.argument) if isinstance(p, Ref) else p for p in self.parts)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import pickle
 import tomllib
 from fnmatch import fnmatch
 from pathlib import Path
@@ -12,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fovca_verify.cli.envelope import parse_grid
+from fovca_verify.cli.envelope import flag_error, parse_grid
 from fovca_verify.studies.envelope import cell_seed, run_envelope
 from fovca_verify.studies.envelope_axes import EnvelopeError, parse_axis
 from fovca_verify.studies.envelope_maps import prop1_boundary
@@ -247,6 +248,21 @@ def test_axis_parsing():
     assert parse_grid("20x10", True) == (20, 10) and parse_grid("7", False) == (7, 1)
     with pytest.raises(EnvelopeError):
         parse_axis("K_avoid=-1:5")
+
+
+def test_library_errors_name_the_argument_and_the_cli_its_flag():
+    """The library names its own arguments; the CLI's spelling (its flags) is added there."""
+    x, y = parse_axis("dt=0.1:0.2"), parse_axis("dt=0.2:0.3", "y")
+    with pytest.raises(EnvelopeError) as caught:
+        run_envelope(x, y, (2, 2))
+    assert str(caught.value) == "y 'dt=0.2:0.3': names the same quantity as x"
+    assert str(flag_error(caught.value)) == "--y 'dt=0.2:0.3': names the same quantity as --x"
+    with pytest.raises(EnvelopeError) as caught:
+        run_envelope(x, property_name="nope")
+    assert str(caught.value).startswith("property_name 'nope': choose from separation")
+    assert str(flag_error(caught.value)).startswith("--property 'nope': choose from")
+    again = pickle.loads(pickle.dumps(caught.value))
+    assert str(again) == str(caught.value) and again.argument == "property_name"
 
 
 def test_prop1_boundary_matches_the_ledger():
