@@ -5,20 +5,20 @@ from __future__ import annotations
 import csv
 import json
 import math
+import pickle
+import tomllib
+from fnmatch import fnmatch
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from fovca_verify.studies.envelope import (
-    EnvelopeError,
-    cell_seed,
-    envelope_figure,
-    parse_axis,
-    parse_grid,
-    run_envelope,
-)
-from fovca_verify.studies.reproduce import FIG6_COLUMNS, prop1_boundary, reproduce_fig6
+from fovca_verify.cli.envelope import flag_error, parse_grid
+from fovca_verify.studies.envelope import cell_seed, run_envelope
+from fovca_verify.studies.envelope_axes import EnvelopeError, parse_axis
+from fovca_verify.studies.envelope_maps import prop1_boundary
+from fovca_verify.studies.envelope_render import envelope_figure
+from fovca_verify.studies.fig6 import FIG6_COLUMNS, NOTES_TEMPLATE, fig6_notes, reproduce_fig6
 
 
 def read_csv(path: Path) -> list[dict[str, str]]:
@@ -58,6 +58,21 @@ def test_fig6_small_run_writes_consistent_files(cli, tmp_path):
     claims = (tmp_path / "claims.md").read_text()
     assert "| claim | paper claims | we measured |" in claims
     assert "ratio of medians 2D / 3D" in claims and "runs below 2r, 3D law" in claims
+
+
+def test_fig6_notes_are_the_template_filled_and_shipped_as_package_data():
+    notes = fig6_notes(seed=7, runs=12, half_length=30.0, steps=800, dt=0.05, duration=40.0,
+                       l_max=0.123, ratio_low=1.05, ratio_high=1.2)  # fmt: skip
+    assert len(notes) == 6
+    assert notes[0].startswith("Encounters: `fig5_draw(seed=7, i)` for i < 12; geometry as in")
+    assert "both start 30 before" in notes[0] and "800 steps of 0.05 s (40 s)." in notes[0]
+    assert "= 0.123 at full speed" in notes[4] and notes[4].endswith("ranges 1.05 to 1.2.")
+    assert not any("{" in n or "  " in n or "\n" in n for n in notes)
+    with pytest.raises(KeyError):
+        fig6_notes(seed=7)  # a placeholder left unfilled is an error, not literal braces
+    pyproject = tomllib.loads((Path(__file__).parents[2] / "pyproject.toml").read_text())
+    shipped = pyproject["tool"]["setuptools"]["package-data"]["fovca_verify.studies"]
+    assert any(fnmatch(NOTES_TEMPLATE, pattern) for pattern in shipped)
 
 
 def test_fig6_is_a_pure_function_of_the_seed(tmp_path):
@@ -145,7 +160,7 @@ def test_envelope_2d_map_crosses_zero_and_draws_the_contour(cli, tmp_path):
 
 
 def test_heatmap_has_a_zero_contour_only_when_the_map_crosses_zero():
-    x, y = parse_axis("dt=0.05:1.0"), parse_axis("min-gap=0.25:3", "--y")
+    x, y = parse_axis("dt=0.05:1.0"), parse_axis("min-gap=0.25:3", "y")
     result = run_envelope(x, y, (4, 3), budget_per_cell=48)
     assert result.crosses_zero
     fig = envelope_figure(result)
@@ -233,6 +248,21 @@ def test_axis_parsing():
     assert parse_grid("20x10", True) == (20, 10) and parse_grid("7", False) == (7, 1)
     with pytest.raises(EnvelopeError):
         parse_axis("K_avoid=-1:5")
+
+
+def test_library_errors_name_the_argument_and_the_cli_its_flag():
+    """The library names its own arguments; the CLI's spelling (its flags) is added there."""
+    x, y = parse_axis("dt=0.1:0.2"), parse_axis("dt=0.2:0.3", "y")
+    with pytest.raises(EnvelopeError) as caught:
+        run_envelope(x, y, (2, 2))
+    assert str(caught.value) == "y 'dt=0.2:0.3': names the same quantity as x"
+    assert str(flag_error(caught.value)) == "--y 'dt=0.2:0.3': names the same quantity as --x"
+    with pytest.raises(EnvelopeError) as caught:
+        run_envelope(x, property_name="nope")
+    assert str(caught.value).startswith("property_name 'nope': choose from separation")
+    assert str(flag_error(caught.value)).startswith("--property 'nope': choose from")
+    again = pickle.loads(pickle.dumps(caught.value))
+    assert str(again) == str(caught.value) and again.argument == "property_name"
 
 
 def test_prop1_boundary_matches_the_ledger():
