@@ -36,6 +36,34 @@ def atomic_write_text(path: Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def write_json(
+    path: Path,
+    data: Any,
+    *,
+    indent: int | None = 2,
+    allow_nan: bool = False,
+    default: Callable[[Any], Any] | None = None,
+) -> None:
+    """Write ``data`` as JSON to ``path`` atomically, with a trailing newline.
+
+    Parameters
+    ----------
+    path : Path
+        The file to (re)place.
+    data : Any
+        A JSON-serialisable value.
+    indent : int or None, optional
+        Indentation (default 2); ``None`` writes one compact line (checkpoints).
+    allow_nan : bool, optional
+        Default False: a NaN or infinity is an error, never the non-standard ``NaN`` token.
+        Checkpoints pass True, as they hold the search's raw floats and read them back.
+    default : callable, optional
+        Passed to :func:`json.dumps` for values it cannot serialise.
+    """
+    text = json.dumps(data, indent=indent, allow_nan=allow_nan, default=default)
+    atomic_write_text(Path(path), text + "\n")
+
+
 def load_json_file(path: Path, what: str, error: type[ValueError], parse: Callable[[Any], T]) -> T:
     """Read ``path`` as JSON and ``parse`` it; any problem is one line of ``error``.
 

@@ -22,6 +22,26 @@ from typing import Any
 HALF_PI = math.pi / 2
 
 
+def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
+    """``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
+
+    With ``a = alpha_s - pi/2``: ``low = rho* = a - asin(tan a)``, ``high = a - pi + asin(tan
+    a)``, the roots of ``l_sat = v tan a`` (eq. 12 against the blind set's closing rate);
+    ``None`` when ``tan a >= 1`` (``alpha_s >= 135 deg``: every ``rho`` works) or ``a <= 0``.
+    The one place this boundary is computed (``fovca prove``'s P1-boundary, the envelope overlay).
+
+    Parameters
+    ----------
+    alpha_s : float
+        The field-of-view half-angle (radians).
+    """
+    a = alpha_s - HALF_PI
+    if a <= 0 or math.tan(a) >= 1.0:
+        return None
+    root = math.asin(math.tan(a))
+    return a - root, a - math.pi + root
+
+
 class ParamError(ValueError):
     """A parameter value breaks a physical rule; the message names field, value and rule."""
 

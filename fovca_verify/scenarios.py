@@ -9,7 +9,6 @@ pair encounters, rings and random swarms. Every random generator is a pure funct
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -18,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from .files import atomic_write_text, load_json_file
+from .files import load_json_file, write_json
 from .geometry import Array
 from .params import ParamError, Params
 
@@ -126,7 +125,7 @@ class Scenario:
 
     def save(self, path: str | Path) -> None:
         """Write the scenario as JSON, atomically."""
-        atomic_write_text(Path(path), json.dumps(self.to_dict(), indent=2) + "\n")
+        write_json(Path(path), self.to_dict())
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:

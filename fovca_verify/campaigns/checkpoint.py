@@ -26,7 +26,7 @@ from typing import Any, Self
 
 import numpy as np
 
-from ..files import atomic_write_text
+from ..files import write_json
 from ..search.falsifiers import Resume, SearchOutcome
 from .runner import TaskResult
 
@@ -235,7 +235,7 @@ class CampaignDir(DirLock):
             "outcome": outcome.to_dict(),
             "state": state,
         }
-        atomic_write_text(self.path / CHECKPOINT, json.dumps(data) + "\n")
+        write_json(self.path / CHECKPOINT, data, indent=None, allow_nan=True)
 
     # -- the findings -----------------------------------------------------------------------
     def write_findings(self, result: TaskResult) -> None:
@@ -248,8 +248,8 @@ class CampaignDir(DirLock):
         rows = [
             [result.start + int(k), result.x[k].tolist(), float(result.margins[k])] for k in bad
         ]
-        text = json.dumps({"property": self.config.get("property"), "findings": rows}) + "\n"
-        atomic_write_text(folder / f"raw-{result.start:010d}.json", text)
+        data = {"property": self.config.get("property"), "findings": rows}
+        write_json(folder / f"raw-{result.start:010d}.json", data, indent=None, allow_nan=True)
 
     def _clear_findings(self) -> None:
         folder = self.path / FINDINGS
@@ -317,7 +317,7 @@ class CellJournal:
         self._last_save = time.monotonic()
         data = {"schema": CELLS_SCHEMA, "config": self.config, "complete": complete,
                 "cells": {str(k): v for k, v in sorted(self.cells.items())}}  # fmt: skip
-        atomic_write_text(self.file, json.dumps(data) + "\n")
+        write_json(self.file, data, indent=None, allow_nan=True)
 
 
 def check_journals(folder: Path, names: Sequence[str], resume: bool) -> None:

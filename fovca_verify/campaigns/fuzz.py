@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..controller import Controller, PaperLaw
-from ..files import atomic_write_text
+from ..files import atomic_write_text, write_json
 from ..findings.counterexample import Counterexample
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
@@ -218,7 +218,7 @@ def _fuzz(
             "resumed_at": already if resuming else None,
         },
     }
-    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
+    write_json(out / "summary.json", summary)
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))
     return summary
 

@@ -15,7 +15,6 @@ controller through :func:`~fovca_verify.loading.controller_from_spec` with the u
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -24,7 +23,7 @@ from typing import Any
 
 from .. import __version__
 from ..controller import Controller
-from ..files import atomic_write_text, load_json_file
+from ..files import load_json_file, write_json
 from ..loading import Consent, controller_from_spec
 from ..properties import PROPERTIES, Margin, finding_kind
 from ..scenarios import Scenario, ScenarioError
@@ -93,9 +92,7 @@ class Counterexample:
         """Write the JSON (atomically) and, with ``plot``, a PNG beside it, drawn with
         ``controller`` (the one that made the finding; default: the file's built-in law)."""
         path = Path(path)
-        atomic_write_text(
-            path, json.dumps(self.to_dict(str(path)), indent=2, allow_nan=False) + "\n"
-        )
+        write_json(path, self.to_dict(str(path)))
         if plot:
             self.plot(path.with_suffix(".png"), controller)
         return path

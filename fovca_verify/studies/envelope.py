@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import sys
 import time
@@ -36,7 +35,7 @@ from .. import signals
 from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
 from ..controller import Controller, PaperLaw
-from ..files import atomic_write_text
+from ..files import atomic_write_text, write_json
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names, parse_assignment
 from ..properties import PROPERTIES
@@ -558,7 +557,7 @@ def write_envelope(
     atomic_write_text(Path(files["md"]), envelope_markdown(result, title, notes))
     data = result.to_dict()
     data["title"], data["notes"] = title, list(notes)
-    atomic_write_text(Path(files["json"]), json.dumps(data, indent=2, allow_nan=False) + "\n")
+    write_json(Path(files["json"]), data)
     return files
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -32,9 +31,9 @@ import numpy as np
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ..campaigns.runner import Pool
 from ..controller import Controller, baseline_2d, paper_law
-from ..files import atomic_write_text
+from ..files import atomic_write_text, write_json
 from ..kernel import STATUS_NAMES, simulate_batch
-from ..params import Params
+from ..params import Params, rho_boundary
 from ..scenarios import (
     FIG5_HALF_LENGTH,
     FIG5_STEPS,
@@ -90,7 +89,7 @@ def _csv(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
-    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False, default=str) + "\n")
+    write_json(path, data, default=str)
 
 
 # -- Figs. 3 and 4: trajectories ---------------------------------------------------------------
@@ -563,10 +562,9 @@ def prop1_boundary(alpha_s: np.ndarray) -> np.ndarray:
     Below ``rho*`` a mutually blind pair can close in (``l_sat > v tan a``); defined for
     ``0 < a <= pi/4``, beyond which every ``rho`` is safe (NaN there and for ``a <= 0``).
     """
-    a = np.asarray(alpha_s, dtype=float) - math.pi / 2
-    with np.errstate(invalid="ignore"):
-        out = a - np.arcsin(np.tan(a))
-    return np.where((a > 0) & (a <= math.pi / 4), out, np.nan)
+    alpha = np.asarray(alpha_s, dtype=float)
+    lows = [b[0] if (b := rho_boundary(float(x))) else np.nan for x in alpha.ravel()]
+    return np.asarray(lows, dtype=float).reshape(alpha.shape)
 
 
 def _prop1_overlay(ax: Any, result: EnvelopeResult) -> None:

@@ -22,7 +22,7 @@ from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import Pool
 from ..controller import Controller, PaperLaw
-from ..files import atomic_write_text
+from ..files import write_json
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
@@ -188,6 +188,6 @@ def _run_verify(
     overview = out / "margins.png"
 
     margin_overview(campaigns, overview)
-    atomic_write_text(out / "verify.json", json.dumps(result, indent=2, allow_nan=False) + "\n")
+    write_json(out / "verify.json", result)
     write_reports(result, out)
     return result

@@ -20,7 +20,7 @@ from typing import Any
 
 import sympy as sp
 
-from ..files import atomic_write_text
+from ..files import write_json
 from . import checker
 from .certify import ExactBox, Node, Proof, prove_positive
 
@@ -153,5 +153,5 @@ def write_certificate(cert: Certificate, directory: Path) -> Path:
     """Write ``directory/<obligation>.json`` atomically; returns the path."""
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / f"{cert.obligation}.json"
-    atomic_write_text(path, json.dumps(cert.to_dict(), indent=1) + "\n")
+    write_json(path, cert.to_dict(), indent=1, allow_nan=True)
     return path

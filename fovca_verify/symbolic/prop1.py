@@ -40,7 +40,7 @@ from flint import arb, ctx
 
 from ..controller import PaperLaw
 from ..geometry import angle_between, in_field_of_view, sensing_weights
-from ..params import HALF_PI, Params
+from ..params import HALF_PI, Params, rho_boundary
 from . import symbols as sym
 from .certificate import Attempt, attempt, exact_params
 from .certify import ExactBox, certify_sign, lower_float, upper_float
@@ -170,19 +170,6 @@ def infimum_per_speed(params: Params, aircraft: int = 2) -> float:
     if s >= -1.0 / math.sqrt(1.0 + sigma * sigma):
         return s - sigma * math.sqrt(max(1.0 - s * s, 0.0))
     return -math.sqrt(1.0 + sigma * sigma)
-
-
-def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
-    """``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
-
-    ``low = a - asin(tan a)``, ``high = a - pi + asin(tan a)``; ``None`` when ``tan a >= 1``
-    (``alpha_s >= 135 deg``: every ``rho`` works) or ``a <= 0``.
-    """
-    a = alpha_s - HALF_PI
-    if a <= 0 or math.tan(a) >= 1.0:
-        return None
-    root = math.asin(math.tan(a))
-    return a - root, a - math.pi + root
 
 
 # -- the certified statements: share per speed on the blind set, and the closed form -----------
