@@ -1,4 +1,5 @@
-"""Sensing geometry: range, bearing (eq. 3), barrier weights (eqs. 7–10), angle wrapping.
+"""Sensing geometry: range, bearing (eq. 3), barrier weights (eqs. 7–10), angle wrapping, and
+the position rates of eq. (1).
 
 All functions are vectorised with numpy. Pairwise arrays are indexed ``[i, j]`` = "as seen by
 aircraft i, about aircraft j"; the diagonal ``i == j`` carries no meaning and gets weight 0.
@@ -41,6 +42,30 @@ def heading_vectors(theta: ArrayLike) -> Array:
     """Unit horizontal heading ``[cos theta, sin theta, 0]`` per aircraft, shape ``(N, 3)``."""
     t = np.asarray(theta, dtype=np.float64)
     return np.stack([np.cos(t), np.sin(t), np.zeros_like(t)], axis=-1)
+
+
+def velocities(theta: ArrayLike, v: ArrayLike, l: ArrayLike) -> Array:
+    """Position rates of eq. (1), ``(v cos theta, v sin theta, l)``, stacked on a last axis of 3.
+
+    The one reference form used by the engine, the triage tiers, the properties and the
+    proof's re-checks (the numba kernel keeps its own compiled copy, held to this one by a
+    differential test).
+
+    Parameters
+    ----------
+    theta, v, l : array_like
+        Headings, forward speeds and vertical speeds, all of one shape (``(N,)`` or ``(T, N)``).
+
+    Returns
+    -------
+    Array
+        ``qdot``, of shape ``theta.shape + (3,)``.
+    """
+    theta = np.asarray(theta, dtype=np.float64)
+    v = np.asarray(v, dtype=np.float64)
+    return np.stack(
+        [v * np.cos(theta), v * np.sin(theta), np.asarray(l, dtype=np.float64)], axis=-1
+    )
 
 
 def angle_between(a: ArrayLike, b: ArrayLike) -> Array:

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .geometry import velocities
 from .kernel import KERNEL_PROPERTIES, BatchResult
 from .simulate import Trace
 
@@ -101,8 +102,7 @@ def separation_margin(trace: Trace) -> Margin:
 
 
 def _velocities(trace: Trace) -> np.ndarray:
-    theta = trace.theta[: trace.steps_done]
-    return np.stack([trace.v * np.cos(theta), trace.v * np.sin(theta), trace.l], axis=-1)
+    return velocities(trace.theta[: trace.steps_done], trace.v, trace.l)
 
 
 def blind_approach_margin(trace: Trace) -> Margin:

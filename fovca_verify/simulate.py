@@ -24,13 +24,21 @@ import numpy as np
 
 from .adapter import ControllerError, NonFiniteCommandError, checked_commands, controller_name
 from .controller import Controller, PaperLaw
-from .geometry import Array, sensing_weights, wrap_angle
+from .geometry import (
+    Array,
+    angle_between,
+    angle_weight,
+    heading_vectors,
+    range_weight,
+    velocities,
+    wrap_angle,
+)  # fmt: skip
 from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
 from .scenarios import Scenario
 
 __all__ = [
-    "ControllerError", "RunSummary", "Trace", "batch_summaries", "closest_approach",
+    "ControllerError", "RunSummary", "Trace", "batch_summaries", "build_trace", "closest_approach",
     "controller_name", "simulate", "summarize_scenarios",
 ]  # fmt: skip
 
@@ -135,12 +143,66 @@ class Trace:
         )
 
 
+def _sensing(q: Array, theta: Array, params: Params) -> tuple[Array, Array]:
+    """Physical weights ``beta_a beta_d`` (eqs. 7–8) and faithful bearings (eq. 3) of many
+    states at once: ``q`` (M, N, 3), ``theta`` (M, N) -> two (M, N, N) arrays."""
+    offsets = q[:, None, :, :] - q[:, :, None, :]  # [m, i, j] = q_j - q_i
+    gap = np.linalg.norm(offsets, axis=-1) - 2.0 * params.r
+    lam = angle_between(heading_vectors(theta)[:, :, None, :], offsets)
+    weights = angle_weight(lam, params) * range_weight(gap, params)
+    diagonal = np.arange(q.shape[1])
+    lam[:, diagonal, diagonal] = 0.0
+    weights[:, diagonal, diagonal] = 0.0
+    return weights, lam
+
+
+def build_trace(
+    q: Array,
+    theta: Array,
+    commands: Sequence[Any],
+    params: Params,
+    status: str,
+    controller: str,
+    fault: str | None = None,
+    repeat: int = 1,
+) -> Trace:
+    """The :class:`Trace` of sampled states and the commands that drove them.
+
+    The one trace builder: the engine's Euler run (:func:`simulate`) and triage's sampled-data
+    and continuous tiers all end here, so their sensing and command arrays agree by
+    construction.
+
+    Parameters
+    ----------
+    q, theta : Array
+        States at ``T+1`` times spaced ``params.dt``: shapes ``(T+1, N, 3)`` and ``(T+1, N)``.
+    commands : sequence of Commands
+        ``(u, l, v)`` per command; each applies to ``repeat`` consecutive samples (a command
+        held over ``repeat`` sub-samples), cut to ``T``.
+    params : Params
+        Parameters, with ``dt`` the sample spacing.
+    status, controller, fault : str
+        As in :class:`Trace`.
+    repeat : int, optional
+        Samples per command (default 1).
+    """
+    n, steps = q.shape[1], q.shape[0] - 1
+    held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
+            for k in range(3)]  # fmt: skip
+    weights, lam = _sensing(q[:steps], theta[:steps], params)
+    return Trace(
+        times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
+        u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
+        status=status, controller=controller, fault=fault,
+    )  # fmt: skip
+
+
 def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     """Roll out ``scenario`` with any controller on the generic engine (forward Euler)."""
     params, dt, n = scenario.params, scenario.params.dt, scenario.n_aircraft
     q = scenario.q0.astype(np.float64).copy()
     theta = scenario.theta0.astype(np.float64).copy()
-    qs, thetas, commands, weights, bearings = [q.copy()], [theta.copy()], [], [], []
+    qs, thetas, commands = [q.copy()], [theta.copy()], []
     status, fault = "ok", None
     i, j = np.triu_indices(n, k=1)
     for _ in range(scenario.steps):
@@ -149,33 +211,16 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
         except NonFiniteCommandError as exc:
             status, fault = "nonfinite", str(exc)
             break
-        w, lam, _ = sensing_weights(q, theta, params)
-        q = q + dt * np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
+        q = q + dt * velocities(theta, cmd.v, cmd.l)
         theta = wrap_angle(theta + dt * cmd.u)
         qs.append(q.copy())
         thetas.append(theta.copy())
         commands.append(cmd)
-        weights.append(w)
-        bearings.append(lam)
         if np.any(np.linalg.norm(q[j] - q[i], axis=-1) - 2.0 * params.r <= 0.0):
             status = "contact"
             break
-    steps_done = len(commands)
-    stacked = [np.array([c[k] for c in commands]).reshape(steps_done, n) for k in range(3)]
-    return Trace(
-        times=np.arange(steps_done + 1, dtype=np.float64) * dt,
-        q=np.array(qs),
-        theta=np.array(thetas),
-        u=stacked[0],
-        l=stacked[1],
-        v=stacked[2],
-        weights=np.array(weights).reshape(steps_done, n, n),
-        bearings=np.array(bearings).reshape(steps_done, n, n),
-        params=params,
-        status=status,
-        controller=controller_name(controller),
-        fault=fault,
-    )
+    name = controller_name(controller)
+    return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault)
 
 
 def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:

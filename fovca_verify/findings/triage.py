@@ -30,12 +30,12 @@ import numpy as np
 from .. import signals
 from ..adapter import NonFiniteCommandError, checked_commands, controller_name
 from ..controller import Controller
-from ..geometry import Array, angle_between, angle_weight, heading_vectors, range_weight, wrap_angle
+from ..geometry import Array, velocities, wrap_angle
 from ..params import Params
 from ..properties import PROPERTIES, Margin, is_violated, trace_margin
 from ..scenarios import Scenario
 from ..search.evaluate import finite, scenario_margins
-from ..simulate import Trace
+from ..simulate import Trace, build_trace
 
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64
@@ -51,19 +51,6 @@ class StalledError(RuntimeError):
     def __init__(self, message: str, t: float) -> None:
         super().__init__(message)
         self.t = t
-
-
-def _sensing(q: Array, theta: Array, params: Params) -> tuple[Array, Array]:
-    """Physical weights ``beta_a beta_d`` (eqs. 7–8) and faithful bearings (eq. 3) of many
-    states at once: ``q`` (M, N, 3), ``theta`` (M, N) -> two (M, N, N) arrays."""
-    offsets = q[:, None, :, :] - q[:, :, None, :]  # [m, i, j] = q_j - q_i
-    gap = np.linalg.norm(offsets, axis=-1) - 2.0 * params.r
-    lam = angle_between(heading_vectors(theta)[:, :, None, :], offsets)
-    weights = angle_weight(lam, params) * range_weight(gap, params)
-    diagonal = np.arange(q.shape[1])
-    lam[:, diagonal, diagonal] = 0.0
-    weights[:, diagonal, diagonal] = 0.0
-    return weights, lam
 
 
 def held_step(q: Array, theta: Array, u: Array, l: Array, v: Array, tau: Array) -> Array:
@@ -82,23 +69,6 @@ def held_step(q: Array, theta: Array, u: Array, l: Array, v: Array, tau: Array) 
     mid = theta + half
     step = np.stack([chord * np.cos(mid), chord * np.sin(mid), l * t], axis=-1)
     return np.asarray(q[None] + step, dtype=np.float64)
-
-
-def _trace(
-    q: Array, theta: Array, commands: list[Any], params: Params, status: str, name: str,
-    fault: str | None, repeat: int,
-) -> Trace:  # fmt: skip
-    """A :class:`Trace` of samples ``q`` (T+1, N, 3) spaced ``params.dt``, each command
-    applying to ``repeat`` consecutive samples."""
-    n, steps = q.shape[1], q.shape[0] - 1
-    held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
-            for k in range(3)]  # fmt: skip
-    weights, lam = _sensing(q[:steps], theta[:steps], params)
-    return Trace(
-        times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
-        u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
-        status=status, controller=name, fault=fault,
-    )  # fmt: skip
 
 
 def sampled_data_trace(
@@ -140,7 +110,7 @@ def sampled_data_trace(
         q, theta = fine_q[-1], fine_theta[-1]
     fine = p.replace(dt=p.dt / substeps)
     name = controller_name(controller) + f" (held, exact arcs, dt/{substeps} samples)"
-    return _trace(np.concatenate(qs), np.concatenate(thetas), commands, fine, status, name,
+    return build_trace(np.concatenate(qs), np.concatenate(thetas), commands, fine, status, name,
                   fault, substeps)  # fmt: skip
 
 
@@ -157,8 +127,7 @@ def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: in
             cmd = checked_commands(controller, q, theta, scenario.dest, scenario.params)
         except NonFiniteCommandError as exc:
             raise StalledError(f"non-finite command at t = {t:.6g}: {exc}", t) from None
-        vel = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
-        return np.concatenate([vel.ravel(), cmd.u])
+        return np.concatenate([velocities(theta, cmd.v, cmd.l).ravel(), cmd.u])
 
     return f
 
@@ -216,7 +185,7 @@ def continuous_trace(
         commands = [checked_commands(controller, q[k], theta[k], scenario.dest, p)
                     for k in range(len(q) - 1)]  # fmt: skip
     name = controller_name(controller) + " (RK45)"
-    return _trace(q, theta, commands, p.replace(dt=fine), status, name, None, 1)
+    return build_trace(q, theta, commands, p.replace(dt=fine), status, name)
 
 
 def refined(scenario: Scenario, factor: int) -> Scenario:

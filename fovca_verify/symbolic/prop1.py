@@ -39,7 +39,7 @@ import sympy as sp
 from flint import arb, ctx
 
 from ..controller import PaperLaw
-from ..geometry import angle_between, in_field_of_view, sensing_weights
+from ..geometry import angle_between, in_field_of_view, sensing_weights, velocities
 from ..params import HALF_PI, Params, rho_boundary
 from . import symbols as sym
 from .certificate import Attempt, attempt, exact_params
@@ -250,7 +250,7 @@ def recheck_state(
     """Aircraft 0 and 1 blind to each other? Their shares and range rate under the law."""
     weights, lam, gaps = sensing_weights(q, theta, params, law.bearing)
     cmd = law(q, theta, dest, params)
-    qdot = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
+    qdot = velocities(theta, cmd.v, cmd.l)
     n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
     seen = in_field_of_view(lam, params)
     pair_weights = (weights[0, 1], weights[1, 0])
