@@ -31,9 +31,10 @@ from ..files import atomic_write_text, write_json
 from ..findings.counterexample import Counterexample
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
+from ..properties import PROPERTIES
 from ..scenarios import Scenario
 from ..search.evaluate import Evaluator, finite, scenario_margins
-from ..search.falsifiers import RESUMABLE, Resume, SearchOutcome, run_falsifier
+from ..search.falsifiers import FALSIFIERS, RESUMABLE, Resume, SearchOutcome, run_falsifier
 from ..search.shrink import shrink
 from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
@@ -43,8 +44,43 @@ TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "e
 """Summary fields that depend on the machine and the executor (all others never do)."""
 
 
-@dataclass(frozen=True)
+class ConfigError(ValueError):
+    """A campaign or verify setting breaks a rule; the message names field, value and rule."""
+
+
+Rule = tuple[str, bool, str]
+"""``(field, holds, rule)``: one check of a configuration's field."""
+
+
+def check_rules(config: object, rules: list[Rule]) -> None:
+    """Raise :class:`ConfigError` for the first rule that does not hold.
+
+    Parameters
+    ----------
+    config : object
+        The (dataclass) configuration the rules are about; its field values go in the message.
+    rules : list of (field, holds, rule)
+        The checks, in the order they are reported.
+    """
+    for name, ok, rule in rules:
+        if not ok:
+            value = getattr(config, name)
+            raise ConfigError(f"{type(config).__name__} field {name}={value!r:.80}: {rule}")
+
+
+def whole(value: object, low: int) -> bool:
+    """Whether ``value`` is an ``int`` (not a bool) ``>= low``."""
+    return isinstance(value, int) and not isinstance(value, bool) and value >= low
+
+
+@dataclass(frozen=True, kw_only=True)
 class FuzzConfig:
+    """One campaign: a falsifier ``method`` with ``budget`` simulations over ``space``.
+
+    Validated on construction: a bad value is one :class:`ConfigError` line naming the field,
+    the value and the rule.
+    """
+
     space: SearchSpace
     controller: Controller
     controller_spec: dict[str, Any]
@@ -55,6 +91,87 @@ class FuzzConfig:
     mutant: str | None = None
     max_reports: int = 3
     triage: bool = True
+
+    def __post_init__(self) -> None:
+        check_rules(self, [
+            ("space", isinstance(self.space, SearchSpace), "must be a SearchSpace"),
+            ("controller", callable(self.controller), "must be a controller (a callable)"),
+            ("controller_spec", isinstance(self.controller_spec, dict), "must be a dict"),
+            ("property", self.property in PROPERTIES, f"must be one of {', '.join(PROPERTIES)}"),
+            ("method", self.method in FALSIFIERS, f"must be one of {', '.join(FALSIFIERS)}"),
+            ("budget", whole(self.budget, 1), "must be a whole number >= 1 (simulations)"),
+            ("seed", whole(self.seed, 0), "must be a whole number >= 0 (numpy seeds)"),
+            ("mutant", self.mutant is None or isinstance(self.mutant, str), "must be a name"),
+            ("max_reports", whole(self.max_reports, 0), "must be a whole number >= 0"),
+            ("triage", isinstance(self.triage, bool), "must be True or False"),
+        ])  # fmt: skip
+
+
+@dataclass(frozen=True, kw_only=True)
+class CampaignSummary:
+    """What a campaign came to; :meth:`to_dict` is ``summary.json``.
+
+    Only the timing fields (:data:`TIMING_FIELDS`: the seconds, the rate and the execution
+    fields ``executor``, ``tasks``, ``resumed_at``) depend on the machine and the executor.
+    """
+
+    property_name: str
+    method: str
+    seed: int
+    budget: int
+    space: dict[str, Any]
+    """The search space's description (``SearchSpace.describe()``)."""
+    controller: dict[str, Any]
+    mutant: str | None
+    params: dict[str, Any]
+    hypotheses_violated: tuple[str, ...]
+    simulations: int
+    best_margin: float | None
+    """The worst margin found (None: not finite)."""
+    best_x: tuple[float, ...] | None
+    first_counterexample_at: int | None
+    counterexamples: tuple[str, ...]
+    """The counterexample files written, by name."""
+    findings: tuple[dict[str, Any], ...]
+    """Per file, :func:`finding_record`."""
+    violations: int
+    numerical_faults: int
+    search_seconds: float
+    simulations_per_second: float | None
+    total_seconds: float
+    executor: str
+    tasks: int
+    resumed_at: int | None
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form, ``summary.json`` (key order fixed)."""
+        return {
+            "property": self.property_name,
+            "method": self.method,
+            "seed": self.seed,
+            "budget": self.budget,
+            "space": self.space,
+            "controller": self.controller,
+            "mutant": self.mutant,
+            "params": self.params,
+            "hypotheses_violated": list(self.hypotheses_violated),
+            "simulations": self.simulations,
+            "best_margin": self.best_margin,
+            "best_x": None if self.best_x is None else list(self.best_x),
+            "first_counterexample_at": self.first_counterexample_at,
+            "counterexamples": list(self.counterexamples),
+            "findings": list(self.findings),
+            "violations": self.violations,
+            "numerical_faults": self.numerical_faults,
+            "search_seconds": self.search_seconds,
+            "simulations_per_second": self.simulations_per_second,
+            "total_seconds": self.total_seconds,
+            "execution": {
+                "executor": self.executor,
+                "tasks": self.tasks,
+                "resumed_at": self.resumed_at,
+            },
+        }
 
 
 def _truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
@@ -126,7 +243,7 @@ def fingerprint(config: FuzzConfig) -> dict[str, Any]:
 
 def fuzz(
     config: FuzzConfig, out: Path, pool: Pool | None = None, resume: bool = False
-) -> dict[str, Any]:
+) -> CampaignSummary:
     """Run the campaign on ``pool`` (default serial), write its files into ``out``.
 
     With ``resume``, continue the interrupted campaign checkpointed in ``out`` (its
@@ -150,7 +267,7 @@ def _fuzz(
     folder: CampaignDir,
     pool: Pool,
     resumed: Resume | None,
-) -> dict[str, Any]:
+) -> CampaignSummary:
     resuming = resumed is not None
     if resumed is not None and (config.method not in RESUMABLE or not resumed[0].simulations):
         resumed = None  # de, or killed before its first fold: run from the start (same result)
@@ -189,36 +306,34 @@ def _fuzz(
         cx.save(out / name, controller=config.controller)
         files.append(name)
         findings.append(finding_record(name, cx))
-    summary = {
-        "property": config.property,
-        "method": config.method,
-        "seed": config.seed,
-        "budget": config.budget,
-        "space": config.space.describe(),
-        "controller": config.controller_spec,
-        "mutant": config.mutant,
-        "params": config.space.base.to_dict(),
-        "hypotheses_violated": [h.name for h in config.space.base.hypotheses_violated()],
-        "simulations": outcome.simulations,
-        "best_margin": finite(outcome.best_margin),
-        "best_x": outcome.best_x.tolist() if outcome.best_x is not None else None,
-        "first_counterexample_at": outcome.first_counterexample_at,
-        "counterexamples": files,
-        "findings": findings,
-        "violations": outcome.violations,
-        "numerical_faults": outcome.numerical_faults,
-        "search_seconds": search_seconds,
-        "simulations_per_second": (
+    summary = CampaignSummary(
+        property_name=config.property,
+        method=config.method,
+        seed=config.seed,
+        budget=config.budget,
+        space=config.space.describe(),
+        controller=config.controller_spec,
+        mutant=config.mutant,
+        params=config.space.base.to_dict(),
+        hypotheses_violated=tuple(h.name for h in config.space.base.hypotheses_violated()),
+        simulations=outcome.simulations,
+        best_margin=finite(outcome.best_margin),
+        best_x=tuple(outcome.best_x.tolist()) if outcome.best_x is not None else None,
+        first_counterexample_at=outcome.first_counterexample_at,
+        counterexamples=tuple(files),
+        findings=tuple(findings),
+        violations=outcome.violations,
+        numerical_faults=outcome.numerical_faults,
+        search_seconds=search_seconds,
+        simulations_per_second=(
             (outcome.simulations - already) / search_seconds if search_seconds else None
         ),
-        "total_seconds": time.perf_counter() - start,
-        "execution": {
-            "executor": pool.choice.describe(),
-            "tasks": runner.tasks_run,
-            "resumed_at": already if resuming else None,
-        },
-    }
-    write_json(out / "summary.json", summary)
+        total_seconds=time.perf_counter() - start,
+        executor=pool.choice.describe(),
+        tasks=runner.tasks_run,
+        resumed_at=already if resuming else None,
+    )
+    write_json(out / "summary.json", summary.to_dict())
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))
     return summary
 
@@ -235,22 +350,23 @@ def finding_record(name: str, cx: Counterexample) -> dict[str, Any]:
     }
 
 
-def summary_markdown(summary: dict[str, Any], out: Path) -> str:
-    found = summary["counterexamples"]
+def summary_markdown(summary: CampaignSummary, out: Path) -> str:
+    """``summary.md``: the campaign in words, then each finding with its replay command."""
+    found = summary.counterexamples
     lines = [
-        f"# fovca fuzz: {summary['property']} on `{summary['space']['space']}`",
+        f"# fovca fuzz: {summary.property_name} on `{summary.space['space']}`",
         "",
         f"**{'COUNTEREXAMPLES FOUND' if found else 'nothing found'}** — "
-        f"{summary['simulations']} simulations by `{summary['method']}` (seed {summary['seed']}), "
-        f"best margin {fmt_margin(summary['best_margin'])}.",
+        f"{summary.simulations} simulations by `{summary.method}` (seed {summary.seed}), "
+        f"best margin {fmt_margin(summary.best_margin)}.",
         "",
-        f"- controller: `{json.dumps(summary['controller'])}`"
-        + (f", mutant `{summary['mutant']}`" if summary["mutant"] else ""),
+        f"- controller: `{json.dumps(summary.controller)}`"
+        + (f", mutant `{summary.mutant}`" if summary.mutant else ""),
         f"- hypotheses of the paper violated by the parameters: "
-        f"{', '.join(summary['hypotheses_violated']) or 'none'}",
-        f"- first counterexample at simulation {summary['first_counterexample_at']}; "
-        f"{summary.get('numerical_faults', 0)} simulations went non-finite (numerical faults)",
-        f"- {summary['simulations_per_second'] or 0:.0f} simulations/s",
+        f"{', '.join(summary.hypotheses_violated) or 'none'}",
+        f"- first counterexample at simulation {summary.first_counterexample_at}; "
+        f"{summary.numerical_faults} simulations went non-finite (numerical faults)",
+        f"- {summary.simulations_per_second or 0:.0f} simulations/s",
         "",
     ]
     for name in found:

@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
                     journal=CellJournal(out, "envelope", resume=args.resume is not None),
                     controller_key=args.controller,
                 )  # fmt: skip
-                write_envelope(result, out, "envelope")
+                result = write_envelope(result, out, "envelope")
         finally:
             close()
     except EnvelopeError as exc:

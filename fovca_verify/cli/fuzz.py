@@ -173,20 +173,20 @@ def run(args: argparse.Namespace) -> int:
     with pool:
         summary = fuzz(config, out, pool, resume=args.resume is not None)
     if args.json:
-        print_json(summary)
+        print_json(summary.to_dict())
     else:
-        found = summary["counterexamples"]
+        found = summary.counterexamples
         print(
-            f"{args.property} on {args.space}: {summary['simulations']} simulations "
-            f"({args.method}, seed {args.seed}), best margin {fmt_margin(summary['best_margin'])}"
+            f"{args.property} on {args.space}: {summary.simulations} simulations "
+            f"({args.method}, seed {args.seed}), best margin {fmt_margin(summary.best_margin)}"
         )
         if found:
             print(
-                f"COUNTEREXAMPLES: first at simulation {summary['first_counterexample_at']}; "
+                f"COUNTEREXAMPLES: first at simulation {summary.first_counterexample_at}; "
                 f"{len(found)} written to {out}/"
             )
             for name in found:
                 print(f"  fovca replay {out / name}")
         else:
             print(f"nothing found; summary in {out}/summary.md")
-    return 1 if summary["counterexamples"] else 0
+    return 1 if summary.counterexamples else 0

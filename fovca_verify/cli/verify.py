@@ -101,16 +101,17 @@ def run(args: argparse.Namespace) -> int:
         )
     with pool:
         result = run_verify(config, out, progress, pool, resume=args.resume is not None)
+    data = result.to_dict()
     if args.json:
-        print_json(result)
+        print_json(data)
     else:
-        print_claims(result)
+        print_claims(data)
         print(f"report     {out / 'report.html'} (and report.md)")
         print(
-            f"time       {result['total_s']:.0f} s, {result['simulations']} simulations",
+            f"time       {result.total_s:.0f} s, {result.simulations} simulations",
             file=sys.stdout,
         )
-    return 1 if result["verdict"] == "FAIL" else 0
+    return 1 if result.verdict == "FAIL" else 0
 
 
 _MARK = {"holds": "shown", "open": "open", "erratum": "erratum", "refuted": "REFUTED",

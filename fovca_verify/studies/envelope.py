@@ -25,7 +25,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -151,9 +151,13 @@ def cell_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
 
 
-@dataclass
+@dataclass(frozen=True)
 class EnvelopeResult:
-    """The worst margin per cell; ``margins[iy, ix]`` (a 1D sweep has one row)."""
+    """The worst margin per cell; ``margins[iy, ix]`` (a 1D sweep has one row).
+
+    :meth:`to_dict` is the envelope JSON (less the ``title`` and ``notes`` the writer adds);
+    ``files`` is filled in by :func:`write_envelope`, which returns the result with them.
+    """
 
     x: Axis
     y: Axis | None
@@ -545,20 +549,23 @@ def write_envelope(
     title: str = "",
     notes: Sequence[str] = (),
     overlay: Overlay | None = None,
-) -> dict[str, str]:
-    """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``."""
+) -> EnvelopeResult:
+    """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``.
+
+    Returns ``result`` with those files (``files``: kind -> path).
+    """
     from ..findings.plots import save_figure
 
     out.mkdir(parents=True, exist_ok=True)
     files = {kind: str(out / f"{stem}.{kind}") for kind in ("png", "csv", "md", "json")}
-    result.files = files
+    result = replace(result, files=files)
     save_figure(envelope_figure(result, title, overlay), files["png"])
     atomic_write_text(Path(files["csv"]), envelope_csv(result))
     atomic_write_text(Path(files["md"]), envelope_markdown(result, title, notes))
     data = result.to_dict()
     data["title"], data["notes"] = title, list(notes)
     write_json(Path(files["json"]), data)
-    return files
+    return result
 
 
 def progress_bar(total: int, unit: str = "cell") -> tuple[CellProgress | None, Callable[[], None]]:

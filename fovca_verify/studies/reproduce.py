@@ -695,7 +695,7 @@ def reproduce_envelopes(
             finally:
                 if close is not None:
                     close()
-            write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
+            result = write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
             maps[spec.stem] = result
             d = result.to_dict()
             summary_lines += [

@@ -19,12 +19,13 @@ from pathlib import Path
 from typing import Any
 
 from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
-from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.fuzz import FuzzConfig, check_rules, fuzz, whole
 from ..campaigns.runner import Pool
 from ..controller import Controller, PaperLaw
 from ..files import write_json
 from ..params import Params
 from ..properties import PROPERTIES
+from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 from ..simulate import controller_name
 from .claims import failures, headline, headline_tone, paper_claims
@@ -37,8 +38,15 @@ SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
 """Each space's budget as a share of the ``pair`` budget (its runs are longer)."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class VerifyConfig:
+    """What ``fovca verify`` runs: the ledger at ``params``, then every property x space.
+
+    Validated on construction: a bad value is one
+    :class:`~fovca_verify.campaigns.fuzz.ConfigError` line naming the field, the value and
+    the rule.
+    """
+
     controller: Controller
     controller_spec: dict[str, Any]
     params: Params = field(default_factory=Params)
@@ -49,6 +57,24 @@ class VerifyConfig:
     space_names: tuple[str, ...] = ("pair", "fig5", "swarm")
     figures: bool = True
     """Reproduce Fig. 6 (the paper's randomised study) into the report (built-in laws only)."""
+
+    def __post_init__(self) -> None:
+        check_rules(self, [
+            ("controller", callable(self.controller), "must be a controller (a callable)"),
+            ("controller_spec", isinstance(self.controller_spec, dict), "must be a dict"),
+            ("params", isinstance(self.params, Params), "must be a Params"),
+            ("budget", self.budget is None or whole(self.budget, 1),
+             "must be None (the default) or a whole number >= 1 (simulations per pair campaign)"),
+            ("seed", whole(self.seed, 0), "must be a whole number >= 0 (numpy seeds)"),
+            ("method", self.method in FALSIFIERS, f"must be one of {', '.join(FALSIFIERS)}"),
+            ("properties", isinstance(self.properties, tuple)
+             and all(p in PROPERTIES for p in self.properties),
+             f"must be a tuple of {', '.join(PROPERTIES)}"),
+            ("space_names", isinstance(self.space_names, tuple)
+             and all(n in SPACE_SHARE for n in self.space_names),
+             f"must be a tuple of {', '.join(SPACE_SHARE)}"),
+            ("figures", isinstance(self.figures, bool), "must be True or False"),
+        ])  # fmt: skip
 
     @property
     def pair_budget(self) -> int:
@@ -64,6 +90,57 @@ class VerifyConfig:
             SwarmSpace(base=self.params, fleet=4, steps=400 if short else 1000),
         ]
         return [s for s in spaces if s.name in self.space_names]
+
+
+@dataclass(frozen=True, kw_only=True)
+class VerifyResult:
+    """What ``fovca verify`` came to; :meth:`to_dict` is ``verify.json``.
+
+    ``verdict`` is the exit code's (``FAIL``: something refuted or a counterexample found);
+    the campaigns, claims and ledger rows are kept in their JSON form, the one the report
+    and ``--resume`` read back.
+    """
+
+    verdict: str
+    headline: str
+    headline_tone: str
+    claims: tuple[dict[str, Any], ...]
+    refuted: tuple[str, ...]
+    campaigns_with_counterexamples: tuple[str, ...]
+    controller: dict[str, Any]
+    params: dict[str, Any]
+    hypotheses_violated: tuple[str, ...]
+    seed: int
+    method: str
+    ledger: tuple[dict[str, Any], ...]
+    campaigns: tuple[dict[str, Any], ...]
+    """Each campaign's ``summary.json`` with its ``folder`` relative to the report."""
+    figures: dict[str, Any]
+    simulations: int
+    timings_s: dict[str, float]
+    total_s: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form, ``verify.json`` (key order fixed)."""
+        return {
+            "verdict": self.verdict,
+            "headline": self.headline,
+            "headline_tone": self.headline_tone,
+            "claims": list(self.claims),
+            "refuted": list(self.refuted),
+            "campaigns_with_counterexamples": list(self.campaigns_with_counterexamples),
+            "controller": self.controller,
+            "params": self.params,
+            "hypotheses_violated": list(self.hypotheses_violated),
+            "seed": self.seed,
+            "method": self.method,
+            "ledger": list(self.ledger),
+            "campaigns": list(self.campaigns),
+            "figures": self.figures,
+            "simulations": self.simulations,
+            "timings_s": self.timings_s,
+            "total_s": self.total_s,
+        }
 
 
 def _budget(config: VerifyConfig, space: SearchSpace) -> int:
@@ -86,7 +163,7 @@ def run_verify(
     progress: Any = None,
     pool: Pool | None = None,
     resume: bool = False,
-) -> dict[str, Any]:
+) -> VerifyResult:
     """Run the ledger and every campaign; write ``report.md``, ``report.html``, ``verify.json``.
 
     The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.campaigns.runner`).
@@ -107,9 +184,32 @@ def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
     return out / "campaigns" / f"{space.name}-{prop}"
 
 
+def _campaign(
+    config: VerifyConfig,
+    space: SearchSpace,
+    prop: str,
+    folder: Path,
+    pool: Pool | None,
+    resume: bool,
+) -> dict[str, Any]:
+    """Run (or, with ``resume``, continue) one campaign; its ``summary.json`` form."""
+    campaign = FuzzConfig(
+        space=space,
+        controller=config.controller,
+        controller_spec=config.controller_spec,
+        property=prop,
+        method=config.method,
+        budget=_budget(config, space),
+        seed=config.seed,
+        max_reports=2 if isinstance(config.controller, PaperLaw) else 1,
+    )
+    resuming = resume and (folder / CHECKPOINT).exists()
+    return fuzz(campaign, folder, pool, resume=resuming).to_dict()
+
+
 def _run_verify(
     config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
-) -> dict[str, Any]:
+) -> VerifyResult:
     from ..findings.verify_report import load_findings, margin_overview, write_reports
     from ..symbolic import ledger
 
@@ -123,21 +223,7 @@ def _run_verify(
             tick = time.perf_counter()
             folder = _folder(out, space, prop)
             finished = _finished_summary(folder) if resume else None
-            summary = finished or fuzz(
-                FuzzConfig(
-                    space=space,
-                    controller=config.controller,
-                    controller_spec=config.controller_spec,
-                    property=prop,
-                    method=config.method,
-                    budget=_budget(config, space),
-                    seed=config.seed,
-                    max_reports=2 if isinstance(config.controller, PaperLaw) else 1,
-                ),
-                folder,
-                pool,
-                resume=resume and (folder / CHECKPOINT).exists(),
-            )
+            summary = finished or _campaign(config, space, prop, folder, pool, resume)
             summary["folder"] = str(folder.relative_to(out))
             campaigns.append(summary)
             timings[f"fuzz {space.name} {prop}"] = time.perf_counter() - tick
@@ -166,28 +252,29 @@ def _run_verify(
         2 * config.params.r, subject,
     )  # fmt: skip
     failed = failures(refuted, found, claims)
-    result = {
-        "verdict": "FAIL" if failed else "PASS",
-        "headline": headline(claims, sum(c["simulations"] for c in campaigns), failed),
-        "headline_tone": headline_tone(claims, bool(failed)),
-        "claims": [c.to_dict() for c in claims],
-        "refuted": refuted,
-        "campaigns_with_counterexamples": found,
-        "controller": config.controller_spec,
-        "params": config.params.to_dict(),
-        "hypotheses_violated": [h.name for h in config.params.hypotheses_violated()],
-        "seed": config.seed,
-        "method": config.method,
-        "ledger": ledger_rows,
-        "campaigns": campaigns,
-        "figures": figures,
-        "simulations": sum(c["simulations"] for c in campaigns),
-        "timings_s": timings,
-        "total_s": time.perf_counter() - start,
-    }
+    result = VerifyResult(
+        verdict="FAIL" if failed else "PASS",
+        headline=headline(claims, sum(c["simulations"] for c in campaigns), failed),
+        headline_tone=headline_tone(claims, bool(failed)),
+        claims=tuple(c.to_dict() for c in claims),
+        refuted=tuple(refuted),
+        campaigns_with_counterexamples=tuple(found),
+        controller=config.controller_spec,
+        params=config.params.to_dict(),
+        hypotheses_violated=tuple(h.name for h in config.params.hypotheses_violated()),
+        seed=config.seed,
+        method=config.method,
+        ledger=tuple(ledger_rows),
+        campaigns=tuple(campaigns),
+        figures=figures,
+        simulations=sum(c["simulations"] for c in campaigns),
+        timings_s=timings,
+        total_s=time.perf_counter() - start,
+    )
     overview = out / "margins.png"
 
     margin_overview(campaigns, overview)
-    write_json(out / "verify.json", result)
-    write_reports(result, out)
+    data = result.to_dict()
+    write_json(out / "verify.json", data)
+    write_reports(data, out)
     return result

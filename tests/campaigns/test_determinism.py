@@ -72,8 +72,8 @@ def test_serial_two_processes_and_dask_agree_bit_for_bit(
         else:
             with pool:
                 summary = fuzz(config, out, pool)
-        assert summary["execution"]["executor"] == name
-        assert summary["simulations"] == budget
+        assert summary.executor == name
+        assert summary.simulations == budget
         results[name] = comparable(out)
     assert results["serial"] == results["processes:2"] == results["dask-local:2"]
     if mutant:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -152,7 +153,7 @@ def test_heatmap_has_a_zero_contour_only_when_the_map_crosses_zero():
     assert fig.axes[0].collections and any(
         type(c).__name__ in ("QuadContourSet", "ContourSet") for c in fig.axes[0].collections
     )
-    result.margins = np.abs(result.margins) + 0.1
+    result = dataclasses.replace(result, margins=np.abs(result.margins) + 0.1)
     assert not result.crosses_zero
     fig = envelope_figure(result)
     assert not any(type(c).__name__.endswith("ContourSet") for c in fig.axes[0].collections)
