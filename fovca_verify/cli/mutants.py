@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
-from ..files import atomic_write_text
+from ..files import atomic_write_text, write_json
 from ..mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
 from ..studies.selftest import mutant_table, table_markdown
@@ -62,9 +61,7 @@ def run(args: argparse.Namespace) -> int:
     data = [r.to_dict() for r in rows]
     if out is not None:
         atomic_write_text(out / "mutants.md", table)
-        atomic_write_text(
-            out / "mutants.json", json.dumps(data, indent=2, allow_nan=False, default=str) + "\n"
-        )
+        write_json(out / "mutants.json", data, default=str)
     if args.json:
         print_json(data)
     else:

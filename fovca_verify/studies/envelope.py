@@ -46,9 +46,13 @@ def cell_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
 
 
-@dataclass
+@dataclass(frozen=True)
 class EnvelopeResult:
-    """The worst margin per cell; ``margins[iy, ix]`` (a 1D sweep has one row)."""
+    """The worst margin per cell; ``margins[iy, ix]`` (a 1D sweep has one row).
+
+    :meth:`to_dict` is the envelope JSON (less the ``title`` and ``notes`` the writer adds);
+    ``files`` is filled in by :func:`write_envelope`, which returns the result with them.
+    """
 
     x: Axis
     y: Axis | None

@@ -20,7 +20,7 @@ import numpy as np
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ..campaigns.runner import Pool
 from ..files import atomic_write_text
-from ..params import Params
+from ..params import Params, rho_boundary
 from .envelope import EnvelopeResult, progress_bar, run_envelope
 from .envelope_axes import Axis, parse_axis
 from .envelope_render import write_envelope
@@ -33,10 +33,9 @@ def prop1_boundary(alpha_s: np.ndarray) -> np.ndarray:
     Below ``rho*`` a mutually blind pair can close in (``l_sat > v tan a``); defined for
     ``0 < a <= pi/4``, beyond which every ``rho`` is safe (NaN there and for ``a <= 0``).
     """
-    a = np.asarray(alpha_s, dtype=float) - math.pi / 2
-    with np.errstate(invalid="ignore"):
-        out = a - np.arcsin(np.tan(a))
-    return np.where((a > 0) & (a <= math.pi / 4), out, np.nan)
+    alpha = np.asarray(alpha_s, dtype=float)
+    lows = [b[0] if (b := rho_boundary(float(x))) else np.nan for x in alpha.ravel()]
+    return np.asarray(lows, dtype=float).reshape(alpha.shape)
 
 
 def _prop1_overlay(ax: Any, result: EnvelopeResult) -> None:
@@ -167,7 +166,7 @@ def reproduce_envelopes(
             finally:
                 if close is not None:
                     close()
-            write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
+            result = write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
             maps[spec.stem] = result
             d = result.to_dict()
             summary_lines += [

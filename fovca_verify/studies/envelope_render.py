@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -155,17 +156,20 @@ def write_envelope(
     title: str = "",
     notes: Sequence[str] = (),
     overlay: Overlay | None = None,
-) -> dict[str, str]:
-    """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``."""
+) -> EnvelopeResult:
+    """Write ``STEM.png``, ``STEM.csv``, ``STEM.md`` and ``STEM.json`` into ``out``.
+
+    Returns ``result`` with those files (``files``: kind -> path).
+    """
     from ..findings.plots import save_figure
 
     out.mkdir(parents=True, exist_ok=True)
     files = {kind: str(out / f"{stem}.{kind}") for kind in ("png", "csv", "md", "json")}
-    result.files = files
+    result = replace(result, files=files)
     save_figure(envelope_figure(result, title, overlay), files["png"])
     atomic_write_text(Path(files["csv"]), envelope_csv(result))
     atomic_write_text(Path(files["md"]), envelope_markdown(result, title, notes))
     data = result.to_dict()
     data["title"], data["notes"] = title, list(notes)
     write_json(Path(files["json"]), data)
-    return files
+    return result

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..files import atomic_write_text
+from .. import files
 
 
 @dataclass(frozen=True)
@@ -53,4 +52,4 @@ def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
 
 def write_json(path: Path, data: dict[str, Any]) -> None:
     """Write a study's ``summary.json`` atomically (NaN refused, paths as strings)."""
-    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False, default=str) + "\n")
+    files.write_json(path, data, default=str)

@@ -41,8 +41,8 @@ import sympy as sp
 from flint import arb, ctx
 
 from ..controller import PaperLaw
-from ..geometry import angle_between, in_field_of_view, sensing_weights
-from ..params import HALF_PI, Params
+from ..geometry import angle_between, in_field_of_view, sensing_weights, velocities
+from ..params import HALF_PI, Params, rho_boundary
 from . import symbols as sym
 from .certificate import Attempt, attempt, exact_params
 from .certify import ExactBox, certify_sign, lower_float, upper_float
@@ -179,19 +179,6 @@ def infimum_per_speed(params: Params, aircraft: int = 2) -> float:
     return -math.sqrt(1.0 + sigma * sigma)
 
 
-def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
-    """``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
-
-    ``low = a - asin(tan a)``, ``high = a - pi + asin(tan a)``; ``None`` when ``tan a >= 1``
-    (``alpha_s >= 135 deg``: every ``rho`` works) or ``a <= 0``.
-    """
-    a = alpha_s - HALF_PI
-    if a <= 0 or math.tan(a) >= 1.0:
-        return None
-    root = math.asin(math.tan(a))
-    return a - root, a - math.pi + root
-
-
 # -- the certified statements: share per speed on the blind set, and the closed form -----------
 
 _C, _E, _LAM = sp.Symbol("c"), sp.Symbol("e"), sp.Symbol("lam")
@@ -270,7 +257,7 @@ def recheck_state(
     """Aircraft 0 and 1 blind to each other? Their shares and range rate under the law."""
     weights, lam, gaps = sensing_weights(q, theta, params, law.bearing)
     cmd = law(q, theta, dest, params)
-    qdot = np.stack([cmd.v * np.cos(theta), cmd.v * np.sin(theta), cmd.l], axis=-1)
+    qdot = velocities(theta, cmd.v, cmd.l)
     n = (q[0] - q[1]) / np.linalg.norm(q[0] - q[1])
     seen = in_field_of_view(lam, params)
     pair_weights = (weights[0, 1], weights[1, 0])
