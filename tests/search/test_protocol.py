@@ -80,7 +80,7 @@ def test_a_registered_toy_falsifier_runs_through_fuzz(toy, tmp_path):
         seed=2,
         max_reports=1,
     )
-    summary = fuzz(config, tmp_path)
+    summary = fuzz(config, tmp_path).to_dict()
     assert summary["method"] == "toy" and summary["simulations"] == 40
     assert summary["execution"]["tasks"] == 3  # 16 + 16 + 8: the campaign's runner ran them
     evaluator = Evaluator(config.space, config.controller, "separation")
