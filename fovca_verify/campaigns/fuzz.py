@@ -29,7 +29,7 @@ import numpy as np
 from ..controller import Controller, PaperLaw
 from ..errors import InputError
 from ..files import atomic_write_text, write_json
-from ..findings.counterexample import Counterexample
+from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
 from ..properties import PROPERTIES
@@ -386,7 +386,7 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
             "",
             f"![{name}]({Path(name).with_suffix('.png').name})",
             "",
-            f"Replay: `fovca replay {out / name}`",
+            f"Replay: `{replay_command(out / name, cx.controller)}`",
             "",
         ]
     return "\n".join(lines)

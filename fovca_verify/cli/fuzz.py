@@ -9,6 +9,7 @@ from pathlib import Path
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
 from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..controller import Controller
+from ..findings.counterexample import replay_command
 from ..findings.triage import fmt_margin
 from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
 from ..mutants import MUTANTS
@@ -202,7 +203,7 @@ def run(args: argparse.Namespace) -> int:
                 f"{len(found)} written to {out}/"
             )
             for name in found:
-                print(f"  fovca replay {out / name}")
+                print(f"  {replay_command(out / name, spec)}")
         else:
             print(f"nothing found; summary in {out}/summary.md")
     return 1 if summary.counterexamples else 0

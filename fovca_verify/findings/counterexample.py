@@ -88,7 +88,7 @@ class Counterexample:
             "search": self.search,
             "triage": self.triage,
             "fingerprint": self.fingerprint,
-            "replay": f"fovca replay {path}" if path else "fovca replay FILE",
+            "replay": replay_command(path or "FILE", self.controller),
         }
 
     def save(self, path: Path, plot: bool = True, controller: Controller | None = None) -> Path:
@@ -223,6 +223,16 @@ def replay(
     if controller is None:
         controller = controller_from_spec(counterexample.controller, consent)
     return scenario_margins(scenario, controller)[counterexample.property_name]
+
+
+def replay_command(path: str | Path, controller: Mapping[str, Any] | None = None) -> str:
+    """The command that replays the file at ``path``.
+
+    A file naming a module replays only with the user's consent (:mod:`fovca_verify.loading`),
+    so for an import-path controller the command names it with ``--controller``.
+    """
+    named = controller.get("import") if isinstance(controller, Mapping) else None
+    return f"fovca replay {path}" + (f" --controller {named}" if isinstance(named, str) else "")
 
 
 def margin_json(margin: Margin) -> dict[str, Any]:

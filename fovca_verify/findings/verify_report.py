@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from ..files import atomic_write_text
-from .counterexample import Counterexample
+from .counterexample import Counterexample, replay_command
 from .triage import fmt_margin
 
 
@@ -69,7 +69,7 @@ def load_findings(campaigns: list[dict[str, Any]], out: Path) -> list[dict[str, 
                     "triage": triage,
                     "verdict": triage.get("verdict", "not triaged"),
                     "inside": triage.get("inside_hypotheses"),
-                    "replay": f"fovca replay {path}",
+                    "replay": replay_command(path, cx.controller),
                 }
             )
     return rows

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
 from fovca_verify.controller import PaperLaw
+from fovca_verify.findings.counterexample import replay_command
 from fovca_verify.loading import controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
 from fovca_verify.search.evaluate import Evaluator, ranked
@@ -60,7 +61,8 @@ def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) ->
     )
     return (
         f"{prop} violated by {subject['spec']}: {what} "
-        f"(shrunk state in {path}; triage: {verdict}); replay: fovca replay {path}"
+        f"(shrunk state in {path}; triage: {verdict}); "
+        f"replay: {replay_command(path, cx.controller)}"
     )
 
 

@@ -13,7 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from fovca_verify.findings.counterexample import Counterexample
+from fovca_verify.findings.counterexample import Counterexample, replay_command
 from fovca_verify.findings.fingerprint import fingerprint
 from fovca_verify.findings.replay import check_replay
 from fovca_verify.loading import Consent
@@ -233,3 +233,12 @@ def test_pytest_corpus_passes_on_the_corpus_and_fails_on_what_changed(tmp_path):
     allowed = _pytest_corpus(tmp_path, "--fovca-controller", "evil:controller", "-k", "evil")
     assert allowed.returncode == 0, allowed.stdout
     assert (tmp_path / "pwned.txt").exists()
+
+
+def test_the_replay_command_of_an_imported_controller_names_it():
+    """A file naming a module replays only with consent, so its command gives it."""
+    law = {"law": {"kind": "paper"}}
+    assert replay_command("cx.json", law) == "fovca replay cx.json"
+    assert replay_command("cx.json", {"import": "mylaw:law"}) == (
+        "fovca replay cx.json --controller mylaw:law"
+    )
