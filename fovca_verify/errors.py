@@ -1,8 +1,11 @@
 """The error family: every error fovca-verify raises for a user to read.
 
 The ``fovca`` command catches :class:`FovcaError` and prints its message as one line, exit
-code 2. Each class keeps the builtin base its callers have always caught (``ValueError`` for
-bad values, ``RuntimeError`` for a controller's fault), so ``except ValueError`` still works.
+code 2. A message names the library's arguments (``param``, ``workers``); each mention is a
+:class:`Ref`, so an interface can name them in its own spelling with :meth:`FovcaError.render`
+(the CLI names its flags: ``--param``, ``--workers``). Each class keeps the builtin base its
+callers have always caught (``ValueError`` for bad values, ``RuntimeError`` for a controller's
+fault), so ``except ValueError`` still works.
 
 Three exceptions stay outside the family on purpose, because none is the user's doing and
 none may turn into an exit 2: ``symbolic.tools.ProofError`` (a proof step that did not go
@@ -13,11 +16,51 @@ corpus test, shown by pytest).
 
 from __future__ import annotations
 
-__all__ = ["CampaignStateError", "ControllerError", "ExecutorError", "FovcaError", "InputError"]
+from collections.abc import Callable
+from dataclasses import dataclass
+
+__all__ = [
+    "CampaignStateError",
+    "ControllerError",
+    "ExecutorError",
+    "FovcaError",
+    "InputError",
+    "Ref",
+]
+
+
+@dataclass(frozen=True)
+class Ref:
+    """A mention of an argument inside an error's message, by its name in the library."""
+
+    argument: str
 
 
 class FovcaError(Exception):
-    """The base of the family: a message of one line naming what is wrong and why."""
+    """The base of the family: a message of one line naming what is wrong and why.
+
+    The message is ``parts``: text and :class:`Ref` mentions of arguments. ``str()`` names
+    each argument as the library does; :meth:`render` names them in an interface's spelling.
+
+    Examples
+    --------
+    >>> error = FovcaError(Ref("workers"), " 0: must be between 1 and 512")
+    >>> str(error)
+    'workers 0: must be between 1 and 512'
+    >>> error.render(lambda name: "--" + name)
+    '--workers 0: must be between 1 and 512'
+    """
+
+    def __init__(self, *parts: str | Ref) -> None:
+        self.parts = parts
+        super().__init__(self.render(lambda name: name))
+
+    def __reduce__(self) -> tuple[type[FovcaError], tuple[str | Ref, ...]]:
+        return (type(self), self.parts)  # picklable with its parts (a worker's error)
+
+    def render(self, spell: Callable[[str], str]) -> str:
+        """The message with each argument named by ``spell(name)``."""
+        return "".join(spell(p.argument) if isinstance(p, Ref) else str(p) for p in self.parts)
 
 
 class InputError(FovcaError, ValueError):

@@ -23,7 +23,7 @@ from collections.abc import Iterator, Mapping
 from typing import Any
 
 from .controller import Controller, PaperLaw, baseline_2d, paper_law
-from .errors import InputError
+from .errors import InputError, Ref
 
 BUILTIN_CONTROLLERS: dict[str, PaperLaw] = {"paper": paper_law, "baseline2d": baseline_2d}
 
@@ -65,26 +65,26 @@ def load_controller(spec: str, from_cwd: bool = True) -> Controller:
     """
     if spec in BUILTIN_CONTROLLERS:
         return BUILTIN_CONTROLLERS[spec]
-    who = f"--controller {spec!r}" if from_cwd else f"the file's controller {spec!r}"
+    who = (Ref("controller"), f" {spec!r}") if from_cwd else (f"the file's controller {spec!r}",)
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
         raise ControllerLoadError(
-            f"{who}: expected 'package.module:name' or one of {', '.join(BUILTIN_CONTROLLERS)}"
+            *who, f": expected 'package.module:name' or one of {', '.join(BUILTIN_CONTROLLERS)}"
         )
     try:
         with _import_path(from_cwd):
             module = importlib.import_module(module_name)
     except Exception as exc:  # an import error or an error inside the user's module
         raise ControllerLoadError(
-            f"{who}: cannot import {module_name!r} ({type(exc).__name__}: {exc})"
+            *who, f": cannot import {module_name!r} ({type(exc).__name__}: {exc})"
         ) from None
     obj: Any = module
     for part in attr.split("."):
         if not hasattr(obj, part):
-            raise ControllerLoadError(f"{who}: module {module_name!r} has no attribute {attr!r}")
+            raise ControllerLoadError(*who, f": module {module_name!r} has no attribute {attr!r}")
         obj = getattr(obj, part)
     if not callable(obj):
-        raise ControllerLoadError(f"{who}: {attr!r} is not callable")
+        raise ControllerLoadError(*who, f": {attr!r} is not callable")
     controller: Controller = obj
     return controller
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .controller import PaperLaw
+from .errors import InputError, Ref
 from .params import Params
 
 
@@ -96,5 +97,5 @@ MUTANTS: dict[str, Mutant] = {
 
 def mutant(name: str) -> Mutant:
     if name not in MUTANTS:
-        raise ValueError(f"--mutant {name!r}: unknown; choose from {', '.join(MUTANTS)}")
+        raise InputError(Ref("mutant"), f" {name!r}: unknown; choose from {', '.join(MUTANTS)}")
     return MUTANTS[name]

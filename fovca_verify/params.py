@@ -19,7 +19,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from .errors import InputError
+from .errors import InputError, Ref
 
 HALF_PI = math.pi / 2
 
@@ -237,26 +237,26 @@ def field_names() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(Params))
 
 
-def parse_assignment(text: str) -> tuple[str, float]:
+def parse_assignment(text: str, argument: str = "param") -> tuple[str, float]:
     """Parse ``NAME=VALUE`` (as given to ``--param``) into a validated pair.
 
     ``VALUE`` is a float; a ``deg`` suffix converts degrees to radians (``alpha_s=110deg``).
+    A :class:`ParamError` names ``argument``, the argument ``text`` came from.
     """
     name, sep, raw = text.partition("=")
     name, raw = name.strip(), raw.strip()
     if not sep or not name:
-        raise ParamError(f"--param {text!r}: expected NAME=VALUE, e.g. alpha_s=1.9")
+        raise ParamError(Ref(argument), f" {text!r}: expected NAME=VALUE, e.g. alpha_s=1.9")
     if name not in field_names():
-        raise ParamError(
-            f"--param {text!r}: unknown parameter {name!r}; known are {', '.join(field_names())}"
-        )
+        known = ", ".join(field_names())
+        raise ParamError(Ref(argument), f" {text!r}: unknown parameter {name!r}; known are {known}")
     scale = 1.0
     if raw.endswith("deg"):
         raw, scale = raw[:-3], math.pi / 180.0
     try:
         value = float(raw) * scale
     except ValueError:
-        raise ParamError(f"--param {text!r}: {raw!r} is not a number") from None
+        raise ParamError(Ref(argument), f" {text!r}: {raw!r} is not a number") from None
     return name, value
 
 

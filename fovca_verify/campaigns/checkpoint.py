@@ -26,7 +26,7 @@ from typing import Any, Self
 
 import numpy as np
 
-from ..errors import CampaignStateError
+from ..errors import CampaignStateError, Ref
 from ..files import write_json
 from ..search.outcome import Resume, SearchOutcome
 from .runner import TaskResult
@@ -36,6 +36,8 @@ CHECKPOINT_SCHEMA = "fovca-verify/checkpoint"
 CELLS_SCHEMA = "fovca-verify/cells"
 LOCK = ".lock"
 FINDINGS = "findings"
+RESUME, OUT = Ref("resume"), Ref("out")
+"""The arguments a campaign directory comes from (``--resume DIR``, ``--out DIR``)."""
 
 
 class CampaignDirError(CampaignStateError):
@@ -95,7 +97,8 @@ class DirLock:
             owner = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
             raise CampaignDirError(
                 f"{self.path}: another campaign (pid {owner}) is writing into this "
-                "directory; wait for it or choose another --out"
+                "directory; wait for it or choose another ",
+                OUT,
             ) from None
         except OSError as exc:
             raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
@@ -161,20 +164,23 @@ def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, An
     if not resume:
         if data is not None and not data.get("complete"):
             raise CampaignDirError(
-                f"{folder}: holds an interrupted {what}; continue it with "
-                f"--resume {folder}, or choose another --out"
+                f"{folder}: holds an interrupted {what}; continue it with ",
+                RESUME,
+                f" {folder}, or choose another ",
+                OUT,
             )
         return
     if data is None:
-        raise CampaignDirError(f"--resume {folder}: no {name} there to resume")
+        raise CampaignDirError(RESUME, f" {folder}: no {name} there to resume")
     if data["config"] != config:
         stored = data["config"]
         keys = sorted(set(stored) | set(config))
         differ = next(k for k in keys if stored.get(k) != config.get(k))
         raise CampaignDirError(
-            f"--resume {folder}: the {what} there has {differ}="
+            RESUME,
+            f" {folder}: the {what} there has {differ}="
             f"{json.dumps(stored.get(differ))[:60]}, this one "
-            f"{json.dumps(config.get(differ))[:60]}; repeat the original command"
+            f"{json.dumps(config.get(differ))[:60]}; repeat the original command",
         )
 
 
@@ -327,7 +333,7 @@ def check_journals(folder: Path, names: Sequence[str], resume: bool) -> None:
     files = [Path(folder) / f"{name}.cells.json" for name in names]
     if resume:
         if not any(file.exists() for file in files):
-            raise CampaignDirError(f"--resume {folder}: no {files[0].name} there to resume")
+            raise CampaignDirError(RESUME, f" {folder}: no {files[0].name} there to resume")
         return
     refuse_interrupted(folder, files, CELLS_SCHEMA, "map")
 

@@ -33,7 +33,7 @@ from typing import Any
 
 from .. import signals
 from ..controller import Controller, PaperLaw
-from ..errors import ExecutorError
+from ..errors import ExecutorError, Ref
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -50,6 +50,9 @@ __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the c
     "TaskResult",
     "evaluate_task",
 ]
+
+WORKERS, EXECUTOR = Ref("workers"), Ref("executor")
+"""The arguments an :class:`ExecutorChoice` comes from (``--workers``, ``--executor``)."""
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
@@ -101,30 +104,31 @@ class ExecutorChoice:
 
     @classmethod
     def parse(cls, executor: str | None, workers: int | None) -> ExecutorChoice:
-        """From ``--executor`` and ``--workers`` (default: one local process per CPU)."""
+        """From ``executor`` and ``workers`` (default: one local process per CPU); an error
+        names them (the CLI: ``--executor``, ``--workers``)."""
         if executor is not None and workers is not None:
-            raise ExecutorError("--workers and --executor: give one or the other")
+            raise ExecutorError(WORKERS, " and ", EXECUTOR, ": give one or the other")
         if executor is None:
             k = workers if workers is not None else (os.cpu_count() or 1)
             if not 1 <= k <= MAX_WORKERS:
-                raise ExecutorError(f"--workers {k}: must be between 1 and {MAX_WORKERS}")
+                raise ExecutorError(WORKERS, f" {k}: must be between 1 and {MAX_WORKERS}")
             return cls("serial", 1) if k == 1 else cls("processes", k)
         if executor.startswith("dask-local:"):
             text = executor.removeprefix("dask-local:")
             if not text.isdigit() or not 1 <= int(text) <= MAX_WORKERS:
                 raise ExecutorError(
-                    f"--executor {executor!r}: expected dask-local:K with 1 <= K <= {MAX_WORKERS}"
+                    EXECUTOR, f" {executor!r}: expected dask-local:K with 1 <= K <= {MAX_WORKERS}"
                 )
             return cls("dask-local", int(text))
         if executor.startswith("dask://"):
             host, sep, port = executor.removeprefix("dask://").rpartition(":")
             if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
-                raise ExecutorError(f"--executor {executor!r}: expected dask://HOST:PORT")
+                raise ExecutorError(EXECUTOR, f" {executor!r}: expected dask://HOST:PORT")
             return cls("dask", 0, f"tcp://{host}:{port}")
         raise ExecutorError(
-            f"--executor {executor!r}: expected dask-local:K or dask://HOST:PORT "
-            "(or --workers K for local processes)"
-        )
+            EXECUTOR, f" {executor!r}: expected dask-local:K or dask://HOST:PORT (or ", WORKERS,
+            " K for local processes)",
+        )  # fmt: skip
 
     def describe(self) -> str:
         if self.kind == "dask":
@@ -167,7 +171,7 @@ class Pool:
         try:
             from distributed import Client, LocalCluster
         except ImportError:
-            raise ExecutorError(f"--executor {self.choice.describe()}: needs dask.distributed "
+            raise ExecutorError(EXECUTOR, f" {self.choice.describe()}: needs dask.distributed "
                                 "(pip install 'dask[distributed]')") from None  # fmt: skip
         try:
             quiet = logging.getLogger("distributed")
@@ -186,7 +190,7 @@ class Pool:
                 self._workers = len(client.scheduler_info().get("workers", {}))
         except (OSError, TimeoutError) as exc:
             raise ExecutorError(
-                f"--executor {self.choice.describe()}: cannot start or reach the cluster ({exc})"
+                EXECUTOR, f" {self.choice.describe()}: cannot start or reach the cluster ({exc})"
             ) from None
         self._stack.callback(client.close)
         executor: Executor = client.get_executor(pure=False)
@@ -293,5 +297,5 @@ def _result(future: Future[TaskResult]) -> TaskResult:
         return future.result()
     except BrokenProcessPool:
         raise ExecutorError(
-            "a worker process died (out of memory or killed); --resume DIR continues"
+            "a worker process died (out of memory or killed); ", Ref("resume"), " DIR continues"
         ) from None

@@ -22,7 +22,7 @@ from . import (
     simulate,
     verify,
 )
-from .common import HelpFormatter
+from .common import HelpFormatter, flag
 
 DESCRIPTION = """\
 Formal verification and property testing of the paper's collision-avoidance law.
@@ -82,7 +82,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)
     except FovcaError as exc:
-        sys.stderr.write(f"fovca {args.command}: error: {one_line(str(exc))}\n")
+        sys.stderr.write(f"fovca {args.command}: error: {one_line(exc.render(flag))}\n")
         return 2
     except (KeyboardInterrupt, Terminated) as exc:
         what = "terminated" if isinstance(exc, Terminated) else "interrupted"

@@ -6,6 +6,9 @@ are upper case and say what a value is; every help line ends with the default (`
 the value, or what happens without the flag). ``--out DIR`` is the one rule for output: the
 directory a command writes into, created if need be; required, unless the command resumes
 (``--resume DIR`` is then the directory) or names its default.
+
+The library's errors name its arguments (``param``, ``workers``); :func:`flag` is how the CLI
+names them, so a user reads the flag they typed.
 """
 
 from __future__ import annotations
@@ -21,11 +24,41 @@ from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
 
-__all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
+__all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
            "add_choice_option", "add_controller_option", "add_executor_options",
            "add_json_option", "add_out_option", "add_param_option", "add_seed_option", "count",
+           "flag",
            "load_controller", "make_pool", "print_json", "resolve_params", "seed",
            "split_names"]  # fmt: skip
+
+
+FLAGS = {
+    "budget_per_cell": "--budget-per-cell",
+    "controller": "--controller",
+    "executor": "--executor",
+    "fleet": "--fleet",
+    "max_gap": "--max-gap",
+    "method": "--method",
+    "min_gap": "--min-gap",
+    "mutant": "--mutant",
+    "out": "--out",
+    "param": "--param",
+    "property_name": "--property",
+    "resume": "--resume",
+    "search_param": "--search-param",
+    "shared_destination": "--shared-destination",
+    "space": "--space",
+    "steps": "--steps",
+    "workers": "--workers",
+    "x": "--x",
+    "y": "--y",
+}
+"""The flag of each library argument that an error may name."""
+
+
+def flag(argument: str) -> str:
+    """The CLI's name for the library's ``argument`` (itself when no flag gives it)."""
+    return FLAGS.get(argument, argument)
 
 
 class HelpFormatter(argparse.HelpFormatter):

@@ -10,7 +10,7 @@ from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
 from ..studies.envelope import progress_bar, run_envelope
-from ..studies.envelope_axes import EnvelopeError, parse_axis
+from ..studies.envelope_axes import parse_axis
 from ..studies.envelope_render import write_envelope
 from .common import (
     MAX_BUDGET,
@@ -33,21 +33,6 @@ from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "envelope"
 HELP = "map the worst margin found over one or two parameters; heatmap with the zero contour"
-
-FLAGS = {
-    "x": "--x",
-    "y": "--y",
-    "space": "--space",
-    "property_name": "--property",
-    "method": "--method",
-    "budget_per_cell": "--budget-per-cell",
-}
-"""The flag of each argument the envelope library names in an :class:`EnvelopeError`."""
-
-
-def flag_error(exc: EnvelopeError) -> InputError:
-    """The library's error with its argument named by the flag (``x`` becomes ``--x``)."""
-    return InputError(exc.render(lambda name: FLAGS.get(name, name)))
 
 
 def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
@@ -94,30 +79,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     base = resolve_params(Params(), args.param)
     controller = load_controller(args.controller)
+    x = parse_axis(args.x, "x", base)
+    y = parse_axis(args.y, "y", base) if args.y else None
+    grid = parse_grid(args.grid, two_d=y is not None)
+    out = writable_dir(output_dir(args))
+    if args.resume is not None:
+        check_journals(out, ["envelope"], resume=True)
+    pool = make_pool(args)
+    update, close = progress_bar(grid[0] * grid[1])
     try:
-        x = parse_axis(args.x, "x", base)
-        y = parse_axis(args.y, "y", base) if args.y else None
-        grid = parse_grid(args.grid, two_d=y is not None)
-        out = writable_dir(output_dir(args))
-        if args.resume is not None:
-            check_journals(out, ["envelope"], resume=True)
-        pool = make_pool(args)
-        update, close = progress_bar(grid[0] * grid[1])
-        try:
-            with pool, DirLock(out):
-                result = run_envelope(
-                    x, y, grid, space=args.space, property_name=args.property,
-                    method=args.method, budget_per_cell=args.budget_per_cell, seed=args.seed,
-                    base=base, controller=controller, space_options={"steps": args.steps},
-                    progress=update, pool=pool,
-                    journal=CellJournal(out, "envelope", resume=args.resume is not None),
-                    controller_key=args.controller,
-                )  # fmt: skip
-                result = write_envelope(result, out, "envelope")
-        finally:
-            close()
-    except EnvelopeError as exc:
-        raise flag_error(exc) from None
+        with pool, DirLock(out):
+            result = run_envelope(
+                x, y, grid, space=args.space, property_name=args.property,
+                method=args.method, budget_per_cell=args.budget_per_cell, seed=args.seed,
+                base=base, controller=controller, space_options={"steps": args.steps},
+                progress=update, pool=pool,
+                journal=CellJournal(out, "envelope", resume=args.resume is not None),
+                controller_key=args.controller,
+            )  # fmt: skip
+            result = write_envelope(result, out, "envelope")
+    finally:
+        close()
     d = result.to_dict()
     if args.json:
         print_json(d)

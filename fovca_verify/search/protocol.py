@@ -13,6 +13,7 @@ import time
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
+from ..errors import InputError, Ref
 from .evaluate import Evaluator
 from .outcome import Checkpoint, Progress, Resume, SearchOutcome
 from .tasks import InProcessRunner, TaskRunner
@@ -98,7 +99,7 @@ def register(falsifier: Falsifier) -> Falsifier:
 def get_falsifier(method: str) -> Falsifier:
     """The registered falsifier ``method`` (an unknown name: one line naming the choices)."""
     if method not in FALSIFIERS:
-        raise ValueError(f"--method {method!r}: choose from {', '.join(FALSIFIERS)}")
+        raise InputError(Ref("method"), f" {method!r}: choose from {', '.join(FALSIFIERS)}")
     return FALSIFIERS[method]
 
 

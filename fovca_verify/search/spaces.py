@@ -21,12 +21,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import Ref
 from ..geometry import Array
 from ..mutants import Mutant
 from ..params import ParamError, Params, field_names, parse_assignment
 from ..scenarios import Scenario, fig5_encounter
 
 TWO_PI = 2.0 * math.pi
+SEARCH_PARAM = Ref("search_param")
+"""The argument a :class:`ParamRange` comes from (``--search-param`` on the command line)."""
+
 MAX_FLEET = 1000
 """Largest swarm (the kernel's work grows as the square of the fleet)."""
 
@@ -44,25 +48,25 @@ class ParamRange:
         name, sep, bounds = text.partition("=")
         low_text, colon, high_text = bounds.partition(":")
         if not sep or not colon:
-            raise ParamError(f"--search-param {text!r}: expected NAME=LO:HI, e.g. K_avoid=10:100")
-        _, low = parse_assignment(f"{name}={low_text}")
-        _, high = parse_assignment(f"{name}={high_text}")
+            raise ParamError(SEARCH_PARAM, f" {text!r}: expected NAME=LO:HI, e.g. K_avoid=10:100")
+        _, low = parse_assignment(f"{name}={low_text}", SEARCH_PARAM.argument)
+        _, high = parse_assignment(f"{name}={high_text}", SEARCH_PARAM.argument)
         found = cls(name.strip(), low, high)
         found.validate(base)
         return found
 
     def validate(self, base: Params) -> None:
         if self.name not in field_names():
-            raise ParamError(f"--search-param {self.name!r}: unknown parameter")
+            raise ParamError(SEARCH_PARAM, f" {self.name!r}: unknown parameter")
         if not self.low < self.high:
             raise ParamError(
-                f"--search-param {self.name}={self.low!r}:{self.high!r}: needs LO < HI"
+                SEARCH_PARAM, f" {self.name}={self.low!r}:{self.high!r}: needs LO < HI"
             )
         for value in (self.low, self.high):  # the rules are intervals: both ends suffice
             try:
                 base.replace(**{self.name: value})
             except ParamError as exc:
-                raise ParamError(f"--search-param {self.name}: {exc}") from None
+                raise ParamError(SEARCH_PARAM, f" {self.name}: {exc}") from None
 
     def value(self, unit: float) -> float:
         return self.low + unit * (self.high - self.low)
@@ -161,10 +165,8 @@ class PairSpace(SearchSpace):
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_gap <= self.max_gap < math.inf:
-            raise ParamError(
-                f"--min-gap {self.min_gap!r} / --max-gap {self.max_gap!r}: "
-                "need 0 < min <= max, finite"
-            )
+            raise ParamError(Ref("min_gap"), f" {self.min_gap!r} / ", Ref("max_gap"),
+                             f" {self.max_gap!r}: need 0 < min <= max, finite")  # fmt: skip
 
     @property
     def state_labels(self) -> tuple[str, ...]:
@@ -236,7 +238,7 @@ class SwarmSpace(SearchSpace):
 
     def __post_init__(self) -> None:
         if not 2 <= self.fleet <= MAX_FLEET:
-            raise ParamError(f"--fleet {self.fleet}: must be between 2 and {MAX_FLEET}")
+            raise ParamError(Ref("fleet"), f" {self.fleet}: must be between 2 and {MAX_FLEET}")
 
     @property
     def state_labels(self) -> tuple[str, ...]:
@@ -283,12 +285,11 @@ def make_space(name: str, **options: object) -> SearchSpace:
     silently ignored.
     """
     if name not in SPACES:
-        raise ParamError(f"--space {name!r}: unknown; choose from {', '.join(SPACES)}")
+        raise ParamError(Ref("space"), f" {name!r}: unknown; choose from {', '.join(SPACES)}")
     cls = SPACES[name]
     known = set(cls.__dataclass_fields__)
     given = {k: v for k, v in options.items() if v is not None}
     for key in given:
         if key not in known:
-            option = "--" + key.replace("_", "-")
-            raise ParamError(f"{option} {given[key]!r}: the {name!r} space has no such option")
+            raise ParamError(Ref(key), f" {given[key]!r}: the {name!r} space has no such option")
     return cls(**given)  # type: ignore[arg-type]

@@ -10,23 +10,15 @@ space; integer-valued). Errors name the argument as the library knows it (``x``,
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, Ref
 from ..params import ParamError, Params, field_names, parse_assignment
 
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 """Space knobs an axis can name (both spellings of the gap), mapped to the space option."""
-
-
-@dataclass(frozen=True)
-class Ref:
-    """A mention of another argument inside an :class:`EnvelopeError`'s message."""
-
-    argument: str
 
 
 class EnvelopeError(InputError):
@@ -34,22 +26,15 @@ class EnvelopeError(InputError):
 
     ``argument`` is the offending argument's name in this module (``x``, ``y``, ``space``,
     ``property_name``, ...); the rest of the line is ``parts``, text and :class:`Ref` mentions
-    of other arguments. ``str()`` names every argument as this module does; an interface
-    names them in its own spelling with :meth:`render` (the CLI: by its flags).
+    of other arguments (see :class:`~fovca_verify.errors.FovcaError`).
     """
 
     def __init__(self, argument: str, *parts: str | Ref) -> None:
         self.argument = argument
-        self.parts = parts
-        super().__init__(self.render(lambda name: name))
+        super().__init__(Ref(argument), *((" ", *parts) if parts else ()))
 
     def __reduce__(self) -> tuple[type[EnvelopeError], tuple[str | Ref, ...]]:
-        return (type(self), (self.argument, *self.parts))  # picklable with its parts
-
-    def render(self, spell: Callable[[str], str]) -> str:
-        """The message with each argument named by ``spell(name)``."""
-        rest = "".join(spell(p.argument) if isinstance(p, Ref) else p for p in self.parts)
-        return f"{spell(self.argument)} {rest}" if rest else spell(self.argument)
+        return (type(self), (self.argument, *self.parts[2:]))  # picklable with its parts
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fovca_verify.cli.envelope import flag_error, parse_grid
+from fovca_verify.cli.common import flag
+from fovca_verify.cli.envelope import parse_grid
 from fovca_verify.studies.envelope import cell_seed, run_envelope
 from fovca_verify.studies.envelope_axes import EnvelopeError, parse_axis
 from fovca_verify.studies.envelope_maps import prop1_boundary
@@ -257,11 +258,11 @@ def test_library_errors_name_the_argument_and_the_cli_its_flag():
     with pytest.raises(EnvelopeError) as caught:
         run_envelope(x, y, (2, 2))
     assert str(caught.value) == "y 'dt=0.2:0.3': names the same quantity as x"
-    assert str(flag_error(caught.value)) == "--y 'dt=0.2:0.3': names the same quantity as --x"
+    assert caught.value.render(flag) == "--y 'dt=0.2:0.3': names the same quantity as --x"
     with pytest.raises(EnvelopeError) as caught:
         run_envelope(x, property_name="nope")
     assert str(caught.value).startswith("property_name 'nope': choose from separation")
-    assert str(flag_error(caught.value)).startswith("--property 'nope': choose from")
+    assert caught.value.render(flag).startswith("--property 'nope': choose from")
     again = pickle.loads(pickle.dumps(caught.value))
     assert str(again) == str(caught.value) and again.argument == "property_name"
 

@@ -101,9 +101,9 @@ def test_bad_search_params_are_one_line(text, message):
 
 
 def test_make_space_names_the_unknown_space_and_option():
-    with pytest.raises(ParamError, match="--space 'ring': unknown; choose from pair, fig5, swarm"):
+    with pytest.raises(ParamError, match=r"^space 'ring': unknown; choose from pair, fig5, swarm"):
         make_space("ring")
-    with pytest.raises(ParamError, match="--fleet 3: the 'pair' space has no such option"):
+    with pytest.raises(ParamError, match=r"^fleet 3: the 'pair' space has no such option"):
         make_space("pair", fleet=3)
     assert make_space("swarm", fleet=None) == SwarmSpace()  # None: the space's default
 
