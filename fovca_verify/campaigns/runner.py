@@ -16,6 +16,7 @@ is opened only when a search has more than one task to hand out.
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import multiprocessing
@@ -24,12 +25,12 @@ import signal
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import ExitStack
+from contextlib import ExitStack, closing
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from .. import signals
 from ..controller import Controller, PaperLaw
@@ -50,6 +51,8 @@ __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the c
     "TaskResult",
     "evaluate_task",
 ]
+
+R = TypeVar("R")
 
 WORKERS, EXECUTOR = Ref("workers"), Ref("executor")
 """The arguments an :class:`ExecutorChoice` comes from (``--workers``, ``--executor``)."""
@@ -196,6 +199,35 @@ class Pool:
         executor: Executor = client.get_executor(pure=False)
         return executor
 
+    def map(self, function: Callable[..., R], calls: Iterable[tuple[Any, ...]]) -> Generator[R]:
+        """``function(*args)`` for each ``args`` of ``calls``, yielded in order.
+
+        At most ``2 x workers`` calls are in flight; the executor is opened only when there
+        are two calls or more (one runs here). ``function`` and its arguments must pickle
+        (a top-level function) for a parallel pool.
+        """
+        calls = iter(calls)
+        first = next(calls, None)
+        if first is None:
+            return
+        second = next(calls, None)
+        if second is None or not self.parallel:
+            for args in (first, *((second,) if second is not None else ()), *calls):
+                yield function(*args)
+            return
+        executor = self.executor()
+        window: deque[Future[R]] = deque()
+        try:
+            for args in itertools.chain((first, second), calls):
+                window.append(executor.submit(function, *args))
+                if len(window) >= 2 * self.workers:
+                    yield _result(window.popleft())
+            while window:
+                yield _result(window.popleft())
+        finally:
+            for future in window:
+                future.cancel()
+
     def close(self) -> None:
         self._stack.close()
         self._executor = None
@@ -266,33 +298,13 @@ class Runner:
 
     def run(self, tasks: Iterable[Task]) -> Iterator[TaskResult]:
         """Results of ``tasks`` in order; at most ``2 x workers`` tasks are in flight."""
-        tasks = iter(tasks)
-        first = next(tasks, None)
-        if first is None:
-            return
-        second = next(tasks, None)
-        if second is None or not self.pool.parallel:
-            for task in (first, *((second,) if second is not None else ()), *tasks):
-                yield self._received(evaluate_task(self.spec, task))
-            return
-        yield from self._run_parallel(iter((first, second, *tasks)))
-
-    def _run_parallel(self, tasks: Iterator[Task]) -> Iterator[TaskResult]:
-        executor = self.pool.executor()
-        window: deque[Future[TaskResult]] = deque()
-        try:
-            for task in tasks:
-                window.append(executor.submit(evaluate_task, self.spec, task))
-                if len(window) >= 2 * self.workers:
-                    yield self._received(_result(window.popleft()))
-            while window:
-                yield self._received(_result(window.popleft()))
-        finally:
-            for future in window:
-                future.cancel()
+        calls = ((self.spec, task) for task in tasks)
+        with closing(self.pool.map(evaluate_task, calls)) as results:  # a stop cancels the rest
+            for result in results:
+                yield self._received(result)
 
 
-def _result(future: Future[TaskResult]) -> TaskResult:
+def _result(future: Future[R]) -> R:
     try:
         return future.result()
     except BrokenProcessPool:

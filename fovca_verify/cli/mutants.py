@@ -7,13 +7,16 @@ import argparse
 from ..files import atomic_write_text, write_json
 from ..mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
+from ..studies.envelope import progress_bar
 from ..studies.selftest import mutant_table, table_markdown
 from .common import (
     MAX_BUDGET,
     add_choice_option,
+    add_executor_options,
     add_json_option,
     add_seed_option,
     count,
+    make_pool,
     print_json,
     split_names,
 )
@@ -43,6 +46,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="simulations per search",
     )
+    add_executor_options(parser)
     parser.add_argument(
         "--out",
         metavar="DIR",
@@ -55,8 +59,15 @@ def run(args: argparse.Namespace) -> int:
     methods = (args.method or []) + split_names("--methods", args.methods, FALSIFIERS)
     names = (args.mutant or []) + split_names("--mutants", args.mutants, MUTANTS)
     out = writable_dir(args.out) if args.out is not None else None  # before the long work
-    rows = mutant_table(list(dict.fromkeys(methods or FALSIFIERS)), args.runs, args.budget,
-                        list(dict.fromkeys(names or MUTANTS)), seed=args.seed)  # fmt: skip
+    pool = make_pool(args)
+    update, close = progress_bar(0, unit="hunt")
+    try:
+        with pool:
+            rows = mutant_table(list(dict.fromkeys(methods or FALSIFIERS)), args.runs,
+                                args.budget, list(dict.fromkeys(names or MUTANTS)),
+                                seed=args.seed, pool=pool, progress=update)  # fmt: skip
+    finally:
+        close()
     table = table_markdown(rows)
     data = [r.to_dict() for r in rows]
     if out is not None:

@@ -311,8 +311,8 @@ def progress_bar(total: int, unit: str = "cell") -> tuple[CellProgress | None, C
 
     bar = tqdm(total=total, unit=unit, file=sys.stderr, leave=False)
 
-    def update(done: int, _total: int) -> None:
-        bar.n = done
+    def update(done: int, total_now: int) -> None:
+        bar.total, bar.n = total_now, done
         bar.refresh()
 
     return update, bar.close

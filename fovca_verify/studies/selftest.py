@@ -1,6 +1,7 @@
 """The mutant table: how many simulations each falsifier needs to kill each planted fault.
 
-For every mutant and falsifier, ``runs`` independent searches (seeds ``seed..seed+runs-1``,
+For every mutant and falsifier, ``runs`` independent searches (on any executor: each is a
+pure function of its seed) (seeds ``seed..seed+runs-1``,
 by default ``0..runs-1``) stop at
 their first counterexample or at ``budget``; the table gives the median number of simulations
 to the first counterexample (a search that found nothing counts as more than the budget).
@@ -14,11 +15,14 @@ fault.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..campaigns.runner import Pool
 from ..findings.triage import confirm
 from ..mutants import MUTANTS, Mutant
 from ..search.evaluate import Evaluator
@@ -95,16 +99,39 @@ def hunt(m: Mutant, method: str, budget: int, seed: int, confirm_kill: bool = Tr
     return Kill(outcome.first_counterexample_at, confirm(scenario, m.law, m.breaks))
 
 
+def hunt_named(name: str, method: str, budget: int, seed: int) -> Kill:
+    """:func:`hunt` of the mutant called ``name`` (what a worker runs: a name pickles small)."""
+    return hunt(MUTANTS[name], method, budget, seed)
+
+
 def mutant_table(
-    methods: list[str], runs: int, budget: int, names: list[str] | None = None, seed: int = 0
+    methods: list[str],
+    runs: int,
+    budget: int,
+    names: list[str] | None = None,
+    seed: int = 0,
+    pool: Pool | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> list[MutantRow]:
-    rows = []
-    for name in names or list(MUTANTS):
-        m = MUTANTS[name]
-        for method in methods:
-            hunts = tuple(hunt(m, method, budget, s) for s in range(seed, seed + runs))
-            rows.append(MutantRow(name, m.breaks, method, runs, budget, hunts))
-    return rows
+    """The table's rows: ``runs`` hunts (seeds ``seed..``) per mutant and falsifier.
+
+    Each hunt is a pure function of (mutant, falsifier, budget, seed), so the hunts run on
+    ``pool`` (default: this process) in any order and the table is the same on any executor.
+    ``progress(done, total)`` is told after every hunt.
+    """
+    cells = [(name, method) for name in names or list(MUTANTS) for method in methods]
+    calls = [(name, method, budget, s) for name, method in cells for s in range(seed, seed + runs)]
+    kills: list[Kill] = []
+    with closing((pool or Pool()).map(hunt_named, calls)) as results:
+        for kill in results:
+            kills.append(kill)
+            if progress is not None:
+                progress(len(kills), len(calls))
+    return [
+        MutantRow(name, MUTANTS[name].breaks, method, runs, budget,
+                  tuple(kills[c * runs : (c + 1) * runs]))
+        for c, (name, method) in enumerate(cells)
+    ]  # fmt: skip
 
 
 def table_markdown(rows: list[MutantRow], default: str = DEFAULT_FALSIFIER) -> str:

@@ -126,8 +126,9 @@ def table_args(monkeypatch):
     """The arguments ``fovca mutants`` hands to ``mutant_table`` (which then returns no rows)."""
     seen: dict = {}
 
-    def fake(methods, runs, budget, names, seed=0):
-        seen.update(methods=methods, runs=runs, budget=budget, names=names, seed=seed)
+    def fake(methods, runs, budget, names, seed=0, pool=None, progress=None):
+        seen.update(methods=methods, runs=runs, budget=budget, names=names, seed=seed,
+                    executor=pool.choice.describe())  # fmt: skip
         return []
 
     monkeypatch.setattr("fovca_verify.cli.mutants.mutant_table", fake)
@@ -161,6 +162,23 @@ def test_mutants_out_writes_the_table(cli, tmp_path):
     assert (out / "mutants.md").read_text() == printed
     (row,) = json.loads((out / "mutants.json").read_text())
     assert row["method"] == "random" and row["mutant"] == "coarse-dt" and row["runs"] == 1
+
+
+def test_mutants_table_is_the_same_on_any_executor(cli, tmp_path):
+    argv = ["mutants", "--method", "random", "--method", "cem", "--mutant", "yaw-gain-pi",
+            "--runs", "2", "--budget", "40", "--json"]  # fmt: skip
+    serial = cli(*argv, "--workers", "1")
+    assert serial[0] == 0
+    rows = json.loads(serial[1])
+    assert [r["first_counterexample_at"] for r in rows] != [[None, None], [None, None]]
+    assert cli(*argv, "--workers", "2") == serial
+
+
+def test_mutants_executor_flags(cli, table_args):
+    assert cli("mutants", "--workers", "3")[0] == 0 and table_args["executor"] == "processes:3"
+    assert cli("mutants", "--workers", "1")[0] == 0 and table_args["executor"] == "serial"
+    code, _, err = cli("mutants", "--workers", "2", "--executor", "dask-local:2")
+    assert code == 2 and "--workers and --executor: give one or the other" in err
 
 
 def test_mutants_out_unwritable_is_one_line(cli, tmp_path, table_args):
