@@ -189,8 +189,8 @@ def _trajectory_csv(rows: list[RunRow]) -> str:
 
 TRAJECTORY_NOTES = [
     "The paper gives neither the initial states nor the track lengths of Figs. 3 and 4; the "
-    "encounters drawn are ours (named in each row and in `reproduce.fig3_encounters` / "
-    "`fig4_encounter`).",
+    "encounters drawn are ours (named in each row and in `fig3_encounters` / `fig4_encounter` "
+    "of `fovca_verify.studies.fig34`).",
     "The 2D baseline of [12] is read as: navigation field alone steers (eq. 6 without the "
     "avoidance sum), yaw-avoidance term `-pi v_plus / d_ij` as published (k = 1), eq. 11 for "
     "the speed, height held (l = 0), and the same 3D camera model for sensing.",
