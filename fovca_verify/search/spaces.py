@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import Ref
 from ..geometry import Array
 from ..mutants import Mutant
-from ..params import ParamError, Params, field_names, parse_assignment
+from ..params import HALF_PI, ParamError, Params, field_names, parse_assignment
 from ..scenarios import Scenario, fig5_encounter
 
 TWO_PI = 2.0 * math.pi
@@ -269,13 +269,82 @@ class SwarmSpace(SearchSpace):
         return q0, theta0, dest
 
 
+@dataclass(frozen=True)
+class SqueezeSpace(SearchSpace):
+    """Three aircraft built to break Prop. 2's two-aircraft argument (eqs. 21-24).
+
+    Aircraft 0 starts between two intruders: intruder 1 at surface gap ``gap_1`` in a direction
+    ``n`` anywhere on the sphere, intruder 2 at ``gap_2`` on the far side, along ``-n`` turned
+    by at most ``spread`` radians in azimuth and in elevation. Each intruder is bound for the
+    point ``destination_distance`` beyond aircraft 0's start on its line (both converge on 0),
+    aircraft 0 for a point in any direction. With ``n`` horizontal the intruders squeeze 0
+    between avoidance terms that cancel; with ``n`` vertical they sit above and below it, where
+    the closer one sets the sign of 0's vertical command: eq. (24) (``l_i (z_i - z_j) >= 0``)
+    holds for two aircraft only.
+    """
+
+    min_gap: float = 0.5
+    max_gap: float = 10.0
+    spread: float = 0.5
+    destination_distance: float = 200.0
+    max_slope: float = 0.5
+
+    name = "squeeze"
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.min_gap <= self.max_gap < math.inf:
+            raise ParamError(Ref("min_gap"), f" {self.min_gap!r} / ", Ref("max_gap"),
+                             f" {self.max_gap!r}: need 0 < min <= max, finite")  # fmt: skip
+        if not 0.0 <= self.spread <= math.pi:
+            raise ParamError(Ref("spread"), f" {self.spread!r}: must be in [0, pi]")
+
+    @property
+    def state_labels(self) -> tuple[str, ...]:
+        return ("gap_1", "gap_2", "azimuth_1", "sin_elevation_1", "spread_azimuth",
+                "spread_elevation", "heading_0", "heading_1", "heading_2", "dest_azimuth_0",
+                "slope_0")  # fmt: skip
+
+    def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]:
+        r = np.array([p.r for p in params])
+        gaps = self.min_gap + x[:, 0:2] * (self.max_gap - self.min_gap)
+        distance = 2.0 * r[:, None] + gaps
+        azimuth_1 = TWO_PI * x[:, 2]
+        elevation_1 = np.arcsin(2.0 * x[:, 3] - 1.0)
+        azimuth_2 = azimuth_1 + math.pi + self.spread * (2.0 * x[:, 4] - 1.0)
+        elevation_2 = np.clip(-elevation_1 + self.spread * (2.0 * x[:, 5] - 1.0),
+                              -HALF_PI, HALF_PI)  # fmt: skip
+        unit = np.stack([_direction(azimuth_1, elevation_1), _direction(azimuth_2, elevation_2)],
+                        axis=1)  # fmt: skip
+        intruders = distance[:, :, None] * unit
+        q0 = np.concatenate([np.zeros((len(x), 1, 3)), intruders], axis=1)
+        theta0 = TWO_PI * x[:, 6:9] - math.pi
+        dest_az, slope = TWO_PI * x[:, 9], self.max_slope * (2.0 * x[:, 10] - 1.0)
+        dest_0 = self.destination_distance * np.stack(
+            [np.cos(dest_az), np.sin(dest_az), slope], axis=-1
+        )
+        dest = np.concatenate([dest_0[:, None, :], -self.destination_distance * unit], axis=1)
+        return q0, theta0, dest
+
+
+def _direction(azimuth: Array, elevation: Array) -> Array:
+    """Unit vectors of ``azimuth`` and ``elevation`` (radians), shape ``(B, 3)``."""
+    cos_el = np.cos(elevation)
+    return np.stack([cos_el * np.cos(azimuth), cos_el * np.sin(azimuth), np.sin(elevation)],
+                    axis=-1)  # fmt: skip
+
+
 def mutant_space(m: Mutant, base: Params = Params(), **options: object) -> PairSpace:
     """The ``pair`` space mutant ``m`` is hunted in: its parameters on ``base``, its
     ``space_options`` under ``options``."""
     return PairSpace(base=m.params(base), **{**m.space_options, **options})
 
 
-SPACES: dict[str, type[SearchSpace]] = {"pair": PairSpace, "fig5": Fig5Space, "swarm": SwarmSpace}
+SPACES: dict[str, type[SearchSpace]] = {
+    "pair": PairSpace,
+    "fig5": Fig5Space,
+    "swarm": SwarmSpace,
+    "squeeze": SqueezeSpace,
+}
 
 
 def make_space(name: str, **options: object) -> SearchSpace:

@@ -12,6 +12,7 @@ from fovca_verify.search.spaces import (
     Fig5Space,
     PairSpace,
     ParamRange,
+    SqueezeSpace,
     SwarmSpace,
     make_space,
     mutant_space,
@@ -101,7 +102,9 @@ def test_bad_search_params_are_one_line(text, message):
 
 
 def test_make_space_names_the_unknown_space_and_option():
-    with pytest.raises(ParamError, match=r"^space 'ring': unknown; choose from pair, fig5, swarm"):
+    with pytest.raises(
+        ParamError, match=r"^space 'ring': unknown; choose from pair, fig5, swarm, squeeze"
+    ):
         make_space("ring")
     with pytest.raises(ParamError, match=r"^fleet 3: the 'pair' space has no such option"):
         make_space("pair", fleet=3)
@@ -114,3 +117,49 @@ def test_a_mutant_is_hunted_in_its_own_space():
     assert space.base.dt == 1.0 and (space.min_gap, space.steps) == (0.5, 100)
     assert mutant_space(m, steps=7).steps == 7  # the caller's options override the mutant's
     assert mutant_space(MUTANTS["printed-eq3"]) == PairSpace()
+
+
+def test_squeeze_puts_aircraft_0_between_two_intruders_bound_past_it():
+    space = SqueezeSpace(min_gap=0.5, max_gap=4.0, spread=0.3)
+    x = np.random.default_rng(3).random((200, space.dim))
+    enc = space.decode(x)
+    assert enc.q0.shape == (200, 3, 3) and enc.theta0.shape == (200, 3)
+    r = space.base.r
+    gaps = np.linalg.norm(enc.q0[:, 1:], axis=-1) - 2.0 * r
+    assert np.all((gaps >= 0.5 - 1e-12) & (gaps <= 4.0 + 1e-12))
+    n1 = enc.q0[:, 1] / np.linalg.norm(enc.q0[:, 1], axis=-1, keepdims=True)
+    n2 = enc.q0[:, 2] / np.linalg.norm(enc.q0[:, 2], axis=-1, keepdims=True)
+    # far side: within the spread (0.3 rad in azimuth and in elevation) of -n1
+    assert np.all(np.sum(n1 * n2, axis=-1) <= -np.cos(0.3 * np.sqrt(2.0)) + 1e-9)
+    for k in (1, 2):  # each intruder heads for a point beyond 0 on its own line
+        towards = enc.dest[:, k] - enc.q0[:, k]
+        assert np.allclose(np.cross(towards, enc.q0[:, k]), 0.0, atol=1e-9)
+        assert np.all(np.sum(towards * enc.q0[:, k], axis=-1) < 0.0)
+
+
+def test_squeeze_vertical_corner_is_reachable_and_spread_is_validated():
+    space = SqueezeSpace(spread=0.0)
+    x = np.full((1, space.dim), 0.5)
+    x[0, 3] = 1.0  # intruder 1 straight above, so intruder 2 straight below
+    q0 = space.decode(x).q0[0]
+    assert q0[1, 2] > 0 and q0[2, 2] < 0
+    assert np.allclose(q0[1:, :2], 0.0, atol=1e-9)
+    with pytest.raises(ParamError, match=r"^spread 4\.0: must be in \[0, pi\]"):
+        SqueezeSpace(spread=4.0)
+
+
+def test_squeeze_vertical_corner_flips_the_sign_of_eq_24():
+    """Eq. (24) says l_i (z_i - z_j) >= 0 for two aircraft. With intruders above (closer) and
+    below, aircraft 0's vertical command points towards the one below: the two-aircraft
+    argument does not carry over (the squeeze space is built to reach such states)."""
+    from fovca_verify.controller import paper_law
+    from fovca_verify.geometry import sensing_weights
+
+    space = SqueezeSpace(min_gap=0.5, max_gap=4.0, spread=0.0)
+    x = np.full((1, space.dim), 0.5)
+    x[0, 0], x[0, 1], x[0, 3] = 0.0, 1.0, 1.0  # 1 just above (gap 0.5), 2 below (gap 4)
+    s = space.decode(x).scenario(0)
+    weights, _, _ = sensing_weights(s.q0, s.theta0, s.params)
+    assert weights[0, 1] == weights[0, 2] == 1.0  # both fully sensed by aircraft 0
+    l0 = paper_law(s.q0, s.theta0, s.dest, s.params).l[0]
+    assert l0 * (s.q0[0, 2] - s.q0[2, 2]) < 0.0  # towards intruder 2: eq. 24 fails for N = 3
