@@ -16,6 +16,7 @@ is opened only when a search has more than one task to hand out.
 
 from __future__ import annotations
 
+import itertools
 import json
 import logging
 import multiprocessing
@@ -24,16 +25,16 @@ import signal
 import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from contextlib import ExitStack
+from contextlib import ExitStack, closing
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, TypeVar
 
 from .. import signals
 from ..controller import Controller, PaperLaw
-from ..errors import ExecutorError
+from ..errors import ExecutorError, Ref
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -50,6 +51,11 @@ __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the c
     "TaskResult",
     "evaluate_task",
 ]
+
+R = TypeVar("R")
+
+WORKERS, EXECUTOR = Ref("workers"), Ref("executor")
+"""The arguments an :class:`ExecutorChoice` comes from (``--workers``, ``--executor``)."""
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
@@ -101,30 +107,31 @@ class ExecutorChoice:
 
     @classmethod
     def parse(cls, executor: str | None, workers: int | None) -> ExecutorChoice:
-        """From ``--executor`` and ``--workers`` (default: one local process per CPU)."""
+        """From ``executor`` and ``workers`` (default: one local process per CPU); an error
+        names them (the CLI: ``--executor``, ``--workers``)."""
         if executor is not None and workers is not None:
-            raise ExecutorError("--workers and --executor: give one or the other")
+            raise ExecutorError(WORKERS, " and ", EXECUTOR, ": give one or the other")
         if executor is None:
             k = workers if workers is not None else (os.cpu_count() or 1)
             if not 1 <= k <= MAX_WORKERS:
-                raise ExecutorError(f"--workers {k}: must be between 1 and {MAX_WORKERS}")
+                raise ExecutorError(WORKERS, f" {k}: must be between 1 and {MAX_WORKERS}")
             return cls("serial", 1) if k == 1 else cls("processes", k)
         if executor.startswith("dask-local:"):
             text = executor.removeprefix("dask-local:")
             if not text.isdigit() or not 1 <= int(text) <= MAX_WORKERS:
                 raise ExecutorError(
-                    f"--executor {executor!r}: expected dask-local:K with 1 <= K <= {MAX_WORKERS}"
+                    EXECUTOR, f" {executor!r}: expected dask-local:K with 1 <= K <= {MAX_WORKERS}"
                 )
             return cls("dask-local", int(text))
         if executor.startswith("dask://"):
             host, sep, port = executor.removeprefix("dask://").rpartition(":")
             if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
-                raise ExecutorError(f"--executor {executor!r}: expected dask://HOST:PORT")
+                raise ExecutorError(EXECUTOR, f" {executor!r}: expected dask://HOST:PORT")
             return cls("dask", 0, f"tcp://{host}:{port}")
         raise ExecutorError(
-            f"--executor {executor!r}: expected dask-local:K or dask://HOST:PORT "
-            "(or --workers K for local processes)"
-        )
+            EXECUTOR, f" {executor!r}: expected dask-local:K or dask://HOST:PORT (or ", WORKERS,
+            " K for local processes)",
+        )  # fmt: skip
 
     def describe(self) -> str:
         if self.kind == "dask":
@@ -167,7 +174,7 @@ class Pool:
         try:
             from distributed import Client, LocalCluster
         except ImportError:
-            raise ExecutorError(f"--executor {self.choice.describe()}: needs dask.distributed "
+            raise ExecutorError(EXECUTOR, f" {self.choice.describe()}: needs dask.distributed "
                                 "(pip install 'dask[distributed]')") from None  # fmt: skip
         try:
             quiet = logging.getLogger("distributed")
@@ -186,11 +193,40 @@ class Pool:
                 self._workers = len(client.scheduler_info().get("workers", {}))
         except (OSError, TimeoutError) as exc:
             raise ExecutorError(
-                f"--executor {self.choice.describe()}: cannot start or reach the cluster ({exc})"
+                EXECUTOR, f" {self.choice.describe()}: cannot start or reach the cluster ({exc})"
             ) from None
         self._stack.callback(client.close)
         executor: Executor = client.get_executor(pure=False)
         return executor
+
+    def map(self, function: Callable[..., R], calls: Iterable[tuple[Any, ...]]) -> Generator[R]:
+        """``function(*args)`` for each ``args`` of ``calls``, yielded in order.
+
+        At most ``2 x workers`` calls are in flight; the executor is opened only when there
+        are two calls or more (one runs here). ``function`` and its arguments must pickle
+        (a top-level function) for a parallel pool.
+        """
+        calls = iter(calls)
+        first = next(calls, None)
+        if first is None:
+            return
+        second = next(calls, None)
+        if second is None or not self.parallel:
+            for args in (first, *((second,) if second is not None else ()), *calls):
+                yield function(*args)
+            return
+        executor = self.executor()
+        window: deque[Future[R]] = deque()
+        try:
+            for args in itertools.chain((first, second), calls):
+                window.append(executor.submit(function, *args))
+                if len(window) >= 2 * self.workers:
+                    yield _result(window.popleft())
+            while window:
+                yield _result(window.popleft())
+        finally:
+            for future in window:
+                future.cancel()
 
     def close(self) -> None:
         self._stack.close()
@@ -262,36 +298,16 @@ class Runner:
 
     def run(self, tasks: Iterable[Task]) -> Iterator[TaskResult]:
         """Results of ``tasks`` in order; at most ``2 x workers`` tasks are in flight."""
-        tasks = iter(tasks)
-        first = next(tasks, None)
-        if first is None:
-            return
-        second = next(tasks, None)
-        if second is None or not self.pool.parallel:
-            for task in (first, *((second,) if second is not None else ()), *tasks):
-                yield self._received(evaluate_task(self.spec, task))
-            return
-        yield from self._run_parallel(iter((first, second, *tasks)))
-
-    def _run_parallel(self, tasks: Iterator[Task]) -> Iterator[TaskResult]:
-        executor = self.pool.executor()
-        window: deque[Future[TaskResult]] = deque()
-        try:
-            for task in tasks:
-                window.append(executor.submit(evaluate_task, self.spec, task))
-                if len(window) >= 2 * self.workers:
-                    yield self._received(_result(window.popleft()))
-            while window:
-                yield self._received(_result(window.popleft()))
-        finally:
-            for future in window:
-                future.cancel()
+        calls = ((self.spec, task) for task in tasks)
+        with closing(self.pool.map(evaluate_task, calls)) as results:  # a stop cancels the rest
+            for result in results:
+                yield self._received(result)
 
 
-def _result(future: Future[TaskResult]) -> TaskResult:
+def _result(future: Future[R]) -> R:
     try:
         return future.result()
     except BrokenProcessPool:
         raise ExecutorError(
-            "a worker process died (out of memory or killed); --resume DIR continues"
+            "a worker process died (out of memory or killed); ", Ref("resume"), " DIR continues"
         ) from None
