@@ -31,7 +31,7 @@ from fovca_verify import PaperLaw, Params
 from fovca_verify.geometry import bearing
 from fovca_verify.symbolic import obligation
 from fovca_verify.symbolic.errata import eq3_statement, head_on_state
-from fovca_verify.symbolic.obligation import evaluate
+from fovca_verify.symbolic import evaluate
 
 params = Params()
 print(eq3_statement())

@@ -18,12 +18,15 @@ from .obligation import (
     Evidence,
     LedgerEntry,
     Obligation,
+    Resolver,
     Status,
     Step,
     any_refuted,
+    resolver,
     run_ledger,
     weakest_link,
 )
+from .obligation import evaluate as evaluate_with
 
 OBLIGATIONS: tuple[Obligation, ...] = (
     *lemmas.OBLIGATIONS, *prop1.OBLIGATIONS, *prop2.OBLIGATIONS, *errata.OBLIGATIONS,
@@ -42,6 +45,15 @@ def obligation(identifier: str) -> Obligation:
     raise KeyError(f"no obligation {identifier!r}; known: {', '.join(o.id for o in OBLIGATIONS)}")
 
 
+def evaluate(
+    ob: Obligation, params: Params | None = None, resolve: Resolver | None = None
+) -> LedgerEntry:
+    """Run one obligation, in general (``params=None``) or for one parameter set; what it
+    rests on is resolved from the whole ledger at the same ``params`` unless ``resolve``
+    says otherwise (see :func:`.obligation.evaluate`)."""
+    return evaluate_with(ob, params, resolve or resolver(OBLIGATIONS, params))
+
+
 def ledger(params: Params | None = None) -> list[LedgerEntry]:
     """Run the whole ledger, in general or for one parameter set."""
     return run_ledger(OBLIGATIONS, params)
@@ -57,6 +69,7 @@ __all__ = [
     "Status",
     "Step",
     "any_refuted",
+    "evaluate",
     "ledger",
     "minimize",
     "obligation",

@@ -245,9 +245,7 @@ Resolver = Callable[[str], Status]
 """Maps an id the obligation rests on (``"X"`` or ``"X/step"``) to the status it lends."""
 
 
-def evaluate(
-    ob: Obligation, params: Params | None = None, resolve: Resolver | None = None
-) -> LedgerEntry:
+def evaluate(ob: Obligation, params: Params | None, resolve: Resolver) -> LedgerEntry:
     """Run one obligation, in general (``params=None``) or for one parameter set.
 
     Parameters
@@ -258,18 +256,14 @@ def evaluate(
         ``None`` for the general statement; otherwise its hypotheses are checked for these
         values and, when they hold, ``ob.instance`` (if any) gives the verdict.
     resolve
-        Status of each id in ``ob.rests_on``; by default the package's obligations are
-        evaluated with the same ``params`` (see :func:`run_ledger`).
+        Status of each id in ``ob.rests_on`` (:func:`resolver`; the package's
+        :func:`fovca_verify.symbolic.evaluate` resolves them from the whole ledger).
 
     Returns
     -------
     LedgerEntry
         With the status computed by :func:`weakest_link`.
     """
-    if resolve is None:
-        from . import OBLIGATIONS
-
-        resolve = _Resolver(OBLIGATIONS, params).status
     general = ob.check()
     violated: tuple[str, ...] = ()
     evidence, steps = general, general.steps
@@ -366,6 +360,11 @@ class _Resolver:
         # a step is a general fact (its status does not depend on params); a whole statement
         # at these values lends its own status (hypothesis-violated included)
         return entry.step(step).status if step else entry.support
+
+
+def resolver(obligations: Iterable[Obligation], params: Params | None) -> Resolver:
+    """The status each of ``obligations`` lends at ``params``, each evaluated once on demand."""
+    return _Resolver(obligations, params).status
 
 
 def run_ledger(

@@ -7,8 +7,7 @@ import math
 import pytest
 
 from fovca_verify import Params
-from fovca_verify.symbolic import REQUIRED_IDS, Status, ledger, obligation
-from fovca_verify.symbolic.obligation import evaluate
+from fovca_verify.symbolic import REQUIRED_IDS, Status, evaluate, ledger, obligation
 
 EXPECTED_DEFAULT = {
     "L-beta": Status.PROVED,

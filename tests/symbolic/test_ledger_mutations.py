@@ -24,13 +24,14 @@ from fovca_verify.symbolic import (
     OBLIGATIONS,
     Status,
     errata,
+    evaluate,
     lemmas,
     obligation,
     prop1,
     prop2,
     tools,
 )
-from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, evaluate, weakest_link
+from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_link
 
 OWNED = (
     "L-beta", "L-cone", "L-lsat", "P1-chain", "P1-angles", "P1-reduction", "P1-boundary",

@@ -17,8 +17,7 @@ import sympy as sp
 from flint import arb
 
 from fovca_verify import PaperLaw, Params
-from fovca_verify.symbolic import Status, certificate, obligation, prop1, tools
-from fovca_verify.symbolic.obligation import evaluate
+from fovca_verify.symbolic import Status, certificate, evaluate, obligation, prop1, tools
 
 RHO_STAR = prop1.rho_boundary(Params().alpha_s)[0]
 BELOW = Params(rho=RHO_STAR - 1e-3)  # Prop. 1 false here

@@ -32,14 +32,6 @@ INTERFACES = {"cli", "suite", "__main__"}
 KNOWN_UPWARD: set[tuple[str, str]] = set()
 """Upward imports tolerated for now, as (importer, imported) module pairs: none."""
 
-KNOWN_CYCLE_EDGES = {
-    # symbolic/obligation.py's run_entry imports OBLIGATIONS from the package that imports it
-    # (deferred, inside the function): delete this once the ledger's registry no longer
-    # lives in symbolic/__init__.py.
-    ("fovca_verify.symbolic.obligation", "fovca_verify.symbolic"),
-}
-"""Imports left out of the cycle search for now, as (importer, imported) module pairs."""
-
 
 def module_name(path: Path, package: Path = PACKAGE) -> str:
     """``fovca_verify/a/b.py`` -> ``fovca_verify.a.b``; a package's ``__init__`` is the package."""
@@ -130,10 +122,6 @@ def cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
         path.pop()
         state[node] = 2
 
-    graph = {
-        src: {dst: line for dst, line in edges.items() if (src, dst) not in KNOWN_CYCLE_EDGES}
-        for src, edges in graph.items()
-    }
     for node in sorted(graph):
         if node not in state:
             visit(node)
@@ -154,8 +142,7 @@ def test_no_module_imports_from_a_higher_layer():
 def test_the_known_exceptions_are_still_there():
     """An exception that no longer applies is deleted, not kept (it would hide a new one)."""
     graph = import_graph()
-    known = KNOWN_UPWARD | KNOWN_CYCLE_EDGES
-    assert [pair for pair in known if pair[1] not in graph.get(pair[0], {})] == []
+    assert [pair for pair in KNOWN_UPWARD if pair[1] not in graph.get(pair[0], {})] == []
 
 
 def test_no_import_cycle():
