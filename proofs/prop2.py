@@ -65,12 +65,14 @@ plt.legend()
 plt.show()
 
 # %% [markdown]
-# **Eq. 24** (the vertical command points from $j$ to $i$ when $\beta_a\beta_d=1$) and
+# **Eq. 24** (the vertical command points from $j$ to $i$ when $\beta_a\beta_d=1$) holds for
+# two aircraft only: with $k$ sensed above $i$ at gap $g_k$ and $j$ below at $g_j > g_k$,
+# $K_z z_t (z_i - z_j) = K_z K_{avoid} (1/g_j^2 - 1/g_k^2) D_j < 0$ (`P2-eq24-N`). And
 # **eqs. 27–28** (the limit is right; setting the length $R$ equal to the angle
 # $\pi/2-\phi$ is not a formal step).
 
 # %%
-for identifier in ("P2-eq24", "P2-limit"):
+for identifier in ("P2-eq24", "P2-eq24-N", "P2-limit"):
     entry = evaluate(obligation(identifier))
     print(identifier, entry.status, "-", entry.evidence)
 

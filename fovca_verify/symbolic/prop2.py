@@ -394,6 +394,85 @@ def check_eq24() -> Evidence:
     )
 
 
+# -- P2-eq24-N: eq. (24) with a third aircraft ----------------------------------------------------
+
+
+def eq24_third_statement() -> sp.Expr:
+    """With k sensed above i at gap ``g_k`` and j below at ``g_j = g_k + h`` (``h > 0``):
+    ``K_z z_t (z_i - z_j) < 0`` — i's vertical command points towards j."""
+    g_k, h = sp.symbols("g_k h", positive=True)
+    return sp.Lt(sym.K_z * stacked_target_expr(g_k, g_k + h) * (g_k + h + 2 * sym.r), 0)
+
+
+def stacked_target_expr(g_k: sp.Expr, g_j: sp.Expr) -> sp.Expr:
+    """``z_t`` of eq. (6) for i at the origin, k straight above at gap ``g_k`` and j straight
+    below at gap ``g_j``, both with ``beta_a beta_d = 1`` (the navigation term's weight
+    ``1 - max w`` is 0): the sum of the two pairs' ``-d/dz_i V_avoid``."""
+    xi, yi, zi, xj, yj, zj = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
+    pair = vertical_target_expr()
+    at = {xi: 0, yi: 0, zi: 0, xj: 0, yj: 0}
+    return pair.subs({**at, zj: g_k + 2 * sym.r}) + pair.subs({**at, zj: -(g_j + 2 * sym.r)})
+
+
+def stacked_state(params: Params, g_k: float = 0.5, g_j: float = 1.5) -> tuple[Any, Any, Any]:
+    """The witness state of P2-eq24-N: i heading along x, k above at ``g_k``, j below at
+    ``g_j`` (both within ``R_a`` and at bearing pi/2 < alpha_s, so fully sensed by i)."""
+    d_k, d_j = 2 * params.r + g_k, 2 * params.r + g_j
+    q = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, -d_j], [0.0, 0.0, d_k]])
+    theta = np.zeros(3)
+    dest = np.array([[100.0, 0.0, 0.0], [100.0, 0.0, -d_j], [100.0, 0.0, d_k]])
+    return q, theta, dest
+
+
+def _eq24_third_code(params: Params) -> dict[str, Any]:
+    q, theta, dest = stacked_state(params)
+    weights, _, _ = sensing_weights(q, theta, params)
+    l_i = float(PaperLaw()(q, theta, dest, params).l[0])
+    return {"w_ij": float(weights[0, 1]), "w_ik": float(weights[0, 2]), "l_i": l_i,
+            "sign": l_i * float(q[0, 2] - q[1, 2])}  # fmt: skip
+
+
+@cache
+def check_eq24_third() -> Evidence:
+    """Prove that eq. (24) does not carry over to three aircraft.
+
+    With k sensed above i at gap ``g_k`` and j below at ``g_j = g_k + h``,
+    ``z_t = K_avoid (1/g_j^2 - 1/g_k^2)`` and ``K_z z_t (z_i - z_j) < 0``; the saturation of
+    eq. (14) keeps the sign, so ``l_i`` drives i towards j. The controller gives the same
+    sign at one such state (the cross-check). Whether such states end in a collision is the
+    search's question (``fovca fuzz --space squeeze``).
+    """
+    g_k, h = sp.symbols("g_k h", positive=True)
+    z_t = stacked_target_expr(g_k, g_k + h)
+    product = sp.factor(sp.together(sym.K_z * z_t * (g_k + h + 2 * sym.r)))
+    code = _eq24_third_code(Params())
+    steps = (
+        sympy_step(
+            "stack",
+            lambda: require_identity(z_t, sym.K_avoid * (1 / (g_k + h) ** 2 - 1 / g_k**2), "z_t"),
+            lambda: require_true(
+                product.is_negative,
+                f"K_z z_t (z_i - z_j) = {sp.sstr(product)} < 0 (g_j = g_k + h, h > 0)",
+            ),
+        ),
+        clamp_steps(),
+        cross_check(
+            "code", f"PaperLaw at k 0.5 above, j 1.5 below (weights {code['w_ik']:g}, "
+            f"{code['w_ij']:g}): l_i (z_i - z_j) = {code['sign']:.3g} < 0",
+            code["w_ij"] == code["w_ik"] == 1.0 and code["sign"] < 0.0, code,
+        ),
+    )  # fmt: skip
+    return Evidence(
+        Status.PROVED,
+        "k sensed above i at gap g_k, j below at g_j > g_k (both weights 1: no navigation "
+        "term): K_z z_t (z_i - z_j) = K_z K_avoid (1/g_j^2 - 1/g_k^2) D_j < 0, saturation keeps "
+        "the sign: i's vertical command points towards j, so eq. (24) and Prop. 2's vertical "
+        f"argument hold for two aircraft only; controller: l_i (z_i - z_j) = {code['sign']:.3g}",
+        {"code": code},
+        steps,
+    )
+
+
 # -- P2-limit ------------------------------------------------------------------------------------
 
 
@@ -558,6 +637,14 @@ OBLIGATIONS = (
         eq24_statement,
         ("vertical-gain-positive",),
         check_eq24,
+    ),
+    Obligation(
+        "P2-eq24-N",
+        "eq. (24), N >= 3",
+        "a third sensed aircraft can turn i's vertical command towards j",
+        eq24_third_statement,
+        ("vertical-gain-positive",),
+        check_eq24_third,
     ),
     Obligation(
         "P2-limit",

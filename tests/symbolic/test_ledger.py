@@ -24,6 +24,7 @@ EXPECTED_DEFAULT = {
     "P2-integral": Status.INFORMAL,
     "P2-gain": Status.PROVED,
     "P2-eq24": Status.PROVED,
+    "P2-eq24-N": Status.PROVED,
     "P2-limit": Status.INFORMAL,
     "P2-turn-away": Status.INFORMAL,
     "E-eq3": Status.ERRATUM,

@@ -35,15 +35,16 @@ from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_l
 
 OWNED = (
     "L-beta", "L-cone", "L-lsat", "P1-chain", "P1-angles", "P1-reduction", "P1-boundary",
-    "P1-alpha", "P2-eq20", "P2-eq21", "P2-integral", "P2-gain", "P2-eq24", "P2-limit",
-    "P2-turn-away", "E-eq3",
+    "P1-alpha", "P2-eq20", "P2-eq21", "P2-integral", "P2-gain", "P2-eq24", "P2-eq24-N",
+    "P2-limit", "P2-turn-away", "E-eq3",
 )  # fmt: skip
 DEFAULT = {
     "L-beta": Status.PROVED, "L-cone": Status.PROVED, "L-lsat": Status.PROVED,
     "P1-chain": Status.PROVED, "P1-angles": Status.ERRATUM, "P1-reduction": Status.PROVED,
     "P1-boundary": Status.PROVED, "P1-alpha": Status.PROVED, "P2-eq20": Status.PROVED,
     "P2-eq21": Status.ERRATUM, "P2-integral": Status.INFORMAL, "P2-gain": Status.PROVED,
-    "P2-eq24": Status.PROVED, "P2-limit": Status.INFORMAL, "P2-turn-away": Status.INFORMAL,
+    "P2-eq24": Status.PROVED, "P2-eq24-N": Status.PROVED, "P2-limit": Status.INFORMAL,
+    "P2-turn-away": Status.INFORMAL,
     "E-eq3": Status.ERRATUM,
 }  # fmt: skip
 
@@ -153,6 +154,12 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
      lambda mp: mp.setattr(prop2, "PaperLaw", _law("l", -1.0))),
     ("P2-eq24", "saturation no longer keeps the sign",
      lambda mp: mp.setattr(tools, "clamp_expr", _broken_clamp)),
+    ("P2-eq24-N", "perturbed controller (vertical sign flipped)",
+     lambda mp: mp.setattr(prop2, "PaperLaw", _law("l", -1.0))),
+    ("P2-eq24-N", "saturation no longer keeps the sign",
+     lambda mp: mp.setattr(tools, "clamp_expr", _broken_clamp)),
+    ("P2-eq24-N", "the closer aircraft below instead of above",
+     lambda mp: mp.setattr(prop2, "stacked_target_expr", _swapped_stack)),
     ("P2-limit", "a sympy step that does not go through",
      lambda mp: mp.setattr(prop2, "require_true", _failing_true)),
     ("P2-turn-away", "a closed-loop run collides",
@@ -162,6 +169,10 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
     ("E-eq3", "printed reading's witness no longer blind",
      lambda mp: mp.setattr(errata, "recheck_state", _not_blind)),
 ]  # fmt: skip
+
+
+def _swapped_stack(g_k, g_j):
+    return _REAL_STACKED_TARGET(g_j, g_k)
 
 
 def _half_climb_share():
@@ -207,6 +218,7 @@ def _not_blind(q, theta, dest, params, law):
 
 
 _REAL_CHAIN_NUMBERS = prop1._chain_numbers
+_REAL_STACKED_TARGET = prop2.stacked_target_expr
 _REAL_BLIND_STATE = prop1.blind_state
 
 
