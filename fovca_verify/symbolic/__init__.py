@@ -4,15 +4,16 @@
 its sub-steps (``<id>/<step>``), what it rests on and a status computed as the weakest link
 (:func:`.obligation.weakest_link`); the ids (``L-beta`` ... ``E-eq3``) are stable.
 Modules: :mod:`.lemmas` (eqs. 9–10, the blind cone, eq. 12), :mod:`.prop1` (eqs. 16–19 and
-the geometric statement), :mod:`.prop2` (eqs. 20–28), :mod:`.errata` (eq. 3); :mod:`.certify`
-is the arb branch-and-bound, :mod:`.obligation` the data types and the runner, :mod:`.tools`
-the sympy helpers and the steps.
+the geometric statement), :mod:`.prop2` (eqs. 20–28), :mod:`.errata` (eq. 3),
+:mod:`.tolerances` (what the proofs absorb of bearing error, wind and a turn-rate limit);
+:mod:`.certify` is the arb branch-and-bound, :mod:`.obligation` the data types and the
+runner, :mod:`.tools` the sympy helpers and the steps.
 """
 
 from __future__ import annotations
 
 from ..params import Params
-from . import errata, lemmas, prop1, prop2
+from . import errata, lemmas, prop1, prop2, tolerances
 from .certify import Enclosure, minimize
 from .obligation import (
     Evidence,
@@ -30,6 +31,7 @@ from .obligation import evaluate as evaluate_with
 
 OBLIGATIONS: tuple[Obligation, ...] = (
     *lemmas.OBLIGATIONS, *prop1.OBLIGATIONS, *prop2.OBLIGATIONS, *errata.OBLIGATIONS,
+    *tolerances.OBLIGATIONS,
 )  # fmt: skip
 REQUIRED_IDS = (
     "L-beta", "L-cone", "L-lsat", "P1-chain", "P1", "P2-eq20", "P2-eq21", "P2-integral",

@@ -28,6 +28,9 @@ EXPECTED_DEFAULT = {
     "P2-limit": Status.INFORMAL,
     "P2-turn-away": Status.INFORMAL,
     "E-eq3": Status.ERRATUM,
+    "T-bearing": Status.PROVED,
+    "T-wind": Status.CERTIFIED,
+    "T-umax": Status.PROVED,
 }
 
 

@@ -29,6 +29,7 @@ from fovca_verify.symbolic import (
     obligation,
     prop1,
     prop2,
+    tolerances,
     tools,
 )
 from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_link
@@ -36,7 +37,7 @@ from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_l
 OWNED = (
     "L-beta", "L-cone", "L-lsat", "P1-chain", "P1-angles", "P1-reduction", "P1-boundary",
     "P1-alpha", "P2-eq20", "P2-eq21", "P2-integral", "P2-gain", "P2-eq24", "P2-eq24-N",
-    "P2-limit", "P2-turn-away", "E-eq3",
+    "P2-limit", "P2-turn-away", "E-eq3", "T-bearing", "T-wind", "T-umax",
 )  # fmt: skip
 DEFAULT = {
     "L-beta": Status.PROVED, "L-cone": Status.PROVED, "L-lsat": Status.PROVED,
@@ -45,7 +46,8 @@ DEFAULT = {
     "P2-eq21": Status.ERRATUM, "P2-integral": Status.INFORMAL, "P2-gain": Status.PROVED,
     "P2-eq24": Status.PROVED, "P2-eq24-N": Status.PROVED, "P2-limit": Status.INFORMAL,
     "P2-turn-away": Status.INFORMAL,
-    "E-eq3": Status.ERRATUM,
+    "E-eq3": Status.ERRATUM, "T-bearing": Status.PROVED, "T-wind": Status.CERTIFIED,
+    "T-umax": Status.PROVED,
 }  # fmt: skip
 
 
@@ -168,7 +170,24 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
      lambda mp: mp.setattr(prop2, "simulate_batch", _fake_batch(math.nan))),
     ("E-eq3", "printed reading's witness no longer blind",
      lambda mp: mp.setattr(errata, "recheck_state", _not_blind)),
+    ("T-bearing", "wrong tolerance formula (atan halved)",
+     lambda mp: mp.setattr(tolerances, "bearing_tolerance_expr",
+                           lambda: tolerances.sym.a - sp.atan(tolerances.sigma) / 2)),
+    ("T-bearing", "the code's tolerance off by 0.01 rad",
+     lambda mp: mp.setattr(tolerances, "bearing_tolerance", _shifted(_REAL_BEARING, 0.01))),
+    ("T-wind", "a sympy identity that does not go through",
+     lambda mp: mp.setattr(tolerances, "require_identity", _failing_identity)),
+    ("T-wind", "the code's wind tolerance not positive",
+     lambda mp: mp.setattr(tolerances, "wind_tolerance", lambda params: -1.0)),
+    ("T-umax", "a sympy identity that does not go through",
+     lambda mp: mp.setattr(tolerances, "require_identity", _failing_identity)),
+    ("T-umax", "the code's turn rate not finite",
+     lambda mp: mp.setattr(tolerances, "turn_rate_needed", lambda params: math.inf)),
 ]  # fmt: skip
+
+
+def _shifted(function, offset):
+    return lambda params: function(params) + offset
 
 
 def _swapped_stack(g_k, g_j):
@@ -218,6 +237,7 @@ def _not_blind(q, theta, dest, params, law):
 
 
 _REAL_CHAIN_NUMBERS = prop1._chain_numbers
+_REAL_BEARING = tolerances.bearing_tolerance
 _REAL_STACKED_TARGET = prop2.stacked_target_expr
 _REAL_BLIND_STATE = prop1.blind_state
 

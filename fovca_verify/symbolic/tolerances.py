@@ -1,0 +1,278 @@
+"""Tolerances the proofs absorb beyond the paper's ideal world, derived exactly.
+
+The paper's guarantee assumes exact bearings, no wind and an unbounded turn rate. Three
+derived statements say how much of each the proofs themselves absorb (what the search
+measures with the disturbance knobs is a separate question):
+
+``T-bearing``
+    Prop. 1 under a bearing error ``|lam_sensed - lam| <= delta``: an aircraft that *sees*
+    the other outside its field of view has ``lam > alpha_s - delta``, so ``c > sin(a - delta)``
+    (``a = alpha_s - pi/2``) and i's share of the range rate is at least
+    ``m*(delta) = v sin(a - delta) - L cos(a - delta)`` (P1-reduction with the blind set
+    widened; ``L = l_sat`` of eq. 12 does not depend on sensing). It is ``>= 0`` iff
+    ``delta <= delta* = a - atan(L / v)``.
+``T-wind``
+    A wind adds ``w(q, t)`` to every ground velocity (eq. 1). Uniform in space (any time
+    profile), it cancels in ``n . (qdot_i - qdot_j)``: Prop. 1 holds unchanged. A wind field
+    whose values at the two aircraft differ by ``Delta w`` costs at most ``|Delta w|`` of the
+    range rate, so Prop. 1 holds while ``|Delta w| < 2 m*``.
+``T-umax``
+    With ``|u| <= u_max`` the turn over ``Delta t = R / v_max`` (eq. 20) is at most
+    ``u_max R / v_max``: eq. 23's turn of ``pi`` needs ``R >= pi v_max / u_max``, and fails
+    for every finite ``u_max`` as ``R -> 0``. Started where both aircraft are fully sensed
+    (a gap ``2R = R_a``, eq. 7), the turn of ``pi`` needs ``u_max >= 2 pi v_max / R_a``.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import sympy as sp
+
+from ..params import HALF_PI, Params
+from . import symbols as sym
+from .obligation import Evidence, Obligation, Status
+from .prop1 import P1_HYPOTHESES, reachable_climb
+from .tools import SignFact, cross_check, require_identity, require_sign, require_true, sympy_step
+
+delta = sp.Symbol("delta", nonnegative=True)
+"""A bound on the bearing error, radians."""
+sigma = sp.Symbol("sigma", nonnegative=True)
+"""``L / v = sin(a - rho)``, the vertical-speed bound per unit speed (eq. 12)."""
+u_max = sp.Symbol("u_max", positive=True)
+"""A bound on the turn rate ``|u|``, rad/s."""
+
+
+# -- T-bearing -----------------------------------------------------------------------------------
+
+
+def bearing_margin_expr() -> sp.Expr:
+    """``m*(delta) / v = sin(a - delta) - sigma cos(a - delta)``: Prop. 1's infimum per unit
+    speed when the blind set is widened by a bearing error ``delta``."""
+    return sp.sin(sym.a - delta) - sigma * sp.cos(sym.a - delta)
+
+
+def bearing_tolerance_expr() -> sp.Expr:
+    """``delta* = a - atan(sigma)``: the largest bearing error Prop. 1 absorbs."""
+    return sym.a - sp.atan(sigma)
+
+
+def bearing_statement() -> sp.Expr:
+    """``m*(delta) >= 0  <=>  delta <= a - atan(sigma)`` (for ``0 <= delta <= a``)."""
+    return sp.Equivalent(sp.Ge(bearing_margin_expr(), 0), sp.Le(delta, bearing_tolerance_expr()))
+
+
+def bearing_tolerance(params: Params) -> float:
+    """``delta*`` at ``params`` (radians; <= 0 when Prop. 1 fails even without error)."""
+    return params.alpha_s - HALF_PI - math.atan(reachable_climb(params, 2))
+
+
+def _margin_per_speed(params: Params, error: float) -> float:
+    """``m*/v`` with the blind set ``lam > alpha_s - error``, from the code's climb bound."""
+    s = -math.cos(params.alpha_s - error)
+    return s - reachable_climb(params, 2) * math.sqrt(max(1.0 - s * s, 0.0))
+
+
+@cache
+def check_bearing() -> Evidence:
+    """Prove ``T-bearing``: Prop. 1 absorbs a bearing error up to ``a - atan(sigma)``."""
+    b = sp.Symbol("b", real=True)  # a - delta, in [0, pi/2]
+    tan_value = sp.Symbol("t", real=True)  # tan(a - delta), real where cos(a - delta) > 0
+    star = bearing_tolerance_expr()
+    params = Params()
+    tol = bearing_tolerance(params)
+    around = [_margin_per_speed(params, tol + s) for s in (-1e-6, 0.0, 1e-6)]
+    steps = (
+        sympy_step(
+            "widened-blind-set",
+            lambda: require_identity(-sp.cos(sp.pi / 2 + sym.a - delta), sp.sin(sym.a - delta),
+                                     "c > -cos(alpha_s - delta)"),
+            hence="lam_sensed >= alpha_s and |lam_sensed - lam| <= delta give lam > alpha_s - "
+            "delta, and -cos is increasing on [0, pi]: c > sin(a - delta)",
+        ),
+        sympy_step(
+            "infimum",
+            lambda: require_sign(SignFact(sp.Lambda(b, sp.cos(b)), sp.Interval(0, sp.pi / 2),
+                                          strict=False)),
+            hence="sqrt(1 - sin^2 b) = cos b on [0, pi/2], so phi(sin(a - delta)) = v sin(a - "
+            "delta) - L cos(a - delta) (phi increasing on c >= 0: P1-reduction)",
+        ),
+        sympy_step(
+            "threshold",
+            lambda: require_identity(
+                bearing_margin_expr().subs(sym.a, b + delta), sp.cos(b) * (sp.tan(b) - sigma),
+                "m*(delta)/v at a - delta = b",
+            ),
+            lambda: require_identity(sp.diff(sp.tan(sym.a - delta), delta),
+                                     -(1 + sp.tan(sym.a - delta) ** 2), "d/d delta tan(a - delta)"),
+            lambda: require_true((-(1 + tan_value**2)).is_negative, "-(1 + tan^2) < 0"),
+            lambda: require_identity(sp.tan(sym.a - star), sigma, "tan(a - delta*)"),
+            hence="with cos(a - delta) > 0 the sign is that of tan(a - delta) - sigma, "
+            "decreasing in delta and 0 at delta* = a - atan(sigma)",
+        ),
+        cross_check(
+            "code", f"Sec. VI: delta* = {math.degrees(tol):.4f} deg; m*/v with the blind set "
+            f"widened by delta* -+ 1e-6: {around[0]:.2e}, {around[1]:.1e}, {around[2]:.2e}",
+            around[0] > 0.0 > around[2] and abs(around[1]) < 1e-12,
+            {"delta_star": tol, "margins_around": around},
+        ),
+    )  # fmt: skip
+    return Evidence(
+        Status.PROVED,
+        f"a bearing error up to delta* = a - atan(l_sat/v) keeps Prop. 1 (the blind set widens "
+        f"to lam > alpha_s - delta, the infimum becomes v sin(a - delta) - l_sat cos(a - delta)"
+        f"); Sec. VI: delta* = {math.degrees(tol):.4f} deg",
+        {"delta_star": tol, "delta_star_deg": math.degrees(tol)},
+        steps,
+    )
+
+
+def bearing_instance(params: Params) -> Evidence:
+    """``delta*`` at ``params``: the formula is general; the value is these parameters'."""
+    tol = bearing_tolerance(params)
+    if tol <= 0.0:
+        return Evidence(Status.PROVED, f"delta* = {math.degrees(tol):.4f} deg <= 0: no bearing "
+                        "error is absorbed (Prop. 1 already fails or is tight)",
+                        {"delta_star": tol})  # fmt: skip
+    return Evidence(Status.PROVED, f"delta* = {math.degrees(tol):.4f} deg", {"delta_star": tol})
+
+
+# -- T-wind --------------------------------------------------------------------------------------
+
+
+def wind_statement() -> sp.Expr:
+    """``n . ((qdot_i + w) - (qdot_j + w)) = n . (qdot_i - qdot_j)`` for a uniform wind ``w``."""
+    n, vi, vj, w = (sp.Matrix(sp.symbols(f"{x}_1:4", real=True)) for x in ("n", "p", "s", "w"))
+    return sp.Eq(n.dot((vi + w) - (vj + w)), n.dot(vi - vj))
+
+
+def wind_tolerance(params: Params) -> float:
+    """``2 m*`` at ``params``: the largest wind difference between two aircraft that Prop. 1
+    absorbs (two aircraft at ``v = v_plus``; <= 0: none)."""
+    return 2.0 * params.v_plus * _margin_per_speed(params, 0.0)
+
+
+@cache
+def check_wind() -> Evidence:
+    """Prove ``T-wind``: a uniform wind changes no range rate; a wind difference ``Delta w``
+    between the two aircraft costs at most ``|Delta w|`` of it."""
+    n, vi, vj, w, wj = (sp.Matrix(sp.symbols(f"{x}_1:4", real=True))
+                        for x in ("n", "p", "s", "w", "m"))  # fmt: skip
+    rate = n.dot(vi - vj)
+    tol = wind_tolerance(Params())
+    steps = (
+        sympy_step(
+            "uniform",
+            lambda: require_identity(n.dot((vi + w) - (vj + w)), rate, "uniform wind"),
+            hence="the range rate, hence Prop. 1's statement, is unchanged (any time profile)",
+        ),
+        sympy_step(
+            "field",
+            lambda: require_identity(n.dot((vi + w) - (vj + wj)), rate + n.dot(w - wj),
+                                     "range rate with w_i, w_j"),
+            lambda: require_identity(
+                (w - wj).dot(w - wj) - n.dot(w - wj) ** 2,
+                (w - wj).dot(w - wj) * (1 - n.dot(n)) + (n.cross(w - wj)).dot(n.cross(w - wj)),
+                "Lagrange's identity",
+            ),
+            hence="with |n| = 1, (n . Delta w)^2 <= |Delta w|^2: the range rate is at least "
+            "2 m* - |Delta w| on the blind set (P1), > 0 while |Delta w| < 2 m*",
+        ),
+        cross_check(
+            "code", f"Sec. VI: 2 m* = 2 v_plus m*/v = {tol:.6g} (v_plus = {Params().v_plus:g})",
+            tol > 0.0, {"wind_difference_tolerance": tol},
+        ),
+    )  # fmt: skip
+    return Evidence(
+        Status.PROVED,
+        "a wind uniform in space cancels in the range rate: Prop. 1 holds unchanged; a wind "
+        f"field whose values at the two aircraft differ by |Delta w| < 2 m* keeps it; Sec. VI: "
+        f"2 m* = {tol:.6g} ({tol / Params().v_plus:.1%} of v_plus)",
+        {"wind_difference_tolerance": tol},
+        steps,
+    )
+
+
+def wind_instance(params: Params) -> Evidence:
+    tol = wind_tolerance(params)
+    return Evidence(Status.PROVED, f"2 m* = {tol:.6g}", {"wind_difference_tolerance": tol})
+
+
+# -- T-umax --------------------------------------------------------------------------------------
+
+
+def turn_rate_statement() -> sp.Expr:
+    """``u_max R / v_max >= pi  <=>  R >= pi v_max / u_max``."""
+    return sp.Equivalent(sp.Ge(u_max * sym.R / sym.v_max, sp.pi),
+                         sp.Ge(sym.R, sp.pi * sym.v_max / u_max))  # fmt: skip
+
+
+def turn_rate_needed(params: Params) -> float:
+    """``2 pi v_max / R_a``: the smallest ``u_max`` whose turn of ``pi`` fits in the time a gap
+    of ``R_a`` (full sensing, eq. 7) takes to close at ``2 v_max``; ``inf`` when ``R_a = 0``."""
+    return 2.0 * math.pi * params.v_max / params.R_a if params.R_a > 0 else math.inf
+
+
+@cache
+def check_turn_rate() -> Evidence:
+    """Prove ``T-umax``: a bounded turn rate limits eq. 23's turn to ``u_max R / v_max``."""
+    t = sym.t
+    turn = sp.integrate(u_max, (t, sym.t_c - sym.R / sym.v_max, sym.t_c))
+    needed = turn_rate_needed(Params())
+    steps = (
+        sympy_step(
+            "turn-bound",
+            lambda: require_identity(turn, u_max * sym.R / sym.v_max, "int u_max dt over R/v_max"),
+            hence="|Delta theta| <= int |u| dt <= u_max R / v_max",
+        ),
+        sympy_step(
+            "needs",
+            lambda: require_identity(sp.solve(sp.Eq(turn, sp.pi), sym.R)[0],
+                                     sp.pi * sym.v_max / u_max, "R at a turn of pi"),
+            lambda: require_true(sp.diff(turn, sym.R).is_positive, "the turn grows with R"),
+        ),
+        sympy_step(
+            "near-contact",
+            lambda: require_true(sp.Eq(sp.limit(turn, sym.R, 0), 0), "R -> 0: the turn -> 0"),
+            hence="for every finite u_max the turn of pi fails near contact: Prop. 2's argument "
+            "needs the unbounded turn rate the paper assumes",
+        ),
+        cross_check(
+            "code", f"Sec. VI: v_max = {Params().v_max:.6g}, R_a = {Params().R_a:g}: "
+            f"u_max >= 2 pi v_max / R_a = {needed:.6g} rad/s",
+            math.isfinite(needed) and needed > 0.0, {"u_max_needed": needed},
+        ),
+    )  # fmt: skip
+    return Evidence(
+        Status.PROVED,
+        "with |u| <= u_max the turn over Delta t = R/v_max is at most u_max R/v_max: the turn of "
+        "pi needs R >= pi v_max/u_max and fails near contact for every finite u_max; started at "
+        f"the fully sensed gap R_a it needs u_max >= 2 pi v_max/R_a = {needed:.4g} rad/s (Sec. VI)",
+        {"u_max_needed": needed},
+        steps,
+    )
+
+
+def turn_rate_instance(params: Params) -> Evidence:
+    needed = turn_rate_needed(params)
+    return Evidence(Status.PROVED, f"u_max >= {needed:.6g} rad/s", {"u_max_needed": needed})
+
+
+OBLIGATIONS: tuple[Obligation, ...] = (
+    Obligation(
+        "T-bearing", "Prop. 1, eqs. (8), (12)", "the bearing error Prop. 1 absorbs",
+        bearing_statement, P1_HYPOTHESES, check_bearing, bearing_instance,
+        rests_on=("P1-reduction/increasing",),
+    ),
+    Obligation(
+        "T-wind", "Prop. 1, eq. (1)", "a uniform wind leaves Prop. 1 unchanged; the wind "
+        "difference it absorbs", wind_statement, P1_HYPOTHESES, check_wind, wind_instance,
+        rests_on=("P1",),
+    ),
+    Obligation(
+        "T-umax", "eqs. (20)-(23)", "the turn rate Prop. 2's turn of pi needs",
+        turn_rate_statement, (), check_turn_rate, turn_rate_instance,
+        rests_on=("P2-eq20",),
+    ),
+)  # fmt: skip
