@@ -12,10 +12,13 @@ kind ``numerical-fault``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 
+from .batched import ParamsBatch, is_batched
 from .controller import Commands, Controller, PaperLaw
 from .errors import ControllerError
 from .geometry import Array
@@ -37,6 +40,120 @@ def controller_name(controller: object) -> str:
 
 def _state(q: Array, theta: Array) -> str:
     return f"at q={np.asarray(q).tolist()}, theta={np.asarray(theta).tolist()}"
+
+
+@njit(cache=True)
+def _all_finite(u: Array, l: Array, v: Array) -> bool:  # pragma: no cover - compiled
+    # one compiled pass over the three commands: much cheaper per step than np.isfinite x3
+    for k in range(u.shape[0]):
+        if not (math.isfinite(u[k]) and math.isfinite(l[k]) and math.isfinite(v[k])):
+            return False
+    return True
+
+
+def _is_plain(x: object, shape: tuple[int, ...]) -> bool:
+    """Already a float64 array of the expected shape (no conversion needed)."""
+    return type(x) is np.ndarray and x.dtype == _F64 and x.shape == shape
+
+
+_F64 = np.dtype(np.float64)
+
+
+def _as_commands(name: str, out: object, shape: tuple[int, ...]) -> Commands:
+    """The controller's answer as float ``Commands`` of ``shape`` each, or a ControllerError."""
+    if type(out) in (Commands, tuple) and len(out) == 3:  # type: ignore[arg-type]
+        u, l, v = out  # type: ignore[misc]
+        if _is_plain(u, shape) and _is_plain(l, shape) and _is_plain(v, shape):
+            return Commands(u, l, v)  # the common answer: nothing to convert
+    if isinstance(out, str | bytes) or not isinstance(out, Sequence | np.ndarray):
+        raise ControllerError(
+            f"controller {name} returned {type(out).__name__}, expected Commands(u, l, v) "
+            "or a sequence of three arrays"
+        )
+    if len(out) != 3:
+        raise ControllerError(
+            f"controller {name} returned {len(out)} items, expected three (u, l, v)"
+        )
+    try:
+        commands = Commands(*(np.asarray(x, dtype=np.float64) for x in out))
+    except (TypeError, ValueError) as exc:
+        raise ControllerError(f"controller {name} returned non-numeric commands: {exc}") from None
+    for field, value in zip(Commands._fields, commands, strict=True):
+        if value.shape != shape:
+            expected = f"({shape[0]},)" if len(shape) == 1 else str(shape)
+            raise ControllerError(
+                f"controller {name} returned {field} of shape {value.shape}, expected {expected}"
+            )
+    return commands
+
+
+def _nonfinite(name: str, commands: Commands, where: str) -> NonFiniteCommandError:
+    for field, value in zip(Commands._fields, commands, strict=True):
+        if not np.all(np.isfinite(value)):
+            return NonFiniteCommandError(
+                f"controller {name} returned a non-finite {field}={value.tolist()} {where}"
+            )
+    raise AssertionError("no non-finite command")  # pragma: no cover - callers checked
+
+
+class CheckedController:
+    """The adapter bound to one controller and one run: ``checked(q, theta) -> Commands``.
+
+    Computes the controller's name once (for messages) and keeps the checks per call to the
+    few that cannot be skipped: the controller gets copies of the state (or arrays the caller
+    owns no longer, with ``copy=False``), its answer is converted only if it is not already
+    three float arrays of shape ``(N,)``, and one compiled pass checks finiteness.
+
+    Parameters
+    ----------
+    controller : Controller
+        Any callable ``controller(q, theta, dest, params)``.
+    dest : array
+        Destinations, shape ``(N, 3)``.
+    params : Params
+        The parameters of the run.
+    """
+
+    def __init__(self, controller: Controller, dest: Array, params: Params) -> None:
+        self.controller = controller
+        self.dest = dest
+        self.params = params
+        self.shape = (len(dest),)
+        self._name: str | None = None
+        self._one: BatchedCall | None = None
+        if is_batched(controller):  # one encounter of a batched controller: a batch of one
+            self._one = BatchedCall(controller, np.asarray(dest)[None], [params])
+
+    @property
+    def name(self) -> str:
+        if self._name is None:
+            self._name = controller_name(self.controller)
+        return self._name
+
+    def __call__(self, q: Array, theta: Array, copy: bool = True) -> Commands:
+        """The checked commands at state ``(q, theta)``; see :func:`checked_commands`.
+
+        ``copy=False`` hands ``q`` and ``theta`` to the controller as they are: for a caller
+        that made them fresh for this call and keeps no reference it relies on.
+        """
+        if copy:
+            q, theta = np.array(q, dtype=np.float64), np.array(theta, dtype=np.float64)
+        if self._one is not None:
+            commands, finite = self._one(q[None], theta[None])
+            if not finite[0]:
+                raise _nonfinite(self.name, Commands(*(c[0] for c in commands)),
+                                 _state(q, theta))  # fmt: skip
+            return Commands(*(c[0] for c in commands))
+        try:
+            out = self.controller(q, theta, self.dest, self.params)
+        except Exception as exc:
+            raise ControllerError(
+                f"controller {self.name} raised {type(exc).__name__}: {exc} {_state(q, theta)}"
+            ) from exc
+        commands = _as_commands(self.name, out, self.shape)
+        if not _all_finite(*commands):
+            raise _nonfinite(self.name, commands, _state(q, theta))
+        return commands
 
 
 def checked_commands(
@@ -65,37 +182,59 @@ def checked_commands(
     NonFiniteCommandError
         A command is NaN or infinite.
     """
-    n = len(theta)
-    name = controller_name(controller)
-    try:
-        out = controller(np.array(q, dtype=np.float64), np.array(theta, dtype=np.float64),
-                         dest, params)  # fmt: skip
-    except Exception as exc:
-        raise ControllerError(
-            f"controller {name} raised {type(exc).__name__}: {exc} {_state(q, theta)}"
-        ) from exc
-    if isinstance(out, str | bytes) or not isinstance(out, Sequence | np.ndarray):
-        raise ControllerError(
-            f"controller {name} returned {type(out).__name__}, expected Commands(u, l, v) "
-            "or a sequence of three arrays"
-        )
-    if len(out) != 3:
-        raise ControllerError(
-            f"controller {name} returned {len(out)} items, expected three (u, l, v)"
-        )
-    try:
-        commands = Commands(*(np.asarray(x, dtype=np.float64) for x in out))
-    except (TypeError, ValueError) as exc:
-        raise ControllerError(f"controller {name} returned non-numeric commands: {exc}") from None
-    for field, value in zip(Commands._fields, commands, strict=True):
-        if value.shape != (n,):
+    checked = CheckedController(controller, dest, params)
+    checked.shape = (len(theta),)
+    return checked(q, theta)
+
+
+class BatchedCall:
+    """The adapter bound to a batched controller and a batch of runs (:mod:`.batched`).
+
+    ``call(q (B,N,3), theta (B,N)) -> (Commands of (B,N) arrays, finite (B,))``: the answer
+    may be ``Commands``, a tuple or any sequence of three arrays; each is converted to float
+    and must have shape ``(B, N)``. A non-finite entry is not an error of the batch: it
+    marks its run in ``finite`` (the engines stop that run as ``nonfinite``).
+
+    Parameters
+    ----------
+    controller : Controller
+        A controller marked ``@batched``.
+    dest : array
+        Destinations, shape ``(B, N, 3)``.
+    params : sequence of Params
+        One per run.
+    """
+
+    def __init__(self, controller: Controller, dest: Array, params: Sequence[Params]) -> None:
+        self.controller = controller
+        self.dest = np.asarray(dest, dtype=np.float64)
+        self.params = ParamsBatch(params)
+        self.name = controller_name(controller)
+
+    def take(self, rows: np.ndarray) -> None:
+        """Keep only the runs ``rows`` (the others stopped)."""
+        self.dest = self.dest[rows]
+        self.params = self.params.take(rows)
+
+    def __call__(self, q: Array, theta: Array) -> tuple[Commands, np.ndarray]:
+        """The checked commands of the batch at ``(q, theta)`` (the controller gets copies).
+
+        Raises
+        ------
+        ControllerError
+            The controller raised or answered the wrong shapes; the message names the first
+            state of the batch.
+        """
+        shape = theta.shape
+        try:
+            out = self.controller(np.array(q, dtype=np.float64),
+                                  np.array(theta, dtype=np.float64), self.dest.copy(),
+                                  self.params)  # fmt: skip
+        except Exception as exc:
             raise ControllerError(
-                f"controller {name} returned {field} of shape {value.shape}, expected ({n},)"
-            )
-    for field, value in zip(Commands._fields, commands, strict=True):
-        if not np.all(np.isfinite(value)):
-            raise NonFiniteCommandError(
-                f"controller {name} returned a non-finite {field}={value.tolist()} "
-                f"{_state(q, theta)}"
-            )
-    return commands
+                f"controller {self.name} raised {type(exc).__name__}: {exc} "
+                f"{_state(q[0], theta[0])} (run 0 of a batch of {shape[0]})"
+            ) from exc
+        commands = _as_commands(self.name, out, shape)
+        finite = np.isfinite(commands.u) & np.isfinite(commands.l) & np.isfinite(commands.v)
+        return commands, np.all(finite, axis=1)

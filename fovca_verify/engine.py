@@ -1,0 +1,251 @@
+"""The lean engine: the property margins of one encounter for any controller, with no trace.
+
+It steps the encounter exactly as :func:`~fovca_verify.simulate.simulate` does — forward
+Euler on eq. (1), ``q += dt (v cos th, v sin th, l)``, ``th = wrap(th + dt u)``, a stop at the
+first sample with touching spheres (``contact``) or at a non-finite command (``nonfinite``),
+every call through the checked adapter — but folds the four margins of
+:mod:`fovca_verify.properties` as it goes instead of keeping states, commands and the paper's
+sensing weights for every step. A search needs the margins only; the full
+:class:`~fovca_verify.simulate.Trace` stays for replay, reports and plots.
+
+Per step it computes only what the margins need, in one compiled call: the closest approach
+of each pair inside the step (separation), the faithful bearings of eq. (3) of a pair
+(blind-approach, Prop. 1), the slack of eqs. (2) and (12) (input-bounds), and the physical
+weight ``beta_a beta_d`` of eqs. (7)–(8) only where ``beta_d = 1`` could make it 1
+(turn-bound, eq. 21). The arithmetic follows :mod:`fovca_verify.properties` operation by
+operation, so margins, times and pairs agree with ``trace_margins(simulate(...))`` (a
+differential test holds them together).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .adapter import CheckedController, NonFiniteCommandError
+from .controller import Controller
+from .geometry import HALF_PI, Array
+from .kernel import KERNEL_PROPERTIES
+from .kernel import _wrap as wrap_scalar
+from .properties import PROPERTIES, Margin
+from .scenarios import Scenario
+
+__all__ = ["LeanRun", "lean_margins"]
+
+OK, CONTACT = 0, 1
+# Layout of the one work buffer the compiled step reads and writes (one argument is cheaper
+# to hand to numba than a dozen): constants, then margins, times, pairs, then the state.
+_K, _DT, _TWO_R, _ALPHA, _RS, _RA, _VM, _VP, _CLIMB, _TWO_PI_VMAX, _WIDTH = range(11)
+_MARGINS = 11
+_TIMES = _MARGINS + 4
+_WHERE = _TIMES + 4
+_STATE = _WHERE + 8
+_SEP, _BLIND, _INPUT, _TURN = range(4)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _worse(s, prop, value, t, i, j):  # pragma: no cover - compiled
+    if value < s[_MARGINS + prop]:
+        s[_MARGINS + prop] = value
+        s[_TIMES + prop] = t
+        s[_WHERE + 2 * prop] = i
+        s[_WHERE + 2 * prop + 1] = j
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _barrier(a):  # pragma: no cover - compiled
+    # geometry.barrier, same operations
+    if a < 0.0:
+        return 0.0
+    if a < 1.0:
+        return a * a * (3.0 - 2.0 * a)
+    return 1.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _bearing(c, s, dx, dy, dz):  # pragma: no cover - compiled
+    # geometry.angle_between([c, s, 0], d): atan2(|h x d|, h . d), np.cross's operation order
+    cx = s * dz - 0.0 * dy
+    cy = 0.0 * dx - c * dz
+    cz = c * dy - s * dx
+    return math.atan2(math.sqrt(cx * cx + cy * cy + cz * cz), c * dx + s * dy + 0.0 * dz)
+
+
+@njit(cache=True, error_model="numpy")
+def _start(s, n):  # pragma: no cover - compiled
+    """Fold the separation margin of the initial state (time 0)."""
+    q = s[_STATE : _STATE + 3 * n]
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = q[3 * j] - q[3 * i]
+            dy = q[3 * j + 1] - q[3 * i + 1]
+            dz = q[3 * j + 2] - q[3 * i + 2]
+            _worse(s, _SEP, math.sqrt(dx * dx + dy * dy + dz * dz) - s[_TWO_R], 0.0, i, j)
+
+
+@njit(cache=True, error_model="numpy")
+def _step(s, u, l, v):  # pragma: no cover - compiled
+    """Fold the margins of the current state and its commands, advance one Euler step.
+
+    Returns ``CONTACT`` when the new sample has touching spheres, else ``OK``.
+    """
+    n = u.shape[0]
+    k = s[_K]
+    t = k * s[_DT]
+    dt, two_r, alpha = s[_DT], s[_TWO_R], s[_ALPHA]
+    q = s[_STATE : _STATE + 3 * n]
+    theta = s[_STATE + 3 * n : _STATE + 4 * n]
+    cos_th = np.cos(theta)
+    sin_th = np.sin(theta)
+    for i in range(n):  # input-bounds (eqs. 2, 12), in properties' order of the four slacks
+        low = min(
+            min(min(v[i] - s[_VM], s[_VP] - v[i]), v[i] * s[_CLIMB] - abs(l[i])),
+            math.pi - abs(theta[i]),
+        )
+        _worse(s, _INPUT, low, t, i, i)
+    for i in range(n):  # turn-bound (eq. 21): only where beta_a beta_d == 1 (eqs. 7-8)
+        for j in range(n):
+            if j == i:
+                continue
+            dx = q[3 * j] - q[3 * i]
+            dy = q[3 * j + 1] - q[3 * i + 1]
+            dz = q[3 * j + 2] - q[3 * i + 2]
+            gap = math.sqrt(dx * dx + dy * dy + dz * dz) - two_r
+            if _barrier((s[_RS] - gap) / (s[_RS] - s[_RA])) != 1.0:
+                continue
+            lam = _bearing(cos_th[i], sin_th[i], dx, dy, dz)
+            if s[_WIDTH] > 0.0:
+                full = _barrier((alpha - lam) / s[_WIDTH]) == 1.0
+            else:
+                full = lam < alpha
+            if full:
+                _worse(s, _TURN, -u[i] * gap / s[_TWO_PI_VMAX] - 1.0, t, i, j)
+    for i in range(n):  # blind-approach (Prop. 1): neither sees the other, faithful eq. (3)
+        for j in range(i + 1, n):
+            dx = q[3 * j] - q[3 * i]
+            dy = q[3 * j + 1] - q[3 * i + 1]
+            dz = q[3 * j + 2] - q[3 * i + 2]
+            if _bearing(cos_th[i], sin_th[i], dx, dy, dz) <= alpha:
+                continue
+            if _bearing(cos_th[j], sin_th[j], -dx, -dy, -dz) <= alpha:
+                continue
+            rx, ry, rz = -dx, -dy, -dz  # q_i - q_j
+            norm = math.sqrt(rx * rx + ry * ry + rz * rz)
+            rate = (
+                (rx / norm) * (v[i] * cos_th[i] - v[j] * cos_th[j])
+                + (ry / norm) * (v[i] * sin_th[i] - v[j] * sin_th[j])
+                + (rz / norm) * (l[i] - l[j])
+            )
+            _worse(s, _BLIND, rate, t, i, j)
+    start = np.empty((n, 3))
+    for i in range(n):  # forward Euler on eq. (1)
+        start[i, 0] = q[3 * i]
+        start[i, 1] = q[3 * i + 1]
+        start[i, 2] = q[3 * i + 2]
+        q[3 * i] = q[3 * i] + dt * (v[i] * cos_th[i])
+        q[3 * i + 1] = q[3 * i + 1] + dt * (v[i] * sin_th[i])
+        q[3 * i + 2] = q[3 * i + 2] + dt * l[i]
+        theta[i] = wrap_scalar(theta[i] + dt * u[i])
+    code = OK
+    for i in range(n):  # closest approach inside the step (simulate.closest_approach)
+        for j in range(i + 1, n):
+            p0x = start[j, 0] - start[i, 0]
+            p0y = start[j, 1] - start[i, 1]
+            p0z = start[j, 2] - start[i, 2]
+            p1x = q[3 * j] - q[3 * i]
+            p1y = q[3 * j + 1] - q[3 * i + 1]
+            p1z = q[3 * j + 2] - q[3 * i + 2]
+            ex, ey, ez = p1x - p0x, p1y - p0y, p1z - p0z
+            length2 = ex * ex + ey * ey + ez * ez
+            frac = 0.0
+            if length2 > 0.0:
+                frac = min(max(-(p0x * ex + p0y * ey + p0z * ez) / length2, 0.0), 1.0)
+            mx, my, mz = p0x + frac * ex, p0y + frac * ey, p0z + frac * ez
+            _worse(s, _SEP, math.sqrt(mx * mx + my * my + mz * mz) - two_r, (k + frac) * dt, i, j)
+            if math.sqrt(p1x * p1x + p1y * p1y + p1z * p1z) - two_r <= 0.0:
+                code = CONTACT
+    s[_K] = k + 1
+    return code
+
+
+@dataclass(frozen=True)
+class LeanRun:
+    """What the lean engine returns for one encounter: margins, status, steps, fault."""
+
+    margins: dict[str, Margin]
+    status: str
+    steps_done: int
+    fault: str | None = None
+
+
+def _buffer(scenario: Scenario) -> Array:
+    p, n = scenario.params, scenario.n_aircraft
+    s = np.zeros(_STATE + 4 * n)
+    s[_DT], s[_TWO_R], s[_ALPHA], s[_RS], s[_RA] = p.dt, 2.0 * p.r, p.alpha_s, p.R_s, p.R_a
+    s[_VM], s[_VP], s[_CLIMB] = p.v_minus, p.v_plus, p.climb_sine
+    s[_TWO_PI_VMAX], s[_WIDTH] = 2.0 * math.pi * p.v_max, p.alpha_s - HALF_PI
+    s[_MARGINS : _MARGINS + 4] = np.inf
+    s[_STATE : _STATE + 3 * n] = scenario.q0.ravel()
+    s[_STATE + 3 * n :] = scenario.theta0
+    return s
+
+
+def _margins(s: Array, status: str, steps: int, scenario: Scenario) -> dict[str, Margin]:
+    out = {}
+    for k, name in enumerate(KERNEL_PROPERTIES):
+        tolerance = PROPERTIES[name].tolerance
+        value = float(s[_MARGINS + k])
+        if status == "nonfinite":  # as properties.trace_margin: undefined past a NaN
+            out[name] = Margin(name, math.nan, steps * scenario.params.dt, None, tolerance)
+        elif value == math.inf:
+            out[name] = Margin(name, math.inf, tolerance=tolerance)
+        else:
+            where = (int(s[_WHERE + 2 * k]), int(s[_WHERE + 2 * k + 1]))
+            out[name] = Margin(name, value, float(s[_TIMES + k]), where, tolerance)
+    return out
+
+
+def lean_margins(scenario: Scenario, controller: Controller) -> LeanRun:
+    """Run ``scenario`` with any controller and fold every property's margin, no trace.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The encounter (its ``steps`` and ``params.dt`` set the horizon).
+    controller : Controller
+        Any callable ``controller(q, theta, dest, params)``, called through the checked
+        adapter (:class:`~fovca_verify.adapter.CheckedController`).
+
+    Returns
+    -------
+    LeanRun
+        The margins (as ``trace_margins(simulate(scenario, controller))``), the status
+        ``ok``, ``contact`` or ``nonfinite``, the steps run and the adapter's message of a
+        ``nonfinite`` run.
+
+    Raises
+    ------
+    ControllerError
+        The controller raised or answered the wrong shapes (with the state).
+    """
+    n = scenario.n_aircraft
+    s = _buffer(scenario)
+    q_view = s[_STATE : _STATE + 3 * n].reshape(n, 3)
+    theta_view = s[_STATE + 3 * n :]
+    checked = CheckedController(controller, scenario.dest, scenario.params)
+    _start(s, n)
+    status, fault = "ok", None
+    for _ in range(scenario.steps):
+        try:  # fresh copies each call: the controller may keep or change what it gets
+            cmd = checked(q_view.copy(), theta_view.copy(), copy=False)
+        except NonFiniteCommandError as exc:
+            status, fault = "nonfinite", str(exc)
+            break
+        if _step(s, cmd.u, cmd.l, cmd.v) == CONTACT:
+            status = "contact"
+            break
+    steps = int(s[_K])
+    return LeanRun(_margins(s, status, steps, scenario), status, steps, fault)
