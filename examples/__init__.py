@@ -1,1 +1,1 @@
-"""Example controllers for fovca-verify (run from the repository root: ``examples.NAME:controller``)."""
+"""Example controllers (from the repository root: ``--controller examples.NAME:controller``)."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -61,10 +62,15 @@ _F64 = np.dtype(np.float64)
 
 def _as_commands(name: str, out: object, shape: tuple[int, ...]) -> Commands:
     """The controller's answer as float ``Commands`` of ``shape`` each, or a ControllerError."""
-    if type(out) in (Commands, tuple) and len(out) == 3:  # type: ignore[arg-type]
-        u, l, v = out  # type: ignore[misc]
-        if _is_plain(u, shape) and _is_plain(l, shape) and _is_plain(v, shape):
-            return Commands(u, l, v)  # the common answer: nothing to convert
+    if type(out) is Commands or type(out) is tuple:
+        seq: tuple[Any, ...] = out
+        if (
+            len(seq) == 3
+            and _is_plain(seq[0], shape)
+            and _is_plain(seq[1], shape)
+            and (_is_plain(seq[2], shape))
+        ):
+            return Commands(seq[0], seq[1], seq[2])  # the common answer: nothing to convert
     if isinstance(out, str | bytes) or not isinstance(out, Sequence | np.ndarray):
         raise ControllerError(
             f"controller {name} returned {type(out).__name__}, expected Commands(u, l, v) "
@@ -229,7 +235,7 @@ class BatchedCall:
         try:
             out = self.controller(np.array(q, dtype=np.float64),
                                   np.array(theta, dtype=np.float64), self.dest.copy(),
-                                  self.params)  # fmt: skip
+                                  self.params)  # type: ignore[arg-type]  # fmt: skip
         except Exception as exc:
             raise ControllerError(
                 f"controller {self.name} raised {type(exc).__name__}: {exc} "

@@ -128,4 +128,3 @@ class ParamsBatch:
     def l_sat(self, v: Array) -> Array:
         """``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), broadcast against ``v``."""
         return np.asarray(v, dtype=np.float64) * self.climb_sine
-

@@ -30,20 +30,38 @@ from .kernel import (
     STATUS_NONFINITE,
     STATUS_OK,
     BatchResult,
+    _check_state,
+    _sense,
     param_matrix,
 )
-from .kernel import _check_state, _sense
 from .kernel import _wrap as wrap_scalar
 from .params import Params
 
 __all__ = ["simulate_batched"]
 
 _SEP = KERNEL_PROPERTIES.index("separation")
-_ALPHA, _R, _RHO, _VP, _DT = (PARAM_COLUMNS.index(c) for c in ("alpha_s", "r", "rho", "v_plus", "dt"))
+_ALPHA, _R, _RHO, _VP, _DT = (
+    PARAM_COLUMNS.index(c) for c in ("alpha_s", "r", "rho", "v_plus", "dt")
+)
 
 
 @njit(cache=True, error_model="numpy")
-def _advance(rows, q, theta, u, l, v, params, k, monitor, margins, times, where, sum_u2, touching):  # fmt: skip  # pragma: no cover - compiled
+def _advance(  # pragma: no cover - compiled
+    rows: np.ndarray,
+    q: Array,
+    theta: Array,
+    u: Array,
+    l: Array,
+    v: Array,
+    params: Array,
+    k: int,
+    monitor: bool,
+    margins: Array,
+    times: Array,
+    where: np.ndarray,
+    sum_u2: Array,
+    touching: np.ndarray,
+) -> None:
     """One step of the runs still going (row ``a`` of the compacted arrays is run ``rows[a]``).
 
     Folds the margins of the state and its commands with the kernel's own ``_check_state``
@@ -107,7 +125,9 @@ def _advance(rows, q, theta, u, l, v, params, k, monitor, margins, times, where,
 
 
 @njit(cache=True, error_model="numpy")
-def _start(q, params, margins, times, where):  # pragma: no cover - compiled
+def _start(
+    q: Array, params: Array, margins: Array, times: Array, where: np.ndarray
+) -> None:  # pragma: no cover - compiled
     """Fold the gap at ``t = 0`` of every run (as the kernel does)."""
     batch, n, _ = q.shape
     for b in range(batch):

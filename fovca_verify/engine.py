@@ -47,7 +47,9 @@ _SEP, _BLIND, _INPUT, _TURN = range(4)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _worse(s, prop, value, t, i, j):  # pragma: no cover - compiled
+def _worse(
+    s: Array, prop: int, value: float, t: float, i: int, j: int
+) -> None:  # pragma: no cover - compiled
     if value < s[_MARGINS + prop]:
         s[_MARGINS + prop] = value
         s[_TIMES + prop] = t
@@ -56,7 +58,7 @@ def _worse(s, prop, value, t, i, j):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _barrier(a):  # pragma: no cover - compiled
+def _barrier(a: float) -> float:  # pragma: no cover - compiled
     # geometry.barrier, same operations
     if a < 0.0:
         return 0.0
@@ -66,7 +68,9 @@ def _barrier(a):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _bearing(c, s, dx, dy, dz):  # pragma: no cover - compiled
+def _bearing(
+    c: float, s: float, dx: float, dy: float, dz: float
+) -> float:  # pragma: no cover - compiled
     # geometry.angle_between([c, s, 0], d): atan2(|h x d|, h . d), np.cross's operation order
     cx = s * dz - 0.0 * dy
     cy = 0.0 * dx - c * dz
@@ -75,7 +79,7 @@ def _bearing(c, s, dx, dy, dz):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _start(s, n):  # pragma: no cover - compiled
+def _start(s: Array, n: int) -> None:  # pragma: no cover - compiled
     """Fold the separation margin of the initial state (time 0)."""
     q = s[_STATE : _STATE + 3 * n]
     for i in range(n):
@@ -87,7 +91,7 @@ def _start(s, n):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _step(s, u, l, v):  # pragma: no cover - compiled
+def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - compiled
     """Fold the margins of the current state and its commands, advance one Euler step.
 
     Returns ``CONTACT`` when the new sample has touching spheres, else ``OK``.
@@ -117,11 +121,8 @@ def _step(s, u, l, v):  # pragma: no cover - compiled
             if _barrier((s[_RS] - gap) / (s[_RS] - s[_RA])) != 1.0:
                 continue
             lam = _bearing(cos_th[i], sin_th[i], dx, dy, dz)
-            if s[_WIDTH] > 0.0:
-                full = _barrier((alpha - lam) / s[_WIDTH]) == 1.0
-            else:
-                full = lam < alpha
-            if full:
+            wide = s[_WIDTH] > 0.0  # eq. 8's ramp, or a step when alpha_s <= pi/2
+            if (wide and _barrier((alpha - lam) / s[_WIDTH]) == 1.0) or (not wide and lam < alpha):
                 _worse(s, _TURN, -u[i] * gap / s[_TWO_PI_VMAX] - 1.0, t, i, j)
     for i in range(n):  # blind-approach (Prop. 1): neither sees the other, faithful eq. (3)
         for j in range(i + 1, n):

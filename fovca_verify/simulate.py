@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 
 from .adapter import ControllerError, NonFiniteCommandError, checked_commands, controller_name
+from .batched import is_batched
+from .batched_engine import simulate_batched
 from .controller import Controller, PaperLaw
 from .geometry import (
     Array,
@@ -38,8 +40,8 @@ from .params import Params
 from .scenarios import Scenario
 
 __all__ = [
-    "ControllerError", "RunSummary", "Trace", "batch_summaries", "build_trace", "closest_approach",
-    "controller_name", "simulate", "summarize_scenarios",
+    "ControllerError", "RunSummary", "Trace", "batch_run", "batch_summaries", "build_trace",
+    "closest_approach", "controller_name", "runs_batched", "simulate", "summarize_scenarios",
 ]  # fmt: skip
 
 
@@ -239,14 +241,42 @@ def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSu
     ]
 
 
+def runs_batched(controller: Controller) -> bool:
+    """Whether ``controller`` runs a batch at once (a built-in law, or ``@batched``)."""
+    return isinstance(controller, PaperLaw) or is_batched(controller)
+
+
+def batch_run(
+    q0: Array,
+    theta0: Array,
+    dest: Array,
+    steps: int,
+    params: Params | Sequence[Params],
+    controller: Controller,
+    monitor: bool = True,
+) -> BatchResult:
+    """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
+
+    Built-in laws run on the compiled kernel, ``@batched`` controllers on the batched engine;
+    both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
+    :func:`~fovca_verify.kernel.simulate_batch`.
+    """
+    if isinstance(controller, PaperLaw):
+        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor)
+    if is_batched(controller):
+        return simulate_batched(q0, theta0, dest, steps, params, controller, monitor)
+    raise TypeError(f"controller {controller_name(controller)} does not run in batches")
+
+
 def summarize_scenarios(
     scenarios: Sequence[Scenario], controller: Controller = PaperLaw()
 ) -> list[RunSummary]:
-    """Summaries of many scenarios: on the kernel for built-in laws, else the generic engine.
+    """Summaries of many scenarios: batched for built-in laws and ``@batched`` controllers
+    (:func:`batch_run`), else on the generic engine.
 
-    The kernel path batches scenarios that share their aircraft count and step count.
+    The batched path groups scenarios that share their aircraft count and step count.
     """
-    if not isinstance(controller, PaperLaw):
+    if not runs_batched(controller):
         return [simulate(s, controller).summary() for s in scenarios]
     out: list[RunSummary | None] = [None] * len(scenarios)
     groups: dict[tuple[int, int], list[int]] = {}
@@ -254,7 +284,7 @@ def summarize_scenarios(
         groups.setdefault((s.n_aircraft, s.steps), []).append(index)
     for (_, steps), members in groups.items():
         chosen = [scenarios[m] for m in members]
-        result = simulate_batch(
+        result = batch_run(
             np.array([s.q0 for s in chosen]),
             np.array([s.theta0 for s in chosen]),
             np.array([s.dest for s in chosen]),

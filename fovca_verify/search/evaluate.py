@@ -8,12 +8,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import signals
-from ..controller import Controller, PaperLaw
+from ..controller import Controller
+from ..engine import lean_margins
 from ..geometry import Array
-from ..kernel import simulate_batch
-from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margin
+from ..properties import PROPERTIES, Margin, batch_margins, is_violated
 from ..scenarios import Scenario
-from ..simulate import simulate
+from ..simulate import batch_run, runs_batched
 from .spaces import SearchSpace
 
 BIG = 1e9
@@ -39,9 +39,11 @@ class Evaluation:
 class Evaluator:
     """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
 
-    Built-in laws run on the compiled kernel in one batch; any other controller runs point by
-    point on the generic engine. ``simulations`` counts every run. A run that went
-    non-finite has margin NaN, which :meth:`violated` counts as a finding.
+    Built-in laws run on the compiled kernel and ``@batched`` controllers on the batched
+    engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other controller runs
+    point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
+    ``simulations`` counts every run. A run that went non-finite has margin NaN, which
+    :meth:`violated` counts as a finding.
     """
 
     def __init__(self, space: SearchSpace, controller: Controller, property_name: str) -> None:
@@ -62,14 +64,14 @@ class Evaluator:
         x = np.atleast_2d(x)
         self.simulations += len(x)
         encounters = self.space.decode(x)
-        if isinstance(self.controller, PaperLaw):
-            result = simulate_batch(
+        if runs_batched(self.controller):
+            result = batch_run(
                 encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
                 encounters.params, self.controller, monitor=self.property != "separation",
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
         return np.array(
-            [trace_margin(simulate(encounters.scenario(b), self.controller), self.property).value
+            [lean_margins(encounters.scenario(b), self.controller).margins[self.property].value
              for b in range(len(encounters))]
         )  # fmt: skip
 
@@ -95,15 +97,13 @@ class Evaluator:
 def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Margin]:
     """All property margins of one scenario, on the engine that the controller runs on."""
     signals.check()  # triage ends here on SIGTERM
-    if isinstance(controller, PaperLaw):
-        result = simulate_batch(
+    if runs_batched(controller):
+        result = batch_run(
             scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
             scenario.params, controller,
         )  # fmt: skip
         return batch_margins(result, 0)
-    from ..properties import trace_margins
-
-    return trace_margins(simulate(scenario, controller))
+    return lean_margins(scenario, controller).margins
 
 
 def finite(value: float) -> float | None:
