@@ -226,8 +226,8 @@ def test_one_encounter_of_a_batched_controller_runs_with_b_equal_1_everywhere():
     assert summary.min_gap == pytest.approx(trace.summary().min_gap, abs=1e-9)
     space = PairSpace(steps=200)
     x = np.random.default_rng(1).random((5, space.dim))
-    np.testing.assert_allclose(Evaluator(space, law, "separation")(x),
-                               Evaluator(space, PaperLaw(), "separation")(x), atol=1e-9)  # fmt: skip
+    kernel_margins = Evaluator(space, PaperLaw(), "separation")(x)
+    np.testing.assert_allclose(Evaluator(space, law, "separation")(x), kernel_margins, atol=1e-9)
     result = triage(replace(scenario, steps=300), law, "separation")
     assert set(result["tiers"]) == {"as_simulated", "sampled_data", "continuous"}
 

@@ -23,7 +23,7 @@ from fovca_verify.search.spaces import PairSpace
 from fovca_verify.simulate import simulate
 
 sys.path.insert(0, str(Path(__file__).parent))
-import user_laws  # noqa: E402
+import user_laws
 
 
 def plain(law):
