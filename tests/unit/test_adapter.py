@@ -110,6 +110,24 @@ def test_no_module_calls_a_controller_but_the_adapter():
     assert callers == ["adapter.py"]
 
 
+ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall"}
+
+
+@pytest.mark.parametrize(
+    "module", ["simulate.py", "engine.py", "batched_engine.py", "findings/triage.py"]
+)
+def test_every_engine_reaches_the_controller_through_the_adapter(module):
+    """The generic, lean and batched engines and triage's tiers import a checked call."""
+    tree = ast.parse((HERE.parents[1] / "fovca_verify" / module).read_text())
+    imported = {
+        alias.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and (node.module or "").endswith("adapter")
+        for alias in node.names
+    }
+    assert imported & ADAPTER_CALLS, module
+
+
 def test_triage_runs_a_tuple_controller_in_every_tier():
     result = triage(replace(example("head-on"), steps=300), user_laws.tuple_law, "separation")
     assert set(result["tiers"]) == {"as_simulated", "sampled_data", "continuous"}
