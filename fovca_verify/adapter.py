@@ -52,25 +52,29 @@ def _all_finite(u: Array, l: Array, v: Array) -> bool:  # pragma: no cover - com
     return True
 
 
-def _is_plain(x: object, shape: tuple[int, ...]) -> bool:
-    """Already a float64 array of the expected shape (no conversion needed)."""
-    return type(x) is np.ndarray and x.dtype == _F64 and x.shape == shape
-
-
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
+
+
+def _plain(out: Any, shape: tuple[int, ...]) -> Commands | None:
+    """``out`` as Commands when it already is three float64 arrays of ``shape`` (the common
+    answer: nothing to convert, checked in a few attribute reads), else None."""
+    if (type(out) is Commands or type(out) is tuple) and len(out) == 3:
+        u, l, v = out
+        if (
+            type(u) is _ND and type(l) is _ND and type(v) is _ND
+            and u.dtype is _F64 and l.dtype is _F64 and v.dtype is _F64
+            and u.shape == shape and l.shape == shape and v.shape == shape
+        ):  # fmt: skip
+            return out if type(out) is Commands else Commands(u, l, v)
+    return None
 
 
 def _as_commands(name: str, out: object, shape: tuple[int, ...]) -> Commands:
     """The controller's answer as float ``Commands`` of ``shape`` each, or a ControllerError."""
-    if type(out) is Commands or type(out) is tuple:
-        seq: tuple[Any, ...] = out
-        if (
-            len(seq) == 3
-            and _is_plain(seq[0], shape)
-            and _is_plain(seq[1], shape)
-            and (_is_plain(seq[2], shape))
-        ):
-            return Commands(seq[0], seq[1], seq[2])  # the common answer: nothing to convert
+    plain = _plain(out, shape)
+    if plain is not None:
+        return plain
     if isinstance(out, str | bytes) or not isinstance(out, Sequence | np.ndarray):
         raise ControllerError(
             f"controller {name} returned {type(out).__name__}, expected Commands(u, l, v) "
@@ -156,8 +160,9 @@ class CheckedController:
             raise ControllerError(
                 f"controller {self.name} raised {type(exc).__name__}: {exc} {_state(q, theta)}"
             ) from exc
-        commands = _as_commands(self.name, out, self.shape)
-        if not _all_finite(*commands):
+        plain = _plain(out, self.shape)
+        commands = _as_commands(self.name, out, self.shape) if plain is None else plain
+        if not _all_finite(commands[0], commands[1], commands[2]):
             raise _nonfinite(self.name, commands, _state(q, theta))
         return commands
 

@@ -13,19 +13,25 @@ round trip of an empty task through each executor.
 from __future__ import annotations
 
 import functools
+import importlib
 import os
 import platform
+import sys
 import time
 from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..batched_engine import simulate_batched
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
-from ..controller import paper_law
+from ..controller import Commands, Controller, paper_law
+from ..engine import lean_margins
 from ..kernel import simulate_batch
 from ..params import Params
-from ..scenarios import Scenario, fig5_scenario, swarm
+from ..scenarios import Scenario, example, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
@@ -108,6 +114,70 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
     return {**result, "overhead_per_task_ms": overhead, "campaign_startup_s": startup}
 
 
+def _returns_zeros(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params) -> Commands:
+    """The trivial controller of the overhead figure: every command 0."""
+    n = len(theta)
+    return Commands(np.zeros(n), np.zeros(n), np.zeros(n))
+
+
+def _python_law(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params) -> Commands:
+    """The paper's law in plain Python: a callable, so no engine hands it to the kernel."""
+    return paper_law(q, theta, dest, params)
+
+
+def engine_overhead(controller: Controller, steps: int, repeats: int) -> dict[str, float]:
+    """Lean-engine time per step over the controller's own time per call (head-on example).
+
+    The controller's own time is that of calling it directly on the example's initial state;
+    the engine's is the wall time of :func:`~fovca_verify.engine.lean_margins` per step (its
+    controller calls included). Best of ``repeats`` each.
+    """
+    scenario = replace(example("head-on"), steps=steps)
+    q, theta, dest, p = scenario.q0, scenario.theta0, scenario.dest, scenario.params
+    calls = range(steps)
+    own = _best_of(repeats, lambda: [controller(q, theta, dest, p) for _ in calls]) / steps
+    done = lean_margins(scenario, controller).steps_done
+    engine = _best_of(repeats, lambda: lean_margins(scenario, controller)) / done
+    return {"controller_us": own * 1e6, "engine_per_step_us": engine * 1e6, "ratio": engine / own}
+
+
+def _example(module: str) -> Any:
+    """A controller of the repository's ``examples/`` (None outside a source checkout)."""
+    root = str(Path(__file__).resolve().parents[2])
+    if not (Path(root) / "examples" / f"{module}.py").is_file():
+        return None
+    sys.path.insert(0, root)
+    try:
+        return importlib.import_module(f"examples.{module}").controller
+    finally:
+        sys.path.remove(root)
+
+
+def controller_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
+    """The user-controller figures: lean-engine overhead, batched example throughput."""
+    steps = 300 if quick else 2400
+    trivial = engine_overhead(_returns_zeros, steps, repeats)
+    python_law = engine_overhead(_python_law, steps // 4, repeats)
+    out: dict[str, Any] = {
+        "engine_overhead_trivial": trivial["ratio"],
+        "engine_overhead_python_law": python_law["ratio"],
+        "engine_overhead_detail": {"trivial": trivial, "python_law": python_law},
+    }
+    law = _example("batched_paper_law")
+    if law is None:
+        return out
+    runs, batch_steps = (1000, 50) if quick else (1000, 500)
+    fig5 = _stack([fig5_scenario(0, i) for i in range(runs)])
+    q0, theta0, dest = fig5
+    simulate_batched(q0[:2], theta0[:2], dest[:2], 2, Params(), law)  # compile or load
+    t = _best_of(repeats, lambda: simulate_batched(*fig5, batch_steps, Params(), law, False))
+    t_monitored = _best_of(repeats, lambda: simulate_batched(*fig5, batch_steps, Params(), law))
+    return out | {
+        "batched_example_aircraft_steps_per_s": runs * batch_steps * 2 / t,
+        "batched_example_monitored_aircraft_steps_per_s": runs * batch_steps * 2 / t_monitored,
+    }
+
+
 def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
@@ -133,8 +203,10 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     n2_rate = n2_runs * n2_steps * 2 / t_n2
     ref_rate = ref_steps * 2 / t_ref
     campaign = campaign_benchmarks(2000 if quick else 20_000) if campaigns else {}
+    controllers = controller_benchmarks(quick, repeats)
     return {
         **campaign,
+        **controllers,
         "kernel_n2_aircraft_steps_per_s": n2_rate,
         "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,
         "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,
@@ -150,6 +222,11 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}, "
             "separation only",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
+            "engine_overhead": "lean engine time per step over the controller's own time per "
+            "call, head-on example, a controller returning zeros and the paper's law as a "
+            "plain callable",
+            "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
+            "Fig. 5 encounters (B=1000, N=2), separation only (monitored: all four margins)",
         },
         "threads": 1,
         "quick": quick,

@@ -100,14 +100,16 @@ def _calls_a_controller(path: Path) -> bool:
 
 
 def test_no_module_calls_a_controller_but_the_adapter():
-    """symbolic/ is outside the rule: it calls the built-in PaperLaw only."""
+    """symbolic/ is outside the rule: it calls the built-in PaperLaw only. studies/bench.py
+    times the bare call on purpose: the controller's own time, the denominator of the
+    engine-overhead figures (it runs the bench's own two controllers, never a user's)."""
     package = HERE.parents[1] / "fovca_verify"
     callers = [
         str(path.relative_to(package))
         for path in sorted(package.rglob("*.py"))
         if "symbolic" not in path.parts and _calls_a_controller(path)
     ]
-    assert callers == ["adapter.py"]
+    assert callers == ["adapter.py", "studies/bench.py"]
 
 
 ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall"}
