@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import math
 import sys
 from pathlib import Path
@@ -123,7 +124,7 @@ def test_the_controller_gets_fresh_copies_each_step():
 
 def test_the_evaluator_runs_plain_callables_on_the_lean_engine(monkeypatch):
     """Same margins as the full trace, with no trace and no paper sensing weights computed."""
-    import fovca_verify.simulate as engine
+    engine = importlib.import_module("fovca_verify.simulate")  # the module, not the function
 
     space = PairSpace(steps=200)
     x = np.random.default_rng(0).random((3, space.dim))
