@@ -105,6 +105,11 @@ def test_bench_quick_json(cli):
     assert code == 0
     assert data["kernel_n2_aircraft_steps_per_s"] > 0
     assert data["kernel_n10_aircraft_steps_per_s"] > 0
+    assert data["batched_example_aircraft_steps_per_s"] > 0
+    for law in ("trivial", "python_law"):  # engine time per step over the controller's own
+        detail = data["engine_overhead_detail"][law]
+        ratio = detail["engine_per_step_us"] / detail["controller_us"]
+        assert data[f"engine_overhead_{law}"] == pytest.approx(ratio) and ratio > 0
     for name in ("serial", "2_workers", "dask_local_2"):
         assert data[f"campaign_{name}_sims_per_s"] > 0
         assert data["overhead_per_task_ms"][name] >= 0
