@@ -2,12 +2,18 @@
 
 A controller (DESIGN.md) returns the inputs of eq. (1) — yaw rate ``u``, vertical speed ``l``
 and forward speed ``v`` — as a :class:`~fovca_verify.controller.Commands`, a plain tuple or
-any sequence of three arrays. :func:`checked_commands` calls it on copies of the state,
-converts the answer to ``Commands`` of float arrays and checks each has shape ``(N,)`` and is
-finite. A controller that raises or answers the wrong thing is a :class:`ControllerError`
-(an interface fault: the run cannot go on); one that answers a NaN or an infinity is a
-:class:`NonFiniteCommandError`, which the engines turn into a ``nonfinite`` run, a finding of
-kind ``numerical-fault``.
+any sequence of three arrays. :class:`CheckedController` (and :func:`checked_commands`, one
+call of it) calls it on copies of the state, converts the answer to ``Commands`` of float
+arrays and checks each has shape ``(N,)`` and is finite. A controller that raises or answers
+the wrong thing is a :class:`ControllerError` (an interface fault: the run cannot go on); one
+that answers a NaN or an infinity is a :class:`NonFiniteCommandError`, which the engines turn
+into a ``nonfinite`` run, a finding of kind ``numerical-fault``.
+
+A ``@batched`` controller (:mod:`fovca_verify.batched`) is called through
+:class:`BatchedCall` for a batch — the same answers accepted, shapes ``(B, N)``, a non-finite
+entry marking only its own run — and, on a path that runs one encounter, by
+:class:`CheckedController` as a batch of one. So every path (simulation, triage, plots,
+replay) runs every form of controller through this module.
 """
 
 from __future__ import annotations

@@ -90,7 +90,7 @@ class ParamsBatch:
             setattr(out, name, getattr(self, name)[rows])
         return out
 
-    # The fields, for type checkers (set in __init__ from Params.FIELDS).
+    # The fields, for type checkers (set in __init__, one per Params field).
     v_plus: Array
     v_minus: Array
     alpha_s: Array
