@@ -100,14 +100,34 @@ def _calls_a_controller(path: Path) -> bool:
 
 
 def test_no_module_calls_a_controller_but_the_adapter():
-    """symbolic/ is outside the rule: it calls the built-in PaperLaw only."""
+    """symbolic/ is outside the rule: it calls the built-in PaperLaw only. studies/bench.py
+    times the bare call on purpose: the controller's own time, the denominator of the
+    engine-overhead figures (it runs the bench's own two controllers, never a user's)."""
     package = HERE.parents[1] / "fovca_verify"
     callers = [
         str(path.relative_to(package))
         for path in sorted(package.rglob("*.py"))
         if "symbolic" not in path.parts and _calls_a_controller(path)
     ]
-    assert callers == ["adapter.py"]
+    assert callers == ["adapter.py", "studies/bench.py"]
+
+
+ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall"}
+
+
+@pytest.mark.parametrize(
+    "module", ["simulate.py", "engine.py", "batched_engine.py", "findings/triage.py"]
+)
+def test_every_engine_reaches_the_controller_through_the_adapter(module):
+    """The generic, lean and batched engines and triage's tiers import a checked call."""
+    tree = ast.parse((HERE.parents[1] / "fovca_verify" / module).read_text())
+    imported = {
+        alias.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and (node.module or "").endswith("adapter")
+        for alias in node.names
+    }
+    assert imported & ADAPTER_CALLS, module
 
 
 def test_triage_runs_a_tuple_controller_in_every_tier():

@@ -1,0 +1,1 @@
+"""Example controllers (from the repository root: ``--controller examples.NAME:controller``)."""
