@@ -68,7 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="steps per simulation at dt = 0.05 (default: the space's)",
     )
-    add_controller_option(parser, "paper or baseline2d; others run on the slow engine")
+    add_controller_option(parser)
     add_param_option(parser)
     add_executor_options(parser)
     add_out_option(parser)
