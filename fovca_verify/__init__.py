@@ -3,6 +3,7 @@
 The public facade; see the README for the command line.
 """
 
+from .compiled import compiled
 from .controller import Commands, Controller, PaperLaw, baseline_2d, paper_law
 from .kernel import BatchResult, simulate_batch
 from .params import Hypothesis, ParamError, Params
@@ -26,6 +27,7 @@ __all__ = [
     "Trace",
     "__version__",
     "baseline_2d",
+    "compiled",
     "example",
     "paper_law",
     "simulate",

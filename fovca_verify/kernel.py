@@ -4,7 +4,8 @@ Compiled with numba (``cache=True``, so a fresh process loads the machine code f
 instead of compiling again). This is the deliberate second copy of the law (DESIGN.md): it is
 written as scalar loops for speed, and a differential test holds it to the readable reference
 to 1e-9. It knows the built-in laws (:class:`~fovca_verify.controller.PaperLaw` with every
-combination of its fields); any other controller runs on the generic engine of
+combination of its fields) and runs a user's compiled law (:mod:`fovca_verify.compiled`) in
+the same stepping code; any other controller runs on the generic engine of
 :mod:`fovca_verify.simulate`.
 
 Per run it returns the minimum surface gap ``||q_i - q_j|| - 2r`` over the whole run, taken
@@ -24,13 +25,17 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
 from .controller import Commands, PaperLaw
 from .geometry import Array
 from .params import Params
+
+if TYPE_CHECKING:
+    from .compiled import CompiledController
 
 STATUS_OK = 0
 STATUS_CONTACT = 1
@@ -38,10 +43,7 @@ STATUS_NONFINITE = 2
 STATUS_NAMES = {STATUS_OK: "ok", STATUS_CONTACT: "contact", STATUS_NONFINITE: "nonfinite"}
 
 # Column order of the per-run parameter matrix handed to the compiled code.
-PARAM_COLUMNS = (
-    "v_plus", "v_minus", "alpha_s", "r", "R_a", "R_s", "K_a", "K_z", "K_nav", "K_avoid",
-    "rho", "dt", "k_yaw",
-)  # fmt: skip
+PARAM_COLUMNS = Params.FIELDS
 (_VP, _VM, _ALPHA, _R, _RA, _RS, _KA, _KZ, _KNAV, _KAVOID, _RHO, _DT, _KYAW) = range(13)
 
 # Properties whose margins the kernel folds, in this column order (see properties.py).
@@ -242,14 +244,43 @@ def _check_state(
                     _worse(margins, times, where, _P_BLIND, rate, t, i, j)
 
 
-@njit(cache=True, error_model="numpy")
+_F1 = types.float64[::1]
+_F2 = types.float64[:, ::1]
+_F3 = types.float64[:, :, ::1]
+_I1 = types.int64[::1]
+LAW_SIGNATURE = types.void(_F2, _F1, _F2, _F1, _F1, _F1, _F1)
+"""``law(q (N,3), theta (N,), dest (N,3), p, u, l, v)`` of a compiled controller (C arrays)."""
+
+
+@njit(LAW_SIGNATURE, cache=True, error_model="numpy")
+def _no_law(q, theta, dest, p, u, l, v):  # the law argument of a built-in run (never called)
+    pass
+
+
+@njit(
+    types.void(
+        types.FunctionType(LAW_SIGNATURE), types.boolean, _F3, _F2, _F3, types.int64, _F2, _I1,
+        types.boolean, _F3, _F2, _F1, _I1, _I1, _F2, _F2, types.int64[:, :, ::1],
+    ),
+    cache=True,
+    error_model="numpy",
+)  # fmt: skip
 def _run_batch(
-    q0, theta0, dest, steps, params, flags, monitor,
+    law, builtin, q0, theta0, dest, steps, params, flags, monitor,
     final_q, final_theta, rms_u, status, steps_done, margins, times, where,
 ):  # fmt: skip
+    """Step the batch with a built-in law (``builtin``, selected by ``flags``) or ``law``.
+
+    One stepping and margin code for both: the law is the only difference. ``law`` is a
+    first-class function, so this compiles (and caches) once for every compiled controller;
+    it sees copies of the state, and commands it leaves unwritten stay NaN (a nonfinite run).
+    """
     batch, n = theta0.shape
     q = np.empty((n, 3))
     theta = np.empty(n)
+    q_in = np.empty((n, 3))
+    theta_in = np.empty(n)
+    dest_in = np.empty((n, 3))
     cos_th = np.empty(n)
     sin_th = np.empty(n)
     u = np.empty(n)
@@ -294,7 +325,16 @@ def _run_batch(
             for i in range(n):
                 cos_th[i] = math.cos(theta[i])
                 sin_th[i] = math.sin(theta[i])
-            _commands(q, theta, dest[b], p, flags, cos_th, sin_th, weights, gaps, u, l, v)
+            if builtin:
+                _commands(q, theta, dest[b], p, flags, cos_th, sin_th, weights, gaps, u, l, v)
+            else:
+                q_in[:, :] = q
+                theta_in[:] = theta
+                dest_in[:, :] = dest[b]
+                u[:] = np.nan
+                l[:] = np.nan
+                v[:] = np.nan
+                law(q_in, theta_in, dest_in, p, u, l, v)
             finite = True
             for i in range(n):
                 if not (math.isfinite(u[i]) and math.isfinite(l[i]) and math.isfinite(v[i])):
@@ -304,7 +344,7 @@ def _run_batch(
                 break
             if monitor:
                 sensed = weights
-                if printed:  # the properties speak of the physical sensor, not the law's reading
+                if printed or not builtin:  # the properties speak of the physical sensor
                     _sense(q, cos_th, sin_th, p, 1.0, physical, gaps)
                     sensed = physical
                 _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
@@ -399,11 +439,12 @@ def simulate_batch(
     dest: Array,
     steps: int,
     params: Params | Sequence[Params] = Params(),
-    law: PaperLaw = PaperLaw(),
+    law: PaperLaw | CompiledController = PaperLaw(),
     monitor: bool = True,
 ) -> BatchResult:
-    """Run B encounters of N aircraft with a built-in law; shapes (B,N,3), (B,N), (B,N,3).
+    """Run B encounters of N aircraft; shapes (B,N,3), (B,N), (B,N,3).
 
+    ``law`` is a built-in law or a compiled controller (:mod:`fovca_verify.compiled`).
     ``params`` is one :class:`Params` for every run or one per run. With ``monitor=False``
     only the separation margin is computed (the others stay ``inf``), which is faster.
     """
@@ -431,8 +472,13 @@ def simulate_batch(
         final_q=np.empty((batch, n, 3)),
         final_theta=np.empty((batch, n)),
     )
+    if isinstance(law, PaperLaw):
+        function, builtin, flags = _no_law, True, law_flags(law)
+    else:
+        function, builtin, flags = law.kernel_law(), False, law_flags(PaperLaw())
     _run_batch(
-        q0, theta0, dest, int(steps), param_matrix(params, batch), law_flags(law), monitor,
+        function, builtin, q0, theta0, dest, int(steps), param_matrix(params, batch), flags,
+        monitor,
         result.final_q, result.final_theta, result.rms_u, result.status, result.steps_done,
         result.margins, result.times, result.where,
     )  # fmt: skip

@@ -17,7 +17,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from .errors import InputError
 
@@ -72,7 +72,18 @@ class Params:
     Angles are in radians. ``k_yaw`` is the coefficient ``k`` of the yaw-avoidance term
     ``-k pi v_max / d_ij``: eq. (15) prints ``k = 2``; eq. (21) and the earlier work [12] use
     ``k = 1`` (the paper's footnote calls that half of what the proof needs).
+
+    :attr:`FIELDS` is the documented order of the fields as a float64 vector ``p``: the
+    kernel's parameter matrix (:func:`fovca_verify.kernel.param_matrix`) and the ``p`` of a
+    compiled controller (:mod:`fovca_verify.compiled`) hold ``p[k] = getattr(params,
+    FIELDS[k])``.
     """
+
+    FIELDS: ClassVar[tuple[str, ...]] = (
+        "v_plus", "v_minus", "alpha_s", "r", "R_a", "R_s", "K_a", "K_z", "K_nav", "K_avoid",
+        "rho", "dt", "k_yaw",
+    )  # fmt: skip
+    """The fields in vector order (the declaration order; a test holds them equal)."""
 
     v_plus: float = 0.5
     v_minus: float = 0.4

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .adapter import ControllerError, NonFiniteCommandError, checked_commands, controller_name
+from .compiled import runs_on_kernel
 from .controller import Controller, PaperLaw
 from .geometry import (
     Array,
@@ -242,11 +243,12 @@ def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSu
 def summarize_scenarios(
     scenarios: Sequence[Scenario], controller: Controller = PaperLaw()
 ) -> list[RunSummary]:
-    """Summaries of many scenarios: on the kernel for built-in laws, else the generic engine.
+    """Summaries of many scenarios: on the kernel for built-in and compiled laws, else the
+    generic engine.
 
     The kernel path batches scenarios that share their aircraft count and step count.
     """
-    if not isinstance(controller, PaperLaw):
+    if not runs_on_kernel(controller):
         return [simulate(s, controller).summary() for s in scenarios]
     out: list[RunSummary | None] = [None] * len(scenarios)
     groups: dict[tuple[int, int], list[int]] = {}

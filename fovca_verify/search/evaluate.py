@@ -8,7 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import signals
-from ..controller import Controller, PaperLaw
+from ..compiled import runs_on_kernel
+from ..controller import Controller
 from ..geometry import Array
 from ..kernel import simulate_batch
 from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margin
@@ -39,7 +40,7 @@ class Evaluation:
 class Evaluator:
     """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
 
-    Built-in laws run on the compiled kernel in one batch; any other controller runs point by
+    Built-in and compiled laws run on the kernel in one batch; any other controller runs point by
     point on the generic engine. ``simulations`` counts every run. A run that went
     non-finite has margin NaN, which :meth:`violated` counts as a finding.
     """
@@ -62,7 +63,7 @@ class Evaluator:
         x = np.atleast_2d(x)
         self.simulations += len(x)
         encounters = self.space.decode(x)
-        if isinstance(self.controller, PaperLaw):
+        if runs_on_kernel(self.controller):
             result = simulate_batch(
                 encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
                 encounters.params, self.controller, monitor=self.property != "separation",
@@ -95,7 +96,7 @@ class Evaluator:
 def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Margin]:
     """All property margins of one scenario, on the engine that the controller runs on."""
     signals.check()  # triage ends here on SIGTERM
-    if isinstance(controller, PaperLaw):
+    if runs_on_kernel(controller):
         result = simulate_batch(
             scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
             scenario.params, controller,
