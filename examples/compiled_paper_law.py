@@ -86,13 +86,17 @@ def paper_commands(q, theta, dest, p, u, l, v, sign):
     l_max = p[V_PLUS] * climb
     k_pi_vmax = p[K_YAW] * math.pi * math.sqrt(p[V_PLUS] * p[V_PLUS] + l_max * l_max)
     for i in range(n):
-        c, s = math.cos(theta[i]), math.sin(theta[i])
+        c, s = math.nan, math.nan  # the heading, computed only if someone is in range
         w_max, ax, ay, az, yaw_sum = 0.0, 0.0, 0.0, 0.0, 0.0
         for j in range(n):
             if j == i:
                 continue
             dx, dy, dz = q[j, 0] - q[i, 0], q[j, 1] - q[i, 1], q[j, 2] - q[i, 2]
             gap = math.sqrt(dx * dx + dy * dy + dz * dz) - two_r  # d_ij
+            if gap >= p[R_S]:
+                continue  # beta_d = 0 (eq. 7): j is not sensed
+            if math.isnan(c):
+                c, s = math.cos(theta[i]), math.sin(theta[i])
             w = _weight(dx, dy, dz, gap, c, s, sign, p)
             if w == 0.0:
                 continue

@@ -100,7 +100,7 @@ class CompiledController:
         if self._function is None:
             try:
                 self.law.compile(LAW_SIGNATURE.args)
-            except NumbaError as exc:
+            except (NumbaError, TypeError) as exc:  # a typing error, or the wrong arity
                 first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc)
                 raise ControllerError(
                     f"compiled controller {self.__module__}:{self.__qualname__} does not compile "

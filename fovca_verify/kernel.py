@@ -448,9 +448,10 @@ def simulate_batch(
     ``params`` is one :class:`Params` for every run or one per run. With ``monitor=False``
     only the separation margin is computed (the others stay ``inf``), which is faster.
     """
-    q0 = np.ascontiguousarray(q0, dtype=np.float64)
-    theta0 = np.ascontiguousarray(theta0, dtype=np.float64)
-    dest = np.ascontiguousarray(dest, dtype=np.float64)
+    # C-contiguous and writeable: the types of _run_batch's signature (a copy only if need be)
+    q0 = np.require(q0, np.float64, ["C", "W"])
+    theta0 = np.require(theta0, np.float64, ["C", "W"])
+    dest = np.require(dest, np.float64, ["C", "W"])
     if q0.ndim != 3 or q0.shape[2] != 3 or q0.shape[1] < 2:
         raise ValueError(f"q0: shape {q0.shape}, expected (B, N, 3) with N >= 2")
     batch, n, _ = q0.shape

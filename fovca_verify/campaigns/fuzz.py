@@ -26,7 +26,8 @@ from typing import Any
 
 import numpy as np
 
-from ..controller import Controller, PaperLaw
+from ..compiled import runs_on_kernel
+from ..controller import Controller
 from ..errors import InputError
 from ..files import atomic_write_text, write_json
 from ..findings.counterexample import Counterexample, replay_command
@@ -299,7 +300,7 @@ def _fuzz(
     files: list[str] = []
     findings: list[dict[str, Any]] = []
     seen: list[np.ndarray] = []
-    on_kernel = isinstance(config.controller, PaperLaw)
+    on_kernel = runs_on_kernel(config.controller)
     for index, x, _ in chosen:
         x, _ = shrink(evaluator, x, max_simulations=600 if on_kernel else 40)
         if any(np.array_equal(x, other) for other in seen):

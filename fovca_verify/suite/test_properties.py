@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, given, settings, target
 from hypothesis import strategies as st
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
+from fovca_verify.compiled import runs_on_kernel
 from fovca_verify.controller import PaperLaw
 from fovca_verify.findings.counterexample import replay_command
 from fovca_verify.loading import controller_spec, load_controller
@@ -25,8 +26,8 @@ from fovca_verify.search.spaces import PairSpace
 def subject(pytestconfig: Any) -> dict[str, Any]:
     spec = pytestconfig.getoption("--fovca-controller")
     controller = load_controller(spec)
-    builtin = isinstance(controller, PaperLaw)
-    examples = pytestconfig.getoption("--fovca-examples") or (200 if builtin else 25)
+    fast = runs_on_kernel(controller)
+    examples = pytestconfig.getoption("--fovca-examples") or (200 if fast else 25)
     out = pytestconfig.getoption("--fovca-out") or tempfile.mkdtemp(prefix="fovca-suite-")
     return {
         "spec": spec,
