@@ -38,6 +38,7 @@ def run(args: argparse.Namespace) -> int:
     for label, key, unit, workload in rows:
         print(f"{label:12s} {result[key]:.3e} {unit:16s} ({result['workloads'][workload]})")
     print(f"kernel/reference {result['kernel_speedup_over_reference']:.0f}x (same run)")
+    _print_compiled(result)
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")
     for prefix in ("campaign", "campaign_hypothesis"):
         if f"{prefix}_serial_sims_per_s" not in result:
@@ -51,3 +52,25 @@ def run(args: argparse.Namespace) -> int:
                 f"start {result['campaign_startup_s'][name]:.1f} s"
             )
     return 0
+
+
+def _print_compiled(result: dict) -> None:
+    """The compiled example's lines (when the source tree's examples/ was there to run)."""
+    if "compiled_example_aircraft_steps_per_s" not in result:
+        print(f"compiled     {result.get('compiled_example', 'not measured')}")
+        return
+    rate, kernel = (
+        result["compiled_example_aircraft_steps_per_s"],
+        result["kernel_n2_aircraft_steps_per_s"],
+    )
+    print(
+        f"compiled     {rate:.3e} aircraft-steps/s ({rate / kernel:.2f}x kernel N=2, same "
+        f"workload; first call {result['compiled_example_first_call_s']:.2f} s)"
+    )
+    race = result["compiled_fuzz_race"]
+    print(
+        f"  fuzz race  first counterexample at {race['compiled']['first_counterexample_at']} "
+        f"(mutant: {race['mutant']['first_counterexample_at']}), wall "
+        f"{race['compiled']['wall_s']:.2f} s vs {race['mutant']['wall_s']:.2f} s "
+        f"({race['wall_ratio']:.2f}x; {race['workload']})"
+    )

@@ -12,18 +12,26 @@ round trip of an empty task through each executor.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import platform
+import sys
+import tempfile
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
+from ..compiled import CompiledController
 from ..controller import paper_law
 from ..kernel import simulate_batch
+from ..loading import controller_spec, load_controller
+from ..mutants import MUTANTS
 from ..params import Params
 from ..scenarios import Scenario, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
@@ -38,6 +46,17 @@ def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarra
         np.array([s.theta0 for s in scenarios]),
         np.array([s.dest for s in scenarios]),
     )
+
+
+def _best_of_each(repeats: int, works: dict[str, Callable[[], object]]) -> dict[str, float]:
+    """:func:`_best_of` for several works, run in turn (so that a busy spell hits them all)."""
+    times: dict[str, list[float]] = {name: [] for name in works}
+    for _ in range(repeats):
+        for name, work in works.items():
+            start = time.perf_counter()
+            work()
+            times[name].append(time.perf_counter() - start)
+    return {name: min(t) for name, t in times.items()}
 
 
 def _best_of(repeats: int, work: Callable[[], object]) -> float:
@@ -108,6 +127,82 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
     return {**result, "overhead_per_task_ms": overhead, "campaign_startup_s": startup}
 
 
+COMPILED_EXAMPLES = (
+    "examples.compiled_paper_law:controller",
+    "examples.compiled_faulty_law:controller",
+)
+"""The compiled examples of the source tree (the paper's law, the ``printed-eq3`` fault)."""
+
+
+def _compiled_examples() -> list[CompiledController] | None:
+    """The compiled examples, imported from the source tree next to the package (None if
+    this is an installed copy without ``examples/``)."""
+    root = str(Path(__file__).resolve().parents[2])
+    if not os.path.isdir(os.path.join(root, "examples")):
+        return None
+    sys.path.insert(0, root)
+    try:
+        found = [load_controller(path, from_cwd=False) for path in COMPILED_EXAMPLES]
+    finally:
+        with contextlib.suppress(ValueError):
+            sys.path.remove(root)
+    return [c for c in found if isinstance(c, CompiledController)]
+
+
+def compiled_benchmarks(
+    examples: list[CompiledController] | None,
+    first_call: float,
+    law_seconds: float | None,
+    workload_steps: int,
+    budget: int,
+) -> dict[str, Any]:
+    """The compiled example's figures and a ``fuzz`` race of the compiled faulty law against
+    the built-in mutant of its fault (``printed-eq3``).
+
+    ``workload_steps`` are the aircraft-steps the example ran in ``law_seconds`` (timed in
+    turn with the built-in kernel, by :func:`run_benchmarks`); ``first_call`` is numba
+    compiling the law or loading it from its cache. The race runs each campaign in full
+    (search, shrink, triage, report), twice in turn, and keeps each one's shorter wall time.
+    """
+    if examples is None or len(examples) != 2 or law_seconds is None:
+        return {"compiled_example": "not measured: no examples/ next to the package"}
+    faulty = examples[1]
+    mutant = MUTANTS["printed-eq3"]
+    race: dict[str, dict[str, Any]] = {}
+    with tempfile.TemporaryDirectory(prefix="fovca-bench-") as tmp:
+        for turn in range(2):
+            for name, controller, spec, mutant_name in (
+                ("mutant", mutant.law, controller_spec(mutant.law), mutant.name),
+                ("compiled", faulty, {"import": COMPILED_EXAMPLES[1]}, None),
+            ):
+                config = FuzzConfig(
+                    space=PairSpace(), controller=controller, controller_spec=spec,
+                    budget=budget, mutant=mutant_name, max_reports=1,
+                )  # fmt: skip
+                tick = time.perf_counter()
+                summary = fuzz(config, Path(tmp) / f"{name}-{turn}")
+                wall = time.perf_counter() - tick
+                best = race.get(name, {}).get("wall_s", float("inf"))
+                race[name] = {
+                    "first_counterexample_at": summary.first_counterexample_at,
+                    "simulations": summary.simulations,
+                    "wall_s": min(best, wall),
+                }
+    return {
+        "compiled_example_aircraft_steps_per_s": workload_steps / law_seconds,
+        "compiled_example_first_call_s": first_call,
+        "compiled_fuzz_race": {
+            **race,
+            "same_first_counterexample": race["mutant"]["first_counterexample_at"]
+            == race["compiled"]["first_counterexample_at"],
+            "wall_ratio": race["compiled"]["wall_s"] / race["mutant"]["wall_s"],
+            "workload": f"fovca fuzz --budget {budget} on the pair space (cem, seed 0), "
+            "--mutant printed-eq3 against --controller " + COMPILED_EXAMPLES[1] + ", serial, "
+            "best of 2 each",
+        },
+    }
+
+
 def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
@@ -120,7 +215,18 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     first_call = time.perf_counter() - start
 
     fig5 = _stack([fig5_scenario(0, i) for i in range(n2_runs)])
-    t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False))
+    compiled_laws = _compiled_examples()
+    works: dict[str, Callable[[], object]] = {
+        "kernel": lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False)
+    }
+    compiled_first_call = 0.0
+    if compiled_laws:
+        tick = time.perf_counter()
+        simulate_batch(*_stack([fig5_scenario(0, 0)]), 2, params, compiled_laws[0])
+        compiled_first_call = time.perf_counter() - tick
+        works["compiled"] = lambda: simulate_batch(*fig5, n2_steps, params, compiled_laws[0], False)
+    n2_times = _best_of_each(repeats, works)  # the built-in and the compiled law in turn
+    t_n2 = n2_times["kernel"]
     t_n2_monitored = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
     swarms = _stack([swarm(10, 0, i, params) for i in range(n10_runs)])
     t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law, False))
@@ -133,8 +239,13 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     n2_rate = n2_runs * n2_steps * 2 / t_n2
     ref_rate = ref_steps * 2 / t_ref
     campaign = campaign_benchmarks(2000 if quick else 20_000) if campaigns else {}
+    compiled = compiled_benchmarks(
+        compiled_laws, compiled_first_call, n2_times.get("compiled"), n2_runs * n2_steps * 2,
+        1000 if quick else 10_000,
+    )  # fmt: skip
     return {
         **campaign,
+        **compiled,
         "kernel_n2_aircraft_steps_per_s": n2_rate,
         "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,
         "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,
@@ -150,6 +261,7 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}, "
             "separation only",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
+            "compiled_example": "examples/compiled_paper_law.py on the kernel_n2 workload",
         },
         "threads": 1,
         "quick": quick,
