@@ -43,7 +43,9 @@ from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
 from .runner import EvalSpec, Pool, Runner
 
-TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "execution")
+TIMING_FIELDS = (
+    "search_seconds", "simulations_per_second", "total_seconds", "execution", "time_budget",
+)  # fmt: skip
 """Summary fields that depend on the machine and the executor (all others never do)."""
 
 
@@ -94,6 +96,9 @@ class FuzzConfig:
     mutant: str | None = None
     max_reports: int = 3
     triage: bool = True
+    time_budget: dict[str, Any] | None = None
+    """How ``--time`` chose ``budget`` (:class:`~fovca_verify.campaigns.timebudget.TimedBudget`
+    as a dict), or None; a record only: the result depends on ``budget`` alone."""
 
     def __post_init__(self) -> None:
         check_rules(self, [
@@ -114,8 +119,9 @@ class FuzzConfig:
 class CampaignSummary:
     """What a campaign came to; :meth:`to_dict` is ``summary.json``.
 
-    Only the timing fields (:data:`TIMING_FIELDS`: the seconds, the rate and the execution
-    fields ``executor``, ``tasks``, ``resumed_at``) depend on the machine and the executor.
+    Only the timing fields (:data:`TIMING_FIELDS`: the seconds, the rate, the execution
+    fields ``executor``, ``tasks``, ``resumed_at`` and the probe of a ``--time`` budget)
+    depend on the machine and the executor.
     """
 
     property_name: str
@@ -145,6 +151,8 @@ class CampaignSummary:
     executor: str
     tasks: int
     resumed_at: int | None
+    time_budget: dict[str, Any] | None = None
+    """How ``--time`` chose the budget (None: the budget was a count)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form, ``summary.json`` (key order fixed)."""
@@ -174,6 +182,7 @@ class CampaignSummary:
                 "tasks": self.tasks,
                 "resumed_at": self.resumed_at,
             },
+            "time_budget": self.time_budget,
         }
 
 
@@ -337,6 +346,7 @@ def _fuzz(
         executor=pool.choice.describe(),
         tasks=runner.tasks_run,
         resumed_at=already if resuming else None,
+        time_budget=config.time_budget,
     )
     write_json(out / "summary.json", summary.to_dict())
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Iterable
 from typing import Any
@@ -157,6 +158,35 @@ def count(limit: int) -> Callable[[str], int]:
         return value
 
     return parse
+
+
+def seconds(text: str) -> float:
+    """An argparse type: a time in seconds, finite and > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
+    return value
+
+
+def add_time_option(parser: argparse.ArgumentParser, counts: str = "--budget") -> None:
+    """``--time SECONDS``: the alternative to ``counts`` (giving both is one error line)."""
+    parser.add_argument(
+        "--time",
+        type=seconds,
+        metavar="SECONDS",
+        help=f"search for about this long instead of a count: a short probe measures the "
+        f"throughput and picks the count, recorded so that {counts} N replays it",
+    )
+
+
+def budget_or_time(args: argparse.Namespace, counts: str = "--budget") -> None:
+    """Refuse ``counts`` and ``--time`` together (one line, exit 2)."""
+    value = getattr(args, counts.removeprefix("--").replace("-", "_"))
+    if value is not None and args.time is not None:
+        raise InputError(f"{counts} {value} and --time {args.time:g}: give one or the other")
 
 
 def add_executor_options(parser: argparse.ArgumentParser) -> None:

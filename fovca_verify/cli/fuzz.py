@@ -8,6 +8,8 @@ from pathlib import Path
 
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
 from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.runner import Pool
+from ..campaigns.timebudget import budget_for_time, campaign_probe
 from ..controller import Controller
 from ..findings.counterexample import replay_command
 from ..findings.triage import fmt_margin
@@ -16,7 +18,7 @@ from ..mutants import MUTANTS
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
-from ..search.spaces import SPACES, ParamRange, make_space
+from ..search.spaces import SPACES, ParamRange, SearchSpace, make_space
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,
@@ -27,6 +29,8 @@ from .common import (
     add_out_option,
     add_param_option,
     add_seed_option,
+    add_time_option,
+    budget_or_time,
     count,
     load_controller,
     make_pool,
@@ -35,6 +39,7 @@ from .common import (
 )
 
 NAME = "fuzz"
+DEFAULT_BUDGET = 10_000
 HELP = "search for counterexamples to a property; write them as replayable reports"
 
 
@@ -43,8 +48,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--space", list(SPACES), "pair")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
     parser.add_argument(
-        "--budget", type=count(MAX_BUDGET), default=10_000, metavar="N", help="simulations"
-    )
+        "--budget", type=count(MAX_BUDGET), metavar="N",
+        help=f"simulations (default: {DEFAULT_BUDGET}, or what --time fits)",
+    )  # fmt: skip
+    add_time_option(parser)
     add_seed_option(parser)
     parser.add_argument(
         "--min-gap", type=float, metavar="M", help="pair: smallest initial gap (default: 2)"
@@ -128,6 +135,25 @@ def chosen_controller(args: argparse.Namespace, checkpoints: list[Path]) -> tupl
     return controller, controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)
 
 
+def timed_budget(
+    args: argparse.Namespace, space: SearchSpace, controller: Controller, spec: dict, pool: Pool
+) -> tuple[int, dict | None]:
+    """``--budget`` (default :data:`DEFAULT_BUDGET`), or the count that ``--time`` fits,
+    measured by a probe of this campaign on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`).
+    """
+    budget_or_time(args)
+    if args.time is None:
+        return args.budget or DEFAULT_BUDGET, None
+    if args.resume:
+        raise InputError(
+            f"--time {args.time:g} and --resume: resume with --budget N, the budget the "
+            "interrupted run chose (its summary or checkpoint records it)"
+        )
+    measure = campaign_probe(space, controller, spec, args.property, args.method, args.seed, pool)
+    timed = budget_for_time(args.time, measure, maximum=MAX_BUDGET)
+    return timed.budget, timed.to_dict()
+
+
 def writable_dir(path: str) -> Path:
     """``path`` as a directory that can be written (created if need be), else InputError."""
     out = Path(path)
@@ -175,17 +201,19 @@ def run(args: argparse.Namespace) -> int:
     )
     pool = make_pool(args)
     out = writable_dir(out_path)
+    budget, timed = timed_budget(args, space, controller, spec, pool)
     config = FuzzConfig(
         space=space,
         controller=controller,
         controller_spec=spec,
         property=args.property,
         method=args.method,
-        budget=args.budget,
+        budget=budget,
         seed=args.seed,
         mutant=args.mutant,
         max_reports=args.max_reports,
         triage=not args.no_triage,
+        time_budget=timed,
     )
     with pool:
         summary = fuzz(config, out, pool, resume=args.resume is not None)
@@ -197,6 +225,11 @@ def run(args: argparse.Namespace) -> int:
             f"{args.property} on {args.space}: {summary.simulations} simulations "
             f"({args.method}, seed {args.seed}), best margin {fmt_margin(summary.best_margin)}"
         )
+        if timed is not None:
+            print(
+                f"--time {args.time:g}: {timed['simulations_per_second']:.3g} simulations/s "
+                f"measured, budget {budget} (--budget {budget} replays this run)"
+            )
         if found:
             print(
                 f"COUNTEREXAMPLES: first at simulation {summary.first_counterexample_at}; "
