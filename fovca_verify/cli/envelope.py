@@ -23,6 +23,8 @@ from .common import (
     add_out_option,
     add_param_option,
     add_seed_option,
+    add_time_option,
+    budget_or_time,
     count,
     load_controller,
     make_pool,
@@ -74,8 +76,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                       unset="pair; swarm when an axis is fleet")  # fmt: skip
     add_choice_option(parser, "--property", list(PROPERTIES), "separation")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
-    parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), default=200, metavar="N",
-                        help="simulations per cell")  # fmt: skip
+    parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), metavar="N",
+                        help="simulations per cell (default: 200; or --time)")  # fmt: skip
+    add_time_option(parser, "--budget-per-cell")
     add_seed_option(parser)
     parser.add_argument(
         "--steps",
@@ -92,6 +95,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    budget_or_time(args, "--budget-per-cell")
+    if args.time is not None and args.resume is not None:
+        raise InputError(
+            f"--time {args.time:g} and --resume: resume with --budget-per-cell N, the budget "
+            "the interrupted run chose"
+        )
+    budget = args.budget_per_cell or 200
     base = resolve_params(Params(), args.param)
     controller = load_controller(args.controller)
     try:
@@ -107,11 +117,11 @@ def run(args: argparse.Namespace) -> int:
             with pool, DirLock(out):
                 result = run_envelope(
                     x, y, grid, space=args.space, property_name=args.property,
-                    method=args.method, budget_per_cell=args.budget_per_cell, seed=args.seed,
+                    method=args.method, budget_per_cell=budget, seed=args.seed,
                     base=base, controller=controller, space_options={"steps": args.steps},
                     progress=update, pool=pool,
                     journal=CellJournal(out, "envelope", resume=args.resume is not None),
-                    controller_key=args.controller,
+                    controller_key=args.controller, time_s=args.time,
                 )  # fmt: skip
                 result = write_envelope(result, out, "envelope")
         finally:
@@ -123,9 +133,11 @@ def run(args: argparse.Namespace) -> int:
         print_json(d)
     else:
         print(
-            f"{args.property} on {result.space}: {d['cells']} cells x {args.budget_per_cell} "
+            f"{args.property} on {result.space}: {d['cells']} cells x {result.budget_per_cell} "
             f"simulations ({args.method}), {d['cells_violated']} cells violated, worst margin "
             f"{d['worst_margin']:.4g} ({result.seconds:.1f} s)"
         )
         print(f"map in {out / 'envelope.png'}, report in {out / 'envelope.md'}")
+        if result.time_budget is not None:
+            print(f"--time {args.time:g}: --budget-per-cell {result.budget_per_cell} replays it")
     return 1 if d["cells_violated"] else 0

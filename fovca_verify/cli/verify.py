@@ -11,7 +11,7 @@ from ..findings.triage import fmt_margin
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
-from ..studies.verify import KERNEL_BUDGET, VerifyConfig, run_verify
+from ..studies.verify import KERNEL_BUDGET, USER_DEFAULT_SECONDS, VerifyConfig, run_verify
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -21,6 +21,8 @@ from .common import (
     add_out_option,
     add_param_option,
     add_seed_option,
+    add_time_option,
+    budget_or_time,
     count,
     make_pool,
     print_json,
@@ -41,8 +43,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=count(MAX_BUDGET),
         metavar="N",
         help=f"simulations per pair campaign (default: {KERNEL_BUDGET} for the "
-        "built-in laws, 60 for your own controller)",
+        f"built-in laws; for your own controller what fits {USER_DEFAULT_SECONDS:g} s at its "
+        "measured throughput, at most the built-in's)",
     )
+    add_time_option(parser)
     add_controller_option(
         parser,
         "paper, baseline2d, or package.module:name (default: paper; on --resume, the checkpoints')",
@@ -63,6 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    budget_or_time(args)
     params = resolve_params(Params(), args.param)
     resumed = sorted(Path(args.resume).glob("campaigns/*/checkpoint.json")) if args.resume else []
     controller, spec = chosen_controller(args, resumed)
@@ -73,6 +78,7 @@ def run(args: argparse.Namespace) -> int:
         controller_spec=spec,
         params=params,
         budget=args.budget,
+        seconds=args.time,
         seed=args.seed,
         method=args.method,
         properties=tuple(args.property or PROPERTIES),
@@ -109,6 +115,13 @@ def run(args: argparse.Namespace) -> int:
             f"time       {result.total_s:.0f} s, {result.simulations} simulations",
             file=sys.stdout,
         )
+        if result.time_budget is not None:
+            timed = result.time_budget
+            print(
+                f"budget     {timed['budget']} per pair campaign, chosen for "
+                f"{timed['seconds']:g} s at {timed['simulations_per_second']:.3g} "
+                f"simulations/s (--budget {timed['budget']} replays it)"
+            )
     return 1 if result.verdict == "FAIL" else 0
 
 

@@ -20,7 +20,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -28,6 +28,7 @@ import numpy as np
 from .. import signals
 from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
+from ..campaigns.timebudget import budget_for_time
 from ..controller import Controller, PaperLaw
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names
@@ -68,6 +69,8 @@ class EnvelopeResult:
     seed: int
     seconds: float = 0.0
     files: dict[str, str] = field(default_factory=dict)
+    time_budget: dict[str, Any] | None = None
+    """How ``--time`` chose ``budget_per_cell`` (None: a count)."""
 
     @property
     def tolerance(self) -> float:
@@ -132,6 +135,7 @@ class EnvelopeResult:
             "crosses_zero": self.crosses_zero,
             "boundary": self.boundary(),
             "seconds": self.seconds,
+            "time_budget": self.time_budget,
             "files": dict(self.files),
         }  # fmt: skip
 
@@ -206,6 +210,7 @@ def run_envelope(
     pool: Pool | None = None,
     journal: CellJournal | None = None,
     controller_key: Any = None,
+    time_s: float | None = None,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
@@ -214,7 +219,9 @@ def run_envelope(
     they are handed out whole and folded back in cell order: the map is the same on any
     executor. With a ``journal``, finished cells are recorded as they arrive and, when it
     resumes, taken from it instead of being run again; ``controller_key`` is what identifies
-    the controller there (default: its spec, else its ``repr``).
+    the controller there (default: its spec, else its ``repr``). With ``time_s``, a probe of
+    the middle cell's search picks ``budget_per_cell`` so that all cells fill about that time
+    on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`); the result records it.
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -261,6 +268,24 @@ def run_envelope(
             seeds[iy, ix] = cell_seed(seed, index)
             jobs.append((cell, controller, property_name, method, budget_per_cell,
                          int(seeds[iy, ix])))  # fmt: skip
+    timed = None
+    if time_s is not None:
+        nx, ny = len(xs), len(ys)
+        corners = sorted({0, nx - 1, (ny - 1) * nx, ny * nx - 1})  # the costs' extremes
+        workers = pool.workers if pool is not None and pool.parallel else 1
+
+        def measure(n: int) -> None:  # n simulations in each corner cell
+            for k in corners:
+                job = jobs[k]
+                _search(method, Evaluator(job[0], controller, property_name), n, int(job[5]))
+
+        timed = budget_for_time(time_s, measure, share=min(1.0, workers / len(jobs)))
+        # measure(n) ran n simulations len(corners) times over
+        timed = replace(timed, rate=timed.rate * len(corners),
+                        budget=timed.budget * len(corners),
+                        probe_simulations=timed.probe_simulations * len(corners))  # fmt: skip
+        budget_per_cell = timed.budget
+        jobs = [(*job[:4], budget_per_cell, job[5]) for job in jobs]
     done: dict[int, list[Any]] = {}
     if journal is not None:
         done = journal.start({
@@ -300,6 +325,7 @@ def run_envelope(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,
         seconds=time.perf_counter() - start,
+        time_budget=None if timed is None else timed.to_dict(),
     )  # fmt: skip
 
 

@@ -6,13 +6,17 @@ a headline that says what was shown. ``verdict`` in ``verify.json`` is the exit 
 ``FAIL`` (exit 1) when an obligation or a claim is refuted or a campaign found a
 counterexample, ``PASS`` (exit 0) otherwise, which says only that nothing was refuted, not that
 anything was proved. Budgets are per campaign and scaled by space (a ``fig5`` run is 3.6 times
-longer than a ``pair`` run); a user's controller runs on the generic engine, some thousand
-times slower than the compiled kernel, so its default budget is much smaller.
+longer than a ``pair`` run). The built-in laws default to :data:`KERNEL_BUDGET`; any other
+controller (plain Python on the generic engine can be a thousand times slower than the kernel;
+a compiled one is about as fast) defaults to what fits :data:`USER_DEFAULT_SECONDS` at its
+measured throughput (:mod:`fovca_verify.campaigns.timebudget`), as ``--time`` does for any.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
+import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +25,8 @@ from typing import Any
 from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from ..campaigns.fuzz import FuzzConfig, check_rules, fuzz, whole
 from ..campaigns.runner import Pool
+from ..campaigns.timebudget import budget_for_time, campaign_probe
+from ..compiled import runs_on_kernel
 from ..controller import Controller, PaperLaw
 from ..files import write_json
 from ..params import Params
@@ -31,9 +37,14 @@ from ..simulate import controller_name
 from .claims import failures, headline, headline_tone, paper_claims
 
 KERNEL_BUDGET = 50_000
-"""Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores)."""
-ENGINE_BUDGET = 60
-"""Default for other controllers, which run on the (much slower) generic engine."""
+"""Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores);
+also the most that the default time gives any controller."""
+USER_DEFAULT_SECONDS = 120.0
+"""Default time of all campaigns together for any other controller (about the built-in's)."""
+MIN_TIMED_BUDGET = 10
+"""The least a time budget gives a ``pair`` campaign (a very slow controller still gets tried)."""
+BUDGET_FILE = "budget.json"
+"""Where a chosen-by-time budget is kept, so that ``--resume`` continues with the same count."""
 SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
 """Each space's budget as a share of the ``pair`` budget (its runs are longer)."""
 
@@ -51,6 +62,8 @@ class VerifyConfig:
     controller_spec: dict[str, Any]
     params: Params = field(default_factory=Params)
     budget: int | None = None
+    seconds: float | None = None
+    """``--time``: the campaigns' time, turned into ``budget`` by a probe (None: the default)."""
     seed: int = 0
     method: str = "cem"
     properties: tuple[str, ...] = tuple(PROPERTIES)
@@ -65,6 +78,10 @@ class VerifyConfig:
             ("params", isinstance(self.params, Params), "must be a Params"),
             ("budget", self.budget is None or whole(self.budget, 1),
              "must be None (the default) or a whole number >= 1 (simulations per pair campaign)"),
+            ("seconds", self.seconds is None or (
+                isinstance(self.seconds, int | float) and math.isfinite(self.seconds)
+                and self.seconds > 0 and self.budget is None),
+             "must be None or a time > 0, and not given with budget (one or the other)"),
             ("seed", whole(self.seed, 0), "must be a whole number >= 0 (numpy seeds)"),
             ("method", self.method in FALSIFIERS, f"must be one of {', '.join(FALSIFIERS)}"),
             ("properties", isinstance(self.properties, tuple)
@@ -77,13 +94,24 @@ class VerifyConfig:
         ])  # fmt: skip
 
     @property
+    def timed(self) -> bool:
+        """Whether the budget is to be chosen by time (``--time``, or the default for any
+        controller but a built-in law)."""
+        return self.budget is None and (
+            self.seconds is not None or not isinstance(self.controller, PaperLaw)
+        )
+
+    @property
     def pair_budget(self) -> int:
+        """Simulations per ``pair`` campaign (once :func:`choose_budget` has set a timed one)."""
         if self.budget is not None:
             return self.budget
-        return KERNEL_BUDGET if isinstance(self.controller, PaperLaw) else ENGINE_BUDGET
+        if self.timed:
+            raise ValueError("a budget by time: choose_budget() measures it first")
+        return KERNEL_BUDGET
 
     def spaces(self) -> list[SearchSpace]:
-        short = not isinstance(self.controller, PaperLaw)  # keep engine runs affordable
+        short = not runs_on_kernel(self.controller)  # keep engine runs affordable
         spaces: list[SearchSpace] = [
             PairSpace(base=self.params, min_gap=2.0, steps=400 if short else 1000),
             Fig5Space(base=self.params, steps=900 if short else 3600),
@@ -119,6 +147,8 @@ class VerifyResult:
     simulations: int
     timings_s: dict[str, float]
     total_s: float
+    time_budget: dict[str, Any] | None = None
+    """How the ``pair`` budget was chosen by time (None: a count)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form, ``verify.json`` (key order fixed)."""
@@ -140,7 +170,42 @@ class VerifyResult:
             "simulations": self.simulations,
             "timings_s": self.timings_s,
             "total_s": self.total_s,
+            "time_budget": self.time_budget,
         }
+
+
+def choose_budget(
+    config: VerifyConfig, out: Path, pool: Pool, resume: bool
+) -> tuple[VerifyConfig, dict[str, Any] | None]:
+    """``config`` with its ``pair`` budget set, and how time chose it (None: a count).
+
+    A timed budget is measured by a probe of the first campaign (its space, property and
+    falsifier, on ``pool``) and split evenly over the campaigns (the space shares make their
+    runs cost about the same); it is kept in ``out/budget.json``, which ``resume`` reads back
+    so that a continued verify runs the same counts.
+    """
+    if not config.timed:
+        return config, None
+    stored = out / BUDGET_FILE
+    if resume and stored.exists():
+        record: dict[str, Any] = json.loads(stored.read_text())
+        return dataclasses.replace(config, budget=int(record["budget"]), seconds=None), record
+    spaces = config.spaces()
+    if not spaces or not config.properties:
+        return dataclasses.replace(config, budget=KERNEL_BUDGET, seconds=None), None
+    first = next((s for s in spaces if s.name == "pair"), spaces[0])
+    share = SPACE_SHARE[first.name]
+    measure = campaign_probe(first, config.controller, config.controller_spec,
+                             config.properties[0], config.method, config.seed, pool)  # fmt: skip
+    seconds = config.seconds if config.seconds is not None else USER_DEFAULT_SECONDS
+    timed = budget_for_time(
+        seconds, measure, share=1.0 / (len(spaces) * len(config.properties)),
+        minimum=MIN_TIMED_BUDGET,
+        maximum=KERNEL_BUDGET if config.seconds is None else 10**12,
+    )  # fmt: skip
+    record = {**timed.to_dict(), "budget": max(MIN_TIMED_BUDGET, int(timed.budget / share))}
+    write_json(stored, record)
+    return dataclasses.replace(config, budget=record["budget"], seconds=None), record
 
 
 def _budget(config: VerifyConfig, space: SearchSpace) -> int:
@@ -169,7 +234,8 @@ def run_verify(
     The campaigns run on ``pool`` (default serial; see :mod:`fovca_verify.campaigns.runner`).
     With ``resume``, a campaign that finished in ``out`` is read back, an interrupted one is
     continued from its checkpoint, and the others run; the ledger and Fig. 6 (seconds) run
-    again. The result is the one an uninterrupted run gives. ``out`` is locked meanwhile (each
+    again. The result is the one an uninterrupted run gives. A budget by time
+    (:func:`choose_budget`) is measured first. ``out`` is locked meanwhile (each
     campaign folder in it has its own lock too), so two verifies never write one report.
     """
     out.mkdir(parents=True, exist_ok=True)
@@ -177,7 +243,9 @@ def run_verify(
         if not resume:  # before the ledger and the first campaigns run again
             folders = [_folder(out, s, p) for s in config.spaces() for p in config.properties]
             refuse_interrupted(out, [folder / CHECKPOINT for folder in folders])
-        return _run_verify(config, out, progress, pool, resume)
+        pool = pool or Pool()
+        config, time_budget = choose_budget(config, out, pool, resume)
+        return _run_verify(config, out, progress, pool, resume, time_budget)
 
 
 def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
@@ -208,7 +276,12 @@ def _campaign(
 
 
 def _run_verify(
-    config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
+    config: VerifyConfig,
+    out: Path,
+    progress: Any,
+    pool: Pool | None,
+    resume: bool,
+    time_budget: dict[str, Any] | None = None,
 ) -> VerifyResult:
     from ..findings.verify_report import load_findings, margin_overview, write_reports
     from ..symbolic import ledger
@@ -270,6 +343,7 @@ def _run_verify(
         simulations=sum(c["simulations"] for c in campaigns),
         timings_s=timings,
         total_s=time.perf_counter() - start,
+        time_budget=time_budget,
     )
     overview = out / "margins.png"
 

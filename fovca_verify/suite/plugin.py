@@ -11,6 +11,8 @@ its test fails with the one-line refusal and nothing is imported.
 
 from __future__ import annotations
 
+import argparse
+import math
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -40,6 +42,14 @@ def pytest_addoption(parser: Any) -> None:
         help="hypothesis examples per property (default 200 built-in, 25 yours)",
     )
     group.addoption(
+        "--fovca-time",
+        type=_seconds,
+        default=None,
+        metavar="SECONDS",
+        help="instead of --fovca-examples: as many examples as fit this time (a short probe "
+        "measures the rate; the summary names the --fovca-examples N that replays the run)",
+    )
+    group.addoption(
         "--fovca-steps",
         type=int,
         default=400,
@@ -63,6 +73,34 @@ def pytest_addoption(parser: Any) -> None:
         action="store_true",
         help="let corpus files import the modules they name (never from the current directory)",
     )
+
+
+TIME_NOTE = pytest.StashKey[str]()
+"""The examples ``--fovca-time`` chose, for the terminal summary."""
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
+    return value
+
+
+def pytest_configure(config: Any) -> None:
+    if config.getoption("--fovca-time") is not None and config.getoption("--fovca-examples"):
+        raise pytest.UsageError(
+            f"--fovca-examples {config.getoption('--fovca-examples')} and --fovca-time "
+            f"{config.getoption('--fovca-time'):g}: give one or the other"
+        )
+
+
+def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: Any) -> None:
+    note = config.stash.get(TIME_NOTE, None)
+    if note is not None:
+        terminalreporter.write_line(note)
 
 
 class CorpusReplayError(AssertionError):

@@ -13,6 +13,8 @@ from hypothesis import HealthCheck, given, settings, target
 from hypothesis import strategies as st
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
+from fovca_verify.campaigns.runner import Pool
+from fovca_verify.campaigns.timebudget import budget_for_time, campaign_probe
 from fovca_verify.compiled import runs_on_kernel
 from fovca_verify.controller import PaperLaw
 from fovca_verify.findings.counterexample import replay_command
@@ -20,22 +22,38 @@ from fovca_verify.loading import controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
 from fovca_verify.search.evaluate import Evaluator, ranked
 from fovca_verify.search.spaces import PairSpace
+from fovca_verify.suite.plugin import TIME_NOTE
 
 
 @pytest.fixture(scope="session")
 def subject(pytestconfig: Any) -> dict[str, Any]:
     spec = pytestconfig.getoption("--fovca-controller")
     controller = load_controller(spec)
-    fast = runs_on_kernel(controller)
-    examples = pytestconfig.getoption("--fovca-examples") or (200 if fast else 25)
+    space = PairSpace(steps=pytestconfig.getoption("--fovca-steps"))
     out = pytestconfig.getoption("--fovca-out") or tempfile.mkdtemp(prefix="fovca-suite-")
     return {
         "spec": spec,
         "controller": controller,
-        "examples": examples,
+        "examples": _examples(pytestconfig, controller, space),
         "out": Path(out),
-        "space": PairSpace(steps=pytestconfig.getoption("--fovca-steps")),
+        "space": space,
     }
+
+
+def _examples(pytestconfig: Any, controller: Any, space: PairSpace) -> int:
+    """``--fovca-examples``, or what ``--fovca-time`` fits (a probe of hypothesis on this
+    controller; the count is noted in the summary so that ``--fovca-examples`` replays it)."""
+    examples = pytestconfig.getoption("--fovca-examples")
+    seconds = pytestconfig.getoption("--fovca-time")
+    if seconds is None:
+        return int(examples or (200 if runs_on_kernel(controller) else 25))
+    measure = campaign_probe(space, controller, None, "separation", "hypothesis", 0, Pool())
+    timed = budget_for_time(seconds, measure, share=1.0 / len(PROPERTIES))
+    pytestconfig.stash[TIME_NOTE] = (
+        f"fovca: --fovca-time {seconds:g} -> --fovca-examples {timed.budget} per property "
+        f"({timed.rate:.3g} examples/s measured)"
+    )
+    return timed.budget
 
 
 def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) -> str:
