@@ -171,14 +171,17 @@ def seconds(text: str) -> float:
     return value
 
 
-def add_time_option(parser: argparse.ArgumentParser, counts: str = "--budget") -> None:
+def add_time_option(
+    parser: argparse.ArgumentParser, counts: str = "--budget", default: str = "none, a count"
+) -> None:
     """``--time SECONDS``: the alternative to ``counts`` (giving both is one error line)."""
     parser.add_argument(
         "--time",
         type=seconds,
         metavar="SECONDS",
         help=f"search for about this long instead of a count: a short probe measures the "
-        f"throughput and picks the count, recorded so that {counts} N replays it",
+        f"throughput and picks the count, recorded so that {counts} N replays it "
+        f"(default: {default})",
     )
 
 

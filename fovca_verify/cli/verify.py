@@ -46,7 +46,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         f"built-in laws; for your own controller what fits {USER_DEFAULT_SECONDS:g} s at its "
         "measured throughput, at most the built-in's)",
     )
-    add_time_option(parser)
+    add_time_option(
+        parser, default=f"a count for the built-in laws, {USER_DEFAULT_SECONDS:g} s for yours"
+    )
     add_controller_option(
         parser,
         "paper, baseline2d, or package.module:name (default: paper; on --resume, the checkpoints')",
