@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 from numba import njit, types
@@ -34,8 +34,14 @@ from .controller import Commands, PaperLaw
 from .geometry import Array
 from .params import Params
 
-if TYPE_CHECKING:
-    from .compiled import CompiledController
+
+class KernelLaw(Protocol):
+    """What the kernel needs of a compiled controller (:mod:`fovca_verify.compiled`)."""
+
+    def kernel_law(self) -> Any:
+        """The law, a numba dispatcher of :data:`LAW_SIGNATURE`."""
+        ...
+
 
 STATUS_OK = 0
 STATUS_CONTACT = 1
@@ -439,7 +445,7 @@ def simulate_batch(
     dest: Array,
     steps: int,
     params: Params | Sequence[Params] = Params(),
-    law: PaperLaw | CompiledController = PaperLaw(),
+    law: PaperLaw | KernelLaw = PaperLaw(),
     monitor: bool = True,
 ) -> BatchResult:
     """Run B encounters of N aircraft; shapes (B,N,3), (B,N), (B,N,3).
