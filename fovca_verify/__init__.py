@@ -4,6 +4,7 @@ The public facade; see the README for the command line.
 """
 
 from .batched import batched
+from .compiled import compiled
 from .controller import Commands, Controller, PaperLaw, baseline_2d, paper_law
 from .kernel import BatchResult, simulate_batch
 from .params import Hypothesis, ParamError, Params
@@ -28,6 +29,7 @@ __all__ = [
     "__version__",
     "baseline_2d",
     "batched",
+    "compiled",
     "example",
     "paper_law",
     "simulate",

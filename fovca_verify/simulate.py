@@ -25,6 +25,7 @@ import numpy as np
 from .adapter import ControllerError, NonFiniteCommandError, checked_commands, controller_name
 from .batched import is_batched
 from .batched_engine import simulate_batched
+from .compiled import runs_on_kernel
 from .controller import Controller, PaperLaw
 from .geometry import (
     Array,
@@ -242,8 +243,9 @@ def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSu
 
 
 def runs_batched(controller: Controller) -> bool:
-    """Whether ``controller`` runs a batch at once (a built-in law, or ``@batched``)."""
-    return isinstance(controller, PaperLaw) or is_batched(controller)
+    """Whether ``controller`` runs a batch at once (a built-in or ``@compiled`` law on the
+    kernel, or ``@batched``)."""
+    return runs_on_kernel(controller) or is_batched(controller)
 
 
 def batch_run(
@@ -257,11 +259,11 @@ def batch_run(
 ) -> BatchResult:
     """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
 
-    Built-in laws run on the compiled kernel, ``@batched`` controllers on the batched engine;
-    both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
+    Built-in and ``@compiled`` laws run on the kernel, ``@batched`` controllers on the batched
+    engine; both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
     :func:`~fovca_verify.kernel.simulate_batch`.
     """
-    if isinstance(controller, PaperLaw):
+    if runs_on_kernel(controller):
         return simulate_batch(q0, theta0, dest, steps, params, controller, monitor)
     if is_batched(controller):
         return simulate_batched(q0, theta0, dest, steps, params, controller, monitor)
@@ -271,8 +273,8 @@ def batch_run(
 def summarize_scenarios(
     scenarios: Sequence[Scenario], controller: Controller = PaperLaw()
 ) -> list[RunSummary]:
-    """Summaries of many scenarios: batched for built-in laws and ``@batched`` controllers
-    (:func:`batch_run`), else on the generic engine.
+    """Summaries of many scenarios: batched for built-in and ``@compiled`` laws and
+    ``@batched`` controllers (:func:`batch_run`), else on the generic engine.
 
     The batched path groups scenarios that share their aircraft count and step count.
     """

@@ -39,9 +39,9 @@ class Evaluation:
 class Evaluator:
     """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
 
-    Built-in laws run on the compiled kernel and ``@batched`` controllers on the batched
-    engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other controller runs
-    point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
+    Built-in and ``@compiled`` laws run on the kernel and ``@batched`` controllers on the
+    batched engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other
+    controller runs point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
     ``simulations`` counts every run. A run that went non-finite has margin NaN, which
     :meth:`violated` counts as a finding.
     """

@@ -17,6 +17,7 @@ import importlib
 import os
 import platform
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -26,10 +27,14 @@ from typing import Any
 import numpy as np
 
 from ..batched_engine import simulate_batched
+from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
+from ..compiled import CompiledController
 from ..controller import Commands, Controller, paper_law
 from ..engine import lean_margins
 from ..kernel import simulate_batch
+from ..loading import controller_spec
+from ..mutants import MUTANTS
 from ..params import Params
 from ..scenarios import Scenario, example, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
@@ -44,6 +49,17 @@ def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarra
         np.array([s.theta0 for s in scenarios]),
         np.array([s.dest for s in scenarios]),
     )
+
+
+def _best_of_each(repeats: int, works: dict[str, Callable[[], object]]) -> dict[str, float]:
+    """:func:`_best_of` for several works, run in turn (so that a busy spell hits them all)."""
+    times: dict[str, list[float]] = {name: [] for name in works}
+    for _ in range(repeats):
+        for name, work in works.items():
+            start = time.perf_counter()
+            work()
+            times[name].append(time.perf_counter() - start)
+    return {name: min(t) for name, t in times.items()}
 
 
 def _best_of(repeats: int, work: Callable[[], object]) -> float:
@@ -178,6 +194,74 @@ def controller_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
     }
 
 
+COMPILED_EXAMPLES = ("compiled_paper_law", "compiled_faulty_law")
+FAULTY_COMPILED = f"examples.{COMPILED_EXAMPLES[1]}:controller"
+"""The import path of the compiled faulty law (what ``fovca fuzz --controller`` is given)."""
+"""The compiled examples of the source tree (the paper's law, the ``printed-eq3`` fault)."""
+
+
+def _compiled_examples() -> list[CompiledController] | None:
+    """The compiled examples, imported from the source tree next to the package (None if
+    this is an installed copy without ``examples/``)."""
+    found = [_example(name) for name in COMPILED_EXAMPLES]
+    if any(law is None for law in found):
+        return None
+    return [law for law in found if isinstance(law, CompiledController)]
+
+
+def compiled_benchmarks(
+    examples: list[CompiledController] | None,
+    first_call: float,
+    law_seconds: float | None,
+    workload_steps: int,
+    budget: int,
+) -> dict[str, Any]:
+    """The compiled example's figures and a ``fuzz`` race of the compiled faulty law against
+    the built-in mutant of its fault (``printed-eq3``).
+
+    ``workload_steps`` are the aircraft-steps the example ran in ``law_seconds`` (timed in
+    turn with the built-in kernel, by :func:`run_benchmarks`); ``first_call`` is numba
+    compiling the law or loading it from its cache. The race runs each campaign in full
+    (search, shrink, triage, report), twice in turn, and keeps each one's shorter wall time.
+    """
+    if examples is None or len(examples) != 2 or law_seconds is None:
+        return {"compiled_example": "not measured: no examples/ next to the package"}
+    faulty = examples[1]
+    mutant = MUTANTS["printed-eq3"]
+    race: dict[str, dict[str, Any]] = {}
+    with tempfile.TemporaryDirectory(prefix="fovca-bench-") as tmp:
+        for turn in range(2):
+            for name, controller, spec, mutant_name in (
+                ("mutant", mutant.law, controller_spec(mutant.law), mutant.name),
+                ("compiled", faulty, {"import": FAULTY_COMPILED}, None),
+            ):
+                config = FuzzConfig(
+                    space=PairSpace(), controller=controller, controller_spec=spec,
+                    budget=budget, mutant=mutant_name, max_reports=1,
+                )  # fmt: skip
+                tick = time.perf_counter()
+                summary = fuzz(config, Path(tmp) / f"{name}-{turn}")
+                wall = time.perf_counter() - tick
+                best = race.get(name, {}).get("wall_s", float("inf"))
+                race[name] = {
+                    "first_counterexample_at": summary.first_counterexample_at,
+                    "simulations": summary.simulations,
+                    "wall_s": min(best, wall),
+                }
+    return {
+        "compiled_example_aircraft_steps_per_s": workload_steps / law_seconds,
+        "compiled_example_first_call_s": first_call,
+        "compiled_fuzz_race": {
+            **race,
+            "same_first_counterexample": race["mutant"]["first_counterexample_at"]
+            == race["compiled"]["first_counterexample_at"],
+            "wall_ratio": race["compiled"]["wall_s"] / race["mutant"]["wall_s"],
+            "workload": f"fovca fuzz --budget {budget} on the pair space (cem, seed 0), "
+            f"--mutant printed-eq3 against --controller {FAULTY_COMPILED}, serial, best of 2 each",
+        },
+    }
+
+
 def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
@@ -190,7 +274,18 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     first_call = time.perf_counter() - start
 
     fig5 = _stack([fig5_scenario(0, i) for i in range(n2_runs)])
-    t_n2 = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False))
+    compiled_laws = _compiled_examples()
+    works: dict[str, Callable[[], object]] = {
+        "kernel": lambda: simulate_batch(*fig5, n2_steps, params, paper_law, False)
+    }
+    compiled_first_call = 0.0
+    if compiled_laws:
+        tick = time.perf_counter()
+        simulate_batch(*_stack([fig5_scenario(0, 0)]), 2, params, compiled_laws[0])
+        compiled_first_call = time.perf_counter() - tick
+        works["compiled"] = lambda: simulate_batch(*fig5, n2_steps, params, compiled_laws[0], False)
+    n2_times = _best_of_each(repeats, works)  # the built-in and the compiled law in turn
+    t_n2 = n2_times["kernel"]
     t_n2_monitored = _best_of(repeats, lambda: simulate_batch(*fig5, n2_steps, params, paper_law))
     swarms = _stack([swarm(10, 0, i, params) for i in range(n10_runs)])
     t_n10 = _best_of(repeats, lambda: simulate_batch(*swarms, n10_steps, params, paper_law, False))
@@ -204,9 +299,14 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
     ref_rate = ref_steps * 2 / t_ref
     campaign = campaign_benchmarks(2000 if quick else 20_000) if campaigns else {}
     controllers = controller_benchmarks(quick, repeats)
+    compiled = compiled_benchmarks(
+        compiled_laws, compiled_first_call, n2_times.get("compiled"), n2_runs * n2_steps * 2,
+        1000 if quick else 10_000,
+    )  # fmt: skip
     return {
         **campaign,
         **controllers,
+        **compiled,
         "kernel_n2_aircraft_steps_per_s": n2_rate,
         "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,
         "kernel_n10_aircraft_steps_per_s": n10_runs * n10_steps * 10 / t_n10,
@@ -227,6 +327,7 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "plain callable",
             "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
             "Fig. 5 encounters (B=1000, N=2), separation only (monitored: all four margins)",
+            "compiled_example": "examples/compiled_paper_law.py on the kernel_n2 workload",
         },
         "threads": 1,
         "quick": quick,

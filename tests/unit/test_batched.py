@@ -38,7 +38,7 @@ PARAMS = [Params(), Params(alpha_s=1.5, rho=-0.1, v_minus=0.2), Params(dt=0.1, k
 
 def test_params_batch_has_every_field_and_derived_quantity_per_run():
     batch = ParamsBatch(PARAMS)
-    for name in (*Params.__dataclass_fields__, "dv", "climb_sine", "l_max", "v_max"):
+    for name in (*Params.FIELDS, "dv", "climb_sine", "l_max", "v_max"):
         column = getattr(batch, name)
         assert column.shape == (3, 1) and column.dtype == np.float64
         assert column[:, 0].tolist() == pytest.approx([getattr(p, name) for p in PARAMS])
