@@ -84,6 +84,13 @@ MUTANTS: dict[str, Mutant] = {
             "simulations",
         ),
         Mutant(
+            "weak-avoidance",
+            "the avoidance gains cut to 8%: K_avoid (eq. 5) and k (eq. 15); rare collisions under "
+            "the Fig. 5 encounter model (the planted fault of fovca risk)",
+            param_changes={"K_avoid": 6.4, "k_yaw": 0.16},
+            real=False,
+        ),
+        Mutant(
             "coarse-dt",
             "a 1 s time step instead of 0.05 s, from gaps down to 0.5",
             param_changes={"dt": 1.0},

@@ -19,6 +19,7 @@ from . import (
     prove,
     replay,
     reproduce,
+    risk,
     simulate,
     verify,
 )
@@ -35,7 +36,7 @@ exit codes: 0 everything held, 1 something failed (a refuted claim, a counterexa
 2 bad usage or input (one line on stderr naming the flag, the value and the rule)."""
 
 SUBCOMMANDS = (verify, simulate, prove, check_certificate, fuzz, replay, mutants, bench, reproduce,
-               envelope)  # fmt: skip
+               envelope, risk)  # fmt: skip
 
 
 def one_line(text: str) -> str:

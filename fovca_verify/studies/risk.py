@@ -1,0 +1,261 @@
+"""``fovca risk``: the probability of an event per encounter under an encounter model.
+
+One study: an estimator (:mod:`fovca_verify.studies.risk_estimators`) on the limit state of
+:mod:`fovca_verify.studies.risk_events`, the risk curve when the event is a gap
+(:mod:`fovca_verify.studies.risk_curve`), the design point written as a replayable
+counterexample file, and the risk ratio against comparison controllers run on the same
+encounters (the same ``(seed, k)`` draws for crude Monte Carlo: common random numbers; the same
+OpenTURNS seed for the others, which share only their first, unadapted sample).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..controller import Controller, PaperLaw
+from ..findings.counterexample import Counterexample
+from ..findings.fingerprint import fingerprint
+from ..loading import controller_spec
+from ..search.encounters import EncounterModel, to_unit
+from ..search.evaluate import scenario_margins
+from ..search.tasks import TaskRunner
+from . import risk_curve
+from .risk_estimators import Estimate, adaptive, crude, form
+from .risk_events import Event, LimitState
+
+NO_AVOIDANCE = {"R_a": 0.0, "R_s": 1e-9}
+"""The navigation field alone: nothing is sensed beyond a surface gap of 1e-9, so every
+weight of eqs. 7-8 is zero and eq. 6 is ``grad V_nav``; run on the same kernel."""
+
+COMPARATORS = ("baseline2d", "none")
+
+
+@dataclass(frozen=True)
+class RiskConfig:
+    """One risk study: what is sampled, what fails, how it is estimated."""
+
+    model: EncounterModel
+    controller: Controller
+    controller_spec: dict[str, Any]
+    event: Event
+    estimator: str = "subset"
+    budget: int = 20_000
+    seed: int = 0
+    mutant: str | None = None
+    label: str = "paper"
+
+    def describe(self) -> dict[str, Any]:
+        return {
+            "model": self.model.describe(),
+            "controller": self.controller_spec,
+            "label": self.label,
+            "mutant": self.mutant,
+            "params": self.model.space.base.to_dict(),
+            "event": str(self.event),
+            "estimator": self.estimator,
+            "budget": self.budget,
+            "seed": self.seed,
+        }
+
+
+@dataclass(frozen=True)
+class RiskResult:
+    """An estimate with its curve and its design point (unit cube) under ``config``."""
+
+    config: RiskConfig
+    estimate: Estimate
+    curve: risk_curve.RiskCurve | None
+    design_x: list[float] | None
+    ratios: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            **self.config.describe(),
+            "estimate": self.estimate.to_dict(),
+            "resumable": False,
+            "design_point_x": self.design_x,
+            "curve": self.curve.to_dict() if self.curve else None,
+            "risk_ratio": self.ratios,
+        }
+
+
+RunnerFactory = Callable[["RiskConfig"], TaskRunner]
+"""Makes the runner of crude Monte Carlo's tasks for a study (its space and controller)."""
+
+
+def estimate(config: RiskConfig, runners: RunnerFactory | None = None) -> RiskResult:
+    """Run the configured estimator.
+
+    Parameters
+    ----------
+    config : RiskConfig
+        Model, controller, event, estimator, budget and seed.
+    runners : callable, optional
+        The runner of crude Monte Carlo's tasks for a config (default: in this process); the
+        other estimators always run in this process.
+    """
+    curve: risk_curve.RiskCurve | None = None
+    gap_event = config.event.property == "separation"
+    if config.estimator == "crude":
+        from ..search.evaluate import Evaluator
+        from ..search.tasks import InProcessRunner
+
+        run = (
+            runners(config)
+            if runners
+            else InProcessRunner(
+                Evaluator(config.model.space, config.controller, config.event.property)
+            )
+        )
+        found, margins = crude(config.model, config.event, run, config.budget, config.seed)
+        if gap_event:
+            curve = risk_curve.from_margins(margins, config.event.threshold)
+    else:
+        g = LimitState(config.model, config.controller, config.event)
+        if config.estimator == "form":
+            found = form(g, config.budget, config.seed)
+        else:
+            found = adaptive(config.estimator, g, config.budget, config.seed)
+        if gap_event and config.estimator == "subset":
+            curve = risk_curve.from_levels(found.levels, config.event.threshold)
+    design = None
+    if found.design_z is not None:
+        design = to_unit(config.model, np.array([found.design_z]))[0].tolist()
+    return RiskResult(config, found, curve, design)
+
+
+def comparator(config: RiskConfig, name: str) -> RiskConfig:
+    """``config`` with the 2D baseline of [12] or no avoidance at all as the controller."""
+    space = config.model.space
+    if name == "baseline2d":
+        law = PaperLaw(kind="baseline2d")
+        model = config.model
+    else:
+        law = PaperLaw()
+        base = space.base.replace(**NO_AVOIDANCE)
+        model = replace(config.model, space=replace(space, base=base))
+    return replace(config, model=model, controller=law, controller_spec=controller_spec(law),
+                   mutant=None, label=name)  # fmt: skip
+
+
+def risk_ratio(system: Estimate, reference: Estimate) -> dict[str, Any]:
+    """``P(system) / P(reference)``, or a bound on it when the system saw no failure."""
+    p_ref = reference.probability
+    ratio: dict[str, Any] = {"reference_probability": p_ref,
+                             "reference_upper_bound": reference.upper_bound}  # fmt: skip
+    if p_ref is None or p_ref <= 0:
+        return {**ratio, "ratio": None, "note": "not estimable: the reference saw no failure"}
+    if system.probability:
+        return {**ratio, "ratio": system.probability / p_ref, "note": "ratio of estimates"}
+    if system.upper_bound is not None:
+        return {
+            **ratio,
+            "ratio": None,
+            "ratio_upper_bound": system.upper_bound / p_ref,
+            "note": "the system saw no failure: its 95% bound over the reference estimate",
+        }
+    return {**ratio, "ratio": None, "note": "not estimable: the system's estimate is missing"}
+
+
+def with_ratios(
+    result: RiskResult, names: list[str], runners: RunnerFactory | None = None
+) -> RiskResult:
+    """``result`` with the risk ratio against each comparator run on the same encounters."""
+    ratios = {}
+    for name in names:
+        other = estimate(comparator(result.config, name), runners)
+        ratios[name] = {**risk_ratio(result.estimate, other.estimate),
+                        "reference": other.estimate.to_dict()}  # fmt: skip
+    return replace(result, ratios=ratios)
+
+
+def counterexample(result: RiskResult) -> Counterexample | None:
+    """The design point as a replayable counterexample file (None without a failing point)."""
+    if result.design_x is None:
+        return None
+    cfg = result.config
+    x = np.array(result.design_x)
+    scenario = cfg.model.space.decode(x[None]).scenario(0)
+    margin = scenario_margins(scenario, cfg.controller)[cfg.event.property]
+    return Counterexample(
+        property_name=cfg.event.property,
+        margin=margin.value,
+        scenario=scenario,
+        controller=cfg.controller_spec,
+        worst_time=margin.time,
+        worst_where=margin.where,
+        mutant=cfg.mutant,
+        fingerprint=fingerprint(cfg.controller_spec),
+        search={
+            **cfg.model.space.describe(),
+            "method": f"risk-{cfg.estimator}",
+            "seed": cfg.seed,
+            "x": x.tolist(),
+            "event": str(cfg.event),
+            "encounter_model": cfg.model.name,
+            "design_point": "the most probable failing encounter simulated",
+        },
+    )
+
+
+def fmt_probability(e: Estimate) -> str:
+    """One line: the estimate, its cv and interval, or the bound, and the simulations."""
+    if e.probability is None:
+        return f"{e.estimator}: no estimate ({e.note}); {e.simulations} simulations"
+    text = f"{e.estimator}: P = {e.probability:.3g}"
+    if e.cv is not None:
+        text += f", cv {e.cv:.2f}"
+    if e.interval is not None:
+        text += f", 95% [{e.interval[0]:.3g}, {e.interval[1]:.3g}]"
+    if e.upper_bound is not None:
+        text += f", no failure: P <= {e.upper_bound:.3g} (95%)"
+    return text + f"; {e.simulations} simulations"
+
+
+def markdown(result: RiskResult) -> str:
+    """A short report of one study (risk.md)."""
+    cfg = result.config
+    lines = [
+        f"# Risk: P({cfg.event}) per encounter",
+        "",
+        f"- encounter model: `{cfg.model.name}` ({cfg.model.spec.get('source', 'user spec')})",
+        f"- controller: `{cfg.label}`" + (f" (mutant `{cfg.mutant}`)" if cfg.mutant else ""),
+        f"- {fmt_probability(result.estimate)}",
+        f"- seed {cfg.seed}, budget {cfg.budget}; resumable: no (crude is deterministic "
+        "per (seed, index) on any executor)",
+    ]
+    if result.curve is not None and result.curve.extrapolated is not None:
+        lines.append(
+            f"- risk curve extrapolated to x = {result.curve.threshold:g}: "
+            f"{result.curve.extrapolated:.3g} (an extrapolation, not an estimate)"
+        )
+    for name, r in result.ratios.items():
+        value = r.get("ratio")
+        bound = r.get("ratio_upper_bound")
+        shown = f"{value:.3g}" if value is not None else (
+            f"<= {bound:.3g}" if bound is not None else "n/a")  # fmt: skip
+        lines.append(f"- risk ratio against `{name}`: {shown} ({r['note']})")
+    return "\n".join(lines) + "\n"
+
+
+def write(result: RiskResult, out: Path) -> dict[str, str]:
+    """risk.json, risk.md, the curve PNG and the design point's counterexample into ``out``."""
+    from ..files import atomic_write_text, write_json
+
+    files = {"json": "risk.json", "markdown": "risk.md"}
+    cx = counterexample(result)
+    if cx is not None:
+        cx.save(out / "design-point.json", controller=result.config.controller)
+        files["design_point"] = "design-point.json"
+    if result.curve is not None and result.curve.points:
+        risk_curve.plot(result.curve, out / "risk-curve.png", f"{result.config.label}: "
+                        f"{result.config.model.name} model")  # fmt: skip
+        files["curve"] = "risk-curve.png"
+    write_json(out / "risk.json", {**result.to_dict(), "files": files})
+    atomic_write_text(out / "risk.md", markdown(result))
+    return files

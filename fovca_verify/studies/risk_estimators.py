@@ -1,0 +1,218 @@
+"""Estimators of ``P(event)`` per encounter: crude Monte Carlo and OpenTURNS' rare-event ones.
+
+* ``crude`` — ``n`` pure draws ``(seed, k)`` of the encounter model (:class:`ModelDraw`) run
+  as campaign tasks on any executor, folded in index order: the same result on one process,
+  a pool or a Dask cluster. ``k`` failures: ``p = k/n``, ``cv = sqrt((1-p)/(n p))``, the
+  exact Clopper–Pearson 95% interval; no failure: the one-sided 95% bound ``3/n`` (the rule
+  of three, ``(1 - p)^n = 0.05``).
+* ``subset`` — subset simulation (``ot.SubsetSampling``, conditional probability 0.1 per
+  level): ``budget / LEVELS`` simulations per level, so at most :data:`LEVELS` levels fit.
+* ``nais`` — non-parametric adaptive importance sampling (``ot.NAIS``, quantile 0.1).
+* ``ce-is`` — cross-entropy importance sampling in the standard space
+  (``ot.StandardSpaceCrossEntropyImportanceSampling``, quantile 0.1).
+* ``form`` — FORM (``ot.FORM`` with Cobyla from the origin): ``Phi(-beta)``, an
+  approximation with no interval (the margin is not smooth, so FORM is only a guide).
+
+The OpenTURNS estimators draw from ``ot.RandomGenerator.SetSeed(seed)`` and run in this
+process (their samples depend on the previous step's: they are not resumable); only crude is
+cut into independent tasks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..search.encounters import EncounterModel, ModelDraw, openturns, to_standard
+from ..search.evaluate import ranked
+from ..search.tasks import TASK_SIZE, Task, TaskRunner, split
+from .risk_events import Event, LimitState, design_point
+
+LEVELS = 5
+"""Levels (subset) or adaptation steps (nais, ce-is) a budget is planned for: with a
+conditional probability of 0.1 per level, probabilities down to about ``1e-5``."""
+
+QUANTILE = 0.1
+"""Conditional probability per level / intermediate quantile level."""
+
+Z95 = 1.959963984540054
+"""The two-sided 95% normal quantile."""
+
+ESTIMATORS = ("crude", "subset", "nais", "ce-is", "form")
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """What an estimator found.
+
+    ``probability`` is None when the estimator did not reach the event within its budget
+    (then ``levels`` still shows how far it got); ``upper_bound`` is set by crude Monte Carlo
+    when nothing failed.
+    """
+
+    estimator: str
+    probability: float | None
+    cv: float | None
+    interval: tuple[float, float] | None
+    simulations: int
+    design_z: list[float] | None = None
+    """The design point in the standard space (None: no failing point simulated)."""
+    design_margin: float | None = None
+    failures: int | None = None
+    upper_bound: float | None = None
+    levels: list[tuple[float, float]] = field(default_factory=list)
+    """``(x, P(g < x))`` per level (subset) or the thresholds reached per step (``P`` NaN)."""
+    note: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        data = asdict(self)
+        data["levels"] = [[x, None if math.isnan(p) else p] for x, p in self.levels]
+        data["interval"] = list(self.interval) if self.interval else None
+        return data
+
+
+def clopper_pearson(failures: int, n: int) -> tuple[float, float]:
+    """The exact two-sided 95% interval of a binomial proportion."""
+    from scipy.stats import beta
+
+    low = 0.0 if failures == 0 else float(beta.ppf(0.025, failures, n - failures + 1))
+    high = 1.0 if failures == n else float(beta.ppf(0.975, failures + 1, n - failures))
+    return low, high
+
+
+def crude(
+    model: EncounterModel, event: Event, runner: TaskRunner, budget: int, seed: int
+) -> tuple[Estimate, np.ndarray]:
+    """Crude Monte Carlo over ``budget`` pure draws; also returns every margin (for curves).
+
+    Parameters
+    ----------
+    model, event : EncounterModel, Event
+        What is sampled and what counts as a failure.
+    runner : TaskRunner
+        Runs the tasks (in this process, on a pool or on Dask); results come in index order.
+    budget, seed : int
+        Simulations, and the seed of the draws ``rng_for(seed, k)``, ``k < budget``.
+    """
+    draw = ModelDraw(model)
+    tasks = [Task(a, b, seed, draw) for a, b in split(0, budget, max(1, budget // TASK_SIZE))]
+    margins = np.empty(budget)
+    best: tuple[float, np.ndarray] | None = None  # (|z|, x) of the most probable failure
+    design_g = math.nan
+    for result in runner.run(tasks):
+        g = ranked(result.margins)
+        margins[result.start : result.start + len(g)] = g
+        failing = np.flatnonzero(g < event.threshold)
+        if len(failing):
+            z = to_standard(model, result.x[failing])
+            k = int(np.argmin(np.linalg.norm(z, axis=1)))
+            if best is None or np.linalg.norm(z[k]) < best[0]:
+                best, design_g = (float(np.linalg.norm(z[k])), z[k]), float(g[failing[k]])
+    failures = int(np.sum(margins < event.threshold))
+    p = failures / budget
+    estimate = Estimate(
+        "crude",
+        probability=p,
+        cv=math.sqrt((1 - p) / (budget * p)) if failures else None,
+        interval=clopper_pearson(failures, budget),
+        simulations=budget,
+        design_z=best[1].tolist() if best is not None else None,
+        design_margin=design_g if best is not None else None,
+        failures=failures,
+        upper_bound=None if failures else 3.0 / budget,
+        note="exact Clopper-Pearson 95% interval"
+        + ("" if failures else "; no failure: one-sided 95% bound 3/n"),
+    )
+    return estimate, margins
+
+
+def _sampling_estimate(name: str, result: Any, g: LimitState) -> Estimate:
+    p = float(result.getProbabilityEstimate())
+    sd = math.sqrt(max(float(result.getVarianceEstimate()), 0.0))
+    z, values = g.points()
+    k = design_point(z, values, g.event.threshold)
+    return Estimate(
+        name,
+        probability=p,
+        cv=sd / p if p > 0 else None,
+        interval=(max(0.0, p - Z95 * sd), p + Z95 * sd),
+        simulations=g.simulations,
+        design_z=z[k].tolist() if k is not None else None,
+        design_margin=float(values[k]) if k is not None else None,
+        note="95% interval: p +- 1.96 sd (OpenTURNS' variance estimate)",
+    )
+
+
+def adaptive(name: str, g: LimitState, budget: int, seed: int) -> Estimate:
+    """``subset``, ``nais`` or ``ce-is`` on ``g`` with at most ``budget`` simulations."""
+    ot = openturns()
+    ot.RandomGenerator.SetSeed(int(seed))
+    event = g.ot_event()
+    per_step = max(budget // LEVELS, 10)
+    make: dict[str, Callable[[], Any]] = {
+        "subset": lambda: ot.SubsetSampling(event),
+        "nais": lambda: ot.NAIS(event, QUANTILE),
+        "ce-is": lambda: ot.StandardSpaceCrossEntropyImportanceSampling(event, QUANTILE),
+    }
+    algorithm = make[name]()
+    algorithm.setMaximumOuterSampling(per_step)
+    algorithm.setBlockSize(1)  # one call of g per step: the whole step in one kernel batch
+
+    def out_of_budget() -> int:  # the next step would overspend
+        return int(g.simulations + per_step > budget)
+
+    algorithm.setStopCallback(out_of_budget)
+    if name == "subset":
+        algorithm.setConditionalProbability(QUANTILE)
+        algorithm.setMinimumProbability(QUANTILE**LEVELS)
+    try:
+        algorithm.run()
+    except RuntimeError as exc:  # stopped by the budget or below the smallest probability
+        levels = _levels(name, algorithm)
+        reached = f"{levels[-1][0]:.4g}" if levels else "none"
+        return Estimate(
+            name, None, None, None, g.simulations, levels=levels,
+            note=f"event not reached within the budget (lowest level {reached}; "
+            f"OpenTURNS: {str(exc).splitlines()[0][:120]})",
+        )  # fmt: skip
+    estimate = _sampling_estimate(name, algorithm.getResult(), g)
+    return Estimate(**{**asdict(estimate), "levels": _levels(name, algorithm)})
+
+
+def _levels(name: str, algorithm: Any) -> list[tuple[float, float]]:
+    """``(threshold, P(g < threshold))`` per step; ``P`` is known per level for subset only."""
+    thresholds = [float(x) for x in algorithm.getThresholdPerStep()]
+    ps = [float(p) for p in algorithm.getProbabilityEstimatePerStep()] if name == "subset" else []
+    return [(x, ps[i] if i < len(ps) else math.nan) for i, x in enumerate(thresholds)]
+
+
+def form(g: LimitState, budget: int, seed: int) -> Estimate:
+    """FORM from the origin of the standard space, Cobyla with at most ``budget`` calls."""
+    ot = openturns()
+    ot.RandomGenerator.SetSeed(int(seed))
+    solver = ot.Cobyla()
+    solver.setMaximumCallsNumber(budget)
+    algorithm = ot.FORM(solver, g.ot_event(), ot.Point(g.model.space.dim, 0.0))
+    try:
+        algorithm.run()
+    except RuntimeError as exc:
+        return Estimate("form", None, None, None, g.simulations,
+                        note=f"FORM failed: {str(exc).splitlines()[0][:120]}")  # fmt: skip
+    result = algorithm.getResult()
+    u = np.asarray(result.getStandardSpaceDesignPoint(), dtype=np.float64)
+    margin = float(g(u[None])[0])
+    return Estimate(
+        "form",
+        probability=float(result.getEventProbability()),
+        cv=None,
+        interval=None,
+        simulations=g.simulations,
+        design_z=u.tolist(),
+        design_margin=margin,
+        note=f"FORM approximation Phi(-beta), beta = {result.getHasoferReliabilityIndex():.4g}; "
+        "no interval (the margin is not smooth: a guide, not an estimate)",
+    )
