@@ -175,13 +175,20 @@ def with_ratios(
 
 
 def counterexample(result: RiskResult) -> Counterexample | None:
-    """The design point as a replayable counterexample file (None without a failing point)."""
+    """The design point as a replayable counterexample file.
+
+    None without a failing point, and None when the design point does not violate the
+    property itself (an event such as ``min-gap<0.5`` fails above a gap of zero: a file
+    would claim a violation its replay does not show; ``risk.json`` still has the point).
+    """
     if result.design_x is None:
         return None
     cfg = result.config
     x = np.array(result.design_x)
     scenario = cfg.model.space.decode(x[None]).scenario(0)
     margin = scenario_margins(scenario, cfg.controller)[cfg.event.property]
+    if not margin.violated:
+        return None
     return Counterexample(
         property_name=cfg.event.property,
         margin=margin.value,
