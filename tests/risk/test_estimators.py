@@ -61,8 +61,8 @@ def test_clopper_pearson_and_the_rule_of_three():
 def test_crude_is_the_same_in_process_and_on_a_pool():
     cfg = config("min-gap<0.5", "crude", 1200, seed=5)
     space, law = cfg.model.space, cfg.controller
-    here, margins = crude(cfg.model, cfg.event, InProcessRunner(Evaluator(space, law, "separation")),
-                          cfg.budget, cfg.seed)  # fmt: skip
+    serial = InProcessRunner(Evaluator(space, law, "separation"))
+    here, margins = crude(cfg.model, cfg.event, serial, cfg.budget, cfg.seed)
     with Pool(ExecutorChoice("processes", 2)) as pool:
         runner = Runner(EvalSpec(space, law, "separation"), pool)
         there, margins2 = crude(cfg.model, cfg.event, runner, cfg.budget, cfg.seed)
@@ -136,4 +136,5 @@ def test_the_risk_ratio_uses_the_same_encounters():
     result = risk.with_ratios(risk.estimate(cfg), ["none"])
     none = result.ratios["none"]
     assert none["reference"]["failures"] > result.estimate.failures > 0
-    assert none["ratio"] == pytest.approx(result.estimate.probability / none["reference_probability"])
+    expected = result.estimate.probability / none["reference_probability"]
+    assert none["ratio"] == pytest.approx(expected)
