@@ -174,9 +174,35 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
         ]
         lines += [f"| {c['claim']} | {c['paper']} | {c['measured']} |" for c in fig6["claims"]]
         lines += ["", f"Notes and our reading of the paper: `{fig6['claims_md']}`."]
+    lines += _risk_lines(result)
     lines += ["", "## Timings", "", "| part | seconds |", "|---|---|"]
     lines += [f"| {part} | {seconds:.1f} |" for part, seconds in result["timings_s"].items()]
     return "\n".join(lines) + "\n"
+
+
+def _risk_lines(result: dict[str, Any]) -> list[str]:
+    """The risk section (``figures.risk``: its summary lines were written by the study)."""
+    lines = ["", '## <a id="risk"></a>Collision risk per encounter (Fig. 5 model)', ""]
+    section = result["figures"].get("risk")
+    if section is None:
+        return [*lines, "Not run (a user's controller, or figures turned off)."]
+    if "skipped" in section:
+        return [*lines, f"Skipped: {section['skipped']}."]
+    lines += [line for line in section["summary"] if line]
+    if "curve" in section["files"]:
+        lines += ["", f"![risk curve]({section['files']['curve']})"]
+    return lines
+
+
+def _risk_html(result: dict[str, Any], out: Path) -> str:
+    section = result["figures"].get("risk")
+    if section is None or "skipped" in section:
+        text = "Not run." if section is None else f"Skipped: {section['skipped']}."
+        return f"<p>{html.escape(text)}</p>"
+    items = "".join(f"<li>{html.escape(line.removeprefix('- '))}</li>"
+                    for line in section["summary"] if line)  # fmt: skip
+    curve = section["files"].get("curve")
+    return f"<ul>{items}</ul>" + (_img(out, curve, "risk curve") if curve else "")
 
 
 def _img(out: Path, rel: str, alt: str) -> str:
@@ -284,6 +310,7 @@ falsifier <code>{esc(result["method"])}</code></li>
 <th>found</th></tr>{campaign_rows}</table>
 <h2>Findings</h2>{finding_html}
 <h2 id="figures">The paper's figures, reproduced</h2>{figures_html}
+<h2 id="risk">Collision risk per encounter (Fig. 5 model)</h2>{_risk_html(result, out)}
 <h2>Timings</h2><table><tr><th>part</th><th>seconds</th></tr>{timing_rows}</table>
 {_IMAGE_CHECK}
 </body></html>

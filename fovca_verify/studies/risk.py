@@ -214,13 +214,14 @@ def fmt_probability(e: Estimate) -> str:
     """One line: the estimate, its cv and interval, or the bound, and the simulations."""
     if e.probability is None:
         return f"{e.estimator}: no estimate ({e.note}); {e.simulations} simulations"
+    if e.upper_bound is not None:
+        return (f"{e.estimator}: no failure in {e.simulations} simulations: "
+                f"P <= {e.upper_bound:.3g} (95%, one-sided)")  # fmt: skip
     text = f"{e.estimator}: P = {e.probability:.3g}"
     if e.cv is not None:
         text += f", cv {e.cv:.2f}"
     if e.interval is not None:
         text += f", 95% [{e.interval[0]:.3g}, {e.interval[1]:.3g}]"
-    if e.upper_bound is not None:
-        text += f", no failure: P <= {e.upper_bound:.3g} (95%)"
     return text + f"; {e.simulations} simulations"
 
 

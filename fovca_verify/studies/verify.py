@@ -207,6 +207,13 @@ def _campaign(
     return fuzz(campaign, folder, pool, resume=resuming).to_dict()
 
 
+def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
+    """The collision estimate or bound under the Fig. 5 model, with the risk ratios."""
+    from .risk_verify import risk_section
+
+    return risk_section(config.params, config.seed, _budget(config, Fig5Space()), out)
+
+
 def _run_verify(
     config: VerifyConfig, out: Path, progress: Any, pool: Pool | None, resume: bool
 ) -> VerifyResult:
@@ -243,6 +250,9 @@ def _run_verify(
             "claims_md": "figures/fig6/claims.md",
         }
         timings["reproduce fig6 (1000 runs)"] = time.perf_counter() - tick
+        tick = time.perf_counter()
+        figures["risk"] = _risk(config, out)
+        timings["risk under the Fig. 5 model"] = time.perf_counter() - tick
     refuted = [e.id for e in entries if str(e.status) == "refuted"]
     found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
     ledger_rows = [e.to_dict() for e in entries]

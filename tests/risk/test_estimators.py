@@ -14,13 +14,9 @@ import numpy as np
 import pytest
 
 from fovca_verify.campaigns.runner import EvalSpec, ExecutorChoice, Pool, Runner
-from fovca_verify.controller import PaperLaw
 from fovca_verify.findings.counterexample import Counterexample, replay
-from fovca_verify.loading import controller_spec
 from fovca_verify.mutants import MUTANTS
-from fovca_verify.search.encounters import default_model
 from fovca_verify.search.evaluate import Evaluator
-from fovca_verify.search.spaces import make_space
 from fovca_verify.search.tasks import InProcessRunner
 from fovca_verify.studies import risk
 from fovca_verify.studies.risk_estimators import clopper_pearson, crude
@@ -28,13 +24,6 @@ from fovca_verify.studies.risk_events import Event
 
 REFERENCE = json.loads((Path(__file__).parent / "reference.json").read_text())
 WEAK = MUTANTS["weak-avoidance"]
-
-
-def config(event: str, estimator: str, budget: int, seed: int = 0, mutant=WEAK):
-    law = mutant.law if mutant else PaperLaw()
-    space = make_space("fig5", base=mutant.params() if mutant else None)
-    return risk.RiskConfig(default_model(space), law, controller_spec(law), Event.parse(event),
-                           estimator, budget, seed, mutant.name if mutant else None)  # fmt: skip
 
 
 def test_each_reference_run_has_its_command_and_enough_simulations():
@@ -58,8 +47,8 @@ def test_clopper_pearson_and_the_rule_of_three():
     assert low < 0.05 < high
 
 
-def test_crude_is_the_same_in_process_and_on_a_pool():
-    cfg = config("min-gap<0.5", "crude", 1200, seed=5)
+def test_crude_is_the_same_in_process_and_on_a_pool(risk_config):
+    cfg = risk_config("min-gap<0.5", "crude", 1200, seed=5)
     space, law = cfg.model.space, cfg.controller
     serial = InProcessRunner(Evaluator(space, law, "separation"))
     here, margins = crude(cfg.model, cfg.event, serial, cfg.budget, cfg.seed)
@@ -69,27 +58,27 @@ def test_crude_is_the_same_in_process_and_on_a_pool():
     assert here == there and np.array_equal(margins, margins2)
 
 
-def test_crude_without_a_failure_gives_the_bound_not_zero():
-    result = risk.estimate(config("separation<0", "crude", 600, mutant=None))
+def test_crude_without_a_failure_gives_the_bound_not_zero(risk_config):
+    result = risk.estimate(risk_config("separation<0", "crude", 600, mutant=None))
     e = result.estimate
     assert e.failures == 0 and e.upper_bound == pytest.approx(3 / 600)
     assert result.design_x is None and risk.counterexample(result) is None
-    assert "P <= 0.005" in risk.fmt_probability(e)
+    assert "no failure in 600 simulations: P <= 0.005" in risk.fmt_probability(e)
 
 
 @pytest.mark.parametrize("estimator", ["subset", "nais", "ce-is"])
-def test_an_unreached_event_gives_no_estimate_and_the_budget_holds(estimator):
+def test_an_unreached_event_gives_no_estimate_and_the_budget_holds(estimator, risk_config):
     """On the paper's law nothing under Fig. 5 comes near a collision: no estimate, not a tiny
     one (the evidence of 'rare' is absent, so the status drops)."""
-    result = risk.estimate(config("separation<0", estimator, 1500, mutant=None))
+    result = risk.estimate(risk_config("separation<0", estimator, 1500, mutant=None))
     e = result.estimate
     assert e.probability is None and "not reached" in e.note
     assert e.simulations <= 1500
     assert e.levels and min(x for x, _ in e.levels) > 1.0  # it got closer, not there
 
 
-def test_the_paper_law_curve_is_extrapolated_and_marked_so():
-    result = risk.estimate(config("min-gap<0", "subset", 1500, mutant=None))
+def test_the_paper_law_curve_is_extrapolated_and_marked_so(risk_config):
+    result = risk.estimate(risk_config("min-gap<0", "subset", 1500, mutant=None))
     curve = result.curve
     assert curve is not None and curve.extrapolated is not None
     assert "not an estimate" in curve.to_dict()["extrapolation_note"]
@@ -97,24 +86,24 @@ def test_the_paper_law_curve_is_extrapolated_and_marked_so():
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_subset_agrees_with_the_reference_on_a_cheap_event(seed):
+def test_subset_agrees_with_the_reference_on_a_cheap_event(seed, risk_config):
     ref = REFERENCE["min_gap_0.5"]
-    result = risk.estimate(config(ref["event"], "subset", 2500, seed))
+    result = risk.estimate(risk_config(ref["event"], "subset", 2500, seed))
     e = result.estimate
     assert e.simulations <= 2500 and e.interval is not None
     assert e.interval[0] <= ref["probability"] <= e.interval[1]
     assert math.isclose(e.probability, ref["probability"], rel_tol=0.5)
 
 
-def test_a_fault_that_is_not_planted_breaks_the_agreement():
+def test_a_fault_that_is_not_planted_breaks_the_agreement(risk_config):
     """The check can fail: the paper's law has no failure of the cheap event at all."""
     ref = REFERENCE["min_gap_0.5"]
-    e = risk.estimate(config(ref["event"], "subset", 2500, 0, mutant=None)).estimate
+    e = risk.estimate(risk_config(ref["event"], "subset", 2500, 0, mutant=None)).estimate
     assert e.probability is None or not e.interval[0] <= ref["probability"] <= e.interval[1]
 
 
-def test_the_design_point_replays_as_a_collision(tmp_path):
-    result = risk.estimate(config("separation<0", "subset", 10_000))
+def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
+    result = risk.estimate(risk_config("separation<0", "subset", 10_000))
     files = risk.write(result, tmp_path)
     cx = Counterexample.load(tmp_path / files["design_point"])
     assert cx.search["method"] == "risk-subset" and cx.mutant == "weak-avoidance"
@@ -124,15 +113,15 @@ def test_the_design_point_replays_as_a_collision(tmp_path):
     assert saved["model"]["name"] == "fig5" and saved["resumable"] is False
 
 
-def test_a_design_point_that_is_no_violation_writes_no_counterexample(tmp_path):
-    result = risk.estimate(config("min-gap<0.5", "subset", 2500))
+def test_a_design_point_that_is_no_violation_writes_no_counterexample(tmp_path, risk_config):
+    result = risk.estimate(risk_config("min-gap<0.5", "subset", 2500))
     assert result.design_x is not None and 0 <= result.estimate.design_margin < 0.5
     assert "design_point" not in risk.write(result, tmp_path)
     assert json.loads((tmp_path / "risk.json").read_text())["design_point_x"] == result.design_x
 
 
-def test_the_risk_ratio_uses_the_same_encounters():
-    cfg = config("min-gap<0.5", "crude", 1000)
+def test_the_risk_ratio_uses_the_same_encounters(risk_config):
+    cfg = risk_config("min-gap<0.5", "crude", 1000)
     result = risk.with_ratios(risk.estimate(cfg), ["none"])
     none = result.ratios["none"]
     assert none["reference"]["failures"] > result.estimate.failures > 0

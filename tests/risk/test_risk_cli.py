@@ -22,7 +22,7 @@ def test_risk_prints_the_estimate_and_writes_its_files(cli, tmp_path):
 
 def test_no_failure_exits_0_with_the_bound(cli):
     code, out, _ = cli("risk", "--estimator", "crude", "--budget", 300, "--workers", 1)
-    assert code == 0 and "no failure: P <= 0.01 (95%)" in out
+    assert code == 0 and "no failure in 300 simulations: P <= 0.01 (95%" in out
 
 
 @pytest.mark.parametrize(
