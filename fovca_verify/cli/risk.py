@@ -32,7 +32,7 @@ from .fuzz import writable_dir
 NAME = "risk"
 HELP = (
     "estimate P(event) per encounter under an encounter model (crude, subset, nais, ce-is, "
-    "form): the estimate, its cv and 95%% interval or bound, the design point, the risk curve"
+    "form): the estimate, its cv and interval or bound, the design point, the risk curve"
 )
 
 
