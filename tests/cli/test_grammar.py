@@ -62,7 +62,7 @@ def _options(parser: argparse.ArgumentParser) -> list[argparse.Action]:
 def test_every_command_is_covered():
     names = {argv[0] for argv, _ in COMMANDS}
     assert names == {"verify", "simulate", "prove", "check-certificate", "fuzz", "replay",
-                     "mutants", "bench", "reproduce", "envelope"}  # fmt: skip
+                     "mutants", "bench", "reproduce", "envelope", "risk"}  # fmt: skip
     assert {argv[1] for argv, _ in COMMANDS if argv[0] == "reproduce"} == {
         "fig3", "fig4", "fig6", "envelopes", "all"}  # fmt: skip
 
