@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 
 from ..campaigns.runner import EvalSpec, Runner
 from ..controller import Controller
@@ -14,6 +15,7 @@ from ..search.spaces import make_space
 from ..studies import risk
 from ..studies.risk_estimators import ESTIMATORS
 from ..studies.risk_events import EVENT_PROPERTIES, Event
+from ..studies.risk_sobol import sobol_indices
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -66,6 +68,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         parser, "--compare", list(risk.COMPARATORS), repeatable=True, unset="none",
         help="also the risk ratio against the 2D baseline or no avoidance, same encounters",
     )  # fmt: skip
+    parser.add_argument(
+        "--sobol",
+        type=count(MAX_BUDGET),
+        metavar="N",
+        help="also Sobol' indices of the minimum gap over the model's inputs, from a base "
+        "sample of N (N (D + 2) simulations; default: none)",
+    )
     parser.add_argument("--out", metavar="DIR", help="write risk.json, risk.md, the curve "
                         "and the design point there (default: print only)")  # fmt: skip
     add_executor_options(parser)
@@ -98,6 +107,9 @@ def run(args: argparse.Namespace) -> int:
 
         result = risk.estimate(config, runners)
         result = risk.with_ratios(result, list(dict.fromkeys(args.compare or [])), runners)
+    if args.sobol is not None:
+        indices = sobol_indices(model, controller, args.sobol, args.seed)
+        result = dataclasses.replace(result, sobol=indices)
     files = risk.write(result, out) if out is not None else {}
     if args.json:
         print_json({**result.to_dict(), "files": files})

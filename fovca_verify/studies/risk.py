@@ -27,6 +27,7 @@ from ..search.tasks import TaskRunner
 from . import risk_curve
 from .risk_estimators import Estimate, adaptive, crude, form
 from .risk_events import Event, LimitState
+from .risk_sobol import sobol_lines
 
 NO_AVOIDANCE = {"R_a": 0.0, "R_s": 1e-9}
 """The navigation field alone: nothing is sensed beyond a surface gap of 1e-9, so every
@@ -72,6 +73,8 @@ class RiskResult:
     curve: risk_curve.RiskCurve | None
     design_x: list[float] | None
     ratios: dict[str, dict[str, Any]] = field(default_factory=dict)
+    sobol: dict[str, Any] | None = None
+    """Sobol' indices of the minimum gap (:mod:`.risk_sobol`), if asked for."""
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -81,6 +84,7 @@ class RiskResult:
             "design_point_x": self.design_x,
             "curve": self.curve.to_dict() if self.curve else None,
             "risk_ratio": self.ratios,
+            "sobol": self.sobol,
         }
 
 
@@ -248,6 +252,8 @@ def markdown(result: RiskResult) -> str:
         shown = f"{value:.3g}" if value is not None else (
             f"<= {bound:.3g}" if bound is not None else "n/a")  # fmt: skip
         lines.append(f"- risk ratio against `{name}`: {shown} ({r['note']})")
+    if result.sobol is not None:
+        lines += sobol_lines(result.sobol)
     return "\n".join(lines) + "\n"
 
 

@@ -14,13 +14,17 @@ import numpy as np
 import pytest
 
 from fovca_verify.campaigns.runner import EvalSpec, ExecutorChoice, Pool, Runner
+from fovca_verify.controller import PaperLaw
 from fovca_verify.findings.counterexample import Counterexample, replay
 from fovca_verify.mutants import MUTANTS
+from fovca_verify.search.encounters import default_model, model_from_spec
 from fovca_verify.search.evaluate import Evaluator
+from fovca_verify.search.spaces import make_space
 from fovca_verify.search.tasks import InProcessRunner
 from fovca_verify.studies import risk
 from fovca_verify.studies.risk_estimators import clopper_pearson, crude
 from fovca_verify.studies.risk_events import Event
+from fovca_verify.studies.risk_sobol import sobol_indices
 
 REFERENCE = json.loads((Path(__file__).parent / "reference.json").read_text())
 WEAK = MUTANTS["weak-avoidance"]
@@ -127,3 +131,21 @@ def test_the_risk_ratio_uses_the_same_encounters(risk_config):
     assert none["reference"]["failures"] > result.estimate.failures > 0
     expected = result.estimate.probability / none["reference_probability"]
     assert none["ratio"] == pytest.approx(expected)
+
+
+def test_sobol_indices_see_which_input_drives_the_gap():
+    space = make_space("fig5")
+    full = sobol_indices(default_model(space), PaperLaw(), 400, 0)
+    assert full["simulations"] == 400 * 5
+    assert full["inputs"]["e"]["total"] > 0.4  # the track offset drives the margin
+    # pin e down to a sliver: its share must drop (the test can fail)
+    pinned = model_from_spec(space, {"marginals": {"e": {"uniform": [0.495, 0.505]}}})
+    narrow = sobol_indices(pinned, PaperLaw(), 400, 0)
+    assert narrow["inputs"]["e"]["total"] < 0.15 < narrow["inputs"]["h"]["total"]
+
+
+def test_sobol_refuses_dependent_inputs():
+    space = make_space("fig5")
+    corr = {"copula": {"normal": [[1, 0.5, 0], [0.5, 1, 0], [0, 0, 1]]}}
+    with pytest.raises(ValueError, match=r"--sobol: .*independent inputs"):
+        sobol_indices(model_from_spec(space, corr), PaperLaw(), 10, 0)

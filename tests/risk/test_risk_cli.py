@@ -50,3 +50,11 @@ def test_without_openturns_one_clear_line_and_exit_2(cli, monkeypatch):
     monkeypatch.setitem(sys.modules, "openturns", None)  # import openturns raises ImportError
     code, _, err = cli("risk", "--budget", 10)
     assert code == 2 and "pip install 'fovca-verify[risk]'" in err and err.count("\n") == 1
+
+
+def test_sobol_indices_are_recorded_and_printed(cli):
+    code, out, _ = cli("risk", "--estimator", "crude", "--budget", 50, "--sobol", 60,
+                       "--workers", 1, "--json")  # fmt: skip
+    data = json.loads(out)
+    assert code == 0 and set(data["sobol"]["inputs"]) == {"e", "psi", "h"}
+    assert data["sobol"]["simulations"] == 60 * 5

@@ -1,0 +1,91 @@
+"""Sobol' indices of the minimum gap over an encounter model's inputs (``fovca risk --sobol N``).
+
+Saltelli's estimators (``ot.SaltelliSensitivityAlgorithm``) on the pick-freeze design of
+``ot.SobolIndicesExperiment``: ``N (D + 2)`` simulations for ``D`` inputs, one kernel batch.
+The first-order index of an input is the share of the minimum gap's variance it explains
+alone, the total index the share it has a hand in; both with OpenTURNS' bootstrap 95%
+intervals. The indices are defined for independent inputs only, so a model with another copula
+is refused. The inputs are the model's coordinates (the space's state and any searched
+parameters it has).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..controller import Controller
+from ..errors import InputError
+from ..search.encounters import EncounterModel, openturns
+from ..search.evaluate import Evaluator
+
+
+def sobol_indices(
+    model: EncounterModel, controller: Controller, size: int, seed: int
+) -> dict[str, Any]:
+    """First-order and total Sobol' indices of the minimum gap, with their 95% intervals.
+
+    Parameters
+    ----------
+    model : EncounterModel
+        Independent inputs (an independent copula), else :class:`InputError`.
+    controller : Controller
+        The law under study.
+    size, seed : int
+        The base sample size ``N`` (``N (D + 2)`` simulations) and the OpenTURNS seed.
+    """
+    ot = openturns()
+    if not model.distribution.hasIndependentCopula():
+        raise InputError(
+            f"--sobol: model {model.name!r} has a dependent copula; Sobol' indices need "
+            "independent inputs"
+        )
+    if size < 2:
+        raise InputError(f"--sobol {size}: needs a base sample of at least 2")
+    ot.RandomGenerator.SetSeed(int(seed))
+    x = np.asarray(ot.SobolIndicesExperiment(model.distribution, size).generate())
+    gap = Evaluator(model.space, controller, "separation")(x)
+    if not np.all(np.isfinite(gap)):
+        bad = int(np.sum(~np.isfinite(gap)))
+        return {"simulations": len(x), "note": f"not computed: {bad} runs went non-finite"}
+    algorithm = ot.SaltelliSensitivityAlgorithm(ot.Sample(x), ot.Sample(gap[:, None]), size)
+    first, total = algorithm.getFirstOrderIndices(), algorithm.getTotalOrderIndices()
+    first_ci = algorithm.getFirstOrderIndicesInterval()
+    total_ci = algorithm.getTotalOrderIndicesInterval()
+    return {
+        "output": "minimum surface gap (separation margin)",
+        "estimator": "Saltelli",
+        "base_size": size,
+        "simulations": len(x),
+        "inputs": {
+            label: {
+                "first_order": float(first[k]),
+                "first_order_95": [
+                    float(first_ci.getLowerBound()[k]),
+                    float(first_ci.getUpperBound()[k]),
+                ],
+                "total": float(total[k]),
+                "total_95": [
+                    float(total_ci.getLowerBound()[k]),
+                    float(total_ci.getUpperBound()[k]),
+                ],
+            }
+            for k, label in enumerate(model.space.labels)
+        },
+    }
+
+
+def sobol_lines(sobol: dict[str, Any]) -> list[str]:
+    """The indices as markdown lines (for risk.md)."""
+    if "inputs" not in sobol:
+        return [f"- Sobol' indices: {sobol['note']}"]
+    lines = [f"- Sobol' indices of the minimum gap ({sobol['simulations']} simulations, "
+             "Saltelli; 95% bootstrap intervals):"]  # fmt: skip
+    for label, s in sobol["inputs"].items():
+        lines.append(
+            f"  - `{label}`: first order {s['first_order']:.2f} "
+            f"[{s['first_order_95'][0]:.2f}, {s['first_order_95'][1]:.2f}], total "
+            f"{s['total']:.2f} [{s['total_95'][0]:.2f}, {s['total_95'][1]:.2f}]"
+        )
+    return lines
