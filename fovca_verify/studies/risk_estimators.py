@@ -196,7 +196,8 @@ def form(g: LimitState, budget: int, seed: int) -> Estimate:
     ot.RandomGenerator.SetSeed(int(seed))
     solver = ot.Cobyla()
     solver.setMaximumCallsNumber(budget)
-    algorithm = ot.FORM(solver, g.ot_event(), ot.Point(g.model.space.dim, 0.0))
+    solver.setStartingPoint(ot.Point(g.model.space.dim, 0.0))  # the standard space's origin
+    algorithm = ot.FORM(solver, g.ot_event())
     try:
         algorithm.run()
     except RuntimeError as exc:

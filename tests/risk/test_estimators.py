@@ -149,3 +149,18 @@ def test_sobol_refuses_dependent_inputs():
     corr = {"copula": {"normal": [[1, 0.5, 0], [0.5, 1, 0], [0, 0, 1]]}}
     with pytest.raises(ValueError, match=r"--sobol: .*independent inputs"):
         sobol_indices(model_from_spec(space, corr), PaperLaw(), 10, 0)
+
+
+def test_subset_is_deterministic_for_a_seed(risk_config):
+    one = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=7)).estimate
+    two = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=7)).estimate
+    other = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=8)).estimate
+    assert one == two and one.probability != other.probability
+
+
+def test_form_says_when_its_design_point_is_off_the_limit_state(risk_config):
+    """The margin is not smooth: FORM's optimiser ends off the limit state, and says so
+    instead of giving Phi(-beta) of a wrong point."""
+    e = risk.estimate(risk_config("min-gap<0.5", "form", 600)).estimate
+    assert e.probability is None and e.note.startswith("FORM failed")
+    assert e.simulations <= 601  # the budget, and nothing after a failure
