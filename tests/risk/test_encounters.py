@@ -86,3 +86,17 @@ def test_model_draws_are_pure_in_seed_and_index():
     other, _ = draw.evaluate(evaluator, Task(3, 6, seed=4, draw=draw))
     assert np.array_equal(whole[3:], tail)
     assert not np.allclose(tail, other)
+
+
+def test_an_openturns_distribution_from_python_is_a_model_if_it_fits_the_cube():
+    import openturns as ot
+
+    from fovca_verify.search.encounters import EncounterModel
+
+    beta = ot.JointDistribution([ot.Beta(2.0, 5.0, 0.0, 1.0)] * 3)
+    model = EncounterModel("mine", FIG5, beta, {"note": "from Python"})
+    assert model.describe()["note"] == "from Python" and _sample(model)[:, 0].mean() < 0.4
+    with pytest.raises(EncounterModelError, match="dimension 2"):
+        EncounterModel("two", FIG5, ot.JointDistribution([ot.Uniform(0, 1)] * 2))
+    with pytest.raises(EncounterModelError, match="leaves the unit cube"):
+        EncounterModel("wide", FIG5, ot.JointDistribution([ot.Uniform(-1, 1)] * 3))
