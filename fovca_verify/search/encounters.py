@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, Ref
 from ..geometry import Array
 from ..scenarios import rng_for
 from .evaluate import Evaluator
@@ -44,6 +44,9 @@ from .tasks import Task, margins_of
 MISSING_OPENTURNS = (
     "openturns is not installed: the risk estimators need it (pip install 'fovca-verify[risk]')"
 )
+
+MODEL = Ref("model")
+"""The argument a model file comes from (``--model`` on the command line)."""
 
 
 class EncounterModelError(InputError):
@@ -186,7 +189,9 @@ def model_from_spec(space: SearchSpace, spec: Any, name: str = "spec") -> Encoun
     if "space" in spec and spec["space"] != space.name:
         raise EncounterModelError(
             f"encounter model field 'space': {spec['space']!r:.40} is not the space in use "
-            f"({space.name!r}; choose it with --space)"
+            f"({space.name!r}; choose it with ",
+            Ref("space"),
+            ")",
         )
     marginals = spec.get("marginals", {})
     if not isinstance(marginals, Mapping):
@@ -227,9 +232,9 @@ def load_model(space: SearchSpace, path: str | Path) -> EncounterModel:
     try:
         data = json.loads(Path(path).read_text())
     except OSError as exc:
-        raise EncounterModelError(f"--model {str(path)!r}: cannot read ({exc.strerror})") from None
+        raise EncounterModelError(MODEL, f" {str(path)!r}: cannot read ({exc.strerror})") from None
     except json.JSONDecodeError as exc:
-        raise EncounterModelError(f"--model {str(path)!r}: not JSON ({exc.msg})") from None
+        raise EncounterModelError(MODEL, f" {str(path)!r}: not JSON ({exc.msg})") from None
     return model_from_spec(space, data, str(path))
 
 

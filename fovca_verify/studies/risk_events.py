@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..controller import Controller
-from ..errors import InputError
+from ..errors import InputError, Ref
 from ..geometry import Array
 from ..search.encounters import EncounterModel, openturns, to_unit
 from ..search.evaluate import Evaluator, ranked
@@ -43,15 +43,18 @@ class Event:
         name, sep, value = text.replace(" ", "").partition("<")
         if not sep or name not in EVENT_PROPERTIES:
             raise InputError(
-                f"--event {text!r}: expected NAME<X with NAME one of "
-                f"{', '.join(EVENT_PROPERTIES)}, e.g. separation<0 or min-gap<0.5"
+                Ref("event"),
+                f" {text!r}: expected NAME<X with NAME one of "
+                f"{', '.join(EVENT_PROPERTIES)}, e.g. separation<0 or min-gap<0.5",
             )
         try:
             threshold = float(value)
         except ValueError:
             threshold = math.nan
         if not math.isfinite(threshold):
-            raise InputError(f"--event {text!r}: the threshold {value!r} is not a finite number")
+            raise InputError(
+                Ref("event"), f" {text!r}: the threshold {value!r} is not a finite number"
+            )
         return cls(name, EVENT_PROPERTIES[name], threshold)
 
     def __str__(self) -> str:

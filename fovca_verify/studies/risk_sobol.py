@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ..controller import Controller
-from ..errors import InputError
+from ..errors import InputError, Ref
 from ..search.encounters import EncounterModel, openturns
 from ..search.evaluate import Evaluator
 
@@ -38,11 +38,12 @@ def sobol_indices(
     ot = openturns()
     if not model.distribution.hasIndependentCopula():
         raise InputError(
-            f"--sobol: model {model.name!r} has a dependent copula; Sobol' indices need "
-            "independent inputs"
+            Ref("sobol"),
+            f": model {model.name!r} has a dependent copula; Sobol' indices need "
+            "independent inputs",
         )
     if size < 2:
-        raise InputError(f"--sobol {size}: needs a base sample of at least 2")
+        raise InputError(Ref("sobol"), f" {size}: needs a base sample of at least 2")
     ot.RandomGenerator.SetSeed(int(seed))
     x = np.asarray(ot.SobolIndicesExperiment(model.distribution, size).generate())
     gap = Evaluator(model.space, controller, "separation")(x)

@@ -39,7 +39,7 @@ def test_each_reference_run_has_its_command_and_enough_simulations():
 
 @pytest.mark.parametrize("text", ["gap<0", "separation", "min-gap<abc", "min-gap<inf"])
 def test_a_bad_event_is_refused_in_one_line(text):
-    with pytest.raises(ValueError, match="--event") as info:
+    with pytest.raises(ValueError, match=r"^event ") as info:
         Event.parse(text)
     assert "\n" not in str(info.value)
 
@@ -147,7 +147,7 @@ def test_sobol_indices_see_which_input_drives_the_gap():
 def test_sobol_refuses_dependent_inputs():
     space = make_space("fig5")
     corr = {"copula": {"normal": [[1, 0.5, 0], [0.5, 1, 0], [0, 0, 1]]}}
-    with pytest.raises(ValueError, match=r"--sobol: .*independent inputs"):
+    with pytest.raises(ValueError, match=r"^sobol: .*independent inputs"):
         sobol_indices(model_from_spec(space, corr), PaperLaw(), 10, 0)
 
 
