@@ -1,8 +1,9 @@
 """The error family: every error fovca-verify raises for a user to read.
 
 The ``fovca`` command catches :class:`FovcaError` and prints its message as one line, exit
-code 2. Each class keeps the builtin base its callers have always caught (``ValueError`` for
-bad values, ``RuntimeError`` for a controller's fault), so ``except ValueError`` still works.
+code 2 — or exit code 3 for an :class:`EnvironmentFault` (the machine failed, not the user).
+Each class keeps the builtin base its callers have always caught (``ValueError`` for bad
+values, ``RuntimeError`` for a controller's fault), so ``except ValueError`` still works.
 
 Three exceptions stay outside the family on purpose, because none is the user's doing and
 none may turn into an exit 2: ``symbolic.tools.ProofError`` (a proof step that did not go
@@ -13,7 +14,14 @@ corpus test, shown by pytest).
 
 from __future__ import annotations
 
-__all__ = ["CampaignStateError", "ControllerError", "ExecutorError", "FovcaError", "InputError"]
+__all__ = [
+    "CampaignStateError",
+    "ControllerError",
+    "EnvironmentFault",
+    "ExecutorError",
+    "FovcaError",
+    "InputError",
+]
 
 
 class FovcaError(Exception):
@@ -34,3 +42,45 @@ class CampaignStateError(FovcaError, ValueError):
 
 class ExecutorError(FovcaError, ValueError):
     """An executor cannot be parsed, started or reached, or lost a worker: one line, exit 2."""
+
+
+class EnvironmentFault(FovcaError):  # noqa: N818 - the machine's fault, not an error of use
+    """The environment failed under a run: disk full, output directory read-only or gone,
+    scheduler or every worker lost, memory refused. One line, exit code 3.
+
+    Not the user's input (so not a ``ValueError``): the same command succeeds once the
+    machine is fixed. The message says what failed, what was kept and how to continue.
+
+    Parameters
+    ----------
+    failed : str
+        What failed, e.g. ``"disk full writing DIR/checkpoint.json"``.
+    kept : str, optional
+        What stays valid, e.g. ``"DIR/checkpoint.json at 1500 simulations"``.
+    resumable : bool, optional
+        Whether ``--resume DIR`` can continue (a checkpoint was written); None: not known
+        where the fault was raised (the command decides).
+    retry : bool, optional
+        Whether the same command can succeed once the machine is fixed (default True); False
+        for a request that can never fit (too much memory), so no command is suggested.
+    """
+
+    def __init__(
+        self,
+        failed: str,
+        kept: str | None = None,
+        resumable: bool | None = None,
+        retry: bool = True,
+    ) -> None:
+        super().__init__(failed)
+        self.failed = failed
+        self.kept = kept
+        self.resumable = resumable
+        self.retry = retry
+
+    def keeping(self, kept: str, resumable: bool) -> EnvironmentFault:
+        """This fault, told what its campaign kept and whether it can be resumed."""
+        return EnvironmentFault(self.failed, kept, resumable, self.retry)
+
+    def __str__(self) -> str:
+        return self.failed + (f"; kept: {self.kept}" if self.kept else "")

@@ -1,34 +1,90 @@
-"""Safe file output: every file the toolkit writes appears whole or not at all."""
+"""Safe file output: every file the toolkit writes appears whole or not at all.
+
+A write the machine refuses (disk full, read-only filesystem, a vanished directory) is an
+:class:`~fovca_verify.errors.EnvironmentFault` naming the file and the cause, made here, by
+:func:`writing`, for every writer of the toolkit (exit code 3, never a traceback).
+"""
 
 from __future__ import annotations
 
+import errno
 import json
 import os
+import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar
 
+from .errors import EnvironmentFault
+
 T = TypeVar("T")
+
+ENVIRONMENT_ERRNOS = {
+    errno.ENOSPC: "disk full",
+    errno.EDQUOT: "disk quota exceeded",
+    errno.EROFS: "read-only filesystem",
+    errno.ENOENT: "directory vanished",
+    errno.EIO: "input/output error",
+    errno.EACCES: "permission denied",
+    errno.EPERM: "permission denied",
+    errno.EFBIG: "file too large",
+}
+"""The errnos that mean the machine failed under a run, and how the message calls them."""
+
+
+def fault(exc: OSError, path: Path | str, doing: str = "writing") -> EnvironmentFault:
+    """The :class:`~fovca_verify.errors.EnvironmentFault` of ``exc`` met ``doing`` ``path``."""
+    cause = ENVIRONMENT_ERRNOS.get(exc.errno or 0, exc.strerror or type(exc).__name__)
+    return EnvironmentFault(f"{cause} {doing} {path}")
+
+
+@contextmanager
+def writing(path: Path | str, doing: str = "writing") -> Iterator[None]:
+    """Turn an ``OSError`` raised inside the block into :func:`fault` (the one place)."""
+    try:
+        yield
+    except OSError as exc:
+        raise fault(exc, path, doing) from None
+
+
+def make_dir(path: Path) -> Path:
+    """``mkdir -p path``; a refusal is an :class:`~fovca_verify.errors.EnvironmentFault`."""
+    with writing(path, "creating"):
+        Path(path).mkdir(parents=True, exist_ok=True)
+    return Path(path)
+
+
+def free_bytes(path: Path) -> int:
+    """Bytes free for a user on the filesystem of ``path`` (an existing directory)."""
+    return shutil.disk_usage(path).free
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary file in the same folder, then rename.
 
     A reader (or a crash) never sees a half-written file, and an existing file is replaced
-    only once the new one is complete.
+    only once the new one is complete. A refused write (disk full, say) leaves ``path`` as
+    it was and raises :class:`~fovca_verify.errors.EnvironmentFault`.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with writing(path):
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            _write_file(fd, data)
+            os.replace(tmp, path)
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+
+
+def _write_file(fd: int, data: bytes) -> None:
+    """Write ``data`` to the new file ``fd`` and flush it to the disk (closing ``fd``)."""
+    with os.fdopen(fd, "wb") as handle:
+        handle.write(data)
+        handle.flush()
+        os.fsync(handle.fileno())
 
 
 def atomic_write_text(path: Path, text: str) -> None:

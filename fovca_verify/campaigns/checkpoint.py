@@ -26,8 +26,8 @@ from typing import Any, Self
 
 import numpy as np
 
-from ..errors import CampaignStateError
-from ..files import write_json
+from ..errors import CampaignStateError, EnvironmentFault
+from ..files import ENVIRONMENT_ERRNOS, fault, make_dir, write_json, writing
 from ..search.outcome import Resume, SearchOutcome
 from .runner import TaskResult
 
@@ -75,7 +75,7 @@ class DirLock:
             try:
                 fd = os.open(self.path / LOCK, os.O_CREAT | os.O_RDWR | os.O_CLOEXEC, 0o644)
             except OSError as exc:
-                raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
+                raise self._refused(exc) from None
             try:
                 if self._take(fd):
                     self._fd = fd
@@ -98,7 +98,7 @@ class DirLock:
                 "directory; wait for it or choose another --out"
             ) from None
         except OSError as exc:
-            raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
+            raise self._refused(exc) from None
         try:
             if os.fstat(fd).st_ino != os.stat(self.path / LOCK).st_ino:
                 return False  # its owner unlinked it as we opened it: take the new file
@@ -108,12 +108,19 @@ class DirLock:
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         except OSError as exc:
-            raise CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})") from None
+            raise self._refused(exc) from None
         return True
+
+    def _refused(self, exc: OSError) -> CampaignDirError | EnvironmentFault:
+        """A failed machine (disk full, read-only, gone) is a fault; a ``.lock`` that is no
+        file, say, is the directory's problem (one line, exit 2)."""
+        if exc.errno in ENVIRONMENT_ERRNOS:
+            return fault(exc, self.path / LOCK, "locking")
+        return CampaignDirError(f"{self.path}: cannot be locked ({exc.strerror})")
 
     def release(self) -> None:
         if self._fd is not None:
-            with contextlib.suppress(FileNotFoundError):
+            with contextlib.suppress(OSError):  # gone, or a read-only disk: the flock goes
                 (self.path / LOCK).unlink()  # before the unlock: a waiter sees a new file
             _HELD.discard(self._fd)
             os.close(self._fd)
@@ -186,14 +193,38 @@ class CampaignDir(DirLock):
         self.config = config
         self.tolerance = tolerance
         self._last_save = 0.0
+        self.saved: int | None = None
+        """Simulations in the last checkpoint this run wrote (None: none written yet)."""
+
+    def kept(self) -> str:
+        """What a fault leaves valid in the directory, in words (for its message)."""
+        raw = len(list((self.path / FINDINGS).glob("raw-*.json")))
+        reports = len(list(self.path.glob("cx-*.json")))
+        stored = self.saved if self.saved is not None else self._stored_simulations()
+        if stored is None:
+            return f"nothing in {self.path} (no checkpoint was written)"
+        return (
+            f"{self.path / CHECKPOINT} at {stored} simulations, {raw} raw findings files"
+            + (f" and {reports} counterexample files" if reports else "")
+        )
+
+    def resumable(self) -> bool:
+        """Whether ``--resume`` can continue this campaign (its checkpoint is there)."""
+        try:
+            data = self.read()
+        except CampaignDirError:
+            return False
+        return data is not None and data["config"] == self.config
+
+    def _stored_simulations(self) -> int | None:
+        try:
+            return int(json.loads((self.path / CHECKPOINT).read_text())["outcome"]["simulations"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
 
     def discard_if_empty(self) -> None:
         """Remove this run's checkpoint if it holds no simulation (it failed at once)."""
-        try:
-            empty = not json.loads((self.path / CHECKPOINT).read_text())["outcome"]["simulations"]
-        except (OSError, ValueError, KeyError, TypeError):
-            return
-        if empty:
+        if self._stored_simulations() == 0:
             (self.path / CHECKPOINT).unlink(missing_ok=True)
 
     # -- the checkpoint ---------------------------------------------------------------------
@@ -237,6 +268,7 @@ class CampaignDir(DirLock):
             "state": state,
         }
         write_json(self.path / CHECKPOINT, data, indent=None, allow_nan=True)
+        self.saved = outcome.simulations
 
     # -- the findings -----------------------------------------------------------------------
     def write_findings(self, result: TaskResult) -> None:
@@ -244,8 +276,7 @@ class CampaignDir(DirLock):
         bad = np.flatnonzero(~(result.margins >= -self.tolerance))  # NaN: a numerical fault
         if not len(bad):
             return
-        folder = self.path / FINDINGS
-        folder.mkdir(exist_ok=True)
+        folder = make_dir(self.path / FINDINGS)
         rows = [
             [result.start + int(k), result.x[k].tolist(), float(result.margins[k])] for k in bad
         ]
@@ -256,7 +287,8 @@ class CampaignDir(DirLock):
         folder = self.path / FINDINGS
         if folder.is_dir():
             for old in folder.glob("raw-*.json"):
-                old.unlink()
+                with writing(old, "removing"):
+                    old.unlink()
 
 
 class CellJournal:

@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 
 from ..controller import Controller, PaperLaw
-from ..errors import InputError
-from ..files import atomic_write_text, write_json
+from ..errors import EnvironmentFault, InputError
+from ..files import atomic_write_text, make_dir, write_json
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
@@ -40,6 +40,7 @@ from ..search.protocol import FALSIFIERS, get_falsifier, run_falsifier
 from ..search.shrink import shrink
 from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
+from .memory import campaign_bytes, check_memory
 from .runner import EvalSpec, Pool, Runner
 
 TIMING_FIELDS = ("search_seconds", "simulations_per_second", "total_seconds", "execution")
@@ -251,15 +252,23 @@ def fuzz(
     With ``resume``, continue the interrupted campaign checkpointed in ``out`` (its
     configuration must be ``config``'s). Returns the summary.
     """
-    out.mkdir(parents=True, exist_ok=True)
+    pool = pool or Pool()
+    check_memory(campaign_bytes(config, pool), "this campaign")
+    make_dir(out)
     evaluator = Evaluator(config.space, config.controller, config.property)
-    with CampaignDir(out, fingerprint(config), evaluator.tolerance) as folder:
-        resumed = folder.start(resume)
-        try:
-            return _fuzz(config, out, evaluator, folder, pool or Pool(), resumed)
-        except Exception:  # a controller fault, say: leave no empty checkpoint behind
-            folder.discard_if_empty()
-            raise
+    folder = CampaignDir(out, fingerprint(config), evaluator.tolerance)
+    try:
+        with folder:
+            resumed = folder.start(resume)
+            try:
+                return _fuzz(config, out, evaluator, folder, pool, resumed)
+            except EnvironmentFault:
+                raise  # the checkpoint so far is valid: resumable
+            except Exception:  # a controller fault, say: leave no empty checkpoint behind
+                folder.discard_if_empty()
+                raise
+    except EnvironmentFault as exc:
+        raise exc.keeping(folder.kept(), folder.resumable()) from None
 
 
 def _fuzz(

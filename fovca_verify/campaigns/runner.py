@@ -12,6 +12,14 @@ Executors (:class:`Pool`): ``serial`` runs tasks in the calling process, ``proce
 ``ProcessPoolExecutor`` of ``K`` forked workers, ``dask-local`` a ``distributed.LocalCluster``
 of ``K`` single-threaded worker processes, ``dask`` a running scheduler at ``HOST:PORT``. A pool
 is opened only when a search has more than one task to hand out.
+
+A failed executor ends the run within a bounded time, never a hang: a scheduler that cannot
+be reached at start, a scheduler lost mid-run, or a cluster with no live worker for
+``lost_after`` seconds (:data:`LOST_AFTER` unless configured), and a process pool broken by a
+dead worker, each raise :class:`~fovca_verify.errors.EnvironmentFault` (exit code 3); the
+checkpoint so far stays valid and ``--resume`` continues on any executor. A worker death the
+executor recovers from (Dask reschedules its task) changes no result; the runner counts
+those tasks (:attr:`Runner.tasks_retried`).
 """
 
 from __future__ import annotations
@@ -25,7 +33,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import CancelledError, Executor, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack
 from dataclasses import dataclass
@@ -33,12 +41,13 @@ from typing import Any
 
 from .. import signals
 from ..controller import Controller, PaperLaw
-from ..errors import ExecutorError
+from ..errors import EnvironmentFault, ExecutorError
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
 
 __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the campaign's users
+    "LOST_AFTER",
     "MAX_WORKERS",
     "TASK_SIZE",
     "EvalSpec",
@@ -53,6 +62,13 @@ __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the c
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
+
+LOST_AFTER = 30.0
+"""Seconds a scheduler that does not answer, or a cluster with no live worker, is waited for
+before the run stops (also the connect timeout of ``dask://``)."""
+
+POLL = 1.0
+"""Seconds between two looks at the executor's health while a task's result is awaited."""
 
 
 @dataclass(frozen=True)
@@ -133,12 +149,23 @@ class ExecutorChoice:
 
 
 class Pool:
-    """An executor opened on first need and closed with the pool (a context manager)."""
+    """An executor opened on first need and closed with the pool (a context manager).
 
-    def __init__(self, choice: ExecutorChoice | None = None) -> None:
+    Parameters
+    ----------
+    choice : ExecutorChoice, optional
+        Which executor (default serial).
+    lost_after : float, optional
+        Seconds a lost or unreachable scheduler, or a cluster without live workers, is
+        waited for before :class:`~fovca_verify.errors.EnvironmentFault` (:data:`LOST_AFTER`).
+    """
+
+    def __init__(self, choice: ExecutorChoice | None = None, lost_after: float = LOST_AFTER):
         self.choice = choice or ExecutorChoice()
+        self.lost_after = float(lost_after)
         self._stack = ExitStack()
         self._executor: Executor | None = None
+        self._client: Any = None
         self._workers = self.choice.workers
 
     @property
@@ -156,6 +183,57 @@ class Pool:
         if self._executor is None:
             self._executor = self._open()
         return self._executor
+
+    def submit(self, task: Task, spec: EvalSpec) -> Any:
+        """Hand ``task`` to a worker: a future with ``result(timeout)`` and ``cancel()``
+        (Dask's own future on a cluster, so that its retries can be counted)."""
+        executor = self.executor()
+        if self._client is not None:
+            return self._client.submit(evaluate_task, spec, task, pure=False)
+        return executor.submit(evaluate_task, spec, task)
+
+    def retried(self, futures: list[Any]) -> int:
+        """How many of ``futures`` (a cluster's) were rescheduled after their worker died."""
+        if self._client is None or not futures:
+            return 0
+        keys = [future.key for future in futures]
+        try:
+            count: int = self._client.run_on_scheduler(
+                lambda keys, dask_scheduler: sum(  # by value: the scheduler need not import us
+                    dask_scheduler.tasks[k].suspicious for k in keys if k in dask_scheduler.tasks
+                ),
+                keys,
+            )
+        except Exception:  # a scheduler lost meanwhile: lost() tells, not this count
+            return 0
+        return count
+
+    @property
+    def cluster(self) -> bool:
+        """Whether tasks run on an open Dask cluster."""
+        return self._client is not None
+
+    def lost(self) -> tuple[str, bool] | None:
+        """Why the cluster can run no task now, and whether for good (None: it can, or this is
+        no cluster)."""
+        client = self._client
+        if client is None:
+            return None
+        where = self.choice.describe()
+        if client.status == "connecting":
+            return f"the scheduler of {where} does not answer", False
+        if client.status != "running":
+            return f"the scheduler of {where} was lost (its client gave up and closed)", True
+        answer: list[int] = []
+        probe = threading.Thread(
+            target=lambda: answer.append(len(client.scheduler_info(n_workers=-1)["workers"])),
+            daemon=True,
+        )  # a frozen scheduler would hang the call: ask it aside, with a deadline
+        probe.start()
+        probe.join(timeout=max(POLL, self.lost_after / 3))
+        if not answer:
+            return f"the scheduler of {where} does not answer", False
+        return None if answer[0] else (f"{where} has no live worker", False)
 
     def _open(self) -> Executor:
         kind, k = self.choice.kind, self.choice.workers
@@ -180,28 +258,30 @@ class Pool:
                     dashboard_address=":0", silence_logs=logging.ERROR,
                 )  # fmt: skip
                 self._stack.callback(cluster.close)
-                client = Client(cluster)
+                client = Client(cluster, timeout=self.lost_after)
             else:
-                client = Client(self.choice.address, timeout=10)
-                self._workers = len(client.scheduler_info().get("workers", {}))
+                client = Client(self.choice.address, timeout=self.lost_after)
+                self._workers = len(client.scheduler_info(n_workers=-1).get("workers", {}))
         except (OSError, TimeoutError) as exc:
-            raise ExecutorError(
-                f"--executor {self.choice.describe()}: cannot start or reach the cluster ({exc})"
+            raise EnvironmentFault(
+                f"{self.choice.describe()}: cannot start or reach the cluster within "
+                f"{self.lost_after:g} s ({exc})"
             ) from None
         self._stack.callback(client.close)
+        self._client = client
         executor: Executor = client.get_executor(pure=False)
         return executor
 
     def close(self) -> None:
         self._stack.close()
-        self._executor = None
+        self._executor = self._client = None
 
     def __enter__(self) -> Pool:
         return self
 
     def __exit__(self, *exc: Any) -> None:
         self._stack.__exit__(*exc)  # an exception on its way out: queued tasks are cancelled
-        self._executor = None
+        self._executor = self._client = None
 
 
 def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
@@ -248,6 +328,8 @@ class Runner:
         self.pool = pool or Pool()
         self.on_result = on_result
         self.tasks_run = 0
+        self.tasks_retried = 0
+        """Tasks a cluster ran again after their worker died (the results are the same)."""
 
     @property
     def workers(self) -> int:
@@ -274,24 +356,59 @@ class Runner:
         yield from self._run_parallel(iter((first, second, *tasks)))
 
     def _run_parallel(self, tasks: Iterator[Task]) -> Iterator[TaskResult]:
-        executor = self.pool.executor()
-        window: deque[Future[TaskResult]] = deque()
+        window: deque[Any] = deque()
+        done: list[Any] = []  # a cluster's finished futures, until their retries are counted
         try:
             for task in tasks:
-                window.append(executor.submit(evaluate_task, self.spec, task))
+                window.append(self.pool.submit(task, self.spec))
                 if len(window) >= 2 * self.workers:
-                    yield self._received(_result(window.popleft()))
+                    yield self._received(self._next(window, done))
             while window:
-                yield self._received(_result(window.popleft()))
+                yield self._received(self._next(window, done))
         finally:
             for future in window:
                 future.cancel()
+            self.tasks_retried += self.pool.retried(done)
 
+    def _next(self, window: deque[Any], done: list[Any]) -> TaskResult:
+        """The oldest task's result; every ``2 x workers`` results, count the retries."""
+        future = window.popleft()
+        result = self._result(future)
+        if self.pool.cluster:
+            done.append(future)
+            if len(done) >= 2 * self.workers:
+                self.tasks_retried += self.pool.retried(done)
+                done.clear()
+        return result
 
-def _result(future: Future[TaskResult]) -> TaskResult:
-    try:
-        return future.result()
-    except BrokenProcessPool:
-        raise ExecutorError(
-            "a worker process died (out of memory or killed); --resume DIR continues"
-        ) from None
+    def _result(self, future: Any) -> TaskResult:
+        """``future``'s result, looking at the executor's health every :data:`POLL` seconds:
+        an executor lost for ``lost_after`` seconds (at once, if it is closed for good) is an
+        :class:`~fovca_verify.errors.EnvironmentFault`, never a hang."""
+        lost_since: float | None = None
+        while True:
+            try:
+                result: TaskResult = future.result(timeout=POLL)
+                return result
+            except TimeoutError:
+                pass
+            except BrokenProcessPool:
+                raise EnvironmentFault(
+                    "a worker process died (out of memory or killed) and broke the process pool"
+                ) from None
+            except CancelledError:  # a cluster's client that closed cancels its futures
+                lost = self.pool.lost()
+                raise EnvironmentFault(lost[0] if lost else "a task was cancelled") from None
+            except Exception as exc:
+                if type(exc).__name__ == "KilledWorker":  # Dask gave up on a task: workers died
+                    raise EnvironmentFault(f"{self.pool.choice.describe()}: {exc}") from None
+                raise
+            lost = self.pool.lost()
+            if lost is None:
+                lost_since = None
+                continue
+            now = time.monotonic()
+            lost_since = now if lost_since is None else lost_since
+            why, final = lost
+            if final or now - lost_since >= self.pool.lost_after:
+                raise EnvironmentFault(f"{why} (waited {now - lost_since:.0f} s)")

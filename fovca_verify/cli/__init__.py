@@ -1,14 +1,16 @@
-"""The ``fovca`` command. Exit codes: 0 all held, 1 something failed, 2 bad usage or input."""
+"""The ``fovca`` command. Exit codes: 0 all held, 1 something failed, 2 bad usage or input,
+3 the environment failed (disk, scheduler, workers, memory)."""
 
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 from collections.abc import Sequence
 from contextlib import nullcontext
 from typing import NoReturn
 
-from ..errors import FovcaError
+from ..errors import EnvironmentFault, FovcaError
 from ..signals import Terminated, sigterm_unwinds
 from . import (
     bench,
@@ -32,7 +34,10 @@ Each command has its own help: fovca COMMAND --help."""
 
 EPILOG = """\
 exit codes: 0 everything held, 1 something failed (a refuted claim, a counterexample),
-2 bad usage or input (one line on stderr naming the flag, the value and the rule)."""
+2 bad usage or input (one line on stderr naming the flag, the value and the rule),
+3 the environment failed: disk full, output directory read-only or gone, scheduler or
+every worker lost, memory refused (one line: what failed, what was kept, the command
+that continues)."""
 
 SUBCOMMANDS = (verify, simulate, prove, check_certificate, fuzz, replay, mutants, bench, reproduce,
                envelope)  # fmt: skip
@@ -73,7 +78,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run ``fovca ARGV``; the exit code (an error of the family is one line, exit 2)."""
+    """Run ``fovca ARGV``; the exit code (an error of the family is one line, exit 2; an
+    :class:`~fovca_verify.errors.EnvironmentFault` one line, exit 3)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
@@ -81,6 +87,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)
+    except EnvironmentFault as exc:
+        then = continuation(exc, args, list(sys.argv[1:] if argv is None else argv), resumable)
+        sys.stderr.write(f"fovca {args.command}: environment failed: {one_line(str(exc) + then)}\n")
+        return 3
     except FovcaError as exc:
         sys.stderr.write(f"fovca {args.command}: error: {one_line(str(exc))}\n")
         return 2
@@ -90,3 +100,25 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code
+
+
+def continuation(
+    fault: EnvironmentFault, args: argparse.Namespace, argv: list[str], resumable: bool
+) -> str:
+    """The end of a fault's line: the command that continues the run once the machine is
+    fixed (``--resume DIR`` in place of ``--out DIR`` when a checkpoint was kept)."""
+    if not fault.retry:
+        return ""
+    words = [str(word) for word in argv]
+    folder = getattr(args, "resume", None) or getattr(args, "out", None)
+    if not resumable or fault.resumable is False or folder is None:
+        return f"; once fixed, run again: {shlex.join(['fovca', *words])}"
+    kept, skip = [], False
+    for word in words:  # drop --out DIR (and --resume DIR), then name the folder once
+        if skip:
+            skip = False
+        elif word in ("--out", "--resume"):
+            skip = True
+        elif not word.startswith(("--out=", "--resume=")):
+            kept.append(word)
+    return f"; continue with: {shlex.join(['fovca', *kept, '--resume', str(folder)])}"

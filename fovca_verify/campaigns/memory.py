@@ -1,0 +1,133 @@
+"""The memory a campaign will need, estimated up front and compared with what the machine has.
+
+The search itself holds little: the kernel folds each run's margins as it goes, so a task of
+``TASK_SIZE`` runs keeps ``O(TASK_SIZE x N)`` numbers, whatever the step count. What grows
+with the steps is *trace recording*: a controller that is not built in runs on the generic
+engine, which keeps every state of the run (``steps + 1`` samples), and triage's sampled-data
+tier keeps :data:`~fovca_verify.findings.triage.SUBSTEPS` samples per step of each finding.
+A sample of ``N`` aircraft holds the states and commands (``7N`` numbers), the sensing
+weights and bearings (``2N^2``) and the per-pair gaps (``P = N(N-1)/2``, a few each); measured
+with ``tracemalloc``, a sample costs at most ``8 (300 + 3 (7N + 2N^2 + 4P))`` bytes (2450
+measured against 3048 estimated at ``N = 2``; 4140 against 6600 at ``N = 6``).
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..controller import PaperLaw
+from ..errors import EnvironmentFault
+from ..findings.triage import SUBSTEPS
+from ..search.tasks import TASK_SIZE
+
+if TYPE_CHECKING:
+    from .fuzz import FuzzConfig
+    from .runner import Pool
+
+__all__ = ["available_bytes", "campaign_bytes", "check_memory", "sample_bytes"]
+
+
+def sample_bytes(n: int) -> int:
+    """Bytes one recorded sample of ``n`` aircraft costs (the module's measured bound)."""
+    pairs = n * (n - 1) // 2
+    return 8 * (300 + 3 * (7 * n + 2 * n * n + 4 * pairs))
+
+
+def campaign_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
+    """The peak bytes of a campaign on this machine, and how they were counted.
+
+    The search phase runs ``workers`` tasks at once here (a remote Dask cluster's memory is
+    its own); the driver then shrinks, triages and plots each finding one at a time. The
+    peak is the larger of the two phases.
+    """
+    encounters = config.space.decode(np.full((1, config.space.dim), 0.5))
+    n, steps = int(encounters.q0.shape[1]), int(encounters.steps)
+    local = pool.choice.workers if pool.choice.kind in ("processes", "dask-local") else 1
+    if isinstance(config.controller, PaperLaw):
+        per_task = TASK_SIZE * 8 * (20 * n + 64)  # the kernel's per-run arrays, no trace
+    else:
+        per_task = (steps + 1) * sample_bytes(n)  # the generic engine keeps the whole run
+    samples = steps * SUBSTEPS + 1 if config.triage and config.max_reports else steps + 1
+    post = samples * sample_bytes(n) if config.max_reports else 0
+    how = (
+        f"fleet {n} x {steps} steps: {local} worker(s) x {_size(per_task)} per task, "
+        f"then {_size(post)} to record a finding's trace"
+        + (f" ({SUBSTEPS} samples per step for triage)" if config.triage else "")
+    )
+    return max(local * per_task, post), how
+
+
+def available_bytes() -> tuple[int, str]:
+    """The memory a run may still take, and where the figure comes from.
+
+    The smallest of ``MemAvailable`` (``/proc/meminfo``, else free pages from ``sysconf``),
+    a cgroup's ``memory.max`` less its ``memory.current``, and ``RLIMIT_AS``.
+    """
+    limits: list[tuple[int, str]] = []
+    meminfo = _meminfo_available()
+    if meminfo is not None:
+        limits.append((meminfo, "MemAvailable in /proc/meminfo"))
+    else:
+        try:
+            pages = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+            limits.append((pages, "free physical pages (sysconf)"))
+        except (ValueError, OSError):
+            pass
+    cgroup = Path("/sys/fs/cgroup")
+    try:
+        top = (cgroup / "memory.max").read_text().strip()
+        if top != "max":
+            used = int((cgroup / "memory.current").read_text())
+            limits.append((int(top) - used, "the cgroup's memory.max"))
+    except (OSError, ValueError):
+        pass
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    if soft != resource.RLIM_INFINITY:
+        limits.append((soft, "RLIMIT_AS (ulimit -v)"))
+    return min(limits) if limits else (2**63, "no limit known")
+
+
+def _meminfo_available() -> int | None:
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def check_memory(estimate: tuple[int, str], what: str) -> None:
+    """Refuse up front (:class:`~fovca_verify.errors.EnvironmentFault`) a request whose
+    arrays would not fit, with the estimate and the limit, rather than be killed halfway.
+
+    Parameters
+    ----------
+    estimate : (int, str)
+        The bytes needed and how they were counted (:func:`campaign_bytes`).
+    what : str
+        What is refused, for the message (``"this campaign"``).
+    """
+    need, how = estimate
+    limit, source = available_bytes()
+    if need > limit:
+        raise EnvironmentFault(
+            f"memory: {what} needs an estimated {_size(need)} ({how}) but {_size(limit)} is "
+            f"available ({source})",
+            kept="nothing; it was refused before it started (fewer --steps, a smaller "
+            "--fleet, fewer --workers or --no-triage need less)",
+            resumable=False,
+            retry=False,
+        )
+
+
+def _size(count: int) -> str:
+    for unit, scale in (("GB", 1 << 30), ("MB", 1 << 20), ("KB", 1 << 10)):
+        if count >= scale:
+            return f"{count / scale:.1f} {unit}"
+    return f"{count} B"
