@@ -115,7 +115,8 @@ class CampaignSummary:
     """What a campaign came to; :meth:`to_dict` is ``summary.json``.
 
     Only the timing fields (:data:`TIMING_FIELDS`: the seconds, the rate and the execution
-    fields ``executor``, ``tasks``, ``resumed_at``) depend on the machine and the executor.
+    fields ``executor``, ``tasks``, ``retried``, ``resumed_at``) depend on the machine and the
+    executor.
     """
 
     property_name: str
@@ -145,6 +146,8 @@ class CampaignSummary:
     executor: str
     tasks: int
     resumed_at: int | None
+    retried: int = 0
+    """Tasks a cluster ran again after their worker died (the results are the same)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form, ``summary.json`` (key order fixed)."""
@@ -172,6 +175,7 @@ class CampaignSummary:
             "execution": {
                 "executor": self.executor,
                 "tasks": self.tasks,
+                "retried": self.retried,
                 "resumed_at": self.resumed_at,
             },
         }
@@ -242,6 +246,17 @@ def fingerprint(config: FuzzConfig) -> dict[str, Any]:
     }
     normal: dict[str, Any] = json.loads(json.dumps(data, default=str))
     return normal
+
+
+REPORT_BYTES = 160 * 1024
+"""A finding's files, at most: its JSON (scenario, triage; a few KB) and its PNG (about 95 KB)."""
+BOOK_BYTES = 64 * 1024
+"""The checkpoint (rewritten beside itself), the summaries and some raw findings."""
+
+
+def expected_bytes(config: FuzzConfig) -> int:
+    """What a campaign is expected to write: its books, and each finding it may report."""
+    return BOOK_BYTES + config.max_reports * REPORT_BYTES
 
 
 def fuzz(
@@ -345,6 +360,7 @@ def _fuzz(
         executor=pool.choice.describe(),
         tasks=runner.tasks_run,
         resumed_at=already if resuming else None,
+        retried=runner.tasks_retried,
     )
     write_json(out / "summary.json", summary.to_dict())
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))
@@ -379,7 +395,8 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         f"{', '.join(summary.hypotheses_violated) or 'none'}",
         f"- first counterexample at simulation {summary.first_counterexample_at}; "
         f"{summary.numerical_faults} simulations went non-finite (numerical faults)",
-        f"- {summary.simulations_per_second or 0:.0f} simulations/s",
+        f"- {summary.simulations_per_second or 0:.0f} simulations/s on {summary.executor}: "
+        f"{summary.tasks} tasks, {summary.retried} run again after their worker died",
         "",
     ]
     for name in found:

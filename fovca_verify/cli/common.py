@@ -16,7 +16,7 @@ import sys
 from collections.abc import Callable, Iterable
 from typing import Any
 
-from ..campaigns.runner import ExecutorChoice, Pool
+from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
@@ -172,11 +172,31 @@ def add_executor_options(parser: argparse.ArgumentParser) -> None:
         help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT "
         "(default: local processes, see --workers)",
     )
+    parser.add_argument(
+        "--lost-after",
+        type=seconds,
+        default=LOST_AFTER,
+        metavar="S",
+        help="a Dask scheduler unreachable, or no live worker, for S seconds stops the run "
+        "(exit 3; --resume continues it)",
+    )
+
+
+def seconds(text: str) -> float:
+    """An argparse type: a finite number of seconds in ``[1, 86400]``."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid seconds {text!r}: expected a number") from None
+    if not 1.0 <= value <= 86400.0:  # NaN fails too
+        raise argparse.ArgumentTypeError(f"{text}: must be between 1 and 86400 seconds")
+    return value
 
 
 def make_pool(args: argparse.Namespace) -> Pool:
-    """The pool of ``--workers`` / ``--executor`` (ExecutorError on a bad value)."""
-    return Pool(ExecutorChoice.parse(args.executor, args.workers))
+    """The pool of ``--workers`` / ``--executor`` / ``--lost-after`` (ExecutorError on a bad
+    value)."""
+    return Pool(ExecutorChoice.parse(args.executor, args.workers), args.lost_after)
 
 
 def resolve_params(base: Params, assignments: list[str]) -> Params:

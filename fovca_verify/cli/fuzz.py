@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+import tempfile
 from pathlib import Path
 
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
-from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.fuzz import FuzzConfig, expected_bytes, fuzz
 from ..controller import Controller
+from ..files import free_bytes
 from ..findings.counterexample import replay_command
 from ..findings.triage import fmt_margin
 from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
@@ -128,8 +131,13 @@ def chosen_controller(args: argparse.Namespace, checkpoints: list[Path]) -> tupl
     return controller, controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)
 
 
-def writable_dir(path: str) -> Path:
-    """``path`` as a directory that can be written (created if need be), else InputError."""
+def writable_dir(path: str, expect: int = 0, command: str = "fuzz") -> Path:
+    """``path`` as a directory that can be written (created if need be), else InputError.
+
+    A file is created and removed there first (a read-only mount is caught before the run);
+    with ``expect`` (the bytes the run is expected to write), a warning line on stderr when
+    the disk has less free.
+    """
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -137,6 +145,17 @@ def writable_dir(path: str) -> Path:
         raise InputError(f"--out {path!r}: cannot be created ({exc.strerror})") from None
     if not out.is_dir() or not os.access(out, os.W_OK):
         raise InputError(f"--out {path!r}: is not a writable directory")
+    try:
+        tempfile.TemporaryFile(dir=out).close()
+    except OSError as exc:
+        raise InputError(f"--out {path!r}: is not a writable directory ({exc.strerror})") from None
+    free = free_bytes(out)
+    if free < expect:
+        sys.stderr.write(
+            f"fovca {command}: warning: --out {path!r} has {free // 1024} KB free, less than "
+            f"the {expect // 1024} KB this run is expected to write; a full disk stops it "
+            "(exit 3) and --resume continues it once space is freed\n"
+        )
     return out
 
 
@@ -174,7 +193,6 @@ def run(args: argparse.Namespace) -> int:
         shared_destination=args.shared_destination or None,
     )
     pool = make_pool(args)
-    out = writable_dir(out_path)
     config = FuzzConfig(
         space=space,
         controller=controller,
@@ -187,6 +205,7 @@ def run(args: argparse.Namespace) -> int:
         max_reports=args.max_reports,
         triage=not args.no_triage,
     )
+    out = writable_dir(out_path, expected_bytes(config))
     with pool:
         summary = fuzz(config, out, pool, resume=args.resume is not None)
     if args.json:

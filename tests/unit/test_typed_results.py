@@ -95,7 +95,7 @@ def test_campaign_summary_is_summary_json(tmp_path):
     written = json.loads((tmp_path / "summary.json").read_text())
     assert summary.to_dict() == written and list(summary.to_dict()) == list(written)
     assert written["property"] == summary.property_name == "separation"
-    assert written["execution"] == {"executor": "serial", "tasks": summary.tasks,
+    assert written["execution"] == {"executor": "serial", "tasks": summary.tasks, "retried": 0,
                                     "resumed_at": None}  # fmt: skip
     with pytest.raises(dataclasses.FrozenInstanceError):
         summary.simulations = 0  # type: ignore[misc]
