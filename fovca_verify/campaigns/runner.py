@@ -248,14 +248,17 @@ class Pool:
             raise ExecutorError(f"--executor {self.choice.describe()}: needs dask.distributed "
                                 "(pip install 'dask[distributed]')") from None  # fmt: skip
         try:
-            quiet = logging.getLogger("distributed")
-            level = quiet.level
-            quiet.setLevel(logging.ERROR)  # no INFO chatter on stderr, at start or at close
-            self._stack.callback(quiet.setLevel, level)
+            # nothing on stderr, at start, at close or when the scheduler is lost (distributed
+            # logs that from distributed.client, whose level it sets): a lost cluster is the
+            # one line of its EnvironmentFault
+            for name in ("distributed", "distributed.client"):
+                quiet = logging.getLogger(name)
+                self._stack.callback(quiet.setLevel, quiet.level)
+                quiet.setLevel(logging.CRITICAL)
             if kind == "dask-local":
                 cluster = LocalCluster(
                     n_workers=k, threads_per_worker=1, processes=True,
-                    dashboard_address=":0", silence_logs=logging.ERROR,
+                    dashboard_address=":0", silence_logs=logging.CRITICAL,
                 )  # fmt: skip
                 self._stack.callback(cluster.close)
                 client = Client(cluster, timeout=self.lost_after)
@@ -396,9 +399,9 @@ class Runner:
                 raise EnvironmentFault(
                     "a worker process died (out of memory or killed) and broke the process pool"
                 ) from None
-            except CancelledError:  # a cluster's client that closed cancels its futures
-                lost = self.pool.lost()
-                raise EnvironmentFault(lost[0] if lost else "a task was cancelled") from None
+            except (CancelledError, OSError) as exc:  # a closed client: its futures cancelled,
+                lost = self.pool.lost()  # or its connection closed under a result
+                raise EnvironmentFault(lost[0] if lost else f"a task was lost ({exc})") from None
             except Exception as exc:
                 if type(exc).__name__ == "KilledWorker":  # Dask gave up on a task: workers died
                     raise EnvironmentFault(f"{self.pool.choice.describe()}: {exc}") from None

@@ -1,0 +1,72 @@
+"""A request whose arrays would not fit is refused up front: exit 3, the estimate and the limit."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from fovca_verify.campaigns import memory
+from fovca_verify.campaigns.fuzz import FuzzConfig
+from fovca_verify.campaigns.runner import ExecutorChoice, Pool
+from fovca_verify.controller import PaperLaw
+from fovca_verify.errors import EnvironmentFault
+from fovca_verify.findings.triage import SUBSTEPS, triage
+from fovca_verify.search.spaces import make_space
+from fovca_verify.simulate import simulate
+
+
+def test_an_oversized_request_is_refused_before_anything_is_written(cli, tmp_path):
+    code, _, err = cli("fuzz", "--space", "swarm", "--fleet", "50", "--steps", "1000000",
+                       "--workers", "1", "--out", tmp_path)  # fmt: skip
+    (line,) = err.strip().splitlines()
+    assert code == 3, err
+    assert line.startswith("fovca fuzz: environment failed: memory: this campaign needs an "
+                           "estimated ")  # fmt: skip
+    assert "fleet 50 x 1000000 steps" in line and " is available (" in line, line
+    assert "kept: nothing" in line and "continue with" not in line and "run again" not in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def small(triaged: bool = True, steps: int = 200) -> FuzzConfig:
+    return FuzzConfig(space=make_space("pair", steps=steps), controller=PaperLaw(),
+                      controller_spec={"builtin": "paper"}, triage=triaged)  # fmt: skip
+
+
+def test_the_limit_decides(monkeypatch):
+    need, how = memory.campaign_bytes(small(), Pool())
+    monkeypatch.setattr(memory, "available_bytes", lambda: (need, "a test's limit"))
+    memory.check_memory((need, how), "this campaign")  # fits exactly
+    monkeypatch.setattr(memory, "available_bytes", lambda: (need - 1, "a test's limit"))
+    with pytest.raises(EnvironmentFault, match=r"needs an estimated .* \(a test's limit\)"):
+        memory.check_memory((need, how), "this campaign")
+
+
+def test_the_estimate_grows_with_steps_fleet_workers_and_triage():
+    pool = Pool()
+    base = memory.campaign_bytes(small(), pool)[0]
+    assert memory.campaign_bytes(small(steps=400), pool)[0] > base
+    assert memory.campaign_bytes(small(triaged=False), pool)[0] < base
+    kernel = memory.campaign_bytes(small(triaged=False), Pool(ExecutorChoice("processes", 8)))
+    assert kernel[0] > memory.campaign_bytes(small(triaged=False), pool)[0]
+    assert memory.sample_bytes(10) > memory.sample_bytes(2)
+
+
+@pytest.mark.parametrize(("space", "fleet"), [("pair", None), ("swarm", 6)])
+def test_the_estimate_bounds_the_measured_peak(space, fleet):
+    chosen = make_space(space, steps=150, fleet=fleet)
+    scenario = chosen.decode(np.full((1, chosen.dim), 0.5)).scenario(0)
+    n = scenario.n_aircraft
+    for run, samples in ((lambda: triage(scenario, PaperLaw(), "separation"), 150 * SUBSTEPS + 1),
+                         (lambda: simulate(scenario, PaperLaw()), 151)):  # fmt: skip
+        tracemalloc.start()
+        run()
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        assert peak <= samples * memory.sample_bytes(n) <= 4 * peak, (space, samples, peak)
+
+
+def test_available_memory_is_known_here():
+    limit, source = memory.available_bytes()
+    assert 0 < limit < 2**63 and source
