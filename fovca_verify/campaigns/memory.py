@@ -7,8 +7,10 @@ engine, which keeps every state of the run (``steps + 1`` samples), and triage's
 tier keeps :data:`~fovca_verify.findings.triage.SUBSTEPS` samples per step of each finding.
 A sample of ``N`` aircraft holds the states and commands (``7N`` numbers), the sensing
 weights and bearings (``2N^2``) and the per-pair gaps (``P = N(N-1)/2``, a few each); measured
-with ``tracemalloc``, a sample costs at most ``8 (300 + 3 (7N + 2N^2 + 4P))`` bytes (2450
-measured against 3048 estimated at ``N = 2``; 4140 against 6600 at ``N = 6``).
+with ``tracemalloc``, a sample costs at most ``8 (300 + 3 (7N + 2N^2 + 4P))`` bytes, and
+triage :data:`TRIAGE_OVERHEAD` more whatever the steps (at ``N = 2``: 35 MB peak for 150
+steps, 63 MB for 400, against 61 and 109 MB estimated; at ``N = 6``, 200 steps: 53 against
+116 MB).
 """
 
 from __future__ import annotations
@@ -29,7 +31,10 @@ if TYPE_CHECKING:
     from .fuzz import FuzzConfig
     from .runner import Pool
 
-__all__ = ["available_bytes", "campaign_bytes", "check_memory", "sample_bytes"]
+__all__ = ["TRIAGE_OVERHEAD", "available_bytes", "campaign_bytes", "check_memory", "sample_bytes"]
+
+TRIAGE_OVERHEAD = 32 << 20
+"""Bytes triage takes beyond its samples (the integrators' own arrays; about 18 MB measured)."""
 
 
 def sample_bytes(n: int) -> int:
@@ -52,8 +57,9 @@ def campaign_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
         per_task = TASK_SIZE * 8 * (20 * n + 64)  # the kernel's per-run arrays, no trace
     else:
         per_task = (steps + 1) * sample_bytes(n)  # the generic engine keeps the whole run
-    samples = steps * SUBSTEPS + 1 if config.triage and config.max_reports else steps + 1
-    post = samples * sample_bytes(n) if config.max_reports else 0
+    triaged = config.triage and config.max_reports
+    samples = steps * SUBSTEPS + 1 if triaged else steps + 1
+    post = samples * sample_bytes(n) + (TRIAGE_OVERHEAD if triaged else 0)
     how = (
         f"fleet {n} x {steps} steps: {local} worker(s) x {_size(per_task)} per task, "
         f"then {_size(post)} to record a finding's trace"

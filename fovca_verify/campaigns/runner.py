@@ -292,6 +292,9 @@ def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
     error) cancel the queued ones and do not wait for the rest of a map."""
 
     def exit_(kind: type[BaseException] | None, *_: object) -> bool:
+        if getattr(pool, "_broken", False):  # a worker died: the survivors ignore the SIGTERM
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.kill()  # the pool's own cleanup sends, so it would wait on them forever
         pool.shutdown(wait=kind is None, cancel_futures=kind is not None)
         return False
 

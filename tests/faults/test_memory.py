@@ -55,16 +55,22 @@ def test_the_estimate_grows_with_steps_fleet_workers_and_triage():
 
 @pytest.mark.parametrize(("space", "fleet"), [("pair", None), ("swarm", 6)])
 def test_the_estimate_bounds_the_measured_peak(space, fleet):
-    chosen = make_space(space, steps=150, fleet=fleet)
+    """Triage's peak, and the generic engine's whole-run trace, under the estimate (and not
+    far under: an estimate too big would refuse runs that fit)."""
+    steps = 100
+    chosen = make_space(space, steps=steps, fleet=fleet)
     scenario = chosen.decode(np.full((1, chosen.dim), 0.5)).scenario(0)
-    n = scenario.n_aircraft
-    for run, samples in ((lambda: triage(scenario, PaperLaw(), "separation"), 150 * SUBSTEPS + 1),
-                         (lambda: simulate(scenario, PaperLaw()), 151)):  # fmt: skip
+    per = memory.sample_bytes(scenario.n_aircraft)
+    for run, estimate in (
+        (lambda: triage(scenario, PaperLaw(), "separation"),
+         (steps * SUBSTEPS + 1) * per + memory.TRIAGE_OVERHEAD),
+        (lambda: simulate(scenario, PaperLaw()), (steps + 1) * per),
+    ):  # fmt: skip
         tracemalloc.start()
         run()
         peak = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
-        assert peak <= samples * memory.sample_bytes(n) <= 4 * peak, (space, samples, peak)
+        assert peak <= estimate <= 4 * peak, (space, estimate, peak)
 
 
 def test_available_memory_is_known_here():
