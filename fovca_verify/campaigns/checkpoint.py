@@ -203,10 +203,8 @@ class CampaignDir(DirLock):
         stored = self.saved if self.saved is not None else self._stored_simulations()
         if stored is None:
             return f"nothing in {self.path} (no checkpoint was written)"
-        return (
-            f"{self.path / CHECKPOINT} at {stored} simulations, {raw} raw findings files"
-            + (f" and {reports} counterexample files" if reports else "")
-        )
+        also = f" and {reports} counterexample files" if reports else ""
+        return f"{self.path / CHECKPOINT} at {stored} simulations, {raw} raw findings files{also}"
 
     def resumable(self) -> bool:
         """Whether ``--resume`` can continue this campaign (its checkpoint is there)."""

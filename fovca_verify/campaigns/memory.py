@@ -5,12 +5,12 @@ The search itself holds little: the kernel folds each run's margins as it goes, 
 with the steps is *trace recording*: a controller that is not built in runs on the generic
 engine, which keeps every state of the run (``steps + 1`` samples), and triage's sampled-data
 tier keeps :data:`~fovca_verify.findings.triage.SUBSTEPS` samples per step of each finding.
-A sample of ``N`` aircraft holds the states and commands (``7N`` numbers), the sensing
-weights and bearings (``2N^2``) and the per-pair gaps (``P = N(N-1)/2``, a few each); measured
-with ``tracemalloc``, a sample costs at most ``8 (300 + 3 (7N + 2N^2 + 4P))`` bytes, and
-triage :data:`TRIAGE_OVERHEAD` more whatever the steps (at ``N = 2``: 35 MB peak for 150
-steps, 63 MB for 400, against 61 and 109 MB estimated; at ``N = 6``, 200 steps: 53 against
-116 MB).
+A sample of ``N`` aircraft holds the states (``4N`` numbers), the sensing weights and
+bearings (``2N^2``) and the per-pair gaps (``P = N(N-1)/2``, a few each), and a step its
+command and that command's Python objects. Measured with ``tracemalloc`` (after a first run,
+so that imports are not counted), a recorded run costs at most :func:`trace_bytes`: at
+``N = 2``, triage of 400 steps peaks at 16.4 MB (21.9 MB estimated) and the generic engine's
+run at 0.6 MB (1.0 MB); at ``N = 6``, 200 steps, 53.0 MB (71.6 MB) and 1.0 MB (1.4 MB).
 """
 
 from __future__ import annotations
@@ -31,16 +31,18 @@ if TYPE_CHECKING:
     from .fuzz import FuzzConfig
     from .runner import Pool
 
-__all__ = ["TRIAGE_OVERHEAD", "available_bytes", "campaign_bytes", "check_memory", "sample_bytes"]
+__all__ = ["available_bytes", "campaign_bytes", "check_memory", "trace_bytes"]
 
-TRIAGE_OVERHEAD = 32 << 20
-"""Bytes triage takes beyond its samples (the integrators' own arrays; about 18 MB measured)."""
+STEP_BYTES = 2048
+"""A recorded step's command: three arrays and the Python objects around them."""
 
 
-def sample_bytes(n: int) -> int:
-    """Bytes one recorded sample of ``n`` aircraft costs (the module's measured bound)."""
+def trace_bytes(n: int, steps: int, per_step: int = 1) -> int:
+    """Bytes a recorded run of ``n`` aircraft and ``steps`` steps, ``per_step`` samples per
+    step, costs at most (the module's measured bound)."""
     pairs = n * (n - 1) // 2
-    return 8 * (300 + 3 * (7 * n + 2 * n * n + 4 * pairs))
+    sample = 8 * 4 * (7 * n + 2 * n * n + 4 * pairs)
+    return steps * STEP_BYTES + (steps * per_step + 1) * sample
 
 
 def campaign_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
@@ -56,10 +58,8 @@ def campaign_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
     if isinstance(config.controller, PaperLaw):
         per_task = TASK_SIZE * 8 * (20 * n + 64)  # the kernel's per-run arrays, no trace
     else:
-        per_task = (steps + 1) * sample_bytes(n)  # the generic engine keeps the whole run
-    triaged = config.triage and config.max_reports
-    samples = steps * SUBSTEPS + 1 if triaged else steps + 1
-    post = samples * sample_bytes(n) + (TRIAGE_OVERHEAD if triaged else 0)
+        per_task = trace_bytes(n, steps)  # the generic engine keeps the whole run
+    post = trace_bytes(n, steps, SUBSTEPS if config.triage else 1) if config.max_reports else 0
     how = (
         f"fleet {n} x {steps} steps: {local} worker(s) x {_size(per_task)} per task, "
         f"then {_size(post)} to record a finding's trace"

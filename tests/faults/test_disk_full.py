@@ -118,9 +118,7 @@ def test_a_full_disk_at_every_write_of_a_triaged_cem_campaign(cli, monkeypatch, 
     assert writes >= 9  # several raw findings, two reports with their plots
 
 
-def test_the_first_write_failing_keeps_nothing_and_says_to_run_again(
-    cli, monkeypatch, tmp_path
-):
+def test_the_first_write_failing_keeps_nothing_and_says_to_run_again(cli, monkeypatch, tmp_path):
     FullDisk(monkeypatch, 1)
     code, _, err = cli(*SHORT, "--max-reports", "1", "--out", tmp_path)
     line = fault_line(err)

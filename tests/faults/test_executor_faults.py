@@ -71,8 +71,9 @@ def test_an_unreachable_scheduler_is_exit_3_within_the_bound_and_resumes_elsewhe
                        "--out", tmp_path / "run")  # fmt: skip
     assert time.monotonic() - start < 20
     (line,) = err.strip().splitlines()
-    assert code == 3 and "fovca fuzz: environment failed: dask tcp://127.0.0.1:9: cannot start " \
-        "or reach the cluster within 2 s" in line, err
+    assert code == 3, err
+    assert line.startswith("fovca fuzz: environment failed: dask tcp://127.0.0.1:9: cannot start "
+                           "or reach the cluster within 2 s")  # fmt: skip
     words = shlex.split(line.split("; continue with: ")[1])
     assert words[0] == "fovca" and words[-2:] == ["--resume", str(tmp_path / "run")]
     at = words.index("--executor")  # resume on local processes instead
@@ -89,9 +90,9 @@ def test_a_scheduler_closed_mid_campaign_is_a_fault_within_the_bound(tmp_path):
     try:
         when_checkpointed(tmp_path, lambda: cluster.sync(cluster.scheduler.close))
         start = time.monotonic()
-        with pytest.raises(EnvironmentFault) as caught:
-            with Pool(ExecutorChoice("dask", 0, cluster.scheduler_address), lost_after=3) as pool:
-                fuzz(config(), tmp_path, pool)
+        pool = Pool(ExecutorChoice("dask", 0, cluster.scheduler_address), lost_after=3)
+        with pytest.raises(EnvironmentFault) as caught, pool:
+            fuzz(config(), tmp_path, pool)
         assert time.monotonic() - start < 60
     finally:
         cluster.close()
@@ -109,9 +110,9 @@ def test_a_cluster_without_live_workers_is_a_fault_after_lost_after(tmp_path):
     cluster = local_cluster(0)
     try:
         start = time.monotonic()
-        with pytest.raises(EnvironmentFault, match="has no live worker"):
-            with Pool(ExecutorChoice("dask", 0, cluster.scheduler_address), lost_after=2) as pool:
-                fuzz(config(), tmp_path, pool)
+        pool = Pool(ExecutorChoice("dask", 0, cluster.scheduler_address), lost_after=2)
+        with pytest.raises(EnvironmentFault, match="has no live worker"), pool:
+            fuzz(config(), tmp_path, pool)
         assert 2 <= time.monotonic() - start < 30
     finally:
         cluster.close()
@@ -128,9 +129,8 @@ def test_a_killed_process_pool_worker_is_exit_3_and_resumes_exactly(tmp_path):
             os.kill(pid, signal.SIGKILL)
 
     when_checkpointed(tmp_path, kill_a_worker)
-    with pytest.raises(EnvironmentFault, match="a worker process died") as caught:
-        with pool:
-            fuzz(config(40_000), tmp_path, pool)
+    with pytest.raises(EnvironmentFault, match="a worker process died") as caught, pool:
+        fuzz(config(40_000), tmp_path, pool)
     assert caught.value.resumable
     resumed = fuzz(config(40_000), tmp_path, resume=True)
     assert summary(resumed) == summary(fuzz(config(40_000), tmp_path / "straight"))

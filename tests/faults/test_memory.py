@@ -50,7 +50,7 @@ def test_the_estimate_grows_with_steps_fleet_workers_and_triage():
     assert memory.campaign_bytes(small(triaged=False), pool)[0] < base
     kernel = memory.campaign_bytes(small(triaged=False), Pool(ExecutorChoice("processes", 8)))
     assert kernel[0] > memory.campaign_bytes(small(triaged=False), pool)[0]
-    assert memory.sample_bytes(10) > memory.sample_bytes(2)
+    assert memory.trace_bytes(10, 100) > memory.trace_bytes(2, 100)
 
 
 @pytest.mark.parametrize(("space", "fleet"), [("pair", None), ("swarm", 6)])
@@ -60,12 +60,16 @@ def test_the_estimate_bounds_the_measured_peak(space, fleet):
     steps = 100
     chosen = make_space(space, steps=steps, fleet=fleet)
     scenario = chosen.decode(np.full((1, chosen.dim), 0.5)).scenario(0)
-    per = memory.sample_bytes(scenario.n_aircraft)
-    for run, estimate in (
-        (lambda: triage(scenario, PaperLaw(), "separation"),
-         (steps * SUBSTEPS + 1) * per + memory.TRIAGE_OVERHEAD),
-        (lambda: simulate(scenario, PaperLaw()), (steps + 1) * per),
-    ):  # fmt: skip
+    n = scenario.n_aircraft
+    runs = (
+        (
+            lambda: triage(scenario, PaperLaw(), "separation"),
+            memory.trace_bytes(n, steps, SUBSTEPS),
+        ),
+        (lambda: simulate(scenario, PaperLaw()), memory.trace_bytes(n, steps)),
+    )
+    for run, estimate in runs:
+        run()  # a first run: its imports and caches are not the run's arrays
         tracemalloc.start()
         run()
         peak = tracemalloc.get_traced_memory()[1]
