@@ -12,8 +12,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any
 
 from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
@@ -25,7 +27,7 @@ __all__ = ["MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
            "add_choice_option", "add_controller_option", "add_executor_options",
            "add_json_option", "add_out_option", "add_param_option", "add_seed_option", "count",
            "load_controller", "make_pool", "print_json", "resolve_params", "seed",
-           "split_names"]  # fmt: skip
+           "split_names", "writable_file"]  # fmt: skip
 
 
 class HelpFormatter(argparse.HelpFormatter):
@@ -191,6 +193,15 @@ def seconds(text: str) -> float:
     if not 1.0 <= value <= 86400.0:  # NaN fails too
         raise argparse.ArgumentTypeError(f"{text}: must be between 1 and 86400 seconds")
     return value
+
+
+def writable_file(flag: str, path: str) -> Path:
+    """``path`` as a file that can be written: its folder exists and is writable (else
+    InputError, exit 2: the user's path); a write that fails later is the machine's (exit 3)."""
+    folder = Path(path).parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        raise InputError(f"{flag} {path!r}: cannot be written (no writable folder {str(folder)!r})")
+    return Path(path)
 
 
 def make_pool(args: argparse.Namespace) -> Pool:

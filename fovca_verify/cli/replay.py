@@ -17,7 +17,7 @@ from ..findings.counterexample import Counterexample
 from ..findings.replay import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
 from ..loading import Consent, controller_from_spec
-from .common import InputError, add_json_option, print_json
+from .common import InputError, add_json_option, print_json, writable_file
 
 NAME = "replay"
 HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
@@ -90,10 +90,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         name, cx = files[0]
         controller = controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
-        try:
-            cx.plot(Path(args.plot), controller)
-        except OSError as exc:
-            raise InputError(f"--plot {args.plot!r}: cannot be written ({exc.strerror})") from None
+        cx.plot(writable_file("--plot", args.plot), controller)
     if args.json:
         print_json([c.to_dict() for c in checks] if table else checks[0].to_dict())
     elif table:

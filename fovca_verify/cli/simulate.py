@@ -15,6 +15,7 @@ from .common import (
     load_controller,
     print_json,
     resolve_params,
+    writable_file,
 )
 
 NAME = "simulate"
@@ -42,18 +43,17 @@ def run(args: argparse.Namespace) -> int:
     controller = load_controller(args.controller)
     if args.plot and not args.plot.endswith(".png"):
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
+    if args.plot:
+        writable_file("--plot", args.plot)
     trace = simulate(scenario, controller)
     summary = trace.summary()
     if args.plot:
         from ..findings.plots import save_figure, trace_figure
 
-        try:
-            save_figure(
-                trace_figure(trace, title=f"{scenario.name or 'scenario'} — {trace.controller}"),
-                args.plot,
-            )
-        except OSError as exc:
-            raise InputError(f"--plot {args.plot!r}: cannot be written ({exc.strerror})") from None
+        save_figure(
+            trace_figure(trace, title=f"{scenario.name or 'scenario'} — {trace.controller}"),
+            args.plot,
+        )
     violated = [h.name for h in params.hypotheses_violated()]
     if args.json:
         print_json(
