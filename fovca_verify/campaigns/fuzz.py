@@ -268,7 +268,7 @@ def fuzz(
     configuration must be ``config``'s). Returns the summary.
     """
     pool = pool or Pool()
-    check_memory(campaign_bytes(config, pool), "this campaign")
+    check_memory(_peak_bytes(config, pool), "this campaign")
     make_dir(out)
     evaluator = Evaluator(config.space, config.controller, config.property)
     folder = CampaignDir(out, fingerprint(config), evaluator.tolerance)
@@ -284,6 +284,17 @@ def fuzz(
                 raise
     except EnvironmentFault as exc:
         raise exc.keeping(folder.kept(), folder.resumable()) from None
+
+
+def _peak_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
+    """:func:`~fovca_verify.campaigns.memory.campaign_bytes` of ``config`` on ``pool``."""
+    encounters = config.space.decode(np.full((1, config.space.dim), 0.5))
+    local = pool.choice.kind in ("processes", "dask-local")
+    return campaign_bytes(
+        int(encounters.q0.shape[1]), int(encounters.steps),
+        kernel=isinstance(config.controller, PaperLaw), triaged=config.triage,
+        reports=config.max_reports, workers=pool.choice.workers if local else 1,
+    )  # fmt: skip
 
 
 def _fuzz(

@@ -18,18 +18,10 @@ from __future__ import annotations
 import os
 import resource
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-import numpy as np
-
-from ..controller import PaperLaw
 from ..errors import EnvironmentFault
 from ..findings.triage import SUBSTEPS
 from ..search.tasks import TASK_SIZE
-
-if TYPE_CHECKING:
-    from .fuzz import FuzzConfig
-    from .runner import Pool
 
 __all__ = ["available_bytes", "campaign_bytes", "check_memory", "trace_bytes"]
 
@@ -45,27 +37,39 @@ def trace_bytes(n: int, steps: int, per_step: int = 1) -> int:
     return steps * STEP_BYTES + (steps * per_step + 1) * sample
 
 
-def campaign_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
+def campaign_bytes(
+    n: int, steps: int, *, kernel: bool, triaged: bool, reports: int, workers: int
+) -> tuple[int, str]:
     """The peak bytes of a campaign on this machine, and how they were counted.
 
-    The search phase runs ``workers`` tasks at once here (a remote Dask cluster's memory is
-    its own); the driver then shrinks, triages and plots each finding one at a time. The
-    peak is the larger of the two phases.
+    Parameters
+    ----------
+    n, steps : int
+        Aircraft per encounter and steps per simulation.
+    kernel : bool
+        Whether the controller runs on the compiled kernel (no trace) or the generic engine.
+    triaged : bool
+        Whether findings are triaged (:data:`~fovca_verify.findings.triage.SUBSTEPS` samples
+        per step).
+    reports : int
+        Findings written at most (``max_reports``).
+    workers : int
+        Tasks run at once on this machine (a remote cluster's memory is its own).
+
+    Notes
+    -----
+    The search phase runs ``workers`` tasks at once; the driver then shrinks, triages and
+    plots each finding one at a time. The peak is the larger of the two phases.
     """
-    encounters = config.space.decode(np.full((1, config.space.dim), 0.5))
-    n, steps = int(encounters.q0.shape[1]), int(encounters.steps)
-    local = pool.choice.workers if pool.choice.kind in ("processes", "dask-local") else 1
-    if isinstance(config.controller, PaperLaw):
-        per_task = TASK_SIZE * 8 * (20 * n + 64)  # the kernel's per-run arrays, no trace
-    else:
-        per_task = trace_bytes(n, steps)  # the generic engine keeps the whole run
-    post = trace_bytes(n, steps, SUBSTEPS if config.triage else 1) if config.max_reports else 0
+    # the kernel keeps a few arrays per run and no trace; the generic engine the whole run
+    per_task = TASK_SIZE * 8 * (20 * n + 64) if kernel else trace_bytes(n, steps)
+    post = trace_bytes(n, steps, SUBSTEPS if triaged else 1) if reports else 0
     how = (
-        f"fleet {n} x {steps} steps: {local} worker(s) x {_size(per_task)} per task, "
+        f"fleet {n} x {steps} steps: {workers} worker(s) x {_size(per_task)} per task, "
         f"then {_size(post)} to record a finding's trace"
-        + (f" ({SUBSTEPS} samples per step for triage)" if config.triage else "")
+        + (f" ({SUBSTEPS} samples per step for triage)" if triaged else "")
     )
-    return max(local * per_task, post), how
+    return max(workers * per_task, post), how
 
 
 def available_bytes() -> tuple[int, str]:

@@ -8,8 +8,6 @@ import numpy as np
 import pytest
 
 from fovca_verify.campaigns import memory
-from fovca_verify.campaigns.fuzz import FuzzConfig
-from fovca_verify.campaigns.runner import ExecutorChoice, Pool
 from fovca_verify.controller import PaperLaw
 from fovca_verify.errors import EnvironmentFault
 from fovca_verify.findings.triage import SUBSTEPS, triage
@@ -29,27 +27,24 @@ def test_an_oversized_request_is_refused_before_anything_is_written(cli, tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
-def small(triaged: bool = True, steps: int = 200) -> FuzzConfig:
-    return FuzzConfig(space=make_space("pair", steps=steps), controller=PaperLaw(),
-                      controller_spec={"builtin": "paper"}, triage=triaged)  # fmt: skip
+def pair(steps: int = 200, triaged: bool = True, workers: int = 1, kernel: bool = True) -> int:
+    return memory.campaign_bytes(2, steps, kernel=kernel, triaged=triaged, reports=3,
+                                 workers=workers)[0]  # fmt: skip
 
 
 def test_the_limit_decides(monkeypatch):
-    need, how = memory.campaign_bytes(small(), Pool())
+    need = pair()
     monkeypatch.setattr(memory, "available_bytes", lambda: (need, "a test's limit"))
-    memory.check_memory((need, how), "this campaign")  # fits exactly
+    memory.check_memory((need, "counted so"), "this campaign")  # fits exactly
     monkeypatch.setattr(memory, "available_bytes", lambda: (need - 1, "a test's limit"))
     with pytest.raises(EnvironmentFault, match=r"needs an estimated .* \(a test's limit\)"):
-        memory.check_memory((need, how), "this campaign")
+        memory.check_memory((need, "counted so"), "this campaign")
 
 
 def test_the_estimate_grows_with_steps_fleet_workers_and_triage():
-    pool = Pool()
-    base = memory.campaign_bytes(small(), pool)[0]
-    assert memory.campaign_bytes(small(steps=400), pool)[0] > base
-    assert memory.campaign_bytes(small(triaged=False), pool)[0] < base
-    kernel = memory.campaign_bytes(small(triaged=False), Pool(ExecutorChoice("processes", 8)))
-    assert kernel[0] > memory.campaign_bytes(small(triaged=False), pool)[0]
+    assert pair(steps=400) > pair() > pair(triaged=False)
+    generic = pair(triaged=False, kernel=False)
+    assert pair(triaged=False, kernel=False, workers=8) == 8 * generic
     assert memory.trace_bytes(10, 100) > memory.trace_bytes(2, 100)
 
 
