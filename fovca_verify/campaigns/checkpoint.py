@@ -195,6 +195,8 @@ class CampaignDir(DirLock):
         self._last_save = 0.0
         self.saved: int | None = None
         """Simulations in the last checkpoint this run wrote (None: none written yet)."""
+        self.ended = False
+        """Whether the resumed checkpoint's search had ended (only its reports were left)."""
 
     def kept(self) -> str:
         """What a fault leaves valid in the directory, in words (for its message)."""
@@ -241,6 +243,7 @@ class CampaignDir(DirLock):
             self._last_save = 0.0  # the first fold is saved at once all the same
             return None
         assert data is not None
+        self.ended = bool(data.get("complete"))
         try:
             return SearchOutcome.from_dict(data["outcome"]), dict(data.get("state") or {})
         except (KeyError, TypeError, ValueError) as exc:

@@ -322,10 +322,13 @@ def _fuzz(
 
     start = time.perf_counter()
     already = resumed[0].simulations if resumed else 0
-    outcome = run_falsifier(
-        config.method, evaluator, config.budget, config.seed, progress=progress,
-        runner=runner, checkpoint=folder.save, resume=resumed,
-    )  # fmt: skip
+    if resumed is not None and folder.ended:
+        outcome = resumed[0]  # stopped after its search (a fault, a kill): only reports left
+    else:
+        outcome = run_falsifier(
+            config.method, evaluator, config.budget, config.seed, progress=progress,
+            runner=runner, checkpoint=folder.save, resume=resumed,
+        )  # fmt: skip
     if bar is not None:
         bar.close()
     folder.save(outcome, {}, complete=True)

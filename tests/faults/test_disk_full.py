@@ -176,3 +176,18 @@ def test_a_small_disk_is_warned_of_before_the_run(cli, monkeypatch, tmp_path):
     assert warning.startswith(f"fovca fuzz: warning: --out '{tmp_path}' has 10 KB free")
     monkeypatch.setattr("fovca_verify.cli.fuzz.free_bytes", lambda path: 10 * 1024**3)
     assert cli(*SHORT, "--max-reports", "1", "--out", tmp_path / "roomy")[2] == ""
+
+
+def test_a_cem_campaign_stopped_after_its_search_resumes_to_its_reports(cli, monkeypatch, tmp_path):
+    # the checkpoint says complete, with no optimiser state: the resume writes the reports
+    argv = ["fuzz", "--mutant", "printed-eq3", "--method", "cem", "--budget", "400",
+            "--steps", "100", "--max-reports", "1", "--no-triage", "--workers", "1"]  # fmt: skip
+    clean = FullDisk(monkeypatch, 0)
+    assert cli(*argv, "--out", tmp_path / "straight")[0] == 1
+    k = next(i for i, name in enumerate(clean.names, 1) if "/.summary.json." in name)
+    FullDisk(monkeypatch, k)
+    code, _, err = cli(*argv, "--out", tmp_path / "run")
+    assert code == 3 and json.loads((tmp_path / "run" / "checkpoint.json").read_text())["complete"]
+    FullDisk(monkeypatch, 0)
+    assert cli(*continuation(fault_line(err)))[0] == 1
+    assert summary_of(tmp_path / "run") == summary_of(tmp_path / "straight")
