@@ -28,8 +28,8 @@ import numpy as np
 
 from ..compiled import runs_on_kernel
 from ..controller import Controller
-from ..errors import InputError
-from ..files import atomic_write_text, write_json
+from ..errors import EnvironmentFault, InputError
+from ..files import atomic_write_text, make_dir, write_json
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
@@ -41,6 +41,7 @@ from ..search.protocol import FALSIFIERS, get_falsifier, run_falsifier
 from ..search.shrink import shrink
 from ..search.spaces import SearchSpace
 from .checkpoint import CampaignDir
+from .memory import campaign_bytes, check_memory
 from .runner import EvalSpec, Pool, Runner
 
 TIMING_FIELDS = (
@@ -120,8 +121,8 @@ class CampaignSummary:
     """What a campaign came to; :meth:`to_dict` is ``summary.json``.
 
     Only the timing fields (:data:`TIMING_FIELDS`: the seconds, the rate, the execution
-    fields ``executor``, ``tasks``, ``resumed_at`` and the probe of a ``--time`` budget)
-    depend on the machine and the executor.
+    fields ``executor``, ``tasks``, ``retried``, ``resumed_at`` and the probe of a ``--time``
+    budget) depend on the machine and the executor.
     """
 
     property_name: str
@@ -153,6 +154,8 @@ class CampaignSummary:
     resumed_at: int | None
     time_budget: dict[str, Any] | None = None
     """How ``--time`` chose the budget (None: the budget was a count)."""
+    retried: int = 0
+    """Tasks a cluster ran again after their worker died (the results are the same)."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form, ``summary.json`` (key order fixed)."""
@@ -180,6 +183,7 @@ class CampaignSummary:
             "execution": {
                 "executor": self.executor,
                 "tasks": self.tasks,
+                "retried": self.retried,
                 "resumed_at": self.resumed_at,
             },
             "time_budget": self.time_budget,
@@ -253,6 +257,17 @@ def fingerprint(config: FuzzConfig) -> dict[str, Any]:
     return normal
 
 
+REPORT_BYTES = 160 * 1024
+"""A finding's files, at most: its JSON (scenario, triage; a few KB) and its PNG (about 95 KB)."""
+BOOK_BYTES = 64 * 1024
+"""The checkpoint (rewritten beside itself), the summaries and some raw findings."""
+
+
+def expected_bytes(config: FuzzConfig) -> int:
+    """What a campaign is expected to write: its books, and each finding it may report."""
+    return BOOK_BYTES + config.max_reports * REPORT_BYTES
+
+
 def fuzz(
     config: FuzzConfig, out: Path, pool: Pool | None = None, resume: bool = False
 ) -> CampaignSummary:
@@ -261,15 +276,34 @@ def fuzz(
     With ``resume``, continue the interrupted campaign checkpointed in ``out`` (its
     configuration must be ``config``'s). Returns the summary.
     """
-    out.mkdir(parents=True, exist_ok=True)
+    pool = pool or Pool()
+    check_memory(_peak_bytes(config, pool), "this campaign")
+    make_dir(out)
     evaluator = Evaluator(config.space, config.controller, config.property)
-    with CampaignDir(out, fingerprint(config), evaluator.tolerance) as folder:
-        resumed = folder.start(resume)
-        try:
-            return _fuzz(config, out, evaluator, folder, pool or Pool(), resumed)
-        except Exception:  # a controller fault, say: leave no empty checkpoint behind
-            folder.discard_if_empty()
-            raise
+    folder = CampaignDir(out, fingerprint(config), evaluator.tolerance)
+    try:
+        with folder:
+            resumed = folder.start(resume)
+            try:
+                return _fuzz(config, out, evaluator, folder, pool, resumed)
+            except EnvironmentFault:
+                raise  # the checkpoint so far is valid: resumable
+            except Exception:  # a controller fault, say: leave no empty checkpoint behind
+                folder.discard_if_empty()
+                raise
+    except EnvironmentFault as exc:
+        raise exc.keeping(folder.kept(), folder.resumable()) from None
+
+
+def _peak_bytes(config: FuzzConfig, pool: Pool) -> tuple[int, str]:
+    """:func:`~fovca_verify.campaigns.memory.campaign_bytes` of ``config`` on ``pool``."""
+    encounters = config.space.decode(np.full((1, config.space.dim), 0.5))
+    local = pool.choice.kind in ("processes", "dask-local")
+    return campaign_bytes(
+        int(encounters.q0.shape[1]), int(encounters.steps),
+        kernel=True, triaged=config.triage,  # every engine searches without a trace
+        reports=config.max_reports, workers=pool.choice.workers if local else 1,
+    )  # fmt: skip
 
 
 def _fuzz(
@@ -297,10 +331,13 @@ def _fuzz(
 
     start = time.perf_counter()
     already = resumed[0].simulations if resumed else 0
-    outcome = run_falsifier(
-        config.method, evaluator, config.budget, config.seed, progress=progress,
-        runner=runner, checkpoint=folder.save, resume=resumed,
-    )  # fmt: skip
+    if resumed is not None and folder.ended:
+        outcome = resumed[0]  # stopped after its search (a fault, a kill): only reports left
+    else:
+        outcome = run_falsifier(
+            config.method, evaluator, config.budget, config.seed, progress=progress,
+            runner=runner, checkpoint=folder.save, resume=resumed,
+        )  # fmt: skip
     if bar is not None:
         bar.close()
     folder.save(outcome, {}, complete=True)
@@ -347,6 +384,7 @@ def _fuzz(
         tasks=runner.tasks_run,
         resumed_at=already if resuming else None,
         time_budget=config.time_budget,
+        retried=runner.tasks_retried,
     )
     write_json(out / "summary.json", summary.to_dict())
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))
@@ -381,7 +419,8 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         f"{', '.join(summary.hypotheses_violated) or 'none'}",
         f"- first counterexample at simulation {summary.first_counterexample_at}; "
         f"{summary.numerical_faults} simulations went non-finite (numerical faults)",
-        f"- {summary.simulations_per_second or 0:.0f} simulations/s",
+        f"- {summary.simulations_per_second or 0:.0f} simulations/s on {summary.executor}: "
+        f"{summary.tasks} tasks, {summary.retried} run again after their worker died",
         "",
     ]
     for name in found:

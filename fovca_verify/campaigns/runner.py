@@ -12,6 +12,14 @@ Executors (:class:`Pool`): ``serial`` runs tasks in the calling process, ``proce
 ``ProcessPoolExecutor`` of ``K`` forked workers, ``dask-local`` a ``distributed.LocalCluster``
 of ``K`` single-threaded worker processes, ``dask`` a running scheduler at ``HOST:PORT``. A pool
 is opened only when a search has more than one task to hand out.
+
+A failed executor ends the run within a bounded time, never a hang: a scheduler that cannot
+be reached at start, a scheduler lost mid-run, or a cluster with no live worker for
+``lost_after`` seconds (:data:`LOST_AFTER` unless configured), and a process pool broken by a
+dead worker, each raise :class:`~fovca_verify.errors.EnvironmentFault` (exit code 3); the
+checkpoint so far stays valid and ``--resume`` continues on any executor. A worker death the
+executor recovers from (Dask reschedules its task) changes no result; the runner counts
+those tasks (:attr:`Runner.tasks_retried`).
 """
 
 from __future__ import annotations
@@ -26,7 +34,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Generator, Iterable, Iterator
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import CancelledError, Executor, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import ExitStack, closing
 from dataclasses import dataclass
@@ -34,12 +42,13 @@ from typing import Any, TypeVar
 
 from .. import signals
 from ..controller import Controller, PaperLaw
-from ..errors import ExecutorError, Ref
+from ..errors import EnvironmentFault, ExecutorError, Ref
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
 
 __all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the campaign's users
+    "LOST_AFTER",
     "MAX_WORKERS",
     "TASK_SIZE",
     "EvalSpec",
@@ -59,6 +68,13 @@ WORKERS, EXECUTOR = Ref("workers"), Ref("executor")
 
 MAX_WORKERS = 512
 """Local worker processes at most (each is a forked Python with numba loaded)."""
+
+LOST_AFTER = 30.0
+"""Seconds a scheduler that does not answer, or a cluster with no live worker, is waited for
+before the run stops (also the connect timeout of ``dask://``)."""
+
+POLL = 1.0
+"""Seconds between two looks at the executor's health while a task's result is awaited."""
 
 
 @dataclass(frozen=True)
@@ -140,13 +156,26 @@ class ExecutorChoice:
 
 
 class Pool:
-    """An executor opened on first need and closed with the pool (a context manager)."""
+    """An executor opened on first need and closed with the pool (a context manager).
 
-    def __init__(self, choice: ExecutorChoice | None = None) -> None:
+    Parameters
+    ----------
+    choice : ExecutorChoice, optional
+        Which executor (default serial).
+    lost_after : float, optional
+        Seconds a lost or unreachable scheduler, or a cluster without live workers, is
+        waited for before :class:`~fovca_verify.errors.EnvironmentFault` (:data:`LOST_AFTER`).
+    """
+
+    def __init__(self, choice: ExecutorChoice | None = None, lost_after: float = LOST_AFTER):
         self.choice = choice or ExecutorChoice()
+        self.lost_after = float(lost_after)
         self._stack = ExitStack()
         self._executor: Executor | None = None
+        self._client: Any = None
         self._workers = self.choice.workers
+        self.tasks_retried = 0
+        """Calls a cluster ran again after their worker died (their results are the same)."""
 
     @property
     def parallel(self) -> bool:
@@ -164,6 +193,57 @@ class Pool:
             self._executor = self._open()
         return self._executor
 
+    def submit(self, function: Callable[..., Any], *args: Any) -> Any:
+        """Hand ``function(*args)`` to a worker: a future with ``result(timeout)`` and
+        ``cancel()`` (Dask's own future on a cluster, so that its retries can be counted)."""
+        executor = self.executor()
+        if self._client is not None:
+            return self._client.submit(function, *args, pure=False)
+        return executor.submit(function, *args)
+
+    def retried(self, futures: list[Any]) -> int:
+        """How many of ``futures`` (a cluster's) were rescheduled after their worker died."""
+        if self._client is None or not futures:
+            return 0
+        keys = [future.key for future in futures]
+        try:
+            count: int = self._client.run_on_scheduler(
+                lambda keys, dask_scheduler: sum(  # by value: the scheduler need not import us
+                    dask_scheduler.tasks[k].suspicious for k in keys if k in dask_scheduler.tasks
+                ),
+                keys,
+            )
+        except Exception:  # a scheduler lost meanwhile: lost() tells, not this count
+            return 0
+        return count
+
+    @property
+    def cluster(self) -> bool:
+        """Whether tasks run on an open Dask cluster."""
+        return self._client is not None
+
+    def lost(self) -> tuple[str, bool] | None:
+        """Why the cluster can run no task now, and whether for good (None: it can, or this is
+        no cluster)."""
+        client = self._client
+        if client is None:
+            return None
+        where = self.choice.describe()
+        if client.status == "connecting":
+            return f"the scheduler of {where} does not answer", False
+        if client.status != "running":
+            return f"the scheduler of {where} was lost (its client gave up and closed)", True
+        answer: list[int] = []
+        probe = threading.Thread(
+            target=lambda: answer.append(len(client.scheduler_info(n_workers=-1)["workers"])),
+            daemon=True,
+        )  # a frozen scheduler would hang the call: ask it aside, with a deadline
+        probe.start()
+        probe.join(timeout=max(POLL, self.lost_after / 3))
+        if not answer:
+            return f"the scheduler of {where} does not answer", False
+        return None if answer[0] else (f"{where} has no live worker", False)
+
     def _open(self) -> Executor:
         kind, k = self.choice.kind, self.choice.workers
         if kind == "processes":
@@ -177,25 +257,30 @@ class Pool:
             raise ExecutorError(EXECUTOR, f" {self.choice.describe()}: needs dask.distributed "
                                 "(pip install 'dask[distributed]')") from None  # fmt: skip
         try:
-            quiet = logging.getLogger("distributed")
-            level = quiet.level
-            quiet.setLevel(logging.ERROR)  # no INFO chatter on stderr, at start or at close
-            self._stack.callback(quiet.setLevel, level)
+            # nothing on stderr, at start, at close or when the scheduler is lost (distributed
+            # logs that from distributed.client, whose level it sets): a lost cluster is the
+            # one line of its EnvironmentFault
+            for name in ("distributed", "distributed.client"):
+                quiet = logging.getLogger(name)
+                self._stack.callback(quiet.setLevel, quiet.level)
+                quiet.setLevel(logging.CRITICAL)
             if kind == "dask-local":
                 cluster = LocalCluster(
                     n_workers=k, threads_per_worker=1, processes=True,
-                    dashboard_address=":0", silence_logs=logging.ERROR,
+                    dashboard_address=":0", silence_logs=logging.CRITICAL,
                 )  # fmt: skip
                 self._stack.callback(cluster.close)
-                client = Client(cluster)
+                client = Client(cluster, timeout=self.lost_after)
             else:
-                client = Client(self.choice.address, timeout=10)
-                self._workers = len(client.scheduler_info().get("workers", {}))
+                client = Client(self.choice.address, timeout=self.lost_after)
+                self._workers = len(client.scheduler_info(n_workers=-1).get("workers", {}))
         except (OSError, TimeoutError) as exc:
-            raise ExecutorError(
-                EXECUTOR, f" {self.choice.describe()}: cannot start or reach the cluster ({exc})"
+            raise EnvironmentFault(
+                f"{self.choice.describe()}: cannot start or reach the cluster within "
+                f"{self.lost_after:g} s ({exc})"
             ) from None
         self._stack.callback(client.close)
+        self._client = client
         executor: Executor = client.get_executor(pure=False)
         return executor
 
@@ -204,7 +289,9 @@ class Pool:
 
         At most ``2 x workers`` calls are in flight; the executor is opened only when there
         are two calls or more (one runs here). ``function`` and its arguments must pickle
-        (a top-level function) for a parallel pool.
+        (a top-level function) for a parallel pool. A lost executor is an
+        :class:`~fovca_verify.errors.EnvironmentFault` within ``lost_after`` seconds (see
+        :meth:`_result`); the calls a cluster ran again count in :attr:`tasks_retried`.
         """
         calls = iter(calls)
         first = next(calls, None)
@@ -215,29 +302,72 @@ class Pool:
             for args in (first, *((second,) if second is not None else ()), *calls):
                 yield function(*args)
             return
-        executor = self.executor()
-        window: deque[Future[R]] = deque()
+        window: deque[Any] = deque()
+        done: list[Any] = []  # a cluster's finished futures, until their retries are counted
         try:
             for args in itertools.chain((first, second), calls):
-                window.append(executor.submit(function, *args))
+                window.append(self.submit(function, *args))
                 if len(window) >= 2 * self.workers:
-                    yield _result(window.popleft())
+                    yield self._next(window, done)
             while window:
-                yield _result(window.popleft())
+                yield self._next(window, done)
         finally:
             for future in window:
                 future.cancel()
+            self.tasks_retried += self.retried(done)
+
+    def _next(self, window: deque[Any], done: list[Any]) -> Any:
+        """The oldest call's result; every ``2 x workers`` results, count the retries."""
+        future = window.popleft()
+        result = self._result(future)
+        if self.cluster:
+            done.append(future)
+            if len(done) >= 2 * self.workers:
+                self.tasks_retried += self.retried(done)
+                done.clear()
+        return result
+
+    def _result(self, future: Any) -> Any:
+        """``future``'s result, looking at the executor's health every :data:`POLL` seconds:
+        an executor lost for ``lost_after`` seconds (at once, if it is closed for good) is an
+        :class:`~fovca_verify.errors.EnvironmentFault`, never a hang."""
+        lost_since: float | None = None
+        while True:
+            try:
+                return future.result(timeout=POLL)
+            except TimeoutError:
+                pass
+            except BrokenProcessPool:
+                raise EnvironmentFault(
+                    "a worker process died (out of memory or killed) and broke the process pool"
+                ) from None
+            except (CancelledError, OSError) as exc:  # a closed client: its futures cancelled,
+                lost = self.lost()  # or its connection closed under a result
+                raise EnvironmentFault(lost[0] if lost else f"a task was lost ({exc})") from None
+            except Exception as exc:
+                if type(exc).__name__ == "KilledWorker":  # Dask gave up on a task: workers died
+                    raise EnvironmentFault(f"{self.choice.describe()}: {exc}") from None
+                raise
+            lost = self.lost()
+            if lost is None:
+                lost_since = None
+                continue
+            now = time.monotonic()
+            lost_since = now if lost_since is None else lost_since
+            why, final = lost
+            if final or now - lost_since >= self.lost_after:
+                raise EnvironmentFault(f"{why} (waited {now - lost_since:.0f} s)")
 
     def close(self) -> None:
         self._stack.close()
-        self._executor = None
+        self._executor = self._client = None
 
     def __enter__(self) -> Pool:
         return self
 
     def __exit__(self, *exc: Any) -> None:
         self._stack.__exit__(*exc)  # an exception on its way out: queued tasks are cancelled
-        self._executor = None
+        self._executor = self._client = None
 
 
 def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
@@ -245,6 +375,9 @@ def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
     error) cancel the queued ones and do not wait for the rest of a map."""
 
     def exit_(kind: type[BaseException] | None, *_: object) -> bool:
+        if getattr(pool, "_broken", False):  # a worker died: the survivors ignore the SIGTERM
+            for process in list((getattr(pool, "_processes", None) or {}).values()):
+                process.kill()  # the pool's own cleanup sends, so it would wait on them forever
         pool.shutdown(wait=kind is None, cancel_futures=kind is not None)
         return False
 
@@ -284,6 +417,8 @@ class Runner:
         self.pool = pool or Pool()
         self.on_result = on_result
         self.tasks_run = 0
+        self.tasks_retried = 0
+        """Tasks a cluster ran again after their worker died (the results are the same)."""
 
     @property
     def workers(self) -> int:
@@ -299,15 +434,10 @@ class Runner:
     def run(self, tasks: Iterable[Task]) -> Iterator[TaskResult]:
         """Results of ``tasks`` in order; at most ``2 x workers`` tasks are in flight."""
         calls = ((self.spec, task) for task in tasks)
-        with closing(self.pool.map(evaluate_task, calls)) as results:  # a stop cancels the rest
-            for result in results:
-                yield self._received(result)
-
-
-def _result(future: Future[R]) -> R:
-    try:
-        return future.result()
-    except BrokenProcessPool:
-        raise ExecutorError(
-            "a worker process died (out of memory or killed); ", Ref("resume"), " DIR continues"
-        ) from None
+        before = self.pool.tasks_retried
+        try:
+            with closing(self.pool.map(evaluate_task, calls)) as results:  # a stop cancels
+                for result in results:
+                    yield self._received(result)
+        finally:
+            self.tasks_retried += self.pool.tasks_retried - before

@@ -16,11 +16,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any
 
-from ..campaigns.runner import ExecutorChoice, Pool
+from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
@@ -30,7 +32,7 @@ __all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "Inp
            "add_json_option", "add_out_option", "add_param_option", "add_seed_option", "count",
            "flag",
            "load_controller", "make_pool", "print_json", "resolve_params", "seed",
-           "split_names"]  # fmt: skip
+           "split_names", "writable_file"]  # fmt: skip
 
 
 FLAGS = {
@@ -196,15 +198,21 @@ def count(limit: int) -> Callable[[str], int]:
     return parse
 
 
-def seconds(text: str) -> float:
-    """An argparse type: a time in seconds, finite and > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
-    if not math.isfinite(value) or value <= 0:
-        raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
-    return value
+def seconds(most: float = math.inf) -> Callable[[str], float]:
+    """An argparse type: a finite number of seconds, > 0 and at most ``most``."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"invalid number of seconds: {text!r}") from None
+        if not math.isfinite(value) or value <= 0:
+            raise argparse.ArgumentTypeError(f"{text}: must be a number of seconds > 0")
+        if value > most:
+            raise argparse.ArgumentTypeError(f"{text}: must be at most {most:g} seconds")
+        return value
+
+    return parse
 
 
 def add_time_option(
@@ -213,7 +221,7 @@ def add_time_option(
     """``--time SECONDS``: the alternative to ``counts`` (giving both is one error line)."""
     parser.add_argument(
         "--time",
-        type=seconds,
+        type=seconds(),
         metavar="SECONDS",
         help=f"search for about this long instead of a count: a short probe measures the "
         f"throughput and picks the count, recorded so that {counts} N replays it "
@@ -241,11 +249,29 @@ def add_executor_options(parser: argparse.ArgumentParser) -> None:
         help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT "
         "(default: local processes, see --workers)",
     )
+    parser.add_argument(
+        "--lost-after",
+        type=seconds(86400.0),
+        default=LOST_AFTER,
+        metavar="S",
+        help="a Dask scheduler unreachable, or no live worker, for S seconds stops the run "
+        "(exit 3; --resume continues it)",
+    )
+
+
+def writable_file(flag: str, path: str) -> Path:
+    """``path`` as a file that can be written: its folder exists and is writable (else
+    InputError, exit 2: the user's path); a write that fails later is the machine's (exit 3)."""
+    folder = Path(path).parent
+    if not folder.is_dir() or not os.access(folder, os.W_OK):
+        raise InputError(f"{flag} {path!r}: cannot be written (no writable folder {str(folder)!r})")
+    return Path(path)
 
 
 def make_pool(args: argparse.Namespace) -> Pool:
-    """The pool of ``--workers`` / ``--executor`` (ExecutorError on a bad value)."""
-    return Pool(ExecutorChoice.parse(args.executor, args.workers))
+    """The pool of ``--workers`` / ``--executor`` / ``--lost-after`` (ExecutorError on a bad
+    value)."""
+    return Pool(ExecutorChoice.parse(args.executor, args.workers), args.lost_after)
 
 
 def resolve_params(base: Params, assignments: list[str]) -> Params:

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
+import tempfile
 from pathlib import Path
 
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
-from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.fuzz import FuzzConfig, expected_bytes, fuzz
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time, campaign_probe
 from ..controller import Controller
+from ..files import free_bytes
 from ..findings.counterexample import replay_command
 from ..findings.triage import fmt_margin
 from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
@@ -154,8 +157,13 @@ def timed_budget(
     return timed.budget, timed.to_dict()
 
 
-def writable_dir(path: str) -> Path:
-    """``path`` as a directory that can be written (created if need be), else InputError."""
+def writable_dir(path: str, expect: int = 0, command: str = "fuzz") -> Path:
+    """``path`` as a directory that can be written (created if need be), else InputError.
+
+    A file is created and removed there first (a read-only mount is caught before the run);
+    with ``expect`` (the bytes the run is expected to write), a warning line on stderr when
+    the disk has less free.
+    """
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -163,6 +171,17 @@ def writable_dir(path: str) -> Path:
         raise InputError(f"--out {path!r}: cannot be created ({exc.strerror})") from None
     if not out.is_dir() or not os.access(out, os.W_OK):
         raise InputError(f"--out {path!r}: is not a writable directory")
+    try:
+        tempfile.TemporaryFile(dir=out).close()
+    except OSError as exc:
+        raise InputError(f"--out {path!r}: is not a writable directory ({exc.strerror})") from None
+    free = free_bytes(out)
+    if free < expect:
+        sys.stderr.write(
+            f"fovca {command}: warning: --out {path!r} has {free // 1024} KB free, less than "
+            f"the {expect // 1024} KB this run is expected to write; a full disk stops it "
+            "(exit 3) and --resume continues it once space is freed\n"
+        )
     return out
 
 
@@ -200,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         shared_destination=args.shared_destination or None,
     )
     pool = make_pool(args)
-    out = writable_dir(out_path)
+    writable_dir(out_path)  # before a --time probe
     budget, timed = timed_budget(args, space, controller, spec, pool)
     config = FuzzConfig(
         space=space,
@@ -215,6 +234,7 @@ def run(args: argparse.Namespace) -> int:
         triage=not args.no_triage,
         time_budget=timed,
     )
+    out = writable_dir(out_path, expected_bytes(config))
     with pool:
         summary = fuzz(config, out, pool, resume=args.resume is not None)
     if args.json:
