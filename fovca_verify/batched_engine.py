@@ -33,6 +33,7 @@ from .kernel import (
     _check_state,
     _sense,
     param_matrix,
+    segment_gap,
 )
 from .kernel import _wrap as wrap_scalar
 from .params import Params
@@ -100,27 +101,17 @@ def _advance(  # pragma: no cover - compiled
         touching[a] = False
         for i in range(n):  # closest approach along the step's segment (as the kernel)
             for j in range(i + 1, n):
-                p0x = prev[j, 0] - prev[i, 0]
-                p0y = prev[j, 1] - prev[i, 1]
-                p0z = prev[j, 2] - prev[i, 2]
-                ex = (q[a, j, 0] - q[a, i, 0]) - p0x
-                ey = (q[a, j, 1] - q[a, i, 1]) - p0y
-                ez = (q[a, j, 2] - q[a, i, 2]) - p0z
-                ee = ex * ex + ey * ey + ez * ez
-                frac = 0.0
-                if ee > 0.0:
-                    frac = min(max(-(p0x * ex + p0y * ey + p0z * ez) / ee, 0.0), 1.0)
-                mx = p0x + frac * ex
-                my = p0y + frac * ey
-                mz = p0z + frac * ez
-                g = math.sqrt(mx * mx + my * my + mz * mz) - two_r
+                g, frac, end = segment_gap(
+                    prev[j, 0] - prev[i, 0], prev[j, 1] - prev[i, 1], prev[j, 2] - prev[i, 2],
+                    q[a, j, 0] - q[a, i, 0], q[a, j, 1] - q[a, i, 1], q[a, j, 2] - q[a, i, 2],
+                    two_r,
+                )  # fmt: skip
                 if g < margins[b, _SEP]:
                     margins[b, _SEP] = g
                     times[b, _SEP] = (k + frac) * dt
                     where[b, _SEP, 0] = i
                     where[b, _SEP, 1] = j
-                end = math.sqrt((ex + p0x) ** 2 + (ey + p0y) ** 2 + (ez + p0z) ** 2)
-                if end - two_r <= 0.0:
+                if end <= 0.0:
                     touching[a] = True
 
 

@@ -28,7 +28,7 @@ from numba import njit
 from .adapter import CheckedController, NonFiniteCommandError
 from .controller import Controller
 from .geometry import HALF_PI, Array
-from .kernel import KERNEL_PROPERTIES
+from .kernel import KERNEL_PROPERTIES, segment_gap
 from .kernel import _wrap as wrap_scalar
 from .properties import PROPERTIES, Margin
 from .scenarios import Scenario
@@ -153,20 +153,13 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
     code = OK
     for i in range(n):  # closest approach inside the step (simulate.closest_approach)
         for j in range(i + 1, n):
-            p0x = start[j, 0] - start[i, 0]
-            p0y = start[j, 1] - start[i, 1]
-            p0z = start[j, 2] - start[i, 2]
-            p1x = q[3 * j] - q[3 * i]
-            p1y = q[3 * j + 1] - q[3 * i + 1]
-            p1z = q[3 * j + 2] - q[3 * i + 2]
-            ex, ey, ez = p1x - p0x, p1y - p0y, p1z - p0z
-            length2 = ex * ex + ey * ey + ez * ez
-            frac = 0.0
-            if length2 > 0.0:
-                frac = min(max(-(p0x * ex + p0y * ey + p0z * ez) / length2, 0.0), 1.0)
-            mx, my, mz = p0x + frac * ex, p0y + frac * ey, p0z + frac * ez
-            _worse(s, _SEP, math.sqrt(mx * mx + my * my + mz * mz) - two_r, (k + frac) * dt, i, j)
-            if math.sqrt(p1x * p1x + p1y * p1y + p1z * p1z) - two_r <= 0.0:
+            g, frac, end = segment_gap(
+                start[j, 0] - start[i, 0], start[j, 1] - start[i, 1], start[j, 2] - start[i, 2],
+                q[3 * j] - q[3 * i], q[3 * j + 1] - q[3 * i + 1], q[3 * j + 2] - q[3 * i + 2],
+                two_r,
+            )  # fmt: skip
+            _worse(s, _SEP, g, (k + frac) * dt, i, j)
+            if end <= 0.0:
                 code = CONTACT
     s[_K] = k + 1
     return code

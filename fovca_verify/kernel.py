@@ -84,6 +84,28 @@ def param_matrix(params: Params | Sequence[Params], batch: int) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def segment_gap(p0x, p0y, p0z, p1x, p1y, p1z, two_r):
+    r"""The closest approach inside one Euler step of eq. (1), where relative motion is linear.
+
+    ``p0`` and ``p1`` are ``q_j - q_i`` at the step's start and end. Returns the surface gap at
+    the closest point of the segment, the fraction of the step where it lies, and the surface
+    gap at the end (the kernel, the lean and the batched engine share this; the reference is
+    :func:`fovca_verify.simulate.closest_approach`).
+
+    .. math:: s^* = \operatorname{clip}\left(-\frac{p_0 \cdot e}{e \cdot e}, 0, 1\right),
+              \quad e = p_1 - p_0, \qquad g = \lVert p_0 + s^* e \rVert - 2r
+    """
+    ex, ey, ez = p1x - p0x, p1y - p0y, p1z - p0z
+    ee = ex * ex + ey * ey + ez * ez
+    frac = 0.0
+    if ee > 0.0:
+        frac = min(max(-(p0x * ex + p0y * ey + p0z * ez) / ee, 0.0), 1.0)
+    mx, my, mz = p0x + frac * ex, p0y + frac * ey, p0z + frac * ez
+    closest = math.sqrt(mx * mx + my * my + mz * mz) - two_r
+    return closest, frac, math.sqrt(p1x * p1x + p1y * p1y + p1z * p1z) - two_r
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _wrap(a: float) -> float:
     # Same convention as geometry.wrap_angle: (-pi, pi], +-pi -> +pi, inside left unchanged.
     if -math.pi < a <= math.pi:
@@ -365,24 +387,14 @@ def _run_batch(
             touching = False
             for i in range(n):  # closest approach along each step's segment
                 for j in range(i + 1, n):
-                    p0x = prev[j, 0] - prev[i, 0]
-                    p0y = prev[j, 1] - prev[i, 1]
-                    p0z = prev[j, 2] - prev[i, 2]
-                    ex = (q[j, 0] - q[i, 0]) - p0x
-                    ey = (q[j, 1] - q[i, 1]) - p0y
-                    ez = (q[j, 2] - q[i, 2]) - p0z
-                    ee = ex * ex + ey * ey + ez * ez
-                    frac = 0.0
-                    if ee > 0.0:
-                        frac = min(max(-(p0x * ex + p0y * ey + p0z * ez) / ee, 0.0), 1.0)
-                    mx = p0x + frac * ex
-                    my = p0y + frac * ey
-                    mz = p0z + frac * ez
-                    g = math.sqrt(mx * mx + my * my + mz * mz) - two_r
+                    g, frac, end = segment_gap(
+                        prev[j, 0] - prev[i, 0], prev[j, 1] - prev[i, 1],
+                        prev[j, 2] - prev[i, 2], q[j, 0] - q[i, 0], q[j, 1] - q[i, 1],
+                        q[j, 2] - q[i, 2], two_r,
+                    )  # fmt: skip
                     if g < best:  # locals, not _worse: array stores here halve the speed
                         best, best_t, best_i, best_j = g, (k + frac) * dt, i, j
-                    end = math.sqrt((ex + p0x) ** 2 + (ey + p0y) ** 2 + (ez + p0z) ** 2)
-                    if end - two_r <= 0.0:
+                    if end <= 0.0:
                         touching = True
             k += 1
             if touching:
