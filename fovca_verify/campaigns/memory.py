@@ -129,8 +129,8 @@ def check_memory(estimate: tuple[int, str], what: str) -> None:
         raise EnvironmentFault(
             f"memory: {what} needs an estimated {_size(need)} ({how}) but {_size(limit)} is "
             f"available ({source})",
-            kept="nothing; it was refused before it started (fewer --steps, a smaller "
-            "--fleet, fewer --workers or --no-triage need less)",
+            kept="nothing; it was refused before it started (fewer steps, a smaller fleet, "
+            "fewer workers or no triage need less)",
             resumable=False,
             retry=False,
         )

@@ -158,10 +158,14 @@ def engine_overhead(controller: Controller, steps: int, repeats: int) -> dict[st
 
 
 def _example(module: str) -> Any:
-    """A controller of the repository's ``examples/`` (None outside a source checkout)."""
-    root = str(Path(__file__).resolve().parents[2])
-    if not (Path(root) / "examples" / f"{module}.py").is_file():
+    """A controller of the repository's ``examples/``: in the current directory (a checkout
+    where ``fovca bench`` runs, the package installed or not), else next to the package
+    (an editable install); None when neither has it."""
+    roots = [Path.cwd(), Path(__file__).resolve().parents[2]]
+    found = [r for r in roots if (r / "examples" / f"{module}.py").is_file()]
+    if not found:
         return None
+    root = str(found[0])
     sys.path.insert(0, root)
     try:
         return importlib.import_module(f"examples.{module}").controller

@@ -81,8 +81,33 @@ KNIFE_EDGE = Scenario(  # found by hypothesis: aircraft 4 passes 0.05 from its d
 )
 
 
+PARALLEL_TIE = Scenario(  # found by hypothesis: aircraft 1 and 2 fly in parallel 0.5 apart,
+    # the same minimum as pair (0, 1) at t = 0 to rounding
+    q0=np.array([[0.0, 0.0, 1.0], [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]),
+    theta0=np.array([0.0, 1.95703125, 1.95703125]),
+    dest=np.zeros((3, 3)),
+    steps=7,
+    params=Params(
+        v_plus=0.5066027498501454,
+        v_minus=0.5066027498501454,
+        alpha_s=1.0,
+        r=0.25,
+        R_a=0.0,
+        R_s=1.0,
+        K_a=0.0,
+        K_z=0.0,
+        K_nav=0.0,
+        K_avoid=0.0,
+        rho=0.0,
+        dt=0.4071672982956804,
+        k_yaw=0.0,
+    ),
+)
+
+
 @given(strategies.scenarios(max_steps=40), laws)
 @example(KNIFE_EDGE, PaperLaw(bearing="printed", saturate_vertical=False))
+@example(PARALLEL_TIE, PaperLaw(saturate_vertical=False, wrap_heading_error=False))
 def test_rollouts_agree(scenario, law):
     trace = simulate(scenario, law)
     if rollouts_part_at_a_discontinuity(scenario, law, trace):
@@ -99,11 +124,22 @@ def test_rollouts_agree(scenario, law):
     np.testing.assert_allclose(batch.final_theta[0], trace.theta[-1], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(batch.min_gap[0], summary.min_gap, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(batch.rms_u[0], summary.rms_turn_rate, rtol=1e-9, atol=1e-9)
-    if summary.min_gap < np.inf:
+    if summary.min_gap < np.inf and not closest_approach_is_a_tie(trace, summary.min_gap):
         np.testing.assert_allclose(
             batch.min_time[0], summary.min_separation_time, rtol=1e-9, atol=1e-9
         )
         assert tuple(batch.pair[0]) == summary.pair
+
+
+def closest_approach_is_a_tie(trace, min_gap: float, tolerance: float = 1e-9) -> bool:
+    """Whether gaps within ``tolerance`` of the minimum occur at two times or pairs (two
+    aircraft flying in parallel, say): rounding then decides which one each engine reports."""
+    gaps, times = trace.pair_gaps()
+    steps, pairs = np.nonzero(gaps <= min_gap + tolerance)
+    places = {(round(float(times[k, p]), 9), int(p)) for k, p in zip(steps, pairs, strict=True)}
+    if len(places) > 1:
+        event("the closest approach is a tie: time and pair are rounding's choice")
+    return len(places) > 1
 
 
 @given(strategies.scenarios(max_steps=40), laws)
