@@ -157,12 +157,10 @@ def timed_budget(
     return timed.budget, timed.to_dict()
 
 
-def writable_dir(path: str, expect: int = 0, command: str = "fuzz") -> Path:
+def writable_dir(path: str) -> Path:
     """``path`` as a directory that can be written (created if need be), else InputError.
 
-    A file is created and removed there first (a read-only mount is caught before the run);
-    with ``expect`` (the bytes the run is expected to write), a warning line on stderr when
-    the disk has less free.
+    A file is created and removed there first (a read-only mount is caught before the run).
     """
     out = Path(path)
     try:
@@ -175,14 +173,19 @@ def writable_dir(path: str, expect: int = 0, command: str = "fuzz") -> Path:
         tempfile.TemporaryFile(dir=out).close()
     except OSError as exc:
         raise InputError(f"--out {path!r}: is not a writable directory ({exc.strerror})") from None
+    return out
+
+
+def warn_if_short(out: Path, expect: int, command: str = "fuzz") -> None:
+    """A warning line on stderr when ``out``'s disk has less free than the ``expect`` bytes
+    the run is expected to write."""
     free = free_bytes(out)
     if free < expect:
         sys.stderr.write(
-            f"fovca {command}: warning: --out {path!r} has {free // 1024} KB free, less than "
-            f"the {expect // 1024} KB this run is expected to write; a full disk stops it "
+            f"fovca {command}: warning: --out {str(out)!r} has {free // 1024} KB free, less "
+            f"than the {expect // 1024} KB this run is expected to write; a full disk stops it "
             "(exit 3) and --resume continues it once space is freed\n"
         )
-    return out
 
 
 def output_dir(args: argparse.Namespace) -> str:
@@ -219,7 +222,7 @@ def run(args: argparse.Namespace) -> int:
         shared_destination=args.shared_destination or None,
     )
     pool = make_pool(args)
-    writable_dir(out_path)  # before a --time probe
+    out = writable_dir(out_path)  # before a --time probe
     budget, timed = timed_budget(args, space, controller, spec, pool)
     config = FuzzConfig(
         space=space,
@@ -234,7 +237,7 @@ def run(args: argparse.Namespace) -> int:
         triage=not args.no_triage,
         time_budget=timed,
     )
-    out = writable_dir(out_path, expected_bytes(config))
+    warn_if_short(out, expected_bytes(config))
     with pool:
         summary = fuzz(config, out, pool, resume=args.resume is not None)
     if args.json:

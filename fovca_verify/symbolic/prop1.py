@@ -166,14 +166,15 @@ def margin_sign(params: Params, aircraft: int = 2) -> int:
     return certify_sign(lambda _prec: margin_ball(params, aircraft))
 
 
-def infimum_per_speed(params: Params, aircraft: int = 2) -> float:
+def infimum_per_speed(params: Params, aircraft: int = 2, widen: float = 0.0) -> float:
     """The exact infimum of i's share over the blind set, divided by ``v`` (float).
 
     ``phi`` is convex with its minimum ``-sqrt(1 + sigma^2)`` at ``c = -1/sqrt(1 + sigma^2)``;
-    over ``c in (s, 1]`` the infimum is ``phi(s)`` if ``s`` lies right of that point.
+    over ``c in (s, 1]`` the infimum is ``phi(s)`` if ``s`` lies right of that point. With
+    ``widen`` (a bearing error, radians) the blind set is ``lam > alpha_s - widen``.
     """
     sigma = reachable_climb(params, aircraft)
-    s = -math.cos(params.alpha_s)
+    s = -math.cos(params.alpha_s - widen)
     if s >= -1.0 / math.sqrt(1.0 + sigma * sigma):
         return s - sigma * math.sqrt(max(1.0 - s * s, 0.0))
     return -math.sqrt(1.0 + sigma * sigma)

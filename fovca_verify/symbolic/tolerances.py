@@ -33,7 +33,7 @@ import sympy as sp
 from ..params import HALF_PI, Params
 from . import symbols as sym
 from .obligation import Evidence, Obligation, Status
-from .prop1 import P1_HYPOTHESES, reachable_climb
+from .prop1 import P1_HYPOTHESES, infimum_per_speed, reachable_climb
 from .tools import SignFact, cross_check, require_identity, require_sign, require_true, sympy_step
 
 delta = sp.Symbol("delta", nonnegative=True)
@@ -68,12 +68,6 @@ def bearing_tolerance(params: Params) -> float:
     return params.alpha_s - HALF_PI - math.atan(reachable_climb(params, 2))
 
 
-def _margin_per_speed(params: Params, error: float) -> float:
-    """``m*/v`` with the blind set ``lam > alpha_s - error``, from the code's climb bound."""
-    s = -math.cos(params.alpha_s - error)
-    return s - reachable_climb(params, 2) * math.sqrt(max(1.0 - s * s, 0.0))
-
-
 @cache
 def check_bearing() -> Evidence:
     """Prove ``T-bearing``: Prop. 1 absorbs a bearing error up to ``a - atan(sigma)``."""
@@ -82,7 +76,7 @@ def check_bearing() -> Evidence:
     star = bearing_tolerance_expr()
     params = Params()
     tol = bearing_tolerance(params)
-    around = [_margin_per_speed(params, tol + s) for s in (-1e-6, 0.0, 1e-6)]
+    around = [infimum_per_speed(params, 2, tol + s) for s in (-1e-6, 0.0, 1e-6)]
     steps = (
         sympy_step(
             "widened-blind-set",
@@ -150,7 +144,7 @@ def wind_statement() -> sp.Expr:
 def wind_tolerance(params: Params) -> float:
     """``2 m*`` at ``params``: the largest wind difference between two aircraft that Prop. 1
     absorbs (two aircraft at ``v = v_plus``; <= 0: none)."""
-    return 2.0 * params.v_plus * _margin_per_speed(params, 0.0)
+    return 2.0 * params.v_plus * infimum_per_speed(params, 2)
 
 
 @cache
