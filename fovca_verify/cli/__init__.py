@@ -84,7 +84,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
-    resumable = hasattr(args, "resume") and getattr(args, "figure", "envelopes") == "envelopes"
+    # and risk with crude Monte Carlo (the adaptive estimators' state is OpenTURNS')
+    resumable = (
+        hasattr(args, "resume")
+        and getattr(args, "figure", "envelopes") == "envelopes"
+        and getattr(args, "estimator", "crude") == "crude"
+    )
     try:
         with sigterm_unwinds() if resumable else nullcontext():
             code: int = args.run(args)

@@ -3,19 +3,22 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 
 from ..campaigns.runner import EvalSpec, Runner
 from ..controller import Controller
-from ..loading import BUILTIN_CONTROLLERS, controller_spec
+from ..errors import FovcaError, InputError, Ref
+from ..loading import BUILTIN_CONTROLLERS, ControllerLoadError, controller_spec
 from ..mutants import MUTANTS
-from ..params import Params
+from ..params import ParamError, Params
 from ..search.encounters import default_model, load_model, openturns
-from ..search.spaces import make_space
+from ..search.spaces import SEARCH_PARAM, ParamRange, make_space
 from ..studies import risk
 from ..studies.risk_estimators import ESTIMATORS
 from ..studies.risk_events import EVENT_PROPERTIES, Event
-from ..studies.risk_sobol import sobol_indices
+from ..studies.risk_resume import RESUMABLE, RiskBook, check_resumable
+from ..studies.risk_sobol import sobol_indices, with_params
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -29,7 +32,7 @@ from .common import (
     print_json,
     resolve_params,
 )
-from .fuzz import writable_dir
+from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "risk"
 HELP = (
@@ -64,9 +67,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     add_choice_option(who, "--mutant", list(MUTANTS), help="a planted fault", unset="none")
     add_param_option(parser)
-    add_choice_option(
-        parser, "--compare", list(risk.COMPARATORS), repeatable=True, unset="none",
-        help="also the risk ratio against the 2D baseline or no avoidance, same encounters",
+    parser.add_argument(
+        "--compare", action="append", default=[], metavar="NAME",
+        help="also the risk ratio against baseline2d (the 2D baseline), none (no avoidance) "
+        "or a controller package.module:name, on the same encounters; repeatable "
+        "(default: none)",
     )  # fmt: skip
     parser.add_argument(
         "--sobol",
@@ -75,17 +80,68 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="also Sobol' indices of the minimum gap over the model's inputs, from a base "
         "sample of N (N (D + 2) simulations; default: none)",
     )
+    parser.add_argument(
+        "--sobol-param", action="append", default=[], metavar="NAME=LO:HI",
+        help="with --sobol: also a parameter, uniform on [LO, HI], as an input; repeatable "
+        "(default: none)",
+    )  # fmt: skip
     parser.add_argument("--out", metavar="DIR", help="write risk.json, risk.md, the curve "
-                        "and the design point there (default: print only)")  # fmt: skip
+                        "and the design point there; crude also checkpoints there "
+                        "(default: print only)")  # fmt: skip
+    add_resume_option(parser, "crude study (only --estimator crude resumes)")
     add_executor_options(parser)
     add_json_option(parser, "print risk.json")
 
 
+def respelled(exc: FovcaError, ref: Ref, option: str) -> InputError:
+    """``exc`` (a library error naming ``ref``) naming the CLI's ``option`` instead."""
+    return InputError(*(option if part == ref else part for part in exc.parts))
+
+
+def comparators(names: list[str]) -> dict[str, Controller | None]:
+    """``--compare``: name -> None for baseline2d and none, else the controller it imports."""
+    chosen: dict[str, Controller | None] = {}
+    for name in dict.fromkeys(names):
+        if name in risk.COMPARATORS:
+            chosen[name] = None
+            continue
+        try:
+            chosen[name] = load_controller(name)
+        except ControllerLoadError as exc:
+            raise respelled(exc, Ref("controller"), "--compare") from None
+    return chosen
+
+
+def sobol_ranges(texts: list[str], base: Params, size: int | None) -> tuple[ParamRange, ...]:
+    """``--sobol-param NAME=LO:HI`` (each a field of Params, validated at both ends)."""
+    if texts and size is None:
+        raise InputError(f"--sobol-param {texts[0]!r}: needs --sobol N")
+    try:
+        ranges = tuple(ParamRange.parse(text, base) for text in texts)
+    except ParamError as exc:
+        raise respelled(exc, SEARCH_PARAM, "--sobol-param") from None
+    names = [r.name for r in ranges]
+    for name in names:
+        if names.count(name) > 1:
+            raise InputError(f"--sobol-param {name}: given twice")
+    return ranges
+
+
+def fingerprint(config: risk.RiskConfig, compare: dict[str, Controller | None]) -> dict:
+    """Everything that decides a crude study's result (what ``--resume`` must repeat)."""
+    specs = {name: risk.comparator(config, name, law).controller_spec
+             for name, law in compare.items()}  # fmt: skip
+    return {**config.describe(), "method": "risk-crude", "compare": specs}
+
+
 def run(args: argparse.Namespace) -> int:
     openturns()  # one clear line if the extra is missing, before any work
+    if args.resume is not None:
+        check_resumable(args.estimator, args.resume)
     event = Event.parse(args.event)
     mutant = MUTANTS[args.mutant] if args.mutant else None
     base = resolve_params(mutant.params() if mutant else Params(), args.param)
+    ranges = sobol_ranges(args.sobol_param, base, args.sobol)
     controller: Controller
     if mutant:
         controller, spec, label = mutant.law, controller_spec(mutant.law), mutant.name
@@ -94,23 +150,30 @@ def run(args: argparse.Namespace) -> int:
         controller = load_controller(name)
         spec = controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)
         label = name
+    compare = comparators(args.compare)
     space = make_space(args.space, base=base)
     model = load_model(space, args.model) if args.model else default_model(space)
-    out = writable_dir(args.out) if args.out is not None else None  # before the long work
+    where = args.out if args.resume is None else output_dir(args)
+    out = writable_dir(where) if where is not None else None  # before the long work
     config = risk.RiskConfig(model, controller, spec, event, args.estimator, args.budget,
                              args.seed, args.mutant, label)  # fmt: skip
-    with make_pool(args) as pool:
+    book = None  # crude checkpoints into --out; the others cannot resume
+    if out is not None and args.estimator in RESUMABLE:
+        book = RiskBook(out, fingerprint(config, compare), args.resume is not None)
+    with make_pool(args) as pool, book or contextlib.nullcontext():
 
         def runners(c: risk.RiskConfig) -> Runner:
             return Runner(EvalSpec(c.model.space, c.controller, c.event.property,
                                    c.controller_spec), pool)  # fmt: skip
 
-        result = risk.estimate(config, runners)
-        result = risk.with_ratios(result, list(dict.fromkeys(args.compare or [])), runners)
-    if args.sobol is not None:
-        indices = sobol_indices(model, controller, args.sobol, args.seed)
-        result = dataclasses.replace(result, sobol=indices)
-    files = risk.write(result, out) if out is not None else {}
+        result = risk.estimate(config, runners, book)
+        result = risk.with_ratios(result, compare, runners, book)
+        if args.sobol is not None:
+            indices = sobol_indices(with_params(model, ranges), controller, args.sobol, args.seed)
+            result = dataclasses.replace(result, sobol=indices)
+        files = risk.write(result, out) if out is not None else {}
+        if book is not None:
+            book.save(complete=True)
     if args.json:
         print_json({**result.to_dict(), "files": files})
     else:

@@ -10,7 +10,7 @@ OpenTURNS seed for the others, which share only their first, unadapted sample).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -27,6 +27,7 @@ from ..search.tasks import TaskRunner
 from . import risk_curve
 from .risk_estimators import Estimate, adaptive, crude, form
 from .risk_events import Event, LimitState
+from .risk_resume import MAIN, RESUMABLE, RiskBook
 from .risk_sobol import sobol_lines
 
 NO_AVOIDANCE = {"R_a": 0.0, "R_s": 1e-9}
@@ -80,7 +81,7 @@ class RiskResult:
         return {
             **self.config.describe(),
             "estimate": self.estimate.to_dict(),
-            "resumable": False,
+            "resumable": self.config.estimator in RESUMABLE,
             "design_point_x": self.design_x,
             "curve": self.curve.to_dict() if self.curve else None,
             "risk_ratio": self.ratios,
@@ -92,7 +93,12 @@ RunnerFactory = Callable[["RiskConfig"], TaskRunner]
 """Makes the runner of crude Monte Carlo's tasks for a study (its space and controller)."""
 
 
-def estimate(config: RiskConfig, runners: RunnerFactory | None = None) -> RiskResult:
+def estimate(
+    config: RiskConfig,
+    runners: RunnerFactory | None = None,
+    book: RiskBook | None = None,
+    run: str = MAIN,
+) -> RiskResult:
     """Run the configured estimator.
 
     Parameters
@@ -102,6 +108,10 @@ def estimate(config: RiskConfig, runners: RunnerFactory | None = None) -> RiskRe
     runners : callable, optional
         The runner of crude Monte Carlo's tasks for a config (default: in this process); the
         other estimators always run in this process.
+    book : RiskBook, optional
+        Where crude Monte Carlo checkpoints its fold as ``run`` (and continues it from).
+    run : str, optional
+        The run's name in ``book`` (:data:`~.risk_resume.MAIN`, or a comparator's name).
     """
     curve: risk_curve.RiskCurve | None = None
     gap_event = config.event.property == "separation"
@@ -109,14 +119,17 @@ def estimate(config: RiskConfig, runners: RunnerFactory | None = None) -> RiskRe
         from ..search.evaluate import Evaluator
         from ..search.tasks import InProcessRunner
 
-        run = (
+        tasks = (
             runners(config)
             if runners
             else InProcessRunner(
                 Evaluator(config.model.space, config.controller, config.event.property)
             )
         )
-        found, margins = crude(config.model, config.event, run, config.budget, config.seed)
+        fold = book.fold(run, config.budget) if book is not None else None
+        on_fold = book.on_fold(run) if book is not None else None
+        found, margins = crude(config.model, config.event, tasks, config.budget, config.seed,
+                               fold, on_fold)  # fmt: skip
         if gap_event:
             curve = risk_curve.from_margins(margins, config.event.threshold)
     else:
@@ -133,17 +146,28 @@ def estimate(config: RiskConfig, runners: RunnerFactory | None = None) -> RiskRe
     return RiskResult(config, found, curve, design)
 
 
-def comparator(config: RiskConfig, name: str) -> RiskConfig:
-    """``config`` with the 2D baseline of [12] or no avoidance at all as the controller."""
+def comparator(config: RiskConfig, name: str, law: Controller | None = None) -> RiskConfig:
+    """``config`` with another controller on the same encounter model.
+
+    ``name`` is ``baseline2d`` (the 2D baseline of [12]), ``none`` (no avoidance at all:
+    :data:`NO_AVOIDANCE`), or a user's controller ``law`` whose import path is ``name``.
+    """
     space = config.model.space
-    if name == "baseline2d":
+    model = config.model
+    spec: dict[str, Any]
+    if law is not None:
+        spec = controller_spec(law, name)
+    elif name == "baseline2d":
         law = PaperLaw(kind="baseline2d")
-        model = config.model
-    else:
+        spec = controller_spec(law)
+    elif name == "none":
         law = PaperLaw()
+        spec = controller_spec(law)
         base = space.base.replace(**NO_AVOIDANCE)
         model = replace(config.model, space=replace(space, base=base))
-    return replace(config, model=model, controller=law, controller_spec=controller_spec(law),
+    else:
+        raise ValueError(f"comparator {name!r}: not one of {', '.join(COMPARATORS)}, no law")
+    return replace(config, model=model, controller=law, controller_spec=spec,
                    mutant=None, label=name)  # fmt: skip
 
 
@@ -167,12 +191,26 @@ def risk_ratio(system: Estimate, reference: Estimate) -> dict[str, Any]:
 
 
 def with_ratios(
-    result: RiskResult, names: list[str], runners: RunnerFactory | None = None
+    result: RiskResult,
+    compare: Mapping[str, Controller | None],
+    runners: RunnerFactory | None = None,
+    book: RiskBook | None = None,
 ) -> RiskResult:
-    """``result`` with the risk ratio against each comparator run on the same encounters."""
+    """``result`` with the risk ratio against each comparator run on the same encounters.
+
+    Parameters
+    ----------
+    result : RiskResult
+        The study's own estimate.
+    compare : mapping
+        Comparator name -> None for ``baseline2d`` and ``none``, or a user's controller
+        (the name its import path); see :func:`comparator`.
+    runners, book : optional
+        As for :func:`estimate`; each comparator is its own run in ``book``.
+    """
     ratios = {}
-    for name in names:
-        other = estimate(comparator(result.config, name), runners)
+    for name, law in compare.items():
+        other = estimate(comparator(result.config, name, law), runners, book, name)
         ratios[name] = {**risk_ratio(result.estimate, other.estimate),
                         "reference": other.estimate.to_dict()}  # fmt: skip
     return replace(result, ratios=ratios)
@@ -238,8 +276,10 @@ def markdown(result: RiskResult) -> str:
         f"- encounter model: `{cfg.model.name}` ({cfg.model.spec.get('source', 'user spec')})",
         f"- controller: `{cfg.label}`" + (f" (mutant `{cfg.mutant}`)" if cfg.mutant else ""),
         f"- {fmt_probability(result.estimate)}",
-        f"- seed {cfg.seed}, budget {cfg.budget}; resumable: no (crude is deterministic "
-        "per (seed, index) on any executor)",
+        f"- seed {cfg.seed}, budget {cfg.budget}; "
+        + ("resumable: yes (--resume DIR; each draw is a pure function of (seed, index))"
+           if cfg.estimator in RESUMABLE
+           else "resumable: no (OpenTURNS keeps the estimator's state)"),
     ]
     if result.curve is not None and result.curve.extrapolated is not None:
         lines.append(

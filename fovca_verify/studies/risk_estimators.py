@@ -84,8 +84,67 @@ def clopper_pearson(failures: int, n: int) -> tuple[float, float]:
     return low, high
 
 
+@dataclass
+class CrudeFold:
+    """Crude Monte Carlo folded in index order up to ``folded``: what a checkpoint keeps.
+
+    ``margins[:folded]`` are the event margins of draws ``0 .. folded - 1`` (for the count
+    and the risk curve); ``best`` is ``(|z|, z, g)`` of the most probable failure so far
+    (the one nearest the standard space's origin; the first of a tie). Floats round-trip
+    exactly through :meth:`state`, so a resumed fold ends as an uninterrupted one.
+    """
+
+    margins: np.ndarray
+    folded: int = 0
+    best: tuple[float, list[float], float] | None = None
+
+    @classmethod
+    def empty(cls, budget: int) -> CrudeFold:
+        return cls(np.empty(budget))
+
+    def add(self, model: EncounterModel, event: Event, start: int, x: np.ndarray,
+            margins: np.ndarray) -> None:  # fmt: skip
+        """Fold one task's result, whose first index must be ``folded``."""
+        if start != self.folded:
+            raise ValueError(f"crude fold: task at {start}, expected {self.folded}")
+        g = ranked(margins)
+        self.margins[start : start + len(g)] = g
+        self.folded += len(g)
+        failing = np.flatnonzero(g < event.threshold)
+        if len(failing):
+            z = to_standard(model, x[failing])
+            norms = np.linalg.norm(z, axis=1)
+            k = int(np.argmin(norms))
+            if self.best is None or norms[k] < self.best[0]:
+                self.best = (float(norms[k]), z[k].tolist(), float(g[failing[k]]))
+
+    def state(self) -> dict[str, Any]:
+        """The JSON part of the fold (the margins are kept beside it, in binary)."""
+        return {"folded": self.folded, "best": None if self.best is None else list(self.best)}
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any], margins: np.ndarray, budget: int) -> CrudeFold:
+        """The fold of :meth:`state` over the first ``state["folded"]`` of ``margins``."""
+        folded = int(state["folded"])
+        if not 0 <= folded <= min(budget, len(margins)):
+            raise ValueError(f"{folded} draws folded, {len(margins)} margins kept, budget {budget}")
+        fold = cls(np.empty(budget), folded)
+        fold.margins[:folded] = margins[:folded]
+        best = state.get("best")
+        if best is not None:
+            norm, z, g = best
+            fold.best = (float(norm), [float(v) for v in z], float(g))
+        return fold
+
+
 def crude(
-    model: EncounterModel, event: Event, runner: TaskRunner, budget: int, seed: int
+    model: EncounterModel,
+    event: Event,
+    runner: TaskRunner,
+    budget: int,
+    seed: int,
+    fold: CrudeFold | None = None,
+    on_fold: Callable[[CrudeFold], None] | None = None,
 ) -> tuple[Estimate, np.ndarray]:
     """Crude Monte Carlo over ``budget`` pure draws; also returns every margin (for curves).
 
@@ -97,31 +156,33 @@ def crude(
         Runs the tasks (in this process, on a pool or on Dask); results come in index order.
     budget, seed : int
         Simulations, and the seed of the draws ``rng_for(seed, k)``, ``k < budget``.
+    fold : CrudeFold, optional
+        A fold to continue (a resumed run): only the tasks after its ``folded`` draws run.
+    on_fold : callable, optional
+        Called with the fold after each task is folded (where a checkpoint is written).
     """
     draw = ModelDraw(model)
+    fold = fold or CrudeFold.empty(budget)
     tasks = [Task(a, b, seed, draw) for a, b in split(0, budget, max(1, budget // TASK_SIZE))]
-    margins = np.empty(budget)
-    best: tuple[float, np.ndarray] | None = None  # (|z|, x) of the most probable failure
-    design_g = math.nan
-    for result in runner.run(tasks):
-        g = ranked(result.margins)
-        margins[result.start : result.start + len(g)] = g
-        failing = np.flatnonzero(g < event.threshold)
-        if len(failing):
-            z = to_standard(model, result.x[failing])
-            k = int(np.argmin(np.linalg.norm(z, axis=1)))
-            if best is None or np.linalg.norm(z[k]) < best[0]:
-                best, design_g = (float(np.linalg.norm(z[k])), z[k]), float(g[failing[k]])
+    todo = [t for t in tasks if t.start >= fold.folded]
+    if todo and todo[0].start != fold.folded:
+        raise ValueError(f"crude fold: {fold.folded} draws folded, not a task boundary")
+    for result in runner.run(todo):
+        fold.add(model, event, result.start, result.x, result.margins)
+        if on_fold is not None:
+            on_fold(fold)
+    margins = fold.margins
     failures = int(np.sum(margins < event.threshold))
     p = failures / budget
+    best = fold.best
     estimate = Estimate(
         "crude",
         probability=p,
         cv=math.sqrt((1 - p) / (budget * p)) if failures else None,
         interval=clopper_pearson(failures, budget),
         simulations=budget,
-        design_z=best[1].tolist() if best is not None else None,
-        design_margin=design_g if best is not None else None,
+        design_z=best[1] if best is not None else None,
+        design_margin=best[2] if best is not None else None,
         failures=failures,
         upper_bound=None if failures else 3.0 / budget,
         note="exact Clopper-Pearson 95% interval"

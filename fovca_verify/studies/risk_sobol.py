@@ -6,11 +6,13 @@ The first-order index of an input is the share of the minimum gap's variance it 
 alone, the total index the share it has a hand in; both with OpenTURNS' bootstrap 95%
 intervals. The indices are defined for independent inputs only, so a model with another copula
 is refused. The inputs are the model's coordinates (the space's state and any searched
-parameters it has).
+parameters it has) and the parameters chosen with ``--sobol-param NAME=LO:HI``, each uniform
+on its range (:func:`with_params`); every index is labelled by its input's name.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -19,6 +21,36 @@ from ..controller import Controller
 from ..errors import InputError, Ref
 from ..search.encounters import EncounterModel, openturns
 from ..search.evaluate import Evaluator
+from ..search.spaces import ParamRange
+
+
+def with_params(model: EncounterModel, ranges: tuple[ParamRange, ...]) -> EncounterModel:
+    """``model`` with each parameter of ``ranges`` as one more input, uniform on its range.
+
+    The parameters become searched coordinates of the space (its last ones, labelled by
+    name); the model's own inputs keep their marginals. Independent inputs only (as Sobol'
+    indices need), else :class:`InputError`.
+    """
+    if not ranges:
+        return model
+    ot = openturns()
+    _check_independent(model)
+    space = replace(model.space, search_params=model.space.search_params + tuple(ranges))
+    marginals = [model.distribution.getMarginal(k) for k in range(model.space.dim)]
+    uniform = [ot.Uniform(0.0, 1.0) for _ in ranges]
+    distribution = ot.JointDistribution(marginals + uniform, ot.IndependentCopula(space.dim))
+    stated = {r.name: {"uniform on": [r.low, r.high]} for r in ranges}
+    spec = {**model.spec, "parameters": stated}
+    return EncounterModel(model.name, space, distribution, spec)
+
+
+def _check_independent(model: EncounterModel) -> None:
+    if not model.distribution.hasIndependentCopula():
+        raise InputError(
+            Ref("sobol"),
+            f": model {model.name!r} has a dependent copula; Sobol' indices need "
+            "independent inputs",
+        )
 
 
 def sobol_indices(
@@ -36,12 +68,7 @@ def sobol_indices(
         The base sample size ``N`` (``N (D + 2)`` simulations) and the OpenTURNS seed.
     """
     ot = openturns()
-    if not model.distribution.hasIndependentCopula():
-        raise InputError(
-            Ref("sobol"),
-            f": model {model.name!r} has a dependent copula; Sobol' indices need "
-            "independent inputs",
-        )
+    _check_independent(model)
     if size < 2:
         raise InputError(Ref("sobol"), f" {size}: needs a base sample of at least 2")
     ot.RandomGenerator.SetSeed(int(seed))
@@ -59,6 +86,7 @@ def sobol_indices(
         "estimator": "Saltelli",
         "base_size": size,
         "simulations": len(x),
+        "parameters": {p.name: [p.low, p.high] for p in model.space.search_params},
         "inputs": {
             label: {
                 "first_order": float(first[k]),

@@ -44,7 +44,7 @@ def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str,
         default_model(Fig5Space(base=params)), law, controller_spec(law),
         Event("separation", "separation", 0.0), "crude", budget, seed, label="paper",
     )  # fmt: skip
-    result = risk.with_ratios(risk.estimate(config), list(risk.COMPARATORS))
+    result = risk.with_ratios(risk.estimate(config), dict.fromkeys(risk.COMPARATORS))
     folder = out / FOLDER
     folder.mkdir(parents=True, exist_ok=True)
     files = risk.write(result, folder)

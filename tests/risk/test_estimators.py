@@ -126,7 +126,7 @@ def test_a_design_point_that_is_no_violation_writes_no_counterexample(tmp_path, 
 
 def test_the_risk_ratio_uses_the_same_encounters(risk_config):
     cfg = risk_config("min-gap<0.5", "crude", 1000)
-    result = risk.with_ratios(risk.estimate(cfg), ["none"])
+    result = risk.with_ratios(risk.estimate(cfg), {"none": None})
     none = result.ratios["none"]
     assert none["reference"]["failures"] > result.estimate.failures > 0
     expected = result.estimate.probability / none["reference_probability"]
