@@ -277,9 +277,11 @@ def markdown(result: RiskResult) -> str:
         f"- controller: `{cfg.label}`" + (f" (mutant `{cfg.mutant}`)" if cfg.mutant else ""),
         f"- {fmt_probability(result.estimate)}",
         f"- seed {cfg.seed}, budget {cfg.budget}; "
-        + ("resumable: yes (--resume DIR; each draw is a pure function of (seed, index))"
-           if cfg.estimator in RESUMABLE
-           else "resumable: no (OpenTURNS keeps the estimator's state)"),
+        + (
+            "resumable: yes (--resume DIR; each draw is a pure function of (seed, index))"
+            if cfg.estimator in RESUMABLE
+            else "resumable: no (OpenTURNS keeps the estimator's state)"
+        ),
     ]
     if result.curve is not None and result.curve.extrapolated is not None:
         lines.append(
