@@ -111,6 +111,10 @@ def sobol_lines(sobol: dict[str, Any]) -> list[str]:
         return [f"- Sobol' indices: {sobol['note']}"]
     lines = [f"- Sobol' indices of the minimum gap ({sobol['simulations']} simulations, "
              "Saltelli; 95% bootstrap intervals):"]  # fmt: skip
+    ranges = sobol.get("parameters") or {}
+    if ranges:
+        lines.append("  - parameters as inputs, uniform: " + ", ".join(
+            f"`{name}` on [{low:g}, {high:g}]" for name, (low, high) in ranges.items()))  # fmt: skip
     for label, s in sobol["inputs"].items():
         lines.append(
             f"  - `{label}`: first order {s['first_order']:.2f} "
