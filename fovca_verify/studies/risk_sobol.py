@@ -113,8 +113,8 @@ def sobol_lines(sobol: dict[str, Any]) -> list[str]:
              "Saltelli; 95% bootstrap intervals):"]  # fmt: skip
     ranges = sobol.get("parameters") or {}
     if ranges:
-        lines.append("  - parameters as inputs, uniform: " + ", ".join(
-            f"`{name}` on [{low:g}, {high:g}]" for name, (low, high) in ranges.items()))  # fmt: skip
+        shown = [f"`{name}` on [{low:g}, {high:g}]" for name, (low, high) in ranges.items()]
+        lines.append("  - parameters as inputs, uniform: " + ", ".join(shown))
     for label, s in sobol["inputs"].items():
         lines.append(
             f"  - `{label}`: first order {s['first_order']:.2f} "

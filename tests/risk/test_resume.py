@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import errno
 import json
+import os
 import shlex
 import signal
 import subprocess
@@ -13,6 +15,7 @@ import pytest
 
 from fovca_verify.campaigns.runner import Runner
 from fovca_verify.errors import EnvironmentFault
+from fovca_verify.files import fault
 from fovca_verify.studies import risk_resume
 
 # 6 tasks of 500 per run, the study's own law then no avoidance: 12 tasks in all
@@ -129,3 +132,29 @@ def test_sigterm_stops_a_crude_study_and_resume_finishes_it(cli, tmp_path):
     data = result_of(tmp_path)
     assert data["estimate"]["simulations"] == 12_000
     assert data["risk_ratio"]["none"]["reference"]["simulations"] == 12_000
+
+
+def test_a_full_disk_under_a_crude_study_is_exit_3_and_its_command_continues(
+    cli, tmp_path, monkeypatch
+):
+    """The margins' file fails to write at the 3rd checkpoint (ENOSPC): one line, exit 3,
+    the checkpoint before it kept; the command it names ends with the uninterrupted result."""
+    monkeypatch.setattr(risk_resume, "EVERY", 0.0)
+    writes, real = [], risk_resume.atomic_write_bytes
+
+    def filling(path, data):
+        writes.append(path)
+        if len(writes) == 3:
+            raise fault(OSError(errno.ENOSPC, os.strerror(errno.ENOSPC)), path)
+        real(path, data)
+
+    monkeypatch.setattr(risk_resume, "atomic_write_bytes", filling)
+    code, _, err = cli(*ARGV, "--workers", 1, "--out", tmp_path / "full")
+    (line,) = err.strip().splitlines()
+    assert code == 3 and f"disk full writing {tmp_path / 'full' / 'crude-main.f64'}" in line
+    assert "checkpoint.json at 1000 simulations" in line and "; continue with: " in line
+    monkeypatch.setattr(risk_resume, "atomic_write_bytes", real)  # space freed
+    code, _, err = cli(*shlex.split(line.split("; continue with: ")[1])[1:])
+    assert code == 1, err
+    assert cli(*ARGV, "--workers", 1, "--out", tmp_path / "straight")[0] == 1
+    assert result_of(tmp_path / "full") == result_of(tmp_path / "straight")
