@@ -18,7 +18,7 @@ from ..studies import risk
 from ..studies.risk_estimators import ESTIMATORS
 from ..studies.risk_events import EVENT_PROPERTIES, Event
 from ..studies.risk_resume import RESUMABLE, RiskBook, check_resumable
-from ..studies.risk_sobol import sobol_indices, with_params
+from ..studies.risk_sobol import check_inputs, sobol_indices, with_params
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -157,6 +157,9 @@ def run(args: argparse.Namespace) -> int:
     out = writable_dir(where) if where is not None else None  # before the long work
     config = risk.RiskConfig(model, controller, spec, event, args.estimator, args.budget,
                              args.seed, args.mutant, label)  # fmt: skip
+    inputs = with_params(model, ranges) if args.sobol is not None else None
+    if inputs is not None:
+        check_inputs(inputs, args.sobol)  # before the long work
     book = None  # crude checkpoints into --out; the others cannot resume
     if out is not None and args.estimator in RESUMABLE:
         book = RiskBook(out, fingerprint(config, compare), args.resume is not None)
@@ -168,8 +171,8 @@ def run(args: argparse.Namespace) -> int:
 
         result = risk.estimate(config, runners, book)
         result = risk.with_ratios(result, compare, runners, book)
-        if args.sobol is not None:
-            indices = sobol_indices(with_params(model, ranges), controller, args.sobol, args.seed)
+        if inputs is not None:
+            indices = sobol_indices(inputs, controller, args.sobol, args.seed)
             result = dataclasses.replace(result, sobol=indices)
         files = risk.write(result, out) if out is not None else {}
         if book is not None:

@@ -87,6 +87,8 @@ class RiskBook:
 
     def __exit__(self, kind: type[BaseException] | None, exc: BaseException | None,
                  *_: object) -> None:  # fmt: skip
+        if isinstance(exc, Exception) and not isinstance(exc, EnvironmentFault):
+            self.dir.discard_if_empty()  # a controller's fault at once, say: no stale study
         self.dir.release()
         if isinstance(exc, EnvironmentFault):  # tell what was kept and how to continue
             raise exc.keeping(self.dir.kept(), self.dir.resumable()) from None

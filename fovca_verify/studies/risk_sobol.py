@@ -34,7 +34,7 @@ def with_params(model: EncounterModel, ranges: tuple[ParamRange, ...]) -> Encoun
     if not ranges:
         return model
     ot = openturns()
-    _check_independent(model)
+    check_inputs(model, 2)
     space = replace(model.space, search_params=model.space.search_params + tuple(ranges))
     marginals = [model.distribution.getMarginal(k) for k in range(model.space.dim)]
     uniform = [ot.Uniform(0.0, 1.0) for _ in ranges]
@@ -44,13 +44,17 @@ def with_params(model: EncounterModel, ranges: tuple[ParamRange, ...]) -> Encoun
     return EncounterModel(model.name, space, distribution, spec)
 
 
-def _check_independent(model: EncounterModel) -> None:
+def check_inputs(model: EncounterModel, size: int) -> None:
+    """:class:`InputError` unless ``model``'s inputs are independent and ``size >= 2``
+    (checked before a study's long work, and again by :func:`sobol_indices`)."""
     if not model.distribution.hasIndependentCopula():
         raise InputError(
             Ref("sobol"),
             f": model {model.name!r} has a dependent copula; Sobol' indices need "
             "independent inputs",
         )
+    if size < 2:
+        raise InputError(Ref("sobol"), f" {size}: needs a base sample of at least 2")
 
 
 def sobol_indices(
@@ -68,9 +72,7 @@ def sobol_indices(
         The base sample size ``N`` (``N (D + 2)`` simulations) and the OpenTURNS seed.
     """
     ot = openturns()
-    _check_independent(model)
-    if size < 2:
-        raise InputError(Ref("sobol"), f" {size}: needs a base sample of at least 2")
+    check_inputs(model, size)
     ot.RandomGenerator.SetSeed(int(seed))
     x = np.asarray(ot.SobolIndicesExperiment(model.distribution, size).generate())
     gap = Evaluator(model.space, controller, "separation")(x)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 
 import pytest
 
@@ -117,3 +118,14 @@ def test_a_users_controller_is_compared_on_the_same_encounters(cli):
              "--workers", 1, "--seed", 1, "--json")  # fmt: skip
     shifted = json.loads(cli(*other)[1])
     assert shifted["estimate"]["failures"] != theirs["failures"]  # other draws, other count
+
+
+def test_sobol_on_dependent_inputs_is_refused_before_the_long_work(cli, tmp_path):
+    spec = tmp_path / "model.json"
+    spec.write_text(json.dumps({"copula": {"normal": [[1, 0.5, 0], [0.5, 1, 0], [0, 0, 1]]}}))
+    start = time.monotonic()
+    code, out, err = cli("risk", "--model", spec, "--estimator", "crude", "--budget", 10**6,
+                         "--sobol", 10, "--workers", 1, "--out", tmp_path / "out")  # fmt: skip
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "--sobol: model" in err and "independent inputs" in err
+    assert time.monotonic() - start < 10 and not (tmp_path / "out" / "checkpoint.json").exists()
