@@ -28,6 +28,7 @@ import itertools
 import json
 import logging
 import multiprocessing
+import multiprocessing.connection
 import os
 import signal
 import threading
@@ -75,6 +76,15 @@ before the run stops (also the connect timeout of ``dask://``)."""
 
 POLL = 1.0
 """Seconds between two looks at the executor's health while a task's result is awaited."""
+
+RESUBMITS = 3
+"""Times a call whose future was cancelled under a healthy executor is submitted again."""
+
+BROKEN_POOL = "a worker process died (out of memory or killed) and broke the process pool"
+
+TEAR_DOWN = 10.0
+"""Seconds a broken process pool's manager thread is given to finish once its workers are
+killed (it then ends at once: this only bounds the wait)."""
 
 
 @dataclass(frozen=True)
@@ -199,7 +209,10 @@ class Pool:
         executor = self.executor()
         if self._client is not None:
             return self._client.submit(function, *args, pure=False)
-        return executor.submit(function, *args)
+        try:
+            return executor.submit(function, *args)
+        except BrokenProcessPool:  # broken since the last result was taken
+            raise EnvironmentFault(BROKEN_POOL) from None
 
     def retried(self, futures: list[Any]) -> int:
         """How many of ``futures`` (a cluster's) were rescheduled after their worker died."""
@@ -223,9 +236,16 @@ class Pool:
         return self._client is not None
 
     def lost(self) -> tuple[str, bool] | None:
-        """Why the cluster can run no task now, and whether for good (None: it can, or this is
-        no cluster)."""
+        """Why the executor can run no task now, and whether for good (None: it can, or it is
+        serial).
+
+        A process pool is lost for good when one of its workers is dead: Python's own check
+        misses a worker killed halfway through sending its result (its manager thread then
+        waits on the half-sent message forever), this one does not.
+        """
         client = self._client
+        if isinstance(self._executor, ProcessPoolExecutor):
+            return (BROKEN_POOL, True) if self._broken_pool() else None
         if client is None:
             return None
         where = self.choice.describe()
@@ -302,24 +322,35 @@ class Pool:
             for args in (first, *((second,) if second is not None else ()), *calls):
                 yield function(*args)
             return
-        window: deque[Any] = deque()
+        window: deque[tuple[Any, tuple[Any, ...]]] = deque()  # (future, its call's args)
         done: list[Any] = []  # a cluster's finished futures, until their retries are counted
         try:
             for args in itertools.chain((first, second), calls):
-                window.append(self.submit(function, *args))
+                window.append((self.submit(function, *args), args))
                 if len(window) >= 2 * self.workers:
-                    yield self._next(window, done)
+                    yield self._next(function, window, done)
             while window:
-                yield self._next(window, done)
+                yield self._next(function, window, done)
         finally:
-            for future in window:
-                future.cancel()
+            if not self._broken_pool():  # a broken pool fails them itself: a cancel races it
+                for future, _ in window:  # (Python 3.11 then dies on InvalidStateError)
+                    future.cancel()
             self.tasks_retried += self.retried(done)
 
-    def _next(self, window: deque[Any], done: list[Any]) -> Any:
+    def _broken_pool(self) -> bool:
+        """Whether this is a process pool that a dead worker broke (Python knows it or not)."""
+        pool = self._executor
+        if not isinstance(pool, ProcessPoolExecutor):
+            return False
+        return bool(getattr(pool, "_broken", False)) or _dead_worker(pool)
+
+    def _next(
+        self, function: Callable[..., Any], window: deque[tuple[Any, tuple[Any, ...]]],
+        done: list[Any],
+    ) -> Any:  # fmt: skip
         """The oldest call's result; every ``2 x workers`` results, count the retries."""
-        future = window.popleft()
-        result = self._result(future)
+        future, args = window.popleft()
+        result, future = self._result(future, lambda: self.submit(function, *args))
         if self.cluster:
             done.append(future)
             if len(done) >= 2 * self.workers:
@@ -327,23 +358,43 @@ class Pool:
                 done.clear()
         return result
 
-    def _result(self, future: Any) -> Any:
-        """``future``'s result, looking at the executor's health every :data:`POLL` seconds:
-        an executor lost for ``lost_after`` seconds (at once, if it is closed for good) is an
-        :class:`~fovca_verify.errors.EnvironmentFault`, never a hang."""
+    def _result(self, future: Any, again: Callable[[], Any] | None = None) -> tuple[Any, Any]:
+        """``future``'s result and the future that gave it, looking at the executor's health
+        every :data:`POLL` seconds.
+
+        An executor lost for ``lost_after`` seconds (at once, if it is closed for good) is an
+        :class:`~fovca_verify.errors.EnvironmentFault`, never a hang. A future cancelled while
+        the executor is healthy (a cluster under load can cancel one) is submitted again by
+        ``again`` up to :data:`RESUBMITS` times (counted in :attr:`tasks_retried`; the call
+        is a pure function of its arguments, so the result is the same), then a fault.
+        """
         lost_since: float | None = None
+        resubmits = 0
         while True:
             try:
-                return future.result(timeout=POLL)
+                return future.result(timeout=POLL), future
             except TimeoutError:
                 pass
             except BrokenProcessPool:
-                raise EnvironmentFault(
-                    "a worker process died (out of memory or killed) and broke the process pool"
-                ) from None
+                raise EnvironmentFault(BROKEN_POOL) from None
             except (CancelledError, OSError) as exc:  # a closed client: its futures cancelled,
                 lost = self.lost()  # or its connection closed under a result
-                raise EnvironmentFault(lost[0] if lost else f"a task was lost ({exc})") from None
+                if lost is not None:
+                    raise EnvironmentFault(lost[0]) from None
+                if not isinstance(exc, CancelledError) or again is None or resubmits == RESUBMITS:
+                    why = "cancelled" if isinstance(exc, CancelledError) else f"lost ({exc})"
+                    raise EnvironmentFault(
+                        f"a task was {why} while {self.choice.describe()} was healthy"
+                        + (f", {resubmits} times" if resubmits else "")
+                    ) from None
+                future, resubmits = again(), resubmits + 1
+                self.tasks_retried += 1
+                continue
+            except UnboundLocalError:
+                if getattr(future, "status", "error") == "error":
+                    raise  # the task's own error, raised again here
+                # distributed's sync() lost its wait to a cancellation (dask/distributed#8514):
+                # no answer yet; the future's state decides on the next look
             except Exception as exc:
                 if type(exc).__name__ == "KilledWorker":  # Dask gave up on a task: workers died
                     raise EnvironmentFault(f"{self.choice.describe()}: {exc}") from None
@@ -355,7 +406,9 @@ class Pool:
             now = time.monotonic()
             lost_since = now if lost_since is None else lost_since
             why, final = lost
-            if final or now - lost_since >= self.lost_after:
+            if final:
+                raise EnvironmentFault(why)
+            if now - lost_since >= self.lost_after:
                 raise EnvironmentFault(f"{why} (waited {now - lost_since:.0f} s)")
 
     def close(self) -> None:
@@ -375,13 +428,46 @@ def _shutdown_on_exit(pool: ProcessPoolExecutor) -> Callable[..., bool]:
     error) cancel the queued ones and do not wait for the rest of a map."""
 
     def exit_(kind: type[BaseException] | None, *_: object) -> bool:
-        if getattr(pool, "_broken", False):  # a worker died: the survivors ignore the SIGTERM
-            for process in list((getattr(pool, "_processes", None) or {}).values()):
-                process.kill()  # the pool's own cleanup sends, so it would wait on them forever
-        pool.shutdown(wait=kind is None, cancel_futures=kind is not None)
+        if getattr(pool, "_broken", False) or _dead_worker(pool):
+            _tear_down(pool)  # it cancels what is queued, in the pool's own thread
+        else:
+            pool.shutdown(wait=kind is None, cancel_futures=kind is not None)
         return False
 
     return exit_
+
+
+def _workers_of(pool: ProcessPoolExecutor) -> list[Any]:
+    """``pool``'s worker processes (its private table: the pool has no public one)."""
+    return list((getattr(pool, "_processes", None) or {}).values())
+
+
+def _dead_worker(pool: ProcessPoolExecutor) -> bool:
+    """Whether a worker of ``pool`` has ended (its sentinel is ready; nothing is reaped here).
+    A worker never ends by itself while its pool is open, so any end is a death."""
+    sentinels = [process.sentinel for process in _workers_of(pool)]
+    return bool(sentinels and multiprocessing.connection.wait(sentinels, timeout=0))
+
+
+def _tear_down(pool: ProcessPoolExecutor) -> None:
+    """End a process pool that a dead worker broke, and wait (bounded) for its manager thread.
+
+    Python's cleanup of a broken pool can wait forever twice: on survivors, which ignore its
+    SIGTERM (:func:`_worker_start`), and on a result the dead worker sent halfway (the driver
+    holds the pipe's write end too, so no end of file comes). The survivors are killed and the
+    driver's write end closed, so the manager thread meets the end of file and finishes; it is
+    joined here, not left running into the interpreter's exit, whose own wake-up of that thread
+    races the thread closing its pipe (``OSError: Bad file descriptor`` printed at exit).
+    """
+    manager = getattr(pool, "_executor_manager_thread", None)  # shutdown() forgets it
+    for process in _workers_of(pool):
+        process.kill()
+    results = getattr(pool, "_result_queue", None)
+    if results is not None:
+        results._writer.close()
+    pool.shutdown(wait=False, cancel_futures=True)
+    if manager is not None:
+        manager.join(timeout=TEAR_DOWN)
 
 
 def _worker_start() -> None:
