@@ -314,6 +314,7 @@ class CellJournal:
         self.resume = resume
         self.config: dict[str, Any] = {}
         self.cells: dict[int, list[Any]] = {}
+        self.total = 0
         self._last_save = 0.0
 
     def start(self, config: dict[str, Any], total: int) -> dict[int, list[Any]]:
@@ -321,6 +322,7 @@ class CellJournal:
         unless resuming). Resuming a job whose journal was never written starts it afresh (a
         multi-map job interrupted before this map)."""
         self.config = json.loads(json.dumps(config, default=str))
+        self.total = total
         data = _read_checkpoint(self.file, CELLS_SCHEMA, ("config", "cells"))
         resume = self.resume and data is not None
         _check_start(self.path, data, self.config, resume, self.file.name, "map")
@@ -352,6 +354,17 @@ class CellJournal:
 
     def discard(self) -> None:
         self.file.unlink(missing_ok=True)
+
+    def kept(self) -> str | None:
+        """This job's journal as it is on disk, in words, for a fault's message (None: there
+        is none of this job, so ``--resume`` has nothing of it to take)."""
+        try:
+            data = _read_checkpoint(self.file, CELLS_SCHEMA, ("config", "cells"))
+        except CampaignDirError:
+            return None
+        if data is None or data["config"] != self.config:
+            return None
+        return f"{self.file} with {len(data['cells'])} of {self.total} cells"
 
     def save(self, complete: bool = False) -> None:
         self._last_save = time.monotonic()

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
+from ..errors import EnvironmentFault
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES
-from ..studies.envelope import progress_bar, run_envelope
+from ..studies.envelope import keeping, progress_bar, run_envelope
 from ..studies.envelope_axes import parse_axis
 from ..studies.envelope_render import write_envelope
 from .common import (
@@ -96,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         check_journals(out, ["envelope"], resume=True)
     pool = make_pool(args)
+    journal = CellJournal(out, "envelope", resume=args.resume is not None)
     update, close = progress_bar(grid[0] * grid[1])
     try:
         with pool, DirLock(out):
@@ -103,11 +105,13 @@ def run(args: argparse.Namespace) -> int:
                 x, y, grid, space=args.space, property_name=args.property,
                 method=args.method, budget_per_cell=budget, seed=args.seed,
                 base=base, controller=controller, space_options={"steps": args.steps},
-                progress=update, pool=pool,
-                journal=CellJournal(out, "envelope", resume=args.resume is not None),
+                progress=update, pool=pool, journal=journal,
                 controller_key=args.controller, time_s=args.time,
             )  # fmt: skip
-            result = write_envelope(result, out, "envelope")
+            try:
+                result = write_envelope(result, out, "envelope")
+            except EnvironmentFault as exc:  # the map's files: the journal holds every cell
+                raise keeping(exc, [journal]) from None
     finally:
         close()
     d = result.to_dict()

@@ -31,11 +31,14 @@ from .common import (
 from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
 
 NAME = "verify"
+DEFAULT_OUT = "fovca-report"
+"""The output directory without ``--out`` (in the current directory)."""
+
 HELP = "the main job: the proof ledger, then every property in every space; one report"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_out_option(parser, default="./fovca-report")
+    add_out_option(parser, default=DEFAULT_OUT)
     add_resume_option(parser, "verify")
     add_trust_option(parser)
     parser.add_argument(
@@ -74,7 +77,9 @@ def run(args: argparse.Namespace) -> int:
     resumed = sorted(Path(args.resume).glob("campaigns/*/checkpoint.json")) if args.resume else []
     controller, spec = chosen_controller(args, resumed)
     pool = make_pool(args)
-    out = writable_dir(output_dir(args) if args.resume or args.out else "fovca-report")
+    if args.resume is None and args.out is None:
+        args.out = DEFAULT_OUT  # named: a fault's line then says --resume fovca-report
+    out = writable_dir(output_dir(args))
     config = VerifyConfig(
         controller=controller,
         controller_spec=spec,

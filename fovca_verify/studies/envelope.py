@@ -19,7 +19,8 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Sequence
+from contextlib import closing, suppress
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -30,6 +31,7 @@ from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time
 from ..controller import Controller, PaperLaw
+from ..errors import EnvironmentFault
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names
 from ..properties import PROPERTIES
@@ -186,6 +188,13 @@ def _cell_job(job: tuple[SearchSpace, Controller, str, str, int, int]) -> tuple[
     return outcome.best_margin, outcome.simulations
 
 
+def keeping(fault: EnvironmentFault, journals: Sequence[CellJournal]) -> EnvironmentFault:
+    """``fault`` told what is kept: the cell journals on disk, which ``--resume`` takes."""
+    kept = [text for text in (journal.kept() for journal in journals) if text]
+    nothing = f"no cell journal in {journals[0].path}" if journals else "nothing"
+    return fault.keeping(", ".join(kept) or nothing, bool(kept))
+
+
 def _controller_key(controller: Controller) -> Any:
     """What identifies the controller in a journal (its spec, else its repr)."""
     try:
@@ -288,38 +297,48 @@ def run_envelope(
         jobs = [(*job[:4], budget_per_cell, job[5]) for job in jobs]
     done: dict[int, list[Any]] = {}
     if journal is not None:
-        done = journal.start({
+        config = {
             "job": "envelope", "axes": [[a.name, a.low, a.high] for a in axes],
             "grid": list(grid), "space": space, "property": property_name, "method": method,
             "budget_per_cell": budget_per_cell, "seed": seed, "params": base.to_dict(),
             "controller": controller_key or _controller_key(controller), "space_options": options,
-        }, total)  # fmt: skip
+        }  # fmt: skip
+        try:
+            done = journal.start(config, total)
+        except EnvironmentFault as exc:  # its first write
+            raise keeping(exc, [journal]) from None
     todo = [job for index, job in enumerate(jobs) if index not in done]
-    results: Iterator[tuple[float, int]] = map(_cell_job, todo)
-    if pool is not None and pool.parallel and len(todo) > 1:
-        results = pool.executor().map(_cell_job, todo)
+    # the pool's in-order window: a lost scheduler or a dead worker is a fault, never a hang
+    results = (pool or Pool()).map(_cell_job, ((job,) for job in todo))
+    faulted = False  # then the journal was saved already, as far as the machine let it
     try:
-        for index in range(total):  # in cell order, whatever the executor
-            if index in done:
-                margin, count = done[index]
-            else:
-                margin, count = next(results)
-                if journal is not None:
-                    journal.record(index, [margin, count])
-                signals.check()
-            margins.flat[index] = margin
-            sims.flat[index] = count
-            if progress is not None:
-                progress(index + 1, total)
+        with closing(results):  # a stop cancels the cells not started
+            for index in range(total):  # in cell order, whatever the executor
+                if index in done:
+                    margin, count = done[index]
+                else:
+                    margin, count = next(results)
+                    if journal is not None:
+                        journal.record(index, [margin, count])
+                    signals.check()
+                margins.flat[index] = margin
+                sims.flat[index] = count
+                if progress is not None:
+                    progress(index + 1, total)
+    except EnvironmentFault as exc:
+        if journal is None:
+            raise
+        faulted = True
+        with suppress(EnvironmentFault):  # keep what can be kept; the first fault is told
+            journal.save()
+        raise keeping(exc, [journal]) from None
     except Exception:
         if journal is not None and not journal.cells:
             journal.discard()  # failed before its first cell (a controller fault): no trace
             journal = None
         raise
     finally:
-        if hasattr(results, "close"):
-            results.close()  # an executor's map: cancel the cells not started
-        if journal is not None:
+        if journal is not None and not faulted:
             journal.save(complete=len(journal.cells) == total)
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,

@@ -19,9 +19,10 @@ import numpy as np
 
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ..campaigns.runner import Pool
+from ..errors import EnvironmentFault
 from ..files import atomic_write_text
 from ..params import Params, rho_boundary
-from .envelope import EnvelopeResult, progress_bar, run_envelope
+from .envelope import EnvelopeResult, keeping, progress_bar, run_envelope
 from .envelope_axes import Axis, parse_axis
 from .envelope_render import write_envelope
 from .tables import write_json
@@ -150,34 +151,55 @@ def reproduce_envelopes(
     with DirLock(out):
         chosen = [spec for spec in ENVELOPES if only is None or spec.stem in only]
         check_journals(out, [spec.stem for spec in chosen], resume)
-        maps: dict[str, EnvelopeResult] = {}
-        summary_lines = ["# The guarantee against its limits: envelope maps", ""]
-        for spec in chosen:
-            x: Axis = parse_axis(spec.x, "x", params)
-            y = parse_axis(spec.y, "y", params) if spec.y else None
-            g = grid if grid is not None else spec.grid
-            cells = (g[0], g[1] if y is not None else 1)
-            update, close = progress_bar(cells[0] * cells[1]) if show_progress else (None, None)
-            try:
-                result = run_envelope(x, y, cells, property_name=spec.property_name,
-                                      budget_per_cell=budget_per_cell, seed=seed, base=params,
-                                      progress=update, pool=pool,
-                                      journal=CellJournal(out, spec.stem, resume))  # fmt: skip
-            finally:
-                if close is not None:
-                    close()
-            result = write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
-            maps[spec.stem] = result
-            d = result.to_dict()
-            summary_lines += [
-                f"## {spec.title}",
-                "",
-                f"`{spec.stem}.png`: {d['cells_violated']} of {d['cells']} cells violated, worst "
-                f"margin {d['worst_margin']:.4g}; details in `{spec.stem}.md`.",
-                "",
-            ]
-        files = {"summary_md": str(out / "envelopes.md"), "json": str(out / "summary.json")}
-        result_all = EnvelopesResult(maps, time.perf_counter() - start, files)
-        atomic_write_text(Path(files["summary_md"]), "\n".join(summary_lines))
-        write_json(Path(files["json"]), result_all.to_dict())
-        return result_all
+        journals = [CellJournal(out, spec.stem, resume) for spec in chosen]
+        try:
+            return _run_maps(out, chosen, journals, start, grid, budget_per_cell, seed, params,
+                             show_progress, pool)  # fmt: skip
+        except EnvironmentFault as exc:  # told what every map kept, not only the one that failed
+            raise keeping(exc, journals) from None
+
+
+def _run_maps(
+    out: Path,
+    chosen: list[EnvelopeSpec],
+    journals: list[CellJournal],
+    start: float,
+    grid: tuple[int, int] | None,
+    budget_per_cell: int,
+    seed: int,
+    params: Params,
+    show_progress: bool,
+    pool: Pool | None,
+) -> EnvelopesResult:
+    """The maps ``chosen`` of :func:`reproduce_envelopes`, each journalled in ``journals``."""
+    maps: dict[str, EnvelopeResult] = {}
+    summary_lines = ["# The guarantee against its limits: envelope maps", ""]
+    for spec, journal in zip(chosen, journals, strict=True):
+        x: Axis = parse_axis(spec.x, "x", params)
+        y = parse_axis(spec.y, "y", params) if spec.y else None
+        g = grid if grid is not None else spec.grid
+        cells = (g[0], g[1] if y is not None else 1)
+        update, close = progress_bar(cells[0] * cells[1]) if show_progress else (None, None)
+        try:
+            result = run_envelope(x, y, cells, property_name=spec.property_name,
+                                  budget_per_cell=budget_per_cell, seed=seed, base=params,
+                                  progress=update, pool=pool,
+                                  journal=journal)  # fmt: skip
+        finally:
+            if close is not None:
+                close()
+        result = write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
+        maps[spec.stem] = result
+        d = result.to_dict()
+        summary_lines += [
+            f"## {spec.title}",
+            "",
+            f"`{spec.stem}.png`: {d['cells_violated']} of {d['cells']} cells violated, worst "
+            f"margin {d['worst_margin']:.4g}; details in `{spec.stem}.md`.",
+            "",
+        ]
+    files = {"summary_md": str(out / "envelopes.md"), "json": str(out / "summary.json")}
+    result_all = EnvelopesResult(maps, time.perf_counter() - start, files)
+    atomic_write_text(Path(files["summary_md"]), "\n".join(summary_lines))
+    write_json(Path(files["json"]), result_all.to_dict())
+    return result_all

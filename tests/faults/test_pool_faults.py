@@ -103,7 +103,7 @@ def test_a_future_cancelled_again_and_again_is_a_fault_not_a_loop():
 def test_a_cancelled_future_of_a_lost_cluster_is_the_cluster_fault(monkeypatch):
     pool = Pool(ExecutorChoice("processes", 2))
     monkeypatch.setattr(pool, "lost", lambda: ("the scheduler of X was lost", True))
-    with pytest.raises(EnvironmentFault, match="^the scheduler of X was lost$"):
+    with pytest.raises(EnvironmentFault, match=r"^the scheduler of X was lost$"):
         pool._result(cancelled(), lambda: pytest.fail("a lost cluster is not submitted to"))
 
 
