@@ -339,7 +339,10 @@ def run_envelope(
         raise
     finally:
         if journal is not None and not faulted:
-            journal.save(complete=len(journal.cells) == total)
+            try:
+                journal.save(complete=len(journal.cells) == total)
+            except EnvironmentFault as exc:
+                raise keeping(exc, [journal]) from None
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,
