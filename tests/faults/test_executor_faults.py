@@ -136,7 +136,6 @@ def children(pid: int) -> list[int]:
     return found
 
 
-@pytest.mark.slow  # flaky: about 1 run in 20 the driver ends in a traceback or hangs (issue 14)
 def test_a_killed_process_pool_worker_is_exit_3_and_resumes_exactly(tmp_path):
     # In a fresh process: forking workers in a test process where Dask threads have run can
     # deadlock a child at birth (fork copies held locks), which is not the fault under test.
