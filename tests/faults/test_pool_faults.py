@@ -83,7 +83,7 @@ def finished(value: object) -> Future:
 
 
 def test_a_future_cancelled_under_a_healthy_executor_is_submitted_again():
-    pool = Pool(ExecutorChoice("processes", 2))  # never opened: its health is "no dead worker"
+    pool = Pool(ExecutorChoice("processes", 2))  # never opened, so nothing of it is lost
     again = iter([cancelled(), finished(42)])
     value, future = pool._result(cancelled(), lambda: next(again))
     assert value == 42 and future.result() == 42
