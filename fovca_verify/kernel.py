@@ -30,9 +30,11 @@ from typing import Any, Protocol
 import numpy as np
 from numba import njit, types
 
-from .controller import Commands, PaperLaw
+from .controller import Commands, PaperLaw, baseline_2d
 from .geometry import Array
+from .noise import perceived_offset
 from .params import Params
+from .world import IDEAL, MODE_AVOID, MODE_BASELINE, World
 
 
 class KernelLaw(Protocol):
@@ -58,6 +60,11 @@ _P_SEPARATION, _P_BLIND, _P_INPUT, _P_TURN = range(4)
 
 # Law flags: [kind (0 paper, 1 baseline2d), printed bearing, saturate vertical, wrap error].
 _KIND, _PRINTED, _SATURATE, _WRAP = range(4)
+# World vector (see world_vector): the knobs of fovca_verify.world as floats.
+WORLD_COLUMNS = ("latency", "bearing_noise", "range_noise", "detection_range", "p_miss", "u_max",
+                 "actuator_lag", "perceives", "has_wind")  # fmt: skip
+(_W_TAU, _W_BEARING, _W_RANGE, _W_DETECT, _W_MISS, _W_UMAX, _W_LAG, _W_PERCEIVES,
+ _W_WIND) = range(9)  # fmt: skip
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 
@@ -73,6 +80,13 @@ def law_flags(law: PaperLaw) -> np.ndarray:
         ],
         dtype=np.int64,
     )
+
+
+def world_vector(world: World) -> np.ndarray:
+    """The world's knobs in :data:`WORLD_COLUMNS` order (the flags as 0/1)."""
+    values = {**{c: getattr(world, c) for c in WORLD_COLUMNS[:7]},
+              "perceives": world.perceives, "has_wind": world.has_wind}  # fmt: skip
+    return np.array([float(values[c]) for c in WORLD_COLUMNS], dtype=np.float64)
 
 
 def param_matrix(params: Params | Sequence[Params], batch: int) -> np.ndarray:
@@ -230,8 +244,9 @@ def _worse(margins, times, where, prop, value, t, i, j):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _check_state(
-    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where
-):
+    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where,
+    wind=None,
+):  # fmt: skip
     """Fold the property margins of one sampled state and its commands into run b.
 
     blind-approach: for each pair where neither field of view holds the other
@@ -239,7 +254,8 @@ def _check_state(
     ``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / |q_i - q_j|``, must be >= 0 (Prop. 1).
     input-bounds: ``v - v_minus``, ``v_plus - v``, ``l_sat(v) - |l|`` (eqs. 2, 12) and
     ``pi - |theta|``. turn-bound: where ``beta_a beta_d = 1`` (physical sensor),
-    ``-u_i d_ij / (2 pi v_max) - 1 >= 0`` (eq. 21 with eq. 15's 2 pi).
+    ``-u_i d_ij / (2 pi v_max) - 1 >= 0`` (eq. 21 with eq. 15's 2 pi). With ``wind``
+    the velocities include each aircraft's ``wind`` (N, 3) when given (eq. 1 with wind).
     """
     n = q.shape[0]
     cos_alpha, climb, two_pi_vmax = consts[0], consts[1], consts[2]
@@ -261,14 +277,20 @@ def _check_state(
                 i_blind = cos_th[i] * dx + sin_th[i] * dy < cos_alpha * dist
                 j_blind = -(cos_th[j] * dx + sin_th[j] * dy) < cos_alpha * dist
                 if i_blind and j_blind:
-                    rate = (
-                        -(
-                            dx * (v[i] * cos_th[i] - v[j] * cos_th[j])
-                            + dy * (v[i] * sin_th[i] - v[j] * sin_th[j])
-                            + dz * (l[i] - l[j])
+                    if wind is None:  # pruned at compile time: one specialisation each
+                        rate = (
+                            -(
+                                dx * (v[i] * cos_th[i] - v[j] * cos_th[j])
+                                + dy * (v[i] * sin_th[i] - v[j] * sin_th[j])
+                                + dz * (l[i] - l[j])
+                            )
+                            / dist
                         )
-                        / dist
-                    )
+                    else:
+                        wx = (v[i] * cos_th[i] + wind[i, 0]) - (v[j] * cos_th[j] + wind[j, 0])
+                        wy = (v[i] * sin_th[i] + wind[i, 1]) - (v[j] * sin_th[j] + wind[j, 1])
+                        wz = (l[i] + wind[i, 2]) - (l[j] + wind[j, 2])
+                        rate = -(dx * wx + dy * wy + dz * wz) / dist
                     _worse(margins, times, where, _P_BLIND, rate, t, i, j)
 
 
@@ -285,10 +307,106 @@ def _no_law(q, theta, dest, p, u, l, v):  # the law argument of a built-in run (
     pass
 
 
+@njit(cache=True, error_model="numpy")
+def _fleet_commands(law, builtin, q, theta, dest, p, flags, u, l, v):
+    """The law on one fleet: a built-in law (``flags``) when ``builtin``, else ``law``."""
+    m = theta.shape[0]
+    if builtin:
+        _commands(q, theta, dest, p, flags, np.cos(theta), np.sin(theta), np.empty((m, m)),
+                  np.empty((m, m)), u, l, v)  # fmt: skip
+    else:
+        u[:] = np.nan
+        l[:] = np.nan
+        v[:] = np.nan
+        law(q, theta, dest, p, u, l, v)
+
+
+@njit(cache=True, error_model="numpy")
+def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, base_flags,
+                    modes, world, seed, step, u, l, v):  # fmt: skip
+    """The commands of every aircraft in a world, each by its mode (before actuation).
+
+    The kernel's copy of :func:`fovca_verify.perception.world_commands`: ``avoid`` aircraft
+    run the law, ``baseline2d`` ones the 2D baseline (``base_flags``), ``straight`` ones hold
+    heading and height at ``v_plus``; with a sensing knob on, each observer runs on its own
+    perceived fleet (:func:`fovca_verify.noise.perceived_offset` of the delayed offsets).
+    """
+    n = theta.shape[0]
+    two_r = 2.0 * p[_R]
+    tu = np.empty(n)
+    tl = np.empty(n)
+    tv = np.empty(n)
+    for i in range(n):
+        u[i] = 0.0
+        l[i] = 0.0
+        v[i] = p[_VP]
+    for mode in (MODE_AVOID, MODE_BASELINE):
+        mode_builtin = builtin or mode == MODE_BASELINE
+        mode_flags = flags if mode == MODE_AVOID else base_flags
+        if world[_W_PERCEIVES] == 0.0:
+            present = False
+            for i in range(n):
+                present = present or modes[i] == mode
+            if not present:
+                continue
+            _fleet_commands(law, mode_builtin, q.copy(), theta.copy(), dest.copy(), p,
+                            mode_flags, tu, tl, tv)  # fmt: skip
+            for i in range(n):
+                if modes[i] == mode:
+                    u[i] = tu[i]
+                    l[i] = tl[i]
+                    v[i] = tv[i]
+            continue
+        seen_q = np.empty((n, 3))
+        for i in range(n):
+            if modes[i] != mode:
+                continue
+            members = np.empty(n, dtype=np.int64)
+            m = 0
+            own = 0
+            for j in range(n):
+                if j == i:
+                    seen_q[m, 0] = q[i, 0]
+                    seen_q[m, 1] = q[i, 1]
+                    seen_q[m, 2] = q[i, 2]
+                    own = m
+                    members[m] = j
+                    m += 1
+                    continue
+                seen, px, py, pz = perceived_offset(
+                    past_q[j, 0] - past_q[i, 0], past_q[j, 1] - past_q[i, 1],
+                    past_q[j, 2] - past_q[i, 2], two_r, seed, step, i, j, world[_W_BEARING],
+                    world[_W_RANGE], world[_W_DETECT], world[_W_MISS],
+                )  # fmt: skip
+                if seen:
+                    seen_q[m, 0] = past_q[i, 0] + px
+                    seen_q[m, 1] = past_q[i, 1] + py
+                    seen_q[m, 2] = past_q[i, 2] + pz
+                    members[m] = j
+                    m += 1
+            fleet_q = np.empty((m, 3))
+            fleet_theta = np.empty(m)
+            fleet_dest = np.empty((m, 3))
+            for a in range(m):
+                j = members[a]
+                fleet_q[a] = seen_q[a]
+                fleet_theta[a] = theta[i] if j == i else past_theta[j]
+                fleet_dest[a] = dest[j]
+            fu = np.empty(m)
+            fl = np.empty(m)
+            fv = np.empty(m)
+            _fleet_commands(law, mode_builtin, fleet_q, fleet_theta, fleet_dest, p, mode_flags,
+                            fu, fl, fv)  # fmt: skip
+            u[i] = fu[own]
+            l[i] = fl[own]
+            v[i] = fv[own]
+
+
 @njit(
     types.void(
         types.FunctionType(LAW_SIGNATURE), types.boolean, _F3, _F2, _F3, types.int64, _F2, _I1,
         types.boolean, _F3, _F2, _F1, _I1, _I1, _F2, _F2, types.int64[:, :, ::1],
+        types.boolean, _F1, types.int64, _I1, _F2, _I1,
     ),
     cache=True,
     error_model="numpy",
@@ -296,12 +414,16 @@ def _no_law(q, theta, dest, p, u, l, v):  # the law argument of a built-in run (
 def _run_batch(
     law, builtin, q0, theta0, dest, steps, params, flags, monitor,
     final_q, final_theta, rms_u, status, steps_done, margins, times, where,
+    ideal, world, seed, modes, wind, base_flags,
 ):  # fmt: skip
     """Step the batch with a built-in law (``builtin``, selected by ``flags``) or ``law``.
 
     One stepping and margin code for both: the law is the only difference. ``law`` is a
     first-class function, so this compiles (and caches) once for every compiled controller;
     it sees copies of the state, and commands it leaves unwritten stay NaN (a nonfinite run).
+    Unless ``ideal``, the commands come from :func:`_world_commands` (the world vector
+    ``world``, per-aircraft ``modes`` and ``wind``, noise ``seed``), the turn rate is
+    saturated and lagged and the wind is added to eq. (1); ``ideal`` is the original path.
     """
     batch, n = theta0.shape
     q = np.empty((n, 3))
@@ -320,6 +442,9 @@ def _run_batch(
     prev = np.empty((n, 3))
     printed = flags[_PRINTED] == 1
     consts = np.empty(3)
+    has_wind = world[_W_WIND] == 1.0
+    u_max = world[_W_UMAX]
+    u_applied = np.zeros(n)
     run_margins = np.empty(margins.shape[1])  # this run's, folded locally then stored
     run_times = np.empty(margins.shape[1])
     run_where = np.empty((margins.shape[1], 2), dtype=np.int64)
@@ -348,12 +473,33 @@ def _run_batch(
         best_j = run_where[_P_SEPARATION, 1]
         if best <= 0.0:
             code = STATUS_CONTACT
+        delay = 0 if ideal else round(world[_W_TAU] / dt)
+        lag = 0.0 if ideal or world[_W_LAG] == 0.0 else dt / world[_W_LAG]
+        past_q = np.empty((delay + 1, n, 3))  # ring buffer of the last delay + 1 states
+        past_theta = np.empty((delay + 1, n))
+        for s in range(delay + 1):  # before t = tau the initial state stands for the past
+            past_q[s] = q
+            past_theta[s] = theta
+        u_applied[:] = 0.0
         k = 0
         while k < steps and code == STATUS_OK:
             for i in range(n):
                 cos_th[i] = math.cos(theta[i])
                 sin_th[i] = math.sin(theta[i])
-            if builtin:
+            if not ideal:
+                past_q[k % (delay + 1)] = q
+                past_theta[k % (delay + 1)] = theta
+                oldest = (k + 1) % (delay + 1)  # the state of step max(k - delay, 0)
+                _world_commands(law, builtin, q, theta, past_q[oldest], past_theta[oldest],
+                                dest[b], p, flags, base_flags, modes, world, seed, k, u, l,
+                                v)  # fmt: skip
+                for i in range(n):  # actuation: saturation, then the first-order lag
+                    command = min(max(u[i], -u_max), u_max)
+                    if lag > 0.0:
+                        command = u_applied[i] + lag * (command - u_applied[i])
+                    u_applied[i] = command
+                    u[i] = command
+            elif builtin:
                 _commands(q, theta, dest[b], p, flags, cos_th, sin_th, weights, gaps, u, l, v)
             else:
                 q_in[:, :] = q
@@ -372,16 +518,25 @@ def _run_batch(
                 break
             if monitor:
                 sensed = weights
-                if printed or not builtin:  # the properties speak of the physical sensor
+                if printed or not builtin or not ideal:  # the properties: the physical sensor
                     _sense(q, cos_th, sin_th, p, 1.0, physical, gaps)
                     sensed = physical
-                _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
-                             consts, run_margins, run_times, run_where)  # fmt: skip
+                if has_wind:
+                    _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
+                                 consts, run_margins, run_times, run_where, wind)  # fmt: skip
+                else:
+                    _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
+                                 consts, run_margins, run_times, run_where)  # fmt: skip
             prev[:, :] = q
             for i in range(n):  # forward Euler on eq. 1
-                q[i, 0] += dt * v[i] * cos_th[i]
-                q[i, 1] += dt * v[i] * sin_th[i]
-                q[i, 2] += dt * l[i]
+                if has_wind:
+                    q[i, 0] += dt * (v[i] * cos_th[i] + wind[i, 0])
+                    q[i, 1] += dt * (v[i] * sin_th[i] + wind[i, 1])
+                    q[i, 2] += dt * (l[i] + wind[i, 2])
+                else:
+                    q[i, 0] += dt * v[i] * cos_th[i]
+                    q[i, 1] += dt * v[i] * sin_th[i]
+                    q[i, 2] += dt * l[i]
                 theta[i] = _wrap(theta[i] + dt * u[i])
                 sum_u2 += u[i] * u[i]
             touching = False
@@ -459,12 +614,15 @@ def simulate_batch(
     params: Params | Sequence[Params] = Params(),
     law: PaperLaw | KernelLaw = PaperLaw(),
     monitor: bool = True,
+    world: World = IDEAL,
 ) -> BatchResult:
     """Run B encounters of N aircraft; shapes (B,N,3), (B,N), (B,N,3).
 
     ``law`` is a built-in law or a compiled controller (:mod:`fovca_verify.compiled`).
     ``params`` is one :class:`Params` for every run or one per run. With ``monitor=False``
     only the separation margin is computed (the others stay ``inf``), which is faster.
+    ``world`` (:mod:`fovca_verify.world`) applies to every run; it is checked against each
+    run's ``dt`` (a :class:`~fovca_verify.world.WorldError` if it does not fit).
     """
     # C-contiguous and writeable: the types of _run_batch's signature (a copy only if need be)
     q0 = np.require(q0, np.float64, ["C", "W"])
@@ -491,15 +649,19 @@ def simulate_batch(
         final_q=np.empty((batch, n, 3)),
         final_theta=np.empty((batch, n)),
     )
+    matrix = param_matrix(params, batch)
+    for dt in sorted(set(matrix[:, _DT].tolist())):
+        world.check(n, dt)
     if isinstance(law, PaperLaw):
         function, builtin, flags = _no_law, True, law_flags(law)
     else:
         function, builtin, flags = law.kernel_law(), False, law_flags(PaperLaw())
     _run_batch(
-        function, builtin, q0, theta0, dest, int(steps), param_matrix(params, batch), flags,
-        monitor,
+        function, builtin, q0, theta0, dest, int(steps), matrix, flags, monitor,
         result.final_q, result.final_theta, result.rms_u, result.status, result.steps_done,
         result.margins, result.times, result.where,
+        world.is_ideal, world_vector(world), world.seed, world.mode_codes(n),
+        world.wind_matrix(n), law_flags(baseline_2d),
     )  # fmt: skip
     return result
 

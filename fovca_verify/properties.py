@@ -102,7 +102,8 @@ def separation_margin(trace: Trace) -> Margin:
 
 
 def _velocities(trace: Trace) -> np.ndarray:
-    return velocities(trace.theta[: trace.steps_done], trace.v, trace.l)
+    vel = velocities(trace.theta[: trace.steps_done], trace.v, trace.l)
+    return vel if trace.wind is None else vel + trace.wind  # the world's wind, eq. (1)
 
 
 def blind_approach_margin(trace: Trace) -> Margin:

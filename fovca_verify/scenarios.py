@@ -2,7 +2,8 @@
 
 A scenario file is JSON with ``q0`` (N x 3), ``theta0`` (N), ``dest`` (N x 3), ``steps`` and
 optional ``params`` (an object of :class:`~fovca_verify.params.Params` field names, angles in
-radians) and ``name``. Generators: the randomised two-track encounter of Fig. 5, canonical
+radians), ``name`` and ``world`` (an object of :class:`~fovca_verify.world.World` knobs; absent:
+the paper's ideal world). Generators: the randomised two-track encounter of Fig. 5, canonical
 pair encounters, rings and random swarms. Every random generator is a pure function of
 ``(seed, index)``.
 """
@@ -21,6 +22,7 @@ from .errors import InputError
 from .files import load_json_file, write_json
 from .geometry import Array
 from .params import ParamError, Params
+from .world import IDEAL, World, WorldError
 
 
 class ScenarioError(InputError):
@@ -60,6 +62,8 @@ class Scenario:
     steps: int
     params: Params = field(default_factory=Params)
     name: str = ""
+    world: World = IDEAL
+    """Disturbances and imperfections (:mod:`fovca_verify.world`); the ideal world by default."""
 
     def __post_init__(self) -> None:
         q0 = _as_array("q0", self.q0, (None, 3))
@@ -75,6 +79,12 @@ class Scenario:
         object.__setattr__(self, "steps", int(steps))
         if not isinstance(self.params, Params):
             raise ScenarioError(f"scenario field 'params': {self.params!r} is not a Params")
+        if not isinstance(self.world, World):
+            raise ScenarioError(f"scenario field 'world': {self.world!r} is not a World")
+        try:
+            self.world.check(n, self.params.dt)
+        except WorldError as exc:
+            raise ScenarioError(f"scenario field 'world': {exc}") from None
         self._reject_overlap()
 
     def _reject_overlap(self) -> None:
@@ -93,10 +103,14 @@ class Scenario:
         return int(self.q0.shape[0])
 
     def with_params(self, params: Params) -> Scenario:
-        return Scenario(self.q0, self.theta0, self.dest, self.steps, params, self.name)
+        return Scenario(self.q0, self.theta0, self.dest, self.steps, params, self.name, self.world)
+
+    def with_world(self, world: World) -> Scenario:
+        return Scenario(self.q0, self.theta0, self.dest, self.steps, self.params, self.name, world)
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        """The scenario as JSON; ``world`` only when it is not ideal (old files unchanged)."""
+        out = {
             "name": self.name,
             "q0": self.q0.tolist(),
             "theta0": self.theta0.tolist(),
@@ -104,6 +118,9 @@ class Scenario:
             "steps": self.steps,
             "params": self.params.to_dict(),
         }
+        if not self.world.is_ideal:
+            out["world"] = self.world.to_dict()
+        return out
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Scenario:
@@ -121,8 +138,14 @@ class Scenario:
             params = Params.from_dict(raw_params)
         except ParamError as exc:
             raise ScenarioError(f"scenario field 'params': {exc}") from None
+        try:
+            world = World.from_dict(data.get("world", {}))
+        except WorldError as exc:
+            raise ScenarioError(f"scenario field 'world': {exc}") from None
         name = data.get("name", "")
-        return cls(data["q0"], data["theta0"], data["dest"], data["steps"], params, str(name))
+        return cls(
+            data["q0"], data["theta0"], data["dest"], data["steps"], params, str(name), world
+        )
 
     def save(self, path: str | Path) -> None:
         """Write the scenario as JSON, atomically."""

@@ -26,7 +26,7 @@ from .adapter import ControllerError, NonFiniteCommandError, checked_commands, c
 from .batched import is_batched
 from .batched_engine import simulate_batched
 from .compiled import runs_on_kernel
-from .controller import Controller, PaperLaw
+from .controller import Commands, Controller, PaperLaw
 from .geometry import (
     Array,
     angle_between,
@@ -38,6 +38,7 @@ from .geometry import (
 )  # fmt: skip
 from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
+from .perception import actuate, world_commands
 from .scenarios import Scenario
 
 __all__ = [
@@ -113,6 +114,8 @@ class Trace:
     controller: str
     fault: str | None = None
     """Why a ``nonfinite`` run stopped (the adapter's message), else None."""
+    wind: Array | None = None
+    """Each aircraft's wind ``(N, 3)``, added to its velocity in eq. (1); None: no wind."""
 
     @property
     def steps_done(self) -> int:
@@ -168,6 +171,7 @@ def build_trace(
     controller: str,
     fault: str | None = None,
     repeat: int = 1,
+    wind: Array | None = None,
 ) -> Trace:
     """The :class:`Trace` of sampled states and the commands that drove them.
 
@@ -188,6 +192,8 @@ def build_trace(
         As in :class:`Trace`.
     repeat : int, optional
         Samples per command (default 1).
+    wind : Array, optional
+        Each aircraft's wind ``(N, 3)`` (:mod:`fovca_verify.world`); None: no wind.
     """
     n, steps = q.shape[1], q.shape[0] - 1
     held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
@@ -196,25 +202,44 @@ def build_trace(
     return Trace(
         times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
         u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
-        status=status, controller=controller, fault=fault,
+        status=status, controller=controller, fault=fault, wind=wind,
     )  # fmt: skip
 
 
 def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
-    """Roll out ``scenario`` with any controller on the generic engine (forward Euler)."""
-    params, dt, n = scenario.params, scenario.params.dt, scenario.n_aircraft
+    """Roll out ``scenario`` with any controller on the generic engine (forward Euler).
+
+    In a non-ideal :attr:`Scenario.world` the commands come from
+    :func:`~fovca_verify.perception.world_commands` (perception, mixed fleets), the turn rate
+    is actuated (:func:`~fovca_verify.perception.actuate`) and the wind is added to eq. (1);
+    the ideal world takes the original path, unchanged.
+    """
+    params, dt, n, world = scenario.params, scenario.params.dt, scenario.n_aircraft, scenario.world
     q = scenario.q0.astype(np.float64).copy()
     theta = scenario.theta0.astype(np.float64).copy()
     qs, thetas, commands = [q.copy()], [theta.copy()], []
     status, fault = "ok", None
     i, j = np.triu_indices(n, k=1)
-    for _ in range(scenario.steps):
+    ideal, delay = world.is_ideal, world.delay_steps(dt)
+    wind = world.wind_matrix(n) if world.has_wind else None
+    u_applied = np.zeros(n)
+    for k in range(scenario.steps):
         try:
-            cmd = checked_commands(controller, q, theta, scenario.dest, params)
+            if ideal:
+                cmd = checked_commands(controller, q, theta, scenario.dest, params)
+            else:
+                past = max(k - delay, 0)
+                cmd = world_commands(controller, q, theta, qs[past], thetas[past],
+                                     scenario.dest, params, world, k)  # fmt: skip
+                u_applied = actuate(cmd.u, u_applied, world, dt)
+                cmd = Commands(u_applied, cmd.l, cmd.v)
         except NonFiniteCommandError as exc:
             status, fault = "nonfinite", str(exc)
             break
-        q = q + dt * velocities(theta, cmd.v, cmd.l)
+        if wind is None:
+            q = q + dt * velocities(theta, cmd.v, cmd.l)
+        else:
+            q = q + dt * (velocities(theta, cmd.v, cmd.l) + wind)
         theta = wrap_angle(theta + dt * cmd.u)
         qs.append(q.copy())
         thetas.append(theta.copy())
@@ -223,7 +248,8 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
             status = "contact"
             break
     name = controller_name(controller)
-    return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault)
+    return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault,
+                       wind=wind)  # fmt: skip
 
 
 def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:

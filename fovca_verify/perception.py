@@ -1,0 +1,96 @@
+"""The reference's world step (:mod:`fovca_verify.world`): perception, mixed fleets, actuation.
+
+Readable rather than fast, for any controller; the kernel computes the same for the built-in
+and compiled laws, and a differential test holds the two together.
+
+Perception: with a sensing knob on, each observer ``i`` calls its law on its own perceived
+fleet: itself as it is now (navigation is not delayed), and every other aircraft ``j`` it
+detects, at ``q_i(t - tau) + o`` where ``o`` is the perceived offset of the measured offset
+``q_j(t - tau) - q_i(t - tau)`` (:func:`fovca_verify.noise.perceived_offset`: detection
+range, missed detection, bearing and range noise), with heading ``theta_j(t - tau)``. Before
+``t = tau`` the initial state stands for the past. Undetected aircraft are left out of the
+call; the fleet keeps the original order, and ``i`` takes its own row of the answer. With
+every sensing knob off the law is called once on the true fleet.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .adapter import checked_commands
+from .controller import Commands, Controller, baseline_2d
+from .geometry import Array
+from .noise import perceived_offset
+from .params import Params
+from .world import MODE_AVOID, MODE_BASELINE, World
+
+
+def perceived_fleet(
+    i: int, q: Array, theta: Array, past_q: Array, past_theta: Array, params: Params,
+    world: World, step: int,
+) -> tuple[list[int], Array, Array]:  # fmt: skip
+    """Observer ``i``'s view at ``step``: the members (indices, ``i`` included), their
+    perceived positions ``(M, 3)`` and headings ``(M,)``."""
+    members, positions, headings = [], [], []
+    for j in range(len(theta)):
+        if j == i:
+            members.append(i)
+            positions.append(q[i])
+            headings.append(theta[i])
+            continue
+        dx, dy, dz = past_q[j] - past_q[i]
+        seen, px, py, pz = perceived_offset(
+            dx, dy, dz, 2.0 * params.r, world.seed, step, i, j, world.bearing_noise,
+            world.range_noise, world.detection_range, world.p_miss,
+        )  # fmt: skip
+        if seen:
+            members.append(j)
+            positions.append(past_q[i] + np.array([px, py, pz]))
+            headings.append(past_theta[j])
+    return members, np.array(positions), np.array(headings)
+
+
+def world_commands(
+    controller: Controller, q: Array, theta: Array, past_q: Array, past_theta: Array,
+    dest: Array, params: Params, world: World, step: int,
+) -> Commands:  # fmt: skip
+    """The commands of every aircraft in ``world`` (before actuation), each by its mode.
+
+    ``avoid`` aircraft run ``controller``, ``baseline2d`` ones the 2D baseline, ``straight``
+    ones hold heading and height at ``v_plus``. Raises as
+    :func:`~fovca_verify.adapter.checked_commands`.
+    """
+    n = len(theta)
+    modes = world.mode_codes(n)
+    # straight aircraft keep these: heading and height held at v_plus
+    u, l, v = np.zeros(n), np.zeros(n), np.full(n, params.v_plus)
+    laws = {MODE_AVOID: controller, MODE_BASELINE: baseline_2d}
+    for mode, law in laws.items():
+        rows = np.flatnonzero(modes == mode)
+        if not rows.size:
+            continue
+        if not world.perceives:
+            cmd = checked_commands(law, q, theta, dest, params)
+            u[rows], l[rows], v[rows] = cmd.u[rows], cmd.l[rows], cmd.v[rows]
+            continue
+        for i in rows:
+            members, q_seen, theta_seen = perceived_fleet(
+                int(i), q, theta, past_q, past_theta, params, world, step
+            )
+            cmd = checked_commands(law, q_seen, theta_seen, dest[members], params)
+            own = members.index(int(i))
+            u[i], l[i], v[i] = cmd.u[own], cmd.l[own], cmd.v[own]
+    return Commands(u=u, l=l, v=v)
+
+
+def actuate(u_cmd: Array, u_applied: Array, world: World, dt: float) -> Array:
+    """The applied turn rate: ``u_cmd`` saturated at ``u_max``, then the first-order lag
+    ``u_applied + dt / lag (u_sat - u_applied)`` (none when ``actuator_lag`` is 0)."""
+    u = u_cmd
+    if math.isfinite(world.u_max):
+        u = np.minimum(np.maximum(u, -world.u_max), world.u_max)
+    if world.actuator_lag > 0.0:
+        u = u_applied + dt / world.actuator_lag * (u - u_applied)
+    return np.asarray(u, dtype=np.float64)

@@ -1,0 +1,266 @@
+"""The world around the law: disturbance and imperfection knobs, the paper's ideal by default.
+
+The paper proves its guarantees for an ideal world: every aircraft within ``R_s`` and the field
+of view is seen at once and exactly, the turn rate is unbounded, there is no wind and every
+aircraft runs the same law. A :class:`World` relaxes each assumption by one knob (see
+docs/model.md for their physical meaning and typical values):
+
+* **sensing** (the perception model, applied per observer and target):
+  ``latency`` ``tau`` — the observer sees the others as they were ``tau`` ago (a whole number
+  of steps ``dt``; other values are refused, not interpolated); ``bearing_noise`` — the standard
+  deviation (rad) of a Gaussian added to the perceived azimuth and, independently, to the
+  perceived elevation of each other aircraft; ``range_noise`` — the relative standard deviation
+  of the perceived range; ``detection_range`` — a surface gap beyond which the other is not
+  seen; ``p_miss`` — the probability per step and per (observer, target) that it is not seen.
+  Draws are seeded by :mod:`fovca_verify.noise` from ``(seed, step, observer, target)``.
+* **actuation**: ``u_max`` — the turn-rate saturation ``|u| <= u_max``; ``actuator_lag`` — the
+  time constant of a first-order lag ``u_applied += dt / lag (u_cmd - u_applied)`` (the applied
+  turn rate starts at 0, wings level; ``lag`` 0 means none, else it must be at least ``dt``).
+  The saturation acts on the command, before the lag.
+* **wind**: a constant ``wind`` vector added to every aircraft's velocity in eq. (1), plus an
+  optional ``aircraft_wind`` per aircraft (added to ``wind``), so a differential wind is
+  possible.
+* **mixed fleets**: ``modes`` per aircraft: ``avoid`` (the controller under test),
+  ``straight`` (heading held, speed ``v_plus``, no climb) or ``baseline2d`` (the 2D baseline
+  of the earlier work, :data:`fovca_verify.controller.baseline_2d`).
+
+With every knob at its default (:meth:`World.is_ideal`) the engines take the code path they
+took before the world existed, so every result is unchanged bit for bit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, Ref
+from .geometry import Array
+
+MODES = ("avoid", "straight", "baseline2d")
+"""The per-aircraft modes of a mixed fleet (their codes are their indices)."""
+MODE_AVOID, MODE_STRAIGHT, MODE_BASELINE = range(3)
+
+
+class WorldError(InputError):
+    """A world knob is out of its domain; the message names the knob, the value and the rule."""
+
+
+def _number(name: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise WorldError(f"world {name}={value!r}: must be a real number")
+    if math.isnan(value):
+        raise WorldError(f"world {name}={value!r}: must not be NaN")
+    return float(value)
+
+
+def _vector(name: str, value: object) -> tuple[float, float, float]:
+    if not isinstance(value, list | tuple | np.ndarray) or len(value) != 3:
+        raise WorldError(f"world {name}={value!r}: must be 3 numbers (wx, wy, wz)")
+    out = tuple(_number(name, v) for v in value)
+    if not all(math.isfinite(v) for v in out):
+        raise WorldError(f"world {name}={value!r}: must be finite")
+    return out[0], out[1], out[2]
+
+
+@dataclass(frozen=True, kw_only=True, slots=True)
+class World:
+    """Disturbance and imperfection knobs; every default is the paper's ideal world."""
+
+    latency: float = 0.0
+    bearing_noise: float = 0.0
+    range_noise: float = 0.0
+    detection_range: float = math.inf
+    p_miss: float = 0.0
+    u_max: float = math.inf
+    actuator_lag: float = 0.0
+    wind: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    aircraft_wind: tuple[tuple[float, float, float], ...] = ()
+    modes: tuple[str, ...] = ()
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("latency", "bearing_noise", "range_noise", "actuator_lag"):
+            value = _number(name, getattr(self, name))
+            if not (math.isfinite(value) and value >= 0.0):
+                raise WorldError(f"world {name}={value!r}: must be finite and >= 0")
+            object.__setattr__(self, name, value)
+        for name in ("detection_range", "u_max"):
+            value = _number(name, getattr(self, name))
+            if not value > 0.0:
+                raise WorldError(f"world {name}={value!r}: must be > 0 (inf: no limit)")
+            object.__setattr__(self, name, value)
+        p_miss = _number("p_miss", self.p_miss)
+        if not 0.0 <= p_miss <= 1.0:
+            raise WorldError(f"world p_miss={p_miss!r}: must be a probability in [0, 1]")
+        object.__setattr__(self, "p_miss", p_miss)
+        object.__setattr__(self, "wind", _vector("wind", self.wind))
+        if not isinstance(self.aircraft_wind, list | tuple):
+            raise WorldError(f"world aircraft_wind={self.aircraft_wind!r}: must be a list")
+        winds = tuple(_vector("aircraft_wind", w) for w in self.aircraft_wind)
+        object.__setattr__(self, "aircraft_wind", winds)
+        if not isinstance(self.modes, list | tuple) or any(m not in MODES for m in self.modes):
+            raise WorldError(f"world modes={self.modes!r}: each must be one of {MODES}")
+        object.__setattr__(self, "modes", tuple(self.modes))
+        seed = self.seed
+        if (
+            isinstance(seed, bool)
+            or not isinstance(seed, int | np.integer)
+            or not (0 <= seed < 2**63)
+        ):
+            raise WorldError(f"world seed={seed!r}: must be a whole number in [0, 2**63)")
+        object.__setattr__(self, "seed", int(seed))
+
+    # -- what is on ---------------------------------------------------------------------------
+
+    @property
+    def is_ideal(self) -> bool:
+        """Every knob at its default: the paper's world (the engines' original code path)."""
+        return self == IDEAL
+
+    @property
+    def perceives(self) -> bool:
+        """A sensing knob is on: each observer runs its law on its own perceived fleet."""
+        return (
+            self.latency > 0.0
+            or self.bearing_noise > 0.0
+            or self.range_noise > 0.0
+            or self.detection_range < math.inf
+            or self.p_miss > 0.0
+        )
+
+    @property
+    def has_wind(self) -> bool:
+        return any(self.wind) or any(any(w) for w in self.aircraft_wind)
+
+    # -- per scenario -------------------------------------------------------------------------
+
+    def check(self, n_aircraft: int, dt: float) -> None:
+        """Refuse knobs that do not fit a scenario of ``n_aircraft`` at time step ``dt``."""
+        steps = self.latency / dt
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps):
+            raise WorldError(
+                f"world latency={self.latency!r}: must be a whole number of steps dt={dt!r} "
+                "(not interpolated)"
+            )
+        if 0.0 < self.actuator_lag < dt:
+            raise WorldError(
+                f"world actuator_lag={self.actuator_lag!r}: must be 0 or >= dt={dt!r} "
+                "(the Euler lag overshoots below dt)"
+            )
+        for name in ("aircraft_wind", "modes"):
+            given = len(getattr(self, name))
+            if given not in (0, n_aircraft):
+                raise WorldError(
+                    f"world {name}: {given} entries for {n_aircraft} aircraft (give one per "
+                    "aircraft, or none)"
+                )
+
+    def delay_steps(self, dt: float) -> int:
+        """The latency in steps of ``dt``."""
+        return round(self.latency / dt)
+
+    def wind_matrix(self, n_aircraft: int) -> Array:
+        """Each aircraft's wind, ``wind`` plus its ``aircraft_wind``: shape ``(N, 3)``."""
+        winds = np.tile(np.array(self.wind, dtype=np.float64), (n_aircraft, 1))
+        if self.aircraft_wind:
+            winds = winds + np.array(self.aircraft_wind, dtype=np.float64)
+        return winds
+
+    def mode_codes(self, n_aircraft: int) -> np.ndarray:
+        """Each aircraft's mode as its index in :data:`MODES` (all ``avoid`` by default)."""
+        modes = self.modes or ("avoid",) * n_aircraft
+        return np.array([MODES.index(m) for m in modes], dtype=np.int64)
+
+    # -- files --------------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """The knobs that differ from their default (empty for the ideal world; JSON-ready)."""
+        out: dict[str, Any] = {}
+        for field in dataclasses.fields(self):
+            value = getattr(self, field.name)
+            if value != getattr(IDEAL, field.name):
+                out[field.name] = (
+                    [list(w) for w in value] if field.name == "aircraft_wind"
+                    else list(value) if isinstance(value, tuple) else value
+                )  # fmt: skip
+        return out
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> World:
+        """A world from a mapping of knob names (unknown names are an error)."""
+        if not isinstance(data, Mapping):
+            raise WorldError(f"world: expected an object, got {data!r:.80}")
+        unknown = sorted(set(data) - set(knob_names()))
+        if unknown:
+            raise WorldError(
+                f"unknown world knob {unknown[0]!r}: known are {', '.join(knob_names())}"
+            )
+        return cls(**dict(data))
+
+    def replace(self, **changes: Any) -> World:
+        """A copy with some knobs changed (validated like the constructor)."""
+        return World.from_dict({**{f: getattr(self, f) for f in knob_names()}, **changes})
+
+
+IDEAL = World()
+"""The paper's world: every knob at its default."""
+
+
+def knob_names() -> tuple[str, ...]:
+    """The knobs of :class:`World`, in declaration order."""
+    return tuple(f.name for f in dataclasses.fields(World))
+
+
+def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
+    """Parse ``NAME=VALUE`` (as given to ``--world``) into a knob name and value.
+
+    Scalars are floats (``inf`` allowed; a ``deg`` suffix converts degrees to radians, e.g.
+    ``bearing_noise=2deg``), ``seed`` a whole number, ``wind=wx,wy,wz``,
+    ``aircraft_wind=wx,wy,wz/wx,wy,wz/...`` (one triple per aircraft) and
+    ``modes=avoid,straight``. A :class:`WorldError` names ``argument``.
+    """
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    if not sep or not name:
+        raise WorldError(Ref(argument), f" {text!r}: expected NAME=VALUE, e.g. latency=0.1")
+    if name not in knob_names():
+        known = ", ".join(knob_names())
+        raise WorldError(Ref(argument), f" {text!r}: unknown knob {name!r}; known are {known}")
+
+    def number(part: str) -> float:
+        scale = 1.0
+        if part.endswith("deg"):
+            part, scale = part[:-3], math.pi / 180.0
+        try:
+            return float(part) * scale
+        except ValueError:
+            raise WorldError(Ref(argument), f" {text!r}: {part!r} is not a number") from None
+
+    if name == "modes":
+        return name, tuple(m.strip() for m in raw.split(","))
+    if name == "wind":
+        return name, tuple(number(p) for p in raw.split(","))
+    if name == "aircraft_wind":
+        return name, tuple(tuple(number(p) for p in w.split(",")) for w in raw.split("/"))
+    if name == "seed":
+        try:
+            return name, int(raw)
+        except ValueError:
+            raise WorldError(Ref(argument), f" {text!r}: {raw!r} is not a whole number") from None
+    return name, number(raw)
+
+
+def world_with(base: World, assignments: list[str], argument: str = "world") -> World:
+    """``base`` with ``--world NAME=VALUE`` assignments applied and validated."""
+    changes = dict(parse_knob(a, argument) for a in assignments)
+    if not changes:
+        return base
+    try:
+        return base.replace(**changes)
+    except WorldError as exc:
+        raise WorldError(Ref(argument), f": {exc}") from None
