@@ -40,6 +40,7 @@ from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
 from .perception import actuate, world_commands
 from .scenarios import Scenario
+from .world import IDEAL, World
 
 __all__ = [
     "ControllerError", "RunSummary", "Trace", "batch_run", "batch_summaries", "build_trace",
@@ -268,10 +269,10 @@ def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSu
     ]
 
 
-def runs_batched(controller: Controller) -> bool:
-    """Whether ``controller`` runs a batch at once (a built-in or ``@compiled`` law on the
-    kernel, or ``@batched``)."""
-    return runs_on_kernel(controller) or is_batched(controller)
+def runs_batched(controller: Controller, world: World = IDEAL) -> bool:
+    """Whether ``controller`` runs a batch at once in ``world`` (a built-in or ``@compiled``
+    law on the kernel, or ``@batched`` in the ideal world: the batched engine models none)."""
+    return runs_on_kernel(controller) or (is_batched(controller) and world.is_ideal)
 
 
 def batch_run(
@@ -282,16 +283,17 @@ def batch_run(
     params: Params | Sequence[Params],
     controller: Controller,
     monitor: bool = True,
+    world: World = IDEAL,
 ) -> BatchResult:
     """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
 
     Built-in and ``@compiled`` laws run on the kernel, ``@batched`` controllers on the batched
     engine; both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
-    :func:`~fovca_verify.kernel.simulate_batch`.
+    :func:`~fovca_verify.kernel.simulate_batch`; a non-ideal ``world`` runs on the kernel only.
     """
     if runs_on_kernel(controller):
-        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor)
-    if is_batched(controller):
+        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor, world)
+    if is_batched(controller) and world.is_ideal:
         return simulate_batched(q0, theta0, dest, steps, params, controller, monitor)
     raise TypeError(f"controller {controller_name(controller)} does not run in batches")
 
@@ -302,15 +304,17 @@ def summarize_scenarios(
     """Summaries of many scenarios: batched for built-in and ``@compiled`` laws and
     ``@batched`` controllers (:func:`batch_run`), else on the generic engine.
 
-    The batched path groups scenarios that share their aircraft count and step count.
+    The batched path groups scenarios that share their aircraft count, step count and world;
+    a world the batched engine does not model runs on the generic engine.
     """
-    if not runs_batched(controller):
-        return [simulate(s, controller).summary() for s in scenarios]
     out: list[RunSummary | None] = [None] * len(scenarios)
-    groups: dict[tuple[int, int], list[int]] = {}
+    groups: dict[tuple[int, int, World], list[int]] = {}
     for index, s in enumerate(scenarios):
-        groups.setdefault((s.n_aircraft, s.steps), []).append(index)
-    for (_, steps), members in groups.items():
+        if runs_batched(controller, s.world):
+            groups.setdefault((s.n_aircraft, s.steps, s.world), []).append(index)
+        else:
+            out[index] = simulate(s, controller).summary()
+    for (_, steps, world), members in groups.items():
         chosen = [scenarios[m] for m in members]
         result = batch_run(
             np.array([s.q0 for s in chosen]),
@@ -319,6 +323,7 @@ def summarize_scenarios(
             steps,
             [s.params for s in chosen],
             controller,
+            world=world,
         )
         for m, summary in zip(
             members, batch_summaries(result, [s.params for s in chosen]), strict=True

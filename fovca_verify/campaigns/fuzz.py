@@ -196,8 +196,9 @@ def _truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
         return scenario
     steps = min(scenario.steps, math.floor(worst_time / scenario.params.dt) + 2)
     return Scenario(
-        scenario.q0, scenario.theta0, scenario.dest, steps, scenario.params, scenario.name
-    )
+        scenario.q0, scenario.theta0, scenario.dest, steps, scenario.params, scenario.name,
+        scenario.world,
+    )  # fmt: skip
 
 
 def make_counterexample(config: FuzzConfig, index: int, x: np.ndarray) -> Counterexample:

@@ -26,12 +26,15 @@ from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
+from ..world import World, world_with
 
 __all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
            "add_choice_option", "add_controller_option", "add_executor_options",
-           "add_json_option", "add_out_option", "add_param_option", "add_seed_option", "count",
+           "add_json_option", "add_out_option", "add_param_option", "add_seed_option",
+           "add_world_option", "count",
            "flag",
-           "load_controller", "make_pool", "print_json", "resolve_params", "seed",
+           "load_controller", "make_pool", "print_json", "resolve_params", "resolve_world",
+           "seed",
            "split_names", "writable_file"]  # fmt: skip
 
 
@@ -56,6 +59,7 @@ FLAGS = {
     "space": "--space",
     "steps": "--steps",
     "workers": "--workers",
+    "world": "--world",
     "x": "--x",
     "y": "--y",
 }
@@ -92,6 +96,19 @@ def add_param_option(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=VALUE",
         help="override a parameter (radians, or suffix deg), e.g. alpha_s=100deg; "
         "repeatable (default: the paper's values)",
+    )
+
+
+def add_world_option(
+    parser: argparse.ArgumentParser, default: str = "the paper's ideal world"
+) -> None:
+    parser.add_argument(
+        "--world",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a disturbance or imperfection knob (docs/model.md), e.g. latency=0.1, "
+        f"wind=0.05,0,0, modes=avoid,straight; repeatable (default: {default})",
     )
 
 
@@ -277,6 +294,11 @@ def make_pool(args: argparse.Namespace) -> Pool:
 def resolve_params(base: Params, assignments: list[str]) -> Params:
     """``base`` with the ``--param`` assignments applied."""
     return params_with(base, assignments)
+
+
+def resolve_world(base: World, assignments: list[str]) -> World:
+    """``base`` with the ``--world`` assignments applied."""
+    return world_with(base, assignments)
 
 
 def print_json(data: Any) -> None:

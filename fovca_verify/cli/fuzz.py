@@ -22,6 +22,7 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, SearchSpace, make_space
+from ..world import World
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,
@@ -33,12 +34,14 @@ from .common import (
     add_param_option,
     add_seed_option,
     add_time_option,
+    add_world_option,
     budget_or_time,
     count,
     load_controller,
     make_pool,
     print_json,
     resolve_params,
+    resolve_world,
 )
 
 NAME = "fuzz"
@@ -87,6 +90,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         who, "--mutant", list(MUTANTS), help="a planted fault of the paper's law", unset="none"
     )
     add_param_option(parser)
+    add_world_option(parser)
     parser.add_argument(
         "--search-param",
         action="append",
@@ -220,6 +224,7 @@ def run(args: argparse.Namespace) -> int:
         max_gap=args.max_gap,
         fleet=args.fleet,
         shared_destination=args.shared_destination or None,
+        world=resolve_world(World(), args.world),
     )
     pool = make_pool(args)
     out = writable_dir(out_path)  # before a --time probe

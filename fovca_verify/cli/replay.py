@@ -17,7 +17,14 @@ from ..findings.counterexample import Counterexample
 from ..findings.replay import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
 from ..loading import Consent, controller_from_spec
-from .common import InputError, add_json_option, print_json, writable_file
+from .common import (
+    InputError,
+    add_json_option,
+    add_world_option,
+    print_json,
+    resolve_world,
+    writable_file,
+)
 
 NAME = "replay"
 HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
@@ -44,6 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SECONDS",
         help="re-run the same horizon at this time step (default: the file's)",
     )
+    add_world_option(parser, "the file's world; other knobs are a what-if, like --dt")
     parser.add_argument(
         "--tolerance",
         type=float,
@@ -86,7 +94,11 @@ def run(args: argparse.Namespace) -> int:
     files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
     if args.controller and not table:
         _check_named(args.controller, files[0][1])
-    checks = [check_replay(cx, name, consent, args.dt, args.tolerance) for name, cx in files]
+    checks = [
+        check_replay(cx, name, consent, args.dt, args.tolerance,
+                     world=resolve_world(cx.scenario.world, args.world) if args.world else None)
+        for name, cx in files
+    ]  # fmt: skip
     if args.plot:
         name, cx = files[0]
         controller = controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
@@ -117,7 +129,8 @@ def _print_one(check: ReplayCheck, cx: Counterexample, dt: float | None) -> None
         f"(stored {fmt_margin(check.stored_margin)})"
     )
     if check.verdict is None:
-        print(f"at dt = {dt:g} (stored dt = {cx.scenario.params.dt:g}): no verdict")
+        print(f"at dt = {dt or cx.scenario.params.dt:g} (stored dt = {cx.scenario.params.dt:g})"
+              ", or in another world (--world): no verdict")  # fmt: skip
     elif check.verdict == "identical":
         print("verdict    identical (the stored margin, bit for bit)")
     else:

@@ -12,9 +12,11 @@ from .common import (
     add_controller_option,
     add_json_option,
     add_param_option,
+    add_world_option,
     load_controller,
     print_json,
     resolve_params,
+    resolve_world,
     writable_file,
 )
 
@@ -30,6 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_controller_option(parser)
     add_param_option(parser)
+    add_world_option(parser)
     parser.add_argument(
         "--plot", metavar="PNG", help="write top view, side view, separation (default: no plot)"
     )
@@ -40,6 +43,8 @@ def run(args: argparse.Namespace) -> int:
     base = Scenario.load(args.scenario) if args.scenario else example(args.example)
     params = resolve_params(base.params, args.param)
     scenario = base.with_params(params) if params != base.params else base
+    world = resolve_world(scenario.world, args.world)
+    scenario = scenario.with_world(world) if world != scenario.world else scenario
     controller = load_controller(args.controller)
     if args.plot and not args.plot.endswith(".png"):
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
@@ -66,6 +71,7 @@ def run(args: argparse.Namespace) -> int:
                 **summary.to_dict(),
                 "collision": summary.min_gap < 0,
                 "hypotheses_violated": violated,
+                **({} if world.is_ideal else {"world": world.to_dict()}),
             }
         )
     else:
@@ -86,6 +92,9 @@ def run(args: argparse.Namespace) -> int:
         )
         held = "all of the paper hold" if not violated else "violated: " + ", ".join(violated)
         print(f"hypotheses {held}")
+        if not world.is_ideal:
+            knobs = ", ".join(f"{k}={v}" for k, v in world.to_dict().items())
+            print(f"world      {knobs}")
         if args.plot:
             print(f"plot       {args.plot}")
     return 1 if summary.min_gap < 0 or summary.status == "nonfinite" else 0

@@ -12,6 +12,7 @@ from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
 from ..studies.verify import KERNEL_BUDGET, USER_DEFAULT_SECONDS, VerifyConfig, run_verify
+from ..world import World
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -22,11 +23,13 @@ from .common import (
     add_param_option,
     add_seed_option,
     add_time_option,
+    add_world_option,
     budget_or_time,
     count,
     make_pool,
     print_json,
     resolve_params,
+    resolve_world,
 )
 from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
 
@@ -55,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.set_defaults(controller=None)  # paper, or on --resume the checkpoints' controller
     add_param_option(parser)
+    add_world_option(parser)
     add_executor_options(parser)
     add_seed_option(parser)
     add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
@@ -86,6 +90,7 @@ def run(args: argparse.Namespace) -> int:
         properties=tuple(args.property or PROPERTIES),
         space_names=tuple(args.space or ("pair", "fig5", "swarm")),
         figures=not args.no_figures,
+        world=resolve_world(World(), args.world),
     )
     chatty = not args.json
 

@@ -29,6 +29,7 @@ from ..loading import Consent, controller_from_spec
 from ..properties import PROPERTIES, Margin, finding_kind
 from ..scenarios import Scenario, ScenarioError
 from ..search.evaluate import finite, scenario_margins
+from ..world import World
 
 SCHEMA = "fovca-verify/counterexample"
 SCHEMA_VERSION = 1
@@ -205,21 +206,27 @@ def replay(
     dt: float | None = None,
     controller: Controller | None = None,
     consent: Consent | None = None,
+    world: World | None = None,
 ) -> Margin:
     """Re-run a counterexample and return its property's margin.
 
-    On the same tool version and the same ``dt`` this is bit-for-bit the stored margin. With
-    ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match). The
+    On the same tool version and the same ``dt`` this is bit-for-bit the stored margin: the
+    file's scenario carries its world (:mod:`fovca_verify.world`), noise seed included. With
+    ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match); with
+    ``world`` in that world instead of the file's. The
     controller is ``controller``, else the file's, rebuilt only as ``consent`` allows (by
     default a built-in law only: :class:`~fovca_verify.loading.ConsentError` otherwise).
     """
     scenario = counterexample.scenario
+    if world is not None:
+        scenario = scenario.with_world(world)
     if dt is not None:
         p = scenario.params
         steps = max(1, round(scenario.steps * p.dt / dt))
         scenario = Scenario(
-            scenario.q0, scenario.theta0, scenario.dest, steps, p.replace(dt=dt), scenario.name
-        )
+            scenario.q0, scenario.theta0, scenario.dest, steps, p.replace(dt=dt), scenario.name,
+            scenario.world,
+        )  # fmt: skip
     if controller is None:
         controller = controller_from_spec(counterexample.controller, consent)
     return scenario_margins(scenario, controller)[counterexample.property_name]

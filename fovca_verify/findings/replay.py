@@ -25,6 +25,7 @@ from ..controller import Controller
 from ..loading import Consent, check_consent, controller_from_spec
 from ..properties import Margin
 from ..search.evaluate import finite
+from ..world import World
 from .counterexample import Counterexample, margin_json, replay
 from .fingerprint import changes, controller_changed, fingerprint
 
@@ -104,6 +105,7 @@ def check_replay(
     dt: float | None = None,
     tolerance: float = REPLAY_TOLERANCE,
     controller: Controller | None = None,
+    world: World | None = None,
 ) -> ReplayCheck:
     """Replay ``cx`` (read from ``file``) and judge the result.
 
@@ -119,10 +121,12 @@ def check_replay(
         Relative tolerance of ``equal within tolerance``.
     controller
         The controller, if already rebuilt (else rebuilt from the file under ``consent``).
+    world
+        Replay in this world instead of the file's (no verdict when it differs).
     """
     if controller is None:
         controller = controller_from_spec(cx.controller, consent, f"counterexample file {file!r}")
-    margin = replay(cx, dt, controller)
+    margin = replay(cx, dt, controller, world=world)
     stored_dt = cx.scenario.params.dt
     now = fingerprint(cx.controller)  # after the replay: the module is loaded
     if cx.fingerprint is not None:
@@ -133,7 +137,8 @@ def check_replay(
             {"item": "versions.fovca-verify", "stored": old, "now": __version__}
         ]  # fmt: skip
     same_dt = dt is None or dt == stored_dt
-    verdict = _verdict(margin.value, cx.margin, tolerance) if same_dt else None
+    same_world = world is None or world == cx.scenario.world
+    verdict = _verdict(margin.value, cx.margin, tolerance) if same_dt and same_world else None
     if margin.violated:
         outcome = "still violating"
     elif cx.fingerprint is None:

@@ -277,11 +277,17 @@ def triage(
     """
     tolerance = PROPERTIES[property_name].tolerance
     base = scenario_margins(scenario, controller)[property_name]
+    unmodelled = {"status": "inconclusive", "margin": None, "method": None,
+                  "reason": "the world's knobs are not modelled in this tier"}  # fmt: skip
+    ideal = scenario.world.is_ideal
     tiers: dict[str, dict[str, Any]] = {
         "as_simulated": as_simulated_tier(base, scenario.params.dt),
-        "sampled_data": sampled_data_tier(scenario, controller, property_name),
+        "sampled_data": (
+            sampled_data_tier(scenario, controller, property_name) if ideal else unmodelled
+        ),
         "continuous": (
-            continuous_tier(scenario, controller, property_name) if continuous
+            continuous_tier(scenario, controller, property_name) if continuous and ideal
+            else unmodelled if continuous
             else {"status": "inconclusive", "margin": None, "reason": "not run"}
         ),
     }  # fmt: skip

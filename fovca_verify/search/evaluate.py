@@ -11,9 +11,9 @@ from .. import signals
 from ..controller import Controller
 from ..engine import lean_margins
 from ..geometry import Array
-from ..properties import PROPERTIES, Margin, batch_margins, is_violated
+from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margins
 from ..scenarios import Scenario
-from ..simulate import batch_run, runs_batched
+from ..simulate import batch_run, runs_batched, simulate
 from .spaces import SearchSpace
 
 BIG = 1e9
@@ -42,7 +42,9 @@ class Evaluator:
     Built-in and ``@compiled`` laws run on the kernel and ``@batched`` controllers on the
     batched engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other
     controller runs point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
-    ``simulations`` counts every run. A run that went non-finite has margin NaN, which
+    In a non-ideal world (the space's :attr:`~.spaces.SearchSpace.world`) a controller off the
+    kernel runs on the reference engine (:func:`scenario_margins`). ``simulations`` counts
+    every run. A run that went non-finite has margin NaN, which
     :meth:`violated` counts as a finding.
     """
 
@@ -64,14 +66,15 @@ class Evaluator:
         x = np.atleast_2d(x)
         self.simulations += len(x)
         encounters = self.space.decode(x)
-        if runs_batched(self.controller):
+        if runs_batched(self.controller, encounters.world):
             result = batch_run(
                 encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
                 encounters.params, self.controller, monitor=self.property != "separation",
+                world=encounters.world,
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
         return np.array(
-            [lean_margins(encounters.scenario(b), self.controller).margins[self.property].value
+            [scenario_margins(encounters.scenario(b), self.controller)[self.property].value
              for b in range(len(encounters))]
         )  # fmt: skip
 
@@ -95,14 +98,21 @@ class Evaluator:
 
 
 def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Margin]:
-    """All property margins of one scenario, on the engine that the controller runs on."""
+    """All property margins of one scenario, on the engine that the controller runs on.
+
+    The kernel for built-in and compiled laws (in any world); else the lean engine in the
+    ideal world, and the reference engine (:func:`~fovca_verify.simulate.simulate`) in a
+    world the lean engine does not model.
+    """
     signals.check()  # triage ends here on SIGTERM
-    if runs_batched(controller):
+    if runs_batched(controller, scenario.world):
         result = batch_run(
             scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
-            scenario.params, controller,
+            scenario.params, controller, world=scenario.world,
         )  # fmt: skip
         return batch_margins(result, 0)
+    if not scenario.world.is_ideal:
+        return trace_margins(simulate(scenario, controller))
     return lean_margins(scenario, controller).margins
 
 

@@ -26,6 +26,7 @@ from ..geometry import Array
 from ..mutants import Mutant
 from ..params import HALF_PI, ParamError, Params, field_names, parse_assignment
 from ..scenarios import Scenario, fig5_encounter
+from ..world import IDEAL, World
 
 TWO_PI = 2.0 * math.pi
 SEARCH_PARAM = Ref("search_param")
@@ -82,6 +83,7 @@ class Encounters:
     params: list[Params]
     steps: int
     name: str
+    world: World = IDEAL
 
     def __len__(self) -> int:
         return int(self.q0.shape[0])
@@ -94,16 +96,22 @@ class Encounters:
             self.steps,
             self.params[b],
             f"{self.name}[{b}]",
+            self.world,
         )
 
 
 @dataclass(frozen=True)
 class SearchSpace(ABC):
-    """A map from ``[0, 1]^dim`` to encounters; the last coordinates are parameters."""
+    """A map from ``[0, 1]^dim`` to encounters; the last coordinates are parameters.
+
+    ``world`` (:mod:`fovca_verify.world`) holds for every encounter: the knobs are fixed for
+    a whole campaign.
+    """
 
     base: Params = field(default_factory=Params)
     search_params: tuple[ParamRange, ...] = ()
     steps: int = 1000
+    world: World = IDEAL
 
     name = "space"
 
@@ -138,18 +146,21 @@ class SearchSpace(ABC):
             )
         params = self.params_for(x)
         q0, theta0, dest = self._states(x[:, : len(self.state_labels)], params)
-        return Encounters(q0, theta0, dest, params, self.steps, self.name)
+        return Encounters(q0, theta0, dest, params, self.steps, self.name, self.world)
 
     @abstractmethod
     def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]: ...
 
     def describe(self) -> dict[str, object]:
-        return {
+        out: dict[str, object] = {
             "space": self.name,
             "steps": self.steps,
             "labels": list(self.labels),
             "search_params": [[p.name, p.low, p.high] for p in self.search_params],
         }
+        if not self.world.is_ideal:  # old descriptions unchanged
+            out["world"] = self.world.to_dict()
+        return out
 
 
 @dataclass(frozen=True)

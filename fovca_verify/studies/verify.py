@@ -34,6 +34,7 @@ from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
 from ..simulate import controller_name
+from ..world import IDEAL, World
 from .claims import failures, headline, headline_tone, paper_claims
 
 KERNEL_BUDGET = 50_000
@@ -70,6 +71,9 @@ class VerifyConfig:
     space_names: tuple[str, ...] = ("pair", "fig5", "swarm")
     figures: bool = True
     """Reproduce Fig. 6 (the paper's randomised study) into the report (built-in laws only)."""
+    world: World = IDEAL
+    """The world of every campaign (:mod:`fovca_verify.world`); the ledger, Fig. 6 and the
+    risk section stay in the paper's ideal world."""
 
     def __post_init__(self) -> None:
         check_rules(self, [
@@ -91,6 +95,7 @@ class VerifyConfig:
              and all(n in SPACE_SHARE for n in self.space_names),
              f"must be a tuple of {', '.join(SPACE_SHARE)}"),
             ("figures", isinstance(self.figures, bool), "must be True or False"),
+            ("world", isinstance(self.world, World), "must be a World"),
         ])  # fmt: skip
 
     @property
@@ -113,9 +118,11 @@ class VerifyConfig:
     def spaces(self) -> list[SearchSpace]:
         short = not runs_on_kernel(self.controller)  # keep engine runs affordable
         spaces: list[SearchSpace] = [
-            PairSpace(base=self.params, min_gap=2.0, steps=400 if short else 1000),
-            Fig5Space(base=self.params, steps=900 if short else 3600),
-            SwarmSpace(base=self.params, fleet=4, steps=400 if short else 1000),
+            PairSpace(
+                base=self.params, min_gap=2.0, steps=400 if short else 1000, world=self.world
+            ),
+            Fig5Space(base=self.params, steps=900 if short else 3600, world=self.world),
+            SwarmSpace(base=self.params, fleet=4, steps=400 if short else 1000, world=self.world),
         ]
         return [s for s in spaces if s.name in self.space_names]
 
