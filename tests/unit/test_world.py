@@ -185,3 +185,15 @@ def test_cli_world_option(cli, tmp_path):
     assert code == 1 and json.loads(out)["verdict"] == "identical"
     code, out, _ = cli("replay", file, "--world", "p_miss=0", "--json")
     assert json.loads(out)["verdict"] is None
+
+
+def test_verify_runs_its_campaigns_in_the_world(cli):
+    from fovca_verify.studies.verify import VerifyConfig
+
+    config = VerifyConfig(controller=paper_law, controller_spec={}, world=NOISY)
+    assert {s.name for s in config.spaces()} == {"pair", "fig5", "swarm"}
+    assert all(s.world == NOISY for s in config.spaces())
+    assert all(s.world == IDEAL for s in VerifyConfig(controller=paper_law,
+                                                      controller_spec={}).spaces())  # fmt: skip
+    code, _, err = cli("verify", "--world", "u_max=-1", "--out", "/nonexistent/x")
+    assert code == 2 and err.startswith("fovca verify: error: --world")
