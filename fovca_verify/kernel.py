@@ -31,10 +31,11 @@ import numpy as np
 from numba import njit, types
 
 from .controller import Commands, PaperLaw, baseline_2d
+from .disturbance import signal_at
 from .geometry import Array
 from .noise import perceived_offset
 from .params import Params
-from .world import IDEAL, MODE_AVOID, MODE_BASELINE, World
+from .world import IDEAL, MODE_AVOID, MODE_BASELINE, World, WorldError
 
 
 class KernelLaw(Protocol):
@@ -62,9 +63,9 @@ _P_SEPARATION, _P_BLIND, _P_INPUT, _P_TURN = range(4)
 _KIND, _PRINTED, _SATURATE, _WRAP = range(4)
 # World vector (see world_vector): the knobs of fovca_verify.world as floats.
 WORLD_COLUMNS = ("latency", "bearing_noise", "range_noise", "detection_range", "p_miss", "u_max",
-                 "actuator_lag", "perceives", "has_wind")  # fmt: skip
+                 "actuator_lag", "perceives", "has_wind", "signal_horizon", "linear")  # fmt: skip
 (_W_TAU, _W_BEARING, _W_RANGE, _W_DETECT, _W_MISS, _W_UMAX, _W_LAG, _W_PERCEIVES,
- _W_WIND) = range(9)  # fmt: skip
+ _W_WIND, _W_HORIZON, _W_LINEAR) = range(11)  # fmt: skip
 _TWO_PI = 2.0 * math.pi
 _HALF_PI = 0.5 * math.pi
 
@@ -82,10 +83,36 @@ def law_flags(law: PaperLaw) -> np.ndarray:
     )
 
 
-def world_vector(world: World) -> np.ndarray:
-    """The world's knobs in :data:`WORLD_COLUMNS` order (the flags as 0/1)."""
+def _signal_points(
+    world: World, signals: tuple[Array | None, Array | None], batch: int, n: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-run control points as the kernel takes them: (B, K, 3N) and (B, K, N)."""
+    own_wind, own_bearing = world.signal_arrays(n)
+    wind = (
+        signals[0]
+        if signals[0] is not None
+        else np.broadcast_to(own_wind, (batch, *own_wind.shape))
+    )
+    bearing = (
+        signals[1]
+        if signals[1] is not None
+        else np.broadcast_to(own_bearing, (batch, *own_bearing.shape))
+    )
+    wind = np.reshape(wind, (batch, -1, 3 * n))
+    bearing = np.reshape(bearing, (batch, -1, n))
+    return np.require(wind, np.float64, ["C", "W"]), np.require(bearing, np.float64, ["C", "W"])
+
+
+def world_vector(
+    world: World, signals: tuple[Array | None, Array | None] = (None, None)
+) -> np.ndarray:
+    """The world's knobs in :data:`WORLD_COLUMNS` order (the flags as 0/1); per-run
+    ``signals`` turn on the wind and the perception they drive."""
     values = {**{c: getattr(world, c) for c in WORLD_COLUMNS[:7]},
-              "perceives": world.perceives, "has_wind": world.has_wind}  # fmt: skip
+              "perceives": world.perceives or signals[1] is not None,
+              "has_wind": world.has_wind or signals[0] is not None,
+              "signal_horizon": world.signal_horizon,
+              "linear": world.signal_interpolation == "linear"}  # fmt: skip
     return np.array([float(values[c]) for c in WORLD_COLUMNS], dtype=np.float64)
 
 
@@ -323,13 +350,14 @@ def _fleet_commands(law, builtin, q, theta, dest, p, flags, u, l, v):
 
 @njit(cache=True, error_model="numpy")
 def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, base_flags,
-                    modes, world, seed, step, u, l, v):  # fmt: skip
+                    modes, world, seed, step, bias, u, l, v):  # fmt: skip
     """The commands of every aircraft in a world, each by its mode (before actuation).
 
     The kernel's copy of :func:`fovca_verify.perception.world_commands`: ``avoid`` aircraft
     run the law, ``baseline2d`` ones the 2D baseline (``base_flags``), ``straight`` ones hold
     heading and height at ``v_plus``; with a sensing knob on, each observer runs on its own
-    perceived fleet (:func:`fovca_verify.noise.perceived_offset` of the delayed offsets).
+    perceived fleet (:func:`fovca_verify.noise.perceived_offset` of the delayed offsets,
+    observer ``i``'s azimuth error ``bias[i]``).
     """
     n = theta.shape[0]
     two_r = 2.0 * p[_R]
@@ -376,7 +404,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
                 seen, px, py, pz = perceived_offset(
                     past_q[j, 0] - past_q[i, 0], past_q[j, 1] - past_q[i, 1],
                     past_q[j, 2] - past_q[i, 2], two_r, seed, step, i, j, world[_W_BEARING],
-                    world[_W_RANGE], world[_W_DETECT], world[_W_MISS],
+                    world[_W_RANGE], world[_W_DETECT], world[_W_MISS], bias[i],
                 )  # fmt: skip
                 if seen:
                     seen_q[m, 0] = past_q[i, 0] + px
@@ -406,7 +434,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
     types.void(
         types.FunctionType(LAW_SIGNATURE), types.boolean, _F3, _F2, _F3, types.int64, _F2, _I1,
         types.boolean, _F3, _F2, _F1, _I1, _I1, _F2, _F2, types.int64[:, :, ::1],
-        types.boolean, _F1, types.int64, _I1, _F2, _I1,
+        types.boolean, _F1, types.int64, _I1, _F2, _I1, _F3, _F3,
     ),
     cache=True,
     error_model="numpy",
@@ -414,7 +442,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
 def _run_batch(
     law, builtin, q0, theta0, dest, steps, params, flags, monitor,
     final_q, final_theta, rms_u, status, steps_done, margins, times, where,
-    ideal, world, seed, modes, wind, base_flags,
+    ideal, world, seed, modes, base_wind, base_flags, wind_points, bearing_points,
 ):  # fmt: skip
     """Step the batch with a built-in law (``builtin``, selected by ``flags``) or ``law``.
 
@@ -422,8 +450,10 @@ def _run_batch(
     first-class function, so this compiles (and caches) once for every compiled controller;
     it sees copies of the state, and commands it leaves unwritten stay NaN (a nonfinite run).
     Unless ``ideal``, the commands come from :func:`_world_commands` (the world vector
-    ``world``, per-aircraft ``modes`` and ``wind``, noise ``seed``), the turn rate is
-    saturated and lagged and the wind is added to eq. (1); ``ideal`` is the original path.
+    ``world``, per-aircraft ``modes`` and ``base_wind``, noise ``seed``, each run's signal
+    control points ``wind_points`` (B, K, 3N) and ``bearing_points`` (B, K, N), K = 0 for
+    none), the turn rate is saturated and lagged and the wind is added to eq. (1); ``ideal``
+    is the original path.
     """
     batch, n = theta0.shape
     q = np.empty((n, 3))
@@ -444,6 +474,10 @@ def _run_batch(
     consts = np.empty(3)
     has_wind = world[_W_WIND] == 1.0
     u_max = world[_W_UMAX]
+    linear = world[_W_LINEAR] == 1.0
+    wind = base_wind.copy()
+    gust = np.zeros(3 * n)
+    bias = np.zeros(n)
     u_applied = np.zeros(n)
     run_margins = np.empty(margins.shape[1])  # this run's, folded locally then stored
     run_times = np.empty(margins.shape[1])
@@ -486,13 +520,20 @@ def _run_batch(
             for i in range(n):
                 cos_th[i] = math.cos(theta[i])
                 sin_th[i] = math.sin(theta[i])
+            if wind_points.shape[1] > 0:  # the adversarial wind now (disturbance.signal_at)
+                signal_at(wind_points[b], k * dt, world[_W_HORIZON], linear, gust)
+                for i in range(n):
+                    for c in range(3):
+                        wind[i, c] = base_wind[i, c] + gust[3 * i + c]
+            if bearing_points.shape[1] > 0:
+                signal_at(bearing_points[b], k * dt, world[_W_HORIZON], linear, bias)
             if not ideal:
                 past_q[k % (delay + 1)] = q
                 past_theta[k % (delay + 1)] = theta
                 oldest = (k + 1) % (delay + 1)  # the state of step max(k - delay, 0)
                 _world_commands(law, builtin, q, theta, past_q[oldest], past_theta[oldest],
-                                dest[b], p, flags, base_flags, modes, world, seed, k, u, l,
-                                v)  # fmt: skip
+                                dest[b], p, flags, base_flags, modes, world, seed, k, bias,
+                                u, l, v)  # fmt: skip
                 for i in range(n):  # actuation: saturation, then the first-order lag
                     command = min(max(u[i], -u_max), u_max)
                     if lag > 0.0:
@@ -615,6 +656,7 @@ def simulate_batch(
     law: PaperLaw | KernelLaw = PaperLaw(),
     monitor: bool = True,
     world: World = IDEAL,
+    signals: tuple[Array | None, Array | None] = (None, None),
 ) -> BatchResult:
     """Run B encounters of N aircraft; shapes (B,N,3), (B,N), (B,N,3).
 
@@ -622,7 +664,10 @@ def simulate_batch(
     ``params`` is one :class:`Params` for every run or one per run. With ``monitor=False``
     only the separation margin is computed (the others stay ``inf``), which is faster.
     ``world`` (:mod:`fovca_verify.world`) applies to every run; it is checked against each
-    run's ``dt`` (a :class:`~fovca_verify.world.WorldError` if it does not fit).
+    run's ``dt`` (a :class:`~fovca_verify.world.WorldError` if it does not fit). ``signals``
+    are per-run control points of adversarial signals, wind ``(B, K, N, 3)`` and bearing
+    ``(B, K, N)`` (:mod:`fovca_verify.disturbance`; None: the world's own, if any, for every
+    run), over the world's ``signal_horizon`` and interpolation.
     """
     # C-contiguous and writeable: the types of _run_batch's signature (a copy only if need be)
     q0 = np.require(q0, np.float64, ["C", "W"])
@@ -652,6 +697,11 @@ def simulate_batch(
     matrix = param_matrix(params, batch)
     for dt in sorted(set(matrix[:, _DT].tolist())):
         world.check(n, dt)
+    searched = any(s is not None for s in signals)
+    if searched and not world.signal_horizon > 0.0:
+        raise WorldError(
+            f"world signal_horizon={world.signal_horizon!r}: must be > 0 with a signal"
+        )
     if isinstance(law, PaperLaw):
         function, builtin, flags = _no_law, True, law_flags(law)
     else:
@@ -660,8 +710,9 @@ def simulate_batch(
         function, builtin, q0, theta0, dest, int(steps), matrix, flags, monitor,
         result.final_q, result.final_theta, result.rms_u, result.status, result.steps_done,
         result.margins, result.times, result.where,
-        world.is_ideal, world_vector(world), world.seed, world.mode_codes(n),
-        world.wind_matrix(n), law_flags(baseline_2d),
+        world.is_ideal and not searched, world_vector(world, signals), world.seed,
+        world.mode_codes(n), world.wind_matrix(n), law_flags(baseline_2d),
+        *_signal_points(world, signals, batch, n),
     )  # fmt: skip
     return result
 

@@ -65,27 +65,29 @@ def perception_draw(seed: int, step: int, observer: int, target: int) -> tuple[f
 def perceived_offset(
     dx: float, dy: float, dz: float, two_r: float, seed: int, step: int, observer: int,
     target: int, bearing_noise: float, range_noise: float, detection_range: float,
-    p_miss: float,
+    p_miss: float, bearing_bias: float,
 ) -> tuple[bool, float, float, float]:  # fmt: skip
     """What ``observer`` perceives of ``target`` at offset ``(dx, dy, dz) = q_t - q_o``.
 
     Returns ``(seen, px, py, pz)``. The target is not seen when its surface gap exceeds
     ``detection_range`` or when the key's uniform falls below ``p_miss`` (a missed detection).
     A seen target's offset has its azimuth and elevation each shifted by ``bearing_noise``
-    times a standard normal, and its range scaled by ``1 + range_noise`` times another; with
-    both noises 0 the offset is returned exactly.
+    times a standard normal (the azimuth also by ``bearing_bias``, an adversarial signal's
+    error), and its range scaled by ``1 + range_noise`` times another; with both noises and
+    the bias 0 the offset is returned exactly.
     """
     distance = math.sqrt(dx * dx + dy * dy + dz * dz)
     if distance - two_r > detection_range:
         return False, dx, dy, dz
-    if bearing_noise == 0.0 and range_noise == 0.0 and p_miss == 0.0:
+    exact = bearing_noise == 0.0 and range_noise == 0.0 and bearing_bias == 0.0
+    if exact and p_miss == 0.0:
         return True, dx, dy, dz
     n_az, n_el, n_range, u_miss = perception_draw(seed, step, observer, target)
     if u_miss < p_miss:
         return False, dx, dy, dz
-    if bearing_noise == 0.0 and range_noise == 0.0:
+    if exact:
         return True, dx, dy, dz
-    azimuth = math.atan2(dy, dx) + bearing_noise * n_az
+    azimuth = math.atan2(dy, dx) + bearing_bias + bearing_noise * n_az
     elevation = math.atan2(dz, math.sqrt(dx * dx + dy * dy)) + bearing_noise * n_el
     rng = distance * (1.0 + range_noise * n_range)
     flat = rng * math.cos(elevation)

@@ -34,6 +34,7 @@ def perceived_fleet(
     """Observer ``i``'s view at ``step``: the members (indices, ``i`` included), their
     perceived positions ``(M, 3)`` and headings ``(M,)``."""
     members, positions, headings = [], [], []
+    bias = world.bearing_at(step * params.dt, len(theta))
     for j in range(len(theta)):
         if j == i:
             members.append(i)
@@ -43,7 +44,7 @@ def perceived_fleet(
         dx, dy, dz = past_q[j] - past_q[i]
         seen, px, py, pz = perceived_offset(
             dx, dy, dz, 2.0 * params.r, world.seed, step, i, j, world.bearing_noise,
-            world.range_noise, world.detection_range, world.p_miss,
+            world.range_noise, world.detection_range, world.p_miss, bias[i],
         )  # fmt: skip
         if seen:
             members.append(j)

@@ -116,7 +116,8 @@ class Trace:
     fault: str | None = None
     """Why a ``nonfinite`` run stopped (the adapter's message), else None."""
     wind: Array | None = None
-    """Each aircraft's wind ``(N, 3)``, added to its velocity in eq. (1); None: no wind."""
+    """Each aircraft's wind, added to its velocity in eq. (1): ``(N, 3)`` when constant,
+    ``(T, N, 3)`` per step under an adversarial wind signal; None: no wind."""
 
     @property
     def steps_done(self) -> int:
@@ -194,7 +195,8 @@ def build_trace(
     repeat : int, optional
         Samples per command (default 1).
     wind : Array, optional
-        Each aircraft's wind ``(N, 3)`` (:mod:`fovca_verify.world`); None: no wind.
+        Each aircraft's wind, ``(N, 3)`` or ``(T, N, 3)`` (:mod:`fovca_verify.world`); None:
+        no wind.
     """
     n, steps = q.shape[1], q.shape[0] - 1
     held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
@@ -223,6 +225,7 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     i, j = np.triu_indices(n, k=1)
     ideal, delay = world.is_ideal, world.delay_steps(dt)
     wind = world.wind_matrix(n) if world.has_wind else None
+    gusts = []  # the wind of each step, under an adversarial wind signal
     u_applied = np.zeros(n)
     for k in range(scenario.steps):
         try:
@@ -237,6 +240,9 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
         except NonFiniteCommandError as exc:
             status, fault = "nonfinite", str(exc)
             break
+        if world.wind_points:
+            wind = world.wind_at(k * dt, n)
+            gusts.append(wind)
         if wind is None:
             q = q + dt * velocities(theta, cmd.v, cmd.l)
         else:
@@ -249,6 +255,8 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
             status = "contact"
             break
     name = controller_name(controller)
+    if gusts:
+        wind = np.array(gusts[: len(commands)]).reshape(len(commands), n, 3)
     return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault,
                        wind=wind)  # fmt: skip
 
@@ -284,15 +292,18 @@ def batch_run(
     controller: Controller,
     monitor: bool = True,
     world: World = IDEAL,
+    signals: tuple[Array | None, Array | None] = (None, None),
 ) -> BatchResult:
     """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
 
     Built-in and ``@compiled`` laws run on the kernel, ``@batched`` controllers on the batched
     engine; both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
-    :func:`~fovca_verify.kernel.simulate_batch`; a non-ideal ``world`` runs on the kernel only.
+    :func:`~fovca_verify.kernel.simulate_batch`; a non-ideal ``world`` (or per-run ``signals``)
+    runs on the kernel only.
     """
     if runs_on_kernel(controller):
-        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor, world)
+        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor, world,
+                              signals)  # fmt: skip
     if is_batched(controller) and world.is_ideal:
         return simulate_batched(q0, theta0, dest, steps, params, controller, monitor)
     raise TypeError(f"controller {controller_name(controller)} does not run in batches")

@@ -20,6 +20,10 @@ docs/model.md for their physical meaning and typical values):
 * **wind**: a constant ``wind`` vector added to every aircraft's velocity in eq. (1), plus an
   optional ``aircraft_wind`` per aircraft (added to ``wind``), so a differential wind is
   possible.
+* **adversarial signals** (:mod:`fovca_verify.disturbance`): ``wind_points`` (K, N, 3), a
+  time-varying wind per aircraft added to the constant one, and ``bearing_points`` (K, N), an
+  azimuth error per observer added to every bearing it perceives; control points over
+  ``[0, signal_horizon]`` s, ``signal_interpolation`` ``linear`` or ``constant``.
 * **mixed fleets**: ``modes`` per aircraft: ``avoid`` (the controller under test),
   ``straight`` (heading held, speed ``v_plus``, no climb) or ``baseline2d`` (the 2D baseline
   of the earlier work, :data:`fovca_verify.controller.baseline_2d`).
@@ -38,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from .disturbance import INTERPOLATIONS, signal_at
 from .errors import InputError, Ref
 from .geometry import Array
 
@@ -67,6 +72,30 @@ def _vector(name: str, value: object) -> tuple[float, float, float]:
     return out[0], out[1], out[2]
 
 
+def _points(name: str, value: object, ndim: int) -> tuple[Any, ...]:
+    """Control points as nested tuples of floats: ``(K, N, 3)`` or ``(K, N)``."""
+    if isinstance(value, tuple | list) and len(value) == 0:
+        return ()
+    try:
+        arr = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise WorldError(f"world {name}: expected numbers, got {value!r:.80}") from None
+    shape = "K x N x 3" if ndim == 3 else "K x N"
+    if arr.ndim != ndim or (ndim == 3 and arr.shape[2] != 3) or 0 in arr.shape:
+        raise WorldError(f"world {name}: shape {arr.shape}, expected {shape}")
+    if not np.all(np.isfinite(arr)):
+        raise WorldError(f"world {name}: contains NaN or infinity")
+    return _tuples(arr.tolist())
+
+
+def _tuples(value: Any) -> Any:
+    return tuple(_tuples(v) for v in value) if isinstance(value, list | tuple) else value
+
+
+def _plain(value: Any) -> Any:
+    return [_plain(v) for v in value] if isinstance(value, tuple) else value
+
+
 @dataclass(frozen=True, kw_only=True, slots=True)
 class World:
     """Disturbance and imperfection knobs; every default is the paper's ideal world."""
@@ -82,6 +111,10 @@ class World:
     aircraft_wind: tuple[tuple[float, float, float], ...] = ()
     modes: tuple[str, ...] = ()
     seed: int = 0
+    wind_points: tuple[tuple[tuple[float, ...], ...], ...] = ()
+    bearing_points: tuple[tuple[float, ...], ...] = ()
+    signal_horizon: float = 0.0
+    signal_interpolation: str = "linear"
 
     def __post_init__(self) -> None:
         for name in ("latency", "bearing_noise", "range_noise", "actuator_lag"):
@@ -114,6 +147,21 @@ class World:
         ):
             raise WorldError(f"world seed={seed!r}: must be a whole number in [0, 2**63)")
         object.__setattr__(self, "seed", int(seed))
+        object.__setattr__(self, "wind_points", _points("wind_points", self.wind_points, 3))
+        object.__setattr__(
+            self, "bearing_points", _points("bearing_points", self.bearing_points, 2)
+        )
+        horizon = _number("signal_horizon", self.signal_horizon)
+        if not (math.isfinite(horizon) and horizon >= 0.0):
+            raise WorldError(f"world signal_horizon={horizon!r}: must be finite and >= 0")
+        if (self.wind_points or self.bearing_points) and not horizon > 0.0:
+            raise WorldError(f"world signal_horizon={horizon!r}: must be > 0 with a signal")
+        object.__setattr__(self, "signal_horizon", horizon)
+        if self.signal_interpolation not in INTERPOLATIONS:
+            raise WorldError(
+                f"world signal_interpolation={self.signal_interpolation!r}: must be one of "
+                f"{INTERPOLATIONS}"
+            )
 
     # -- what is on ---------------------------------------------------------------------------
 
@@ -131,11 +179,38 @@ class World:
             or self.range_noise > 0.0
             or self.detection_range < math.inf
             or self.p_miss > 0.0
+            or bool(self.bearing_points)
         )
 
     @property
     def has_wind(self) -> bool:
-        return any(self.wind) or any(any(w) for w in self.aircraft_wind)
+        return any(self.wind) or any(any(w) for w in self.aircraft_wind) or bool(self.wind_points)
+
+    def signal_arrays(self, n_aircraft: int) -> tuple[Array, Array]:
+        """The control points as arrays: wind ``(K, N, 3)`` and bearing ``(K, N)`` (``K = 0``
+        when the signal is off)."""
+        wind = np.array(self.wind_points, dtype=np.float64).reshape(-1, n_aircraft, 3)
+        bearing = np.array(self.bearing_points, dtype=np.float64).reshape(-1, n_aircraft)
+        return wind, bearing
+
+    def wind_at(self, t: float, n_aircraft: int) -> Array:
+        """Each aircraft's wind at time ``t``: the constant part plus the signal, ``(N, 3)``."""
+        winds = self.wind_matrix(n_aircraft)
+        if self.wind_points:
+            now = np.empty(3 * n_aircraft)
+            points, _ = self.signal_arrays(n_aircraft)
+            signal_at(points.reshape(len(points), -1), t, self.signal_horizon,
+                      self.signal_interpolation == "linear", now)  # fmt: skip
+            winds = winds + now.reshape(n_aircraft, 3)
+        return winds
+
+    def bearing_at(self, t: float, n_aircraft: int) -> Array:
+        """Each observer's azimuth error at time ``t`` (rad), ``(N,)``."""
+        now = np.zeros(n_aircraft)
+        if self.bearing_points:
+            _, points = self.signal_arrays(n_aircraft)
+            signal_at(points, t, self.signal_horizon, self.signal_interpolation == "linear", now)
+        return now
 
     # -- per scenario -------------------------------------------------------------------------
 
@@ -152,8 +227,13 @@ class World:
                 f"world actuator_lag={self.actuator_lag!r}: must be 0 or >= dt={dt!r} "
                 "(the Euler lag overshoots below dt)"
             )
-        for name in ("aircraft_wind", "modes"):
-            given = len(getattr(self, name))
+        sizes = {
+            "aircraft_wind": len(self.aircraft_wind),
+            "modes": len(self.modes),
+            "wind_points": len(self.wind_points[0]) if self.wind_points else 0,
+            "bearing_points": len(self.bearing_points[0]) if self.bearing_points else 0,
+        }
+        for name, given in sizes.items():
             if given not in (0, n_aircraft):
                 raise WorldError(
                     f"world {name}: {given} entries for {n_aircraft} aircraft (give one per "
@@ -184,10 +264,7 @@ class World:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             if value != getattr(IDEAL, field.name):
-                out[field.name] = (
-                    [list(w) for w in value] if field.name == "aircraft_wind"
-                    else list(value) if isinstance(value, tuple) else value
-                )  # fmt: skip
+                out[field.name] = _plain(value)
         return out
 
     @classmethod
@@ -241,6 +318,9 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
         except ValueError:
             raise WorldError(Ref(argument), f" {text!r}: {part!r} is not a number") from None
 
+    if name in ("wind_points", "bearing_points"):
+        raise WorldError(Ref(argument), f" {text!r}: a signal's control points come from a "
+                         "scenario or counterexample file, or from fuzz --disturbance")  # fmt: skip
     if name == "modes":
         return name, tuple(m.strip() for m in raw.split(","))
     if name == "wind":

@@ -40,10 +40,13 @@ __all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "Inp
 
 FLAGS = {
     "budget_per_cell": "--budget-per-cell",
+    "control_points": "--control-points",
     "controller": "--controller",
+    "disturbance": "--disturbance",
     "event": "--event",
     "executor": "--executor",
     "fleet": "--fleet",
+    "interpolation": "--interpolation",
     "max_gap": "--max-gap",
     "method": "--method",
     "min_gap": "--min-gap",

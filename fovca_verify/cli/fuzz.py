@@ -13,6 +13,7 @@ from ..campaigns.fuzz import FuzzConfig, expected_bytes, fuzz
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time, campaign_probe
 from ..controller import Controller
+from ..disturbance import parse_disturbance
 from ..files import free_bytes
 from ..findings.counterexample import replay_command
 from ..findings.triage import fmt_margin
@@ -98,6 +99,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="NAME=LO:HI",
         help="also search a parameter over [LO, HI]; repeatable (default: none)",
     )
+    parser.add_argument(
+        "--disturbance",
+        action="append",
+        default=[],
+        metavar="SIGNAL=BOUND",
+        help="also search an adversarial signal over the horizon: wind=B (each horizontal "
+        "component of each aircraft's wind within +-B, L/s) or bearing=B (each observer's "
+        "azimuth error within +-B rad, or Bdeg); repeatable (default: none)",
+    )
+    parser.add_argument(
+        "--control-points",
+        type=count(1000),
+        default=10,
+        metavar="K",
+        help="control points per --disturbance signal",
+    )
+    add_choice_option(parser, "--interpolation", ["linear", "constant"], "linear",
+                      "of a --disturbance signal between its control points")  # fmt: skip
     parser.add_argument(
         "--max-reports", type=count(1000), default=3, metavar="N", help="findings written"
     )
@@ -225,6 +244,7 @@ def run(args: argparse.Namespace) -> int:
         fleet=args.fleet,
         shared_destination=args.shared_destination or None,
         world=resolve_world(World(), args.world),
+        disturbance=parse_disturbance(args.disturbance, args.control_points, args.interpolation),
     )
     pool = make_pool(args)
     out = writable_dir(out_path)  # before a --time probe

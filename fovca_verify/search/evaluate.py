@@ -70,7 +70,7 @@ class Evaluator:
             result = batch_run(
                 encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
                 encounters.params, self.controller, monitor=self.property != "separation",
-                world=encounters.world,
+                world=encounters.world, signals=encounters.signals,
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
         return np.array(

@@ -10,7 +10,9 @@ hypothesis alike, and a point ``x`` in a counterexample file is enough to rebuil
 * ``swarm`` — N aircraft in a box, free headings, each bound for its own point in the box or
   all for one shared point.
 
-Any space can also search parameters: ``ParamRange("K_avoid", 10, 100)`` adds a coordinate.
+Any space can also search parameters: ``ParamRange("K_avoid", 10, 100)`` adds a coordinate,
+and adversarial disturbance signals: a :class:`~fovca_verify.disturbance.Disturbance` adds
+their control points as the last coordinates.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..disturbance import Disturbance
 from ..errors import Ref
 from ..geometry import Array
 from ..mutants import Mutant
@@ -84,11 +87,24 @@ class Encounters:
     steps: int
     name: str
     world: World = IDEAL
+    wind_points: Array | None = None
+    """Per-run control points of an adversarial wind, ``(B, K, N, 3)`` (None: no signal)."""
+    bearing_points: Array | None = None
+    """Per-run control points of an adversarial bearing error, ``(B, K, N)``."""
 
     def __len__(self) -> int:
         return int(self.q0.shape[0])
 
+    @property
+    def signals(self) -> tuple[Array | None, Array | None]:
+        return self.wind_points, self.bearing_points
+
     def scenario(self, b: int) -> Scenario:
+        world = self.world
+        if self.wind_points is not None:
+            world = world.replace(wind_points=self.wind_points[b])
+        if self.bearing_points is not None:
+            world = world.replace(bearing_points=self.bearing_points[b])
         return Scenario(
             self.q0[b],
             self.theta0[b],
@@ -96,7 +112,7 @@ class Encounters:
             self.steps,
             self.params[b],
             f"{self.name}[{b}]",
-            self.world,
+            world,
         )
 
 
@@ -105,13 +121,15 @@ class SearchSpace(ABC):
     """A map from ``[0, 1]^dim`` to encounters; the last coordinates are parameters.
 
     ``world`` (:mod:`fovca_verify.world`) holds for every encounter: the knobs are fixed for
-    a whole campaign.
+    a whole campaign. ``disturbance`` adds adversarial signals over the whole horizon
+    (``steps`` of the base ``dt``) to the coordinates, after the parameters.
     """
 
     base: Params = field(default_factory=Params)
     search_params: tuple[ParamRange, ...] = ()
     steps: int = 1000
     world: World = IDEAL
+    disturbance: Disturbance | None = None
 
     name = "space"
 
@@ -121,14 +139,28 @@ class SearchSpace(ABC):
 
     @property
     def labels(self) -> tuple[str, ...]:
-        return self.state_labels + tuple(p.name for p in self.search_params)
+        return self.state_labels + tuple(p.name for p in self.search_params) + self.signal_labels
+
+    @property
+    def signal_labels(self) -> tuple[str, ...]:
+        """The coordinates of the disturbance's control points (empty without one)."""
+        if self.disturbance is None or not self.disturbance.active:
+            return ()
+        return self.disturbance.labels(self.n_aircraft)
+
+    @property
+    def n_aircraft(self) -> int:
+        """The aircraft per encounter (of the centre of the state cube)."""
+        centre = np.full((1, len(self.state_labels)), 0.5)
+        return int(self._states(centre, [self.base])[0].shape[1])
 
     @property
     def dim(self) -> int:
         return len(self.labels)
 
     def params_for(self, x: Array) -> list[Params]:
-        tail = x[:, len(self.state_labels) :]
+        start = len(self.state_labels)
+        tail = x[:, start : start + len(self.search_params)]
         if not self.search_params:
             return [self.base] * len(x)
         return [
@@ -146,7 +178,15 @@ class SearchSpace(ABC):
             )
         params = self.params_for(x)
         q0, theta0, dest = self._states(x[:, : len(self.state_labels)], params)
-        return Encounters(q0, theta0, dest, params, self.steps, self.name, self.world)
+        labels = self.signal_labels
+        if not labels or self.disturbance is None:
+            return Encounters(q0, theta0, dest, params, self.steps, self.name, self.world)
+        wind, bearing = self.disturbance.decode(x[:, self.dim - len(labels) :], q0.shape[1])
+        world = self.world.replace(
+            signal_horizon=self.steps * self.base.dt,
+            signal_interpolation=self.disturbance.interpolation,
+        )
+        return Encounters(q0, theta0, dest, params, self.steps, self.name, world, wind, bearing)
 
     @abstractmethod
     def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]: ...
@@ -160,6 +200,8 @@ class SearchSpace(ABC):
         }
         if not self.world.is_ideal:  # old descriptions unchanged
             out["world"] = self.world.to_dict()
+        if self.disturbance is not None and self.disturbance.active:
+            out["disturbance"] = self.disturbance.describe()
         return out
 
 

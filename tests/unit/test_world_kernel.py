@@ -66,6 +66,17 @@ def worlds(draw: st.DrawFn, n: int) -> World:
     if draw(st.booleans()):
         knobs["modes"] = tuple(draw(st.sampled_from(["avoid", "straight", "baseline2d"]))
                                for _ in range(n))  # fmt: skip
+    if draw(st.booleans()):  # adversarial signals (fovca_verify.disturbance)
+        k = draw(st.integers(1, 4))
+        coord = st.floats(-0.2, 0.2, allow_nan=False)
+        if draw(st.booleans()):
+            knobs["wind_points"] = draw(st.lists(coord, min_size=3 * k * n, max_size=3 * k * n)
+                                        .map(lambda v: np.reshape(v, (k, n, 3))))  # fmt: skip
+        if draw(st.booleans()):
+            knobs["bearing_points"] = draw(st.lists(coord, min_size=k * n, max_size=k * n)
+                                           .map(lambda v: np.reshape(v, (k, n))))  # fmt: skip
+        knobs["signal_horizon"] = draw(st.floats(0.5, 8.0))
+        knobs["signal_interpolation"] = draw(st.sampled_from(["linear", "constant"]))
     knobs["seed"] = draw(st.integers(0, 2**40))
     return World(**knobs)
 
@@ -148,14 +159,14 @@ def test_bearing_noise_keeps_the_range_and_range_noise_keeps_the_bearing():
     from fovca_verify.noise import perceived_offset
 
     d = np.array([8.0, -3.0, 1.5])
-    _, *bearing_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.1, 0.0, math.inf, 0.0)
+    _, *bearing_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.1, 0.0, math.inf, 0.0, 0.0)
     assert np.linalg.norm(bearing_only) == pytest.approx(np.linalg.norm(d), rel=1e-12)
     assert not np.allclose(bearing_only, d)
-    _, *range_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.1, math.inf, 0.0)
+    _, *range_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.1, math.inf, 0.0, 0.0)
     assert np.cross(range_only, d) == pytest.approx(np.zeros(3), abs=1e-12)
-    seen, *exact = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, math.inf, 0.0)
+    seen, *exact = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, math.inf, 0.0, 0.0)
     assert seen and exact == list(d)
-    far = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, 5.0, 0.0)
+    far = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, 5.0, 0.0, 0.0)
     assert not far[0]  # gap 6.9 > detection range 5
 
 
