@@ -321,6 +321,14 @@ def _check_state(
                     _worse(margins, times, where, _P_BLIND, rate, t, i, j)
 
 
+@njit(cache=True, error_model="numpy")
+def _check_state_wind(
+    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where, wind
+):  # not inlined: one copy of _check_state in the stepping loop keeps the ideal path fast
+    _check_state(t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins,
+                 times, where, wind)  # fmt: skip
+
+
 _F1 = types.float64[::1]
 _F2 = types.float64[:, ::1]
 _F3 = types.float64[:, :, ::1]
@@ -563,23 +571,23 @@ def _run_batch(
                     _sense(q, cos_th, sin_th, p, 1.0, physical, gaps)
                     sensed = physical
                 if has_wind:
-                    _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
-                                 consts, run_margins, run_times, run_where, wind)  # fmt: skip
+                    _check_state_wind(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps,
+                                      p, consts, run_margins, run_times, run_where,
+                                      wind)  # fmt: skip
                 else:
                     _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
                                  consts, run_margins, run_times, run_where)  # fmt: skip
             prev[:, :] = q
             for i in range(n):  # forward Euler on eq. 1
-                if has_wind:
-                    q[i, 0] += dt * (v[i] * cos_th[i] + wind[i, 0])
-                    q[i, 1] += dt * (v[i] * sin_th[i] + wind[i, 1])
-                    q[i, 2] += dt * (l[i] + wind[i, 2])
-                else:
-                    q[i, 0] += dt * v[i] * cos_th[i]
-                    q[i, 1] += dt * v[i] * sin_th[i]
-                    q[i, 2] += dt * l[i]
+                q[i, 0] += dt * v[i] * cos_th[i]
+                q[i, 1] += dt * v[i] * sin_th[i]
+                q[i, 2] += dt * l[i]
                 theta[i] = _wrap(theta[i] + dt * u[i])
                 sum_u2 += u[i] * u[i]
+            if has_wind:  # a loop of its own: the ideal path's loop stays as it was
+                for i in range(n):
+                    for c in range(3):
+                        q[i, c] += dt * wind[i, c]
             touching = False
             for i in range(n):  # closest approach along each step's segment
                 for j in range(i + 1, n):
