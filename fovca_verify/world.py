@@ -319,8 +319,10 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
             raise WorldError(Ref(argument), f" {text!r}: {part!r} is not a number") from None
 
     if name in ("wind_points", "bearing_points"):
-        raise WorldError(Ref(argument), f" {text!r}: a signal's control points come from a "
-                         "scenario or counterexample file, or from fuzz --disturbance")  # fmt: skip
+        raise WorldError(
+            Ref(argument), f" {text!r}: a signal's control points come from a scenario or "
+            "counterexample file, or from fuzz's ", Ref("disturbance"),
+        )  # fmt: skip
     if name == "modes":
         return name, tuple(m.strip() for m in raw.split(","))
     if name == "wind":

@@ -76,7 +76,8 @@ def test_parse_knob():
     assert parse_knob("u_max=inf") == ("u_max", math.inf)
     for text, message in [("latency", "expected NAME=VALUE"), ("gust=1", "unknown knob 'gust'"),
                           ("latency=abc", "'abc' is not a number"),
-                          ("seed=1.5", "'1.5' is not a whole number")]:  # fmt: skip
+                          ("seed=1.5", "'1.5' is not a whole number"),
+                          ("wind_points=1", "come from a scenario or counterexample")]:  # fmt: skip
         with pytest.raises(WorldError, match=message):
             parse_knob(text)
     with pytest.raises(WorldError, match=r"^world: world p_miss=2.0: must be a probability"):
