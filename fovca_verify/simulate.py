@@ -26,7 +26,7 @@ from .adapter import ControllerError, NonFiniteCommandError, checked_commands, c
 from .batched import is_batched
 from .batched_engine import simulate_batched
 from .compiled import runs_on_kernel
-from .controller import Controller, PaperLaw
+from .controller import Commands, Controller, PaperLaw
 from .geometry import (
     Array,
     angle_between,
@@ -38,7 +38,9 @@ from .geometry import (
 )  # fmt: skip
 from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
+from .perception import actuate, world_commands
 from .scenarios import Scenario
+from .world import IDEAL, World
 
 __all__ = [
     "ControllerError", "RunSummary", "Trace", "batch_run", "batch_summaries", "build_trace",
@@ -113,6 +115,9 @@ class Trace:
     controller: str
     fault: str | None = None
     """Why a ``nonfinite`` run stopped (the adapter's message), else None."""
+    wind: Array | None = None
+    """Each aircraft's wind, added to its velocity in eq. (1): ``(N, 3)`` when constant,
+    ``(T, N, 3)`` per step under an adversarial wind signal; None: no wind."""
 
     @property
     def steps_done(self) -> int:
@@ -168,6 +173,7 @@ def build_trace(
     controller: str,
     fault: str | None = None,
     repeat: int = 1,
+    wind: Array | None = None,
 ) -> Trace:
     """The :class:`Trace` of sampled states and the commands that drove them.
 
@@ -188,6 +194,9 @@ def build_trace(
         As in :class:`Trace`.
     repeat : int, optional
         Samples per command (default 1).
+    wind : Array, optional
+        Each aircraft's wind, ``(N, 3)`` or ``(T, N, 3)`` (:mod:`fovca_verify.world`); None:
+        no wind.
     """
     n, steps = q.shape[1], q.shape[0] - 1
     held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
@@ -196,25 +205,48 @@ def build_trace(
     return Trace(
         times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
         u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
-        status=status, controller=controller, fault=fault,
+        status=status, controller=controller, fault=fault, wind=wind,
     )  # fmt: skip
 
 
 def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
-    """Roll out ``scenario`` with any controller on the generic engine (forward Euler)."""
-    params, dt, n = scenario.params, scenario.params.dt, scenario.n_aircraft
+    """Roll out ``scenario`` with any controller on the generic engine (forward Euler).
+
+    In a non-ideal :attr:`Scenario.world` the commands come from
+    :func:`~fovca_verify.perception.world_commands` (perception, mixed fleets), the turn rate
+    is actuated (:func:`~fovca_verify.perception.actuate`) and the wind is added to eq. (1);
+    the ideal world takes the original path, unchanged.
+    """
+    params, dt, n, world = scenario.params, scenario.params.dt, scenario.n_aircraft, scenario.world
     q = scenario.q0.astype(np.float64).copy()
     theta = scenario.theta0.astype(np.float64).copy()
     qs, thetas, commands = [q.copy()], [theta.copy()], []
     status, fault = "ok", None
     i, j = np.triu_indices(n, k=1)
-    for _ in range(scenario.steps):
+    ideal, delay = world.is_ideal, world.delay_steps(dt)
+    wind = world.wind_matrix(n) if world.has_wind else None
+    gusts = []  # the wind of each step, under an adversarial wind signal
+    u_applied = np.zeros(n)
+    for k in range(scenario.steps):
         try:
-            cmd = checked_commands(controller, q, theta, scenario.dest, params)
+            if ideal:
+                cmd = checked_commands(controller, q, theta, scenario.dest, params)
+            else:
+                past = max(k - delay, 0)
+                cmd = world_commands(controller, q, theta, qs[past], thetas[past],
+                                     scenario.dest, params, world, k)  # fmt: skip
+                u_applied = actuate(cmd.u, u_applied, world, dt)
+                cmd = Commands(u_applied, cmd.l, cmd.v)
         except NonFiniteCommandError as exc:
             status, fault = "nonfinite", str(exc)
             break
-        q = q + dt * velocities(theta, cmd.v, cmd.l)
+        if world.wind_points:
+            wind = world.wind_at(k * dt, n)
+            gusts.append(wind)
+        if wind is None:
+            q = q + dt * velocities(theta, cmd.v, cmd.l)
+        else:
+            q = q + dt * (velocities(theta, cmd.v, cmd.l) + wind)
         theta = wrap_angle(theta + dt * cmd.u)
         qs.append(q.copy())
         thetas.append(theta.copy())
@@ -223,7 +255,10 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
             status = "contact"
             break
     name = controller_name(controller)
-    return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault)
+    if gusts:
+        wind = np.array(gusts[: len(commands)]).reshape(len(commands), n, 3)
+    return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault,
+                       wind=wind)  # fmt: skip
 
 
 def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:
@@ -242,10 +277,10 @@ def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSu
     ]
 
 
-def runs_batched(controller: Controller) -> bool:
-    """Whether ``controller`` runs a batch at once (a built-in or ``@compiled`` law on the
-    kernel, or ``@batched``)."""
-    return runs_on_kernel(controller) or is_batched(controller)
+def runs_batched(controller: Controller, world: World = IDEAL) -> bool:
+    """Whether ``controller`` runs a batch at once in ``world`` (a built-in or ``@compiled``
+    law on the kernel, or ``@batched`` in the ideal world: the batched engine models none)."""
+    return runs_on_kernel(controller) or (is_batched(controller) and world.is_ideal)
 
 
 def batch_run(
@@ -256,16 +291,20 @@ def batch_run(
     params: Params | Sequence[Params],
     controller: Controller,
     monitor: bool = True,
+    world: World = IDEAL,
+    signals: tuple[Array | None, Array | None] = (None, None),
 ) -> BatchResult:
     """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
 
     Built-in and ``@compiled`` laws run on the kernel, ``@batched`` controllers on the batched
     engine; both return a :class:`~fovca_verify.kernel.BatchResult`. Arguments as
-    :func:`~fovca_verify.kernel.simulate_batch`.
+    :func:`~fovca_verify.kernel.simulate_batch`; a non-ideal ``world`` (or per-run ``signals``)
+    runs on the kernel only.
     """
     if runs_on_kernel(controller):
-        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor)
-    if is_batched(controller):
+        return simulate_batch(q0, theta0, dest, steps, params, controller, monitor, world,
+                              signals)  # fmt: skip
+    if is_batched(controller) and world.is_ideal:
         return simulate_batched(q0, theta0, dest, steps, params, controller, monitor)
     raise TypeError(f"controller {controller_name(controller)} does not run in batches")
 
@@ -276,15 +315,17 @@ def summarize_scenarios(
     """Summaries of many scenarios: batched for built-in and ``@compiled`` laws and
     ``@batched`` controllers (:func:`batch_run`), else on the generic engine.
 
-    The batched path groups scenarios that share their aircraft count and step count.
+    The batched path groups scenarios that share their aircraft count, step count and world;
+    a world the batched engine does not model runs on the generic engine.
     """
-    if not runs_batched(controller):
-        return [simulate(s, controller).summary() for s in scenarios]
     out: list[RunSummary | None] = [None] * len(scenarios)
-    groups: dict[tuple[int, int], list[int]] = {}
+    groups: dict[tuple[int, int, World], list[int]] = {}
     for index, s in enumerate(scenarios):
-        groups.setdefault((s.n_aircraft, s.steps), []).append(index)
-    for (_, steps), members in groups.items():
+        if runs_batched(controller, s.world):
+            groups.setdefault((s.n_aircraft, s.steps, s.world), []).append(index)
+        else:
+            out[index] = simulate(s, controller).summary()
+    for (_, steps, world), members in groups.items():
         chosen = [scenarios[m] for m in members]
         result = batch_run(
             np.array([s.q0 for s in chosen]),
@@ -293,6 +334,7 @@ def summarize_scenarios(
             steps,
             [s.params for s in chosen],
             controller,
+            world=world,
         )
         for m, summary in zip(
             members, batch_summaries(result, [s.params for s in chosen]), strict=True
