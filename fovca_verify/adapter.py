@@ -19,7 +19,8 @@ replay) runs every form of controller through this module.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from itertools import chain
 from typing import Any
 
 import numpy as np
@@ -103,6 +104,12 @@ def _as_commands(name: str, out: object, shape: tuple[int, ...]) -> Commands:
     return commands
 
 
+def _raised(name: str, exc: Exception, q: Array, theta: Array) -> ControllerError:
+    return ControllerError(
+        f"controller {name} raised {type(exc).__name__}: {exc} {_state(q, theta)}"
+    )
+
+
 def _nonfinite(name: str, commands: Commands, where: str) -> NonFiniteCommandError:
     for field, value in zip(Commands._fields, commands, strict=True):
         if not np.all(np.isfinite(value)):
@@ -163,9 +170,19 @@ class CheckedController:
         try:
             out = self.controller(q, theta, self.dest, self.params)
         except Exception as exc:
-            raise ControllerError(
-                f"controller {self.name} raised {type(exc).__name__}: {exc} {_state(q, theta)}"
-            ) from exc
+            raise _raised(self.name, exc, q, theta) from exc
+        return self.answer(out, q, theta)
+
+    def answer(self, out: object, q: Array, theta: Array) -> Commands:
+        """The controller's answer ``out`` at state ``(q, theta)`` as checked ``Commands``.
+
+        Raises
+        ------
+        ControllerError
+            ``out`` is not three arrays of shape ``(N,)``.
+        NonFiniteCommandError
+            A command is NaN or infinite (the message names the state).
+        """
         plain = _plain(out, self.shape)
         commands = _as_commands(self.name, out, self.shape) if plain is None else plain
         if not _all_finite(commands[0], commands[1], commands[2]):
@@ -255,3 +272,143 @@ class BatchedCall:
         commands = _as_commands(self.name, out, shape)
         finite = np.isfinite(commands.u) & np.isfinite(commands.l) & np.isfinite(commands.v)
         return commands, np.all(finite, axis=1)
+
+
+@njit(cache=True)
+def _nonfinite_runs(commands: Array, finite: np.ndarray) -> int:  # pragma: no cover - compiled
+    # commands (M, 3, N): finite[a] = all three commands of run a are finite; returns how
+    # many are not (an int: cheaper to test than the mask)
+    bad = 0
+    for a in range(commands.shape[0]):
+        finite[a] = True
+        for c in range(3):
+            for i in range(commands.shape[2]):
+                if not math.isfinite(commands[a, c, i]):
+                    finite[a] = False
+        bad += not finite[a]
+    return bad
+
+
+_ANSWERS = frozenset({Commands, tuple, list, np.ndarray})
+"""The answer types the lockstep fast path takes as they are (all sequences of three)."""
+
+Stop = tuple[int, ControllerError]
+"""A run of a lockstep call that cannot go on: its position in ``rows`` and its fault."""
+
+
+class LockstepCall:
+    """The adapter bound to one controller and K runs stepped together (the lockstep engine).
+
+    ``call(rows, q (M,N,3), theta (M,N)) -> (commands (M,3,N), stops)`` calls the controller
+    once per run ``rows[a]`` on the row views ``q[a]``, ``theta[a]`` (the caller's fresh copy:
+    each row is the run's own) and checks all answers together: when every answer is a
+    sequence of three arrays of shape ``(N,)``, one ``np.asarray`` converts them (the common
+    case); otherwise each answer goes through :meth:`CheckedController.answer`, so messages,
+    conversions and faults are exactly those of one call at a time. ``stops`` lists, in order,
+    each run that cannot go on: a :class:`NonFiniteCommandError` (that run only), or a
+    :class:`ControllerError` — then the runs after it in ``rows`` are not called or not
+    checked (a one-at-a-time engine would not have reached them). Answers are read after all
+    the step's calls, so a controller must not change an array after it returned it.
+
+    Parameters
+    ----------
+    controller : Controller
+        Any callable ``controller(q, theta, dest, params)`` (a ``@batched`` one is called as
+        a batch of one per run).
+    dests : sequence of array
+        Each run's destinations, shape ``(N, 3)``; handed to the controller as they are.
+    params : sequence of Params
+        Each run's parameters.
+    """
+
+    def __init__(
+        self, controller: Controller, dests: Sequence[Array], params: Sequence[Params]
+    ) -> None:
+        self.controller = controller
+        self.runs = [
+            CheckedController(controller, d, p) for d, p in zip(dests, params, strict=True)
+        ]
+        self.fast = not is_batched(controller)
+        self._rows: np.ndarray | None = None
+        self._args: tuple[list[Array], list[Params]] = ([], [])
+
+    def _bound(self, rows: np.ndarray) -> tuple[list[Array], list[Params]]:
+        if rows is not self._rows:  # the engine hands the same rows until a run stops
+            self._rows = rows
+            self._args = ([self.runs[k].dest for k in rows], [self.runs[k].params for k in rows])
+        return self._args
+
+    def __call__(self, rows: np.ndarray, q: Array, theta: Array) -> tuple[Array, list[Stop]]:
+        """The checked commands of runs ``rows`` at ``(q, theta)``, and the runs that stop.
+
+        Rows of ``commands`` at a stopped (or not reached) run are undefined.
+        """
+        n = theta.shape[1]
+        if not self.fast:
+            return self._one_by_one(rows, q, theta)
+        dests, params = self._bound(rows)
+        outs: list[Any] = []
+        raised: list[Stop] = []
+        try:  # extend keeps the answers before a raise: they are the runs that go on
+            outs.extend(map(self.controller, q, theta, dests, params))
+        except Exception as exc:
+            a = len(outs)
+            fault = _raised(self.runs[rows[a]].name, exc, q[a], theta[a])
+            fault.__cause__ = exc
+            raised.append((a, fault))
+        commands = _stacked(outs, n)
+        if commands is None:
+            commands, stops = self._each(rows, q, theta, outs)
+            if stops and not isinstance(stops[-1][1], NonFiniteCommandError):
+                return commands, stops  # an interface fault: the runs after it never count
+            return commands, stops + raised
+        finite = np.empty(len(outs), dtype=np.bool_)
+        stops = []
+        if _nonfinite_runs(commands, finite):
+            stops = [
+                (int(a), _nonfinite(self.runs[rows[a]].name, Commands(*commands[a]),
+                                    _state(q[a], theta[a])))
+                for a in np.flatnonzero(~finite)
+            ]  # fmt: skip
+        return commands, stops + raised  # the raise is after every answered run
+
+    def _each(
+        self, rows: np.ndarray, q: Array, theta: Array, outs: list[Any]
+    ) -> tuple[Array, list[Stop]]:
+        """Each answer checked as one call of :class:`CheckedController` checks it."""
+        return _in_turn(len(outs), theta.shape[1],
+                        lambda a: self.runs[rows[a]].answer(outs[a], q[a], theta[a]))  # fmt: skip
+
+    def _one_by_one(self, rows: np.ndarray, q: Array, theta: Array) -> tuple[Array, list[Stop]]:
+        return _in_turn(len(rows), theta.shape[1],
+                        lambda a: self.runs[rows[a]](q[a], theta[a], copy=False))  # fmt: skip
+
+
+def _in_turn(m: int, n: int, checked: Callable[[int], Commands]) -> tuple[Array, list[Stop]]:
+    """``checked(a)`` for a = 0, 1, ...: the commands and the stops, up to an interface fault."""
+    commands = np.empty((m, 3, n))
+    stops: list[Stop] = []
+    for a in range(m):
+        try:
+            commands[a] = checked(a)
+        except NonFiniteCommandError as exc:
+            stops.append((a, exc))
+        except ControllerError as exc:
+            stops.append((a, exc))
+            break
+    return commands, stops
+
+
+def _stacked(outs: list[Any], n: int) -> Array | None:
+    """The answers as one ``(M, 3, N)`` float array when each is a sequence of three arrays of
+    shape ``(N,)`` (converted as :func:`_as_commands` converts them), else None."""
+    m = len(outs)
+    if m == 0:
+        return np.empty((0, 3, n))
+    try:
+        if not set(map(type, outs)) <= _ANSWERS or set(map(len, outs)) != {3}:
+            return None
+        flat = np.asarray(list(chain.from_iterable(outs)), dtype=np.float64)
+    except (TypeError, ValueError):
+        return None
+    return flat.reshape(m, 3, n) if flat.shape == (3 * m, n) else None

@@ -20,12 +20,13 @@ differential test holds them together).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
-from .adapter import CheckedController, NonFiniteCommandError
+from .adapter import ControllerError, LockstepCall, NonFiniteCommandError
 from .controller import Controller
 from .geometry import HALF_PI, Array
 from .kernel import KERNEL_PROPERTIES, segment_gap
@@ -33,11 +34,12 @@ from .kernel import _wrap as wrap_scalar
 from .properties import PROPERTIES, Margin
 from .scenarios import Scenario
 
-__all__ = ["LeanRun", "lean_margins"]
+__all__ = ["LeanRun", "lean_margins", "lockstep_margins"]
 
 OK, CONTACT = 0, 1
 # Layout of the one work buffer the compiled step reads and writes (one argument is cheaper
-# to hand to numba than a dozen): constants, then margins, times, pairs, then the state.
+# to hand to numba than a dozen): constants, then margins, times, pairs, then the state
+# (q, theta) and the scratch of a step.
 _K, _DT, _TWO_R, _ALPHA, _RS, _RA, _VM, _VP, _CLIMB, _TWO_PI_VMAX, _WIDTH = range(11)
 _MARGINS = 11
 _TIMES = _MARGINS + 4
@@ -102,8 +104,13 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
     dt, two_r, alpha = s[_DT], s[_TWO_R], s[_ALPHA]
     q = s[_STATE : _STATE + 3 * n]
     theta = s[_STATE + 3 * n : _STATE + 4 * n]
-    cos_th = np.cos(theta)
-    sin_th = np.sin(theta)
+    # scratch after the state (no allocation per step): cos, sin, the step's start positions
+    cos_th = s[_STATE + 4 * n : _STATE + 5 * n]
+    sin_th = s[_STATE + 5 * n : _STATE + 6 * n]
+    start = s[_STATE + 6 * n : _STATE + 9 * n]
+    for i in range(n):
+        cos_th[i] = math.cos(theta[i])
+        sin_th[i] = math.sin(theta[i])
     for i in range(n):  # input-bounds (eqs. 2, 12), in properties' order of the four slacks
         low = min(
             min(min(v[i] - s[_VM], s[_VP] - v[i]), v[i] * s[_CLIMB] - abs(l[i])),
@@ -141,11 +148,10 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
                 + (rz / norm) * (l[i] - l[j])
             )
             _worse(s, _BLIND, rate, t, i, j)
-    start = np.empty((n, 3))
     for i in range(n):  # forward Euler on eq. (1)
-        start[i, 0] = q[3 * i]
-        start[i, 1] = q[3 * i + 1]
-        start[i, 2] = q[3 * i + 2]
+        start[3 * i] = q[3 * i]
+        start[3 * i + 1] = q[3 * i + 1]
+        start[3 * i + 2] = q[3 * i + 2]
         q[3 * i] = q[3 * i] + dt * (v[i] * cos_th[i])
         q[3 * i + 1] = q[3 * i + 1] + dt * (v[i] * sin_th[i])
         q[3 * i + 2] = q[3 * i + 2] + dt * l[i]
@@ -154,7 +160,8 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
     for i in range(n):  # closest approach inside the step (simulate.closest_approach)
         for j in range(i + 1, n):
             g, frac, end = segment_gap(
-                start[j, 0] - start[i, 0], start[j, 1] - start[i, 1], start[j, 2] - start[i, 2],
+                start[3 * j] - start[3 * i], start[3 * j + 1] - start[3 * i + 1],
+                start[3 * j + 2] - start[3 * i + 2],
                 q[3 * j] - q[3 * i], q[3 * j + 1] - q[3 * i + 1], q[3 * j + 2] - q[3 * i + 2],
                 two_r,
             )  # fmt: skip
@@ -163,6 +170,22 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
                 code = CONTACT
     s[_K] = k + 1
     return code
+
+
+@njit(cache=True, error_model="numpy")
+def _advance(
+    buffers: Array, go: np.ndarray, commands: Array, codes: np.ndarray
+) -> int:  # pragma: no cover - compiled
+    """:func:`_step` for each run ``go[a]`` (skipped where -1) with its ``commands[a]`` (u, l, v):
+    one compiled call per step for the whole lockstep batch. Writes each run's code into
+    ``codes`` and returns how many touched (an int: cheaper to test than the codes)."""
+    contacts = 0
+    for a in range(go.shape[0]):
+        codes[a] = OK
+        if go[a] >= 0:
+            codes[a] = _step(buffers[go[a]], commands[a, 0], commands[a, 1], commands[a, 2])
+            contacts += codes[a] == CONTACT
+    return contacts
 
 
 @dataclass(frozen=True)
@@ -177,13 +200,13 @@ class LeanRun:
 
 def _buffer(scenario: Scenario) -> Array:
     p, n = scenario.params, scenario.n_aircraft
-    s = np.zeros(_STATE + 4 * n)
+    s = np.zeros(_STATE + 9 * n)  # the state (4n), then the step's scratch (5n)
     s[_DT], s[_TWO_R], s[_ALPHA], s[_RS], s[_RA] = p.dt, 2.0 * p.r, p.alpha_s, p.R_s, p.R_a
     s[_VM], s[_VP], s[_CLIMB] = p.v_minus, p.v_plus, p.climb_sine
     s[_TWO_PI_VMAX], s[_WIDTH] = 2.0 * math.pi * p.v_max, p.alpha_s - HALF_PI
     s[_MARGINS : _MARGINS + 4] = np.inf
     s[_STATE : _STATE + 3 * n] = scenario.q0.ravel()
-    s[_STATE + 3 * n :] = scenario.theta0
+    s[_STATE + 3 * n : _STATE + 4 * n] = scenario.theta0
     return s
 
 
@@ -211,7 +234,7 @@ def lean_margins(scenario: Scenario, controller: Controller) -> LeanRun:
         The encounter (its ``steps`` and ``params.dt`` set the horizon).
     controller : Controller
         Any callable ``controller(q, theta, dest, params)``, called through the checked
-        adapter (:class:`~fovca_verify.adapter.CheckedController`).
+        adapter (:class:`~fovca_verify.adapter.LockstepCall`).
 
     Returns
     -------
@@ -225,21 +248,80 @@ def lean_margins(scenario: Scenario, controller: Controller) -> LeanRun:
     ControllerError
         The controller raised or answered the wrong shapes (with the state).
     """
-    n = scenario.n_aircraft
-    s = _buffer(scenario)
-    q_view = s[_STATE : _STATE + 3 * n].reshape(n, 3)
-    theta_view = s[_STATE + 3 * n :]
-    checked = CheckedController(controller, scenario.dest, scenario.params)
-    _start(s, n)
-    status, fault = "ok", None
-    for _ in range(scenario.steps):
-        try:  # fresh copies each call: the controller may keep or change what it gets
-            cmd = checked(q_view.copy(), theta_view.copy(), copy=False)
-        except NonFiniteCommandError as exc:
-            status, fault = "nonfinite", str(exc)
-            break
-        if _step(s, cmd.u, cmd.l, cmd.v) == CONTACT:
-            status = "contact"
-            break
-    steps = int(s[_K])
-    return LeanRun(_margins(s, status, steps, scenario), status, steps, fault)
+    return lockstep_margins([scenario], controller)[0]
+
+
+def lockstep_margins(scenarios: Sequence[Scenario], controller: Controller) -> list[LeanRun]:
+    """:func:`lean_margins` of each scenario, the encounters stepped together (in lockstep).
+
+    Per step: one copy of the state of the runs still going, the controller called on each
+    run's rows of it, all answers checked at once by the adapter
+    (:class:`~fovca_verify.adapter.LockstepCall`), and one compiled call that folds the
+    margins and advances every run. A run leaves the batch at its horizon, a contact or a
+    non-finite command. Each result equals ``lean_margins`` of that scenario alone, bit for
+    bit (the runs share nothing but the controller).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario
+        The encounters, all of one fleet size ``N`` (horizons and parameters may differ).
+    controller : Controller
+        Any callable ``controller(q, theta, dest, params)``.
+
+    Returns
+    -------
+    list of LeanRun
+        One per scenario, in order.
+
+    Raises
+    ------
+    ControllerError
+        As :func:`lean_margins` run on the scenarios one after another would: the fault of
+        the first scenario (in order) whose controller raised or answered the wrong shapes.
+    ValueError
+        The scenarios have different fleet sizes.
+    """
+    sizes = {s.n_aircraft for s in scenarios}
+    if len(sizes) > 1:
+        raise ValueError(f"scenarios: fleet sizes {sorted(sizes)}, expected one size per batch")
+    if not scenarios:
+        return []
+    n = sizes.pop()
+    buffers = np.stack([_buffer(s) for s in scenarios])
+    for s in buffers:
+        _start(s, n)
+    horizon = np.array([s.steps for s in scenarios])
+    call = LockstepCall(controller, [s.dest for s in scenarios], [s.params for s in scenarios])
+    status = ["ok"] * len(scenarios)
+    faults: list[str | None] = [None] * len(scenarios)
+    error: ControllerError | None = None
+    rows = np.flatnonzero(horizon > 0)
+    done, last = 0, int(horizon[rows].min()) if rows.size else 0
+    while rows.size:
+        # fresh each step: the controller may keep or change what it gets
+        state = buffers[:, _STATE : _STATE + 4 * n]
+        state = state.copy() if len(rows) == len(buffers) else state[rows]  # both copy
+        commands, stops = call(rows, state[:, : 3 * n].reshape(-1, n, 3), state[:, 3 * n :])
+        go = rows
+        if stops:
+            go = rows.copy()
+            for a, exc in stops:
+                if not isinstance(exc, NonFiniteCommandError):  # the runs after it never ran
+                    error, go[a:] = exc, -1
+                    break
+                status[rows[a]], faults[rows[a]], go[a] = "nonfinite", str(exc), -1
+        codes = np.empty(len(go), dtype=np.int64)
+        contacts = _advance(buffers, go, commands, codes)
+        done += 1
+        if stops or contacts or done == last:
+            for k in go[codes == CONTACT]:
+                status[k] = "contact"
+            rows = go[(go >= 0) & (codes != CONTACT) & (horizon[go] > done)]
+            last = int(horizon[rows].min()) if rows.size else 0
+    if error is not None:
+        raise error
+    steps = buffers[:, _K].astype(int)
+    return [
+        LeanRun(_margins(s, st, int(k), sc), st, int(k), fault)
+        for s, st, k, sc, fault in zip(buffers, status, steps, scenarios, faults, strict=True)
+    ]

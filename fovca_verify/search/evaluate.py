@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import signals
 from ..controller import Controller
-from ..engine import lean_margins
+from ..engine import lean_margins, lockstep_margins
 from ..geometry import Array
 from ..properties import PROPERTIES, Margin, batch_margins, is_violated
 from ..scenarios import Scenario
@@ -41,7 +41,9 @@ class Evaluator:
 
     Built-in and ``@compiled`` laws run on the kernel and ``@batched`` controllers on the
     batched engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other
-    controller runs point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
+    controller runs on the lean engine, the batch's encounters in lockstep
+    (:func:`~fovca_verify.engine.lockstep_margins`: one controller call per encounter and step,
+    one compiled call per step).
     ``simulations`` counts every run. A run that went non-finite has margin NaN, which
     :meth:`violated` counts as a finding.
     """
@@ -70,10 +72,9 @@ class Evaluator:
                 encounters.params, self.controller, monitor=self.property != "separation",
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
-        return np.array(
-            [lean_margins(encounters.scenario(b), self.controller).margins[self.property].value
-             for b in range(len(encounters))]
-        )  # fmt: skip
+        runs = lockstep_margins([encounters.scenario(b) for b in range(len(encounters))],
+                                self.controller)  # fmt: skip
+        return np.array([run.margins[self.property].value for run in runs])
 
     def objective(self, x: Array) -> Array:
         """The margins, :func:`ranked` (for optimisers)."""

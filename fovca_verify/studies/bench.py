@@ -20,7 +20,6 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -31,12 +30,12 @@ from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
 from ..compiled import CompiledController
 from ..controller import Commands, Controller, paper_law
-from ..engine import lean_margins
+from ..engine import lockstep_margins
 from ..kernel import simulate_batch
 from ..loading import controller_spec
 from ..mutants import MUTANTS
 from ..params import Params
-from ..scenarios import Scenario, example, fig5_scenario, swarm
+from ..scenarios import Scenario, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
@@ -141,20 +140,39 @@ def _python_law(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Para
     return paper_law(q, theta, dest, params)
 
 
-def engine_overhead(controller: Controller, steps: int, repeats: int) -> dict[str, float]:
-    """Lean-engine time per step over the controller's own time per call (head-on example).
+OVERHEAD_BATCH = 100
+"""Encounters stepped together in the engine-overhead figures (the first Fig. 5 draws): what a
+campaign's batch of points runs as on the lean engine (:class:`~.search.evaluate.Evaluator`)."""
 
-    The controller's own time is that of calling it directly on the example's initial state;
-    the engine's is the wall time of :func:`~fovca_verify.engine.lean_margins` per step (its
-    controller calls included). Best of ``repeats`` each.
+
+def engine_overhead(
+    controller: Controller, steps: int, repeats: int, batch: int = OVERHEAD_BATCH
+) -> dict[str, float]:
+    """Lean-engine time per encounter-step over the controller's own time per call.
+
+    The engine's time is the wall time of :func:`~fovca_verify.engine.lockstep_margins` on
+    ``batch`` Fig. 5 encounters of ``steps`` steps (as a campaign runs a batch of points), its
+    controller calls included, over the encounter-steps it ran. The controller's own time is
+    that of calling it directly, in a list, on each encounter's initial state. The two are
+    timed in turn, best of ``repeats`` each (so a busy spell of a shared machine hits both).
     """
-    scenario = replace(example("head-on"), steps=steps)
-    q, theta, dest, p = scenario.q0, scenario.theta0, scenario.dest, scenario.params
-    calls = range(steps)
-    own = _best_of(repeats, lambda: [controller(q, theta, dest, p) for _ in calls]) / steps
-    done = lean_margins(scenario, controller).steps_done
-    engine = _best_of(repeats, lambda: lean_margins(scenario, controller)) / done
-    return {"controller_us": own * 1e6, "engine_per_step_us": engine * 1e6, "ratio": engine / own}
+    scenarios = [fig5_scenario(0, i, steps=steps) for i in range(batch)]
+    states = [(s.q0, s.theta0, s.dest, s.params) for s in scenarios]
+    calls = max(steps // 10, 1)  # the own time is a mean over batch x calls direct calls
+    done = sum(run.steps_done for run in lockstep_margins(scenarios, controller))
+    best = _best_of_each(repeats, {
+        "own": lambda: [controller(*state) for _ in range(calls) for state in states],
+        "engine": lambda: lockstep_margins(scenarios, controller),
+    })  # fmt: skip
+    own = best["own"] / (calls * batch)
+    engine = best["engine"] / done
+    return {
+        "controller_us": own * 1e6,
+        "engine_per_step_us": engine * 1e6,
+        "ratio": engine / own,
+        "batch": batch,
+        "encounter_steps": done,
+    }
 
 
 def _example(module: str) -> Any:
@@ -326,9 +344,11 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}, "
             "separation only",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
-            "engine_overhead": "lean engine time per step over the controller's own time per "
-            "call, head-on example, a controller returning zeros and the paper's law as a "
-            "plain callable",
+            "engine_overhead": "lean engine time per encounter-step over the controller's own "
+            f"time per call: {OVERHEAD_BATCH} Fig. 5 encounters stepped in lockstep (as a "
+            "campaign's batch), all four margins folded; own time: direct calls on the "
+            "encounters' initial states; a controller returning zeros and the paper's law as "
+            "a plain callable",
             "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
             "Fig. 5 encounters (B=1000, N=2), separation only (monitored: all four margins)",
             "compiled_example": "examples/compiled_paper_law.py on the kernel_n2 workload",

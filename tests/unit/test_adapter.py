@@ -112,7 +112,7 @@ def test_no_module_calls_a_controller_but_the_adapter():
     assert callers == ["adapter.py", "studies/bench.py"]
 
 
-ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall"}
+ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall", "LockstepCall"}
 
 
 @pytest.mark.parametrize(
