@@ -5,7 +5,9 @@ from __future__ import annotations
 import importlib
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -14,7 +16,7 @@ from hypothesis import strategies as st
 
 from fovca_verify.adapter import ControllerError
 from fovca_verify.controller import Commands, PaperLaw
-from fovca_verify.engine import lean_margins
+from fovca_verify.engine import LeanRun, lean_margins, lockstep_margins
 from fovca_verify.mutants import MUTANTS
 from fovca_verify.properties import trace_margins
 from fovca_verify.scenarios import Scenario, example
@@ -36,16 +38,35 @@ def plain(law):
     return controller
 
 
-def assert_same(scenario: Scenario, controller) -> None:
-    """The lean engine's margins are the full trace's: value, time and pair, bit for bit."""
+def assert_run_same(scenario: Scenario, controller, run: LeanRun) -> None:
+    """``run`` folds the full trace's margins: value, time and pair, bit for bit."""
     trace = simulate(scenario, controller)
-    run = lean_margins(scenario, controller)
     assert (run.status, run.steps_done, run.fault) == (trace.status, trace.steps_done, trace.fault)
     for name, want in trace_margins(trace).items():
         got = run.margins[name]
         same = got.value == want.value or (math.isnan(got.value) and math.isnan(want.value))
         assert same and (got.time, got.where) == (want.time, want.where), (name, got, want)
         assert got.tolerance == want.tolerance
+
+
+def assert_same(scenario: Scenario, controller) -> None:
+    """The lean engine's margins are the full trace's."""
+    assert_run_same(scenario, controller, lean_margins(scenario, controller))
+
+
+def assert_batch_same(scenarios: list[Scenario], controller) -> list[LeanRun]:
+    """Each encounter stepped in lockstep with the others folds its own full trace's margins."""
+    runs = lockstep_margins(scenarios, controller)
+    assert len(runs) == len(scenarios)
+    for scenario, run in zip(scenarios, runs, strict=True):
+        assert_run_same(scenario, controller, run)
+    return runs
+
+
+def pair_batch(steps: int, max_gap: float, seed: int, size: int = 6) -> list[Scenario]:
+    space = PairSpace(steps=steps, max_gap=max_gap)
+    encounters = space.decode(np.random.default_rng(seed).random((size, space.dim)))
+    return [encounters.scenario(b) for b in range(size)]
 
 
 laws = st.sampled_from(
@@ -141,3 +162,141 @@ def test_the_evaluator_runs_plain_callables_on_the_lean_engine(monkeypatch):
     monkeypatch.setattr(engine, "build_trace", no_trace)
     got = Evaluator(space, law, "blind-approach")(x)
     assert got.tolist() == want
+
+
+fleet_batches = st.integers(2, 4).flatmap(
+    lambda n: st.lists(strategies.scenarios(min_size=n, max_size=n, max_steps=150), max_size=4)
+)
+
+
+@settings(max_examples=30)
+@given(fleet_batches, laws)
+def test_lockstep_runs_equal_their_traces_on_random_fleets_and_mutant_laws(scenarios, law):
+    """Batches of fleets of one size, each with its own parameters and horizon."""
+    assert_batch_same(scenarios, plain(law))
+
+
+@pytest.mark.parametrize("name", sorted(MUTANTS))
+def test_lockstep_runs_equal_their_traces_for_every_mutant(name):
+    mutant = MUTANTS[name]
+    batch = [s.with_params(mutant.params()) for s in pair_batch(300, 10.0, 7)]
+    assert_batch_same(batch, plain(mutant.law))
+
+
+@pytest.mark.parametrize(
+    "law",
+    [user_laws.tuple_law, user_laws.list_law, user_laws.tuple_chaser, user_laws.nan_when_close],
+)
+def test_lockstep_runs_equal_their_traces_for_tuple_list_and_nan_controllers(law):
+    assert_batch_same(pair_batch(400, 8.0, 3, size=8), law)
+
+
+def test_runs_that_stop_early_leave_the_batch_and_the_others_go_on():
+    """A chaser collides in the encounters it has time to, a NaN law goes non-finite in some:
+    the rest run to their own horizons, each equal to its own trace."""
+    batch = [
+        replace(s, steps=3 if b % 3 == 0 else s.steps)
+        for b, s in enumerate(pair_batch(400, 8.0, 4, size=8))
+    ]
+    chase = assert_batch_same(batch, user_laws.tuple_chaser)
+    assert {r.status for r in chase} == {"contact", "ok"}, [r.status for r in chase]
+    nan = assert_batch_same(batch, user_laws.nan_when_close)
+    assert {r.status for r in nan} == {"nonfinite", "ok"}, [r.status for r in nan]
+    assert len({r.steps_done for r in nan}) > 2
+
+
+class Answer(NamedTuple):
+    """Not a Commands nor a tuple: an answer the adapter's fast path leaves to the one-by-one
+    checks."""
+
+    u: np.ndarray
+    l: np.ndarray
+    v: np.ndarray
+
+
+def mixed_answers(q, theta, dest, params):
+    """The paper's law, answered in turn as Commands, a list, a (3, N) array and a NamedTuple,
+    and NaN once the aircraft are close (non-finite runs found on both paths)."""
+    cmd = user_laws.nan_when_close(q, theta, dest, params)
+    kind = int(abs(q[0, 0]) * 10) % 4
+    return [Commands(*cmd), list(cmd), np.array(cmd), Answer(*cmd)][kind]
+
+
+def test_lockstep_runs_equal_their_traces_for_mixed_answers_on_both_paths():
+    runs = assert_batch_same(pair_batch(400, 8.0, 11, size=8), mixed_answers)
+    assert {r.status for r in runs} == {"nonfinite", "ok"}
+
+
+def raising_when_close(q, theta, dest, params):
+    if np.linalg.norm(q[1] - q[0]) < 6.0:
+        raise RuntimeError("sensor offline")
+    return Commands(*plain(PaperLaw())(q, theta, dest, params))
+
+
+def misshapen_when_close(q, theta, dest, params):
+    cmd = plain(PaperLaw())(q, theta, dest, params)
+    return (cmd.u, cmd.l) if np.linalg.norm(q[1] - q[0]) < 6.0 else cmd
+
+
+def scalar_when_close(q, theta, dest, params):
+    cmd = plain(PaperLaw())(q, theta, dest, params)
+    return (0.0, 0.0, 0.0) if np.linalg.norm(q[1] - q[0]) < 6.0 else cmd
+
+
+@pytest.mark.parametrize("law", [raising_when_close, misshapen_when_close, scalar_when_close])
+def test_a_controller_error_in_a_batch_is_the_first_encounters_as_one_at_a_time(law):
+    """The error raised is the one the encounters run one after another would raise first,
+    with the same message (state included), though later encounters reach theirs sooner."""
+    # the laws fail where nan_when_close goes non-finite; order the encounters by when
+    # (latest first) so that the first to fail in order fails last in time
+    batch = pair_batch(400, 8.0, 4, size=8)
+    runs = lockstep_margins(batch, user_laws.nan_when_close)
+    when = [r.steps_done if r.status == "nonfinite" else -1 for r in runs]
+    batch = [batch[b] for b in np.argsort(when, kind="stable")[::-1]]
+    assert sorted(when)[-1] > sorted(when)[-2] >= 0  # two fail, at different steps
+    expected = None
+    for scenario in batch:
+        try:
+            simulate(scenario, law)
+        except ControllerError as exc:
+            expected = str(exc)
+            break
+    assert expected is not None
+    with pytest.raises(ControllerError) as got:
+        lockstep_margins(batch, law)
+    assert str(got.value) == expected
+    ok = [s for s in batch if not _errors(s, law)]
+    assert ok, "some encounters never error"
+    assert_batch_same(ok, law)
+
+
+def _errors(scenario: Scenario, law) -> bool:
+    try:
+        simulate(scenario, law)
+    except ControllerError:
+        return True
+    return False
+
+
+def test_lockstep_keeps_the_controllers_fresh_copies_per_encounter():
+    """A controller scribbling on every array it ever got changes nothing of any run."""
+    kept = []
+
+    def vandal(q, theta, dest, params):
+        kept.append(q)
+        for old in kept:
+            old[:] = 1e6
+        theta[:] = 0.0
+        n = len(theta)
+        return Commands(np.zeros(n), np.zeros(n), np.full(n, params.v_plus))
+
+    batch = pair_batch(200, 8.0, 2, size=4)
+    runs = lockstep_margins(batch, vandal)
+    straight = [lean_margins(s, lambda q, t, d, p: vandal(q.copy(), t.copy(), d, p)) for s in batch]
+    assert [r.margins for r in runs] == [r.margins for r in straight]
+
+
+def test_lockstep_refuses_mixed_fleet_sizes_and_takes_an_empty_batch():
+    with pytest.raises(ValueError, match=r"fleet sizes \[2, 4\]"):
+        lockstep_margins([example("head-on"), example("ring4")], user_laws.tuple_law)
+    assert lockstep_margins([], user_laws.tuple_law) == []
