@@ -92,25 +92,14 @@ def _start(s: Array, n: int) -> None:  # pragma: no cover - compiled
             _worse(s, _SEP, math.sqrt(dx * dx + dy * dy + dz * dz) - s[_TWO_R], 0.0, i, j)
 
 
-@njit(cache=True, error_model="numpy")
-def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - compiled
-    """Fold the margins of the current state and its commands, advance one Euler step.
-
-    Returns ``CONTACT`` when the new sample has touching spheres, else ``OK``.
-    """
+@njit(cache=True, error_model="numpy", inline="always")
+def _fold_monitored(
+    s: Array, t: float, q: Array, theta: Array, cos_th: Array, sin_th: Array,
+    u: Array, l: Array, v: Array,
+) -> None:  # pragma: no cover - compiled
+    """Fold input-bounds, turn-bound and blind-approach at the current state and commands."""
     n = u.shape[0]
-    k = s[_K]
-    t = k * s[_DT]
-    dt, two_r, alpha = s[_DT], s[_TWO_R], s[_ALPHA]
-    q = s[_STATE : _STATE + 3 * n]
-    theta = s[_STATE + 3 * n : _STATE + 4 * n]
-    # scratch after the state (no allocation per step): cos, sin, the step's start positions
-    cos_th = s[_STATE + 4 * n : _STATE + 5 * n]
-    sin_th = s[_STATE + 5 * n : _STATE + 6 * n]
-    start = s[_STATE + 6 * n : _STATE + 9 * n]
-    for i in range(n):
-        cos_th[i] = math.cos(theta[i])
-        sin_th[i] = math.sin(theta[i])
+    two_r, alpha = s[_TWO_R], s[_ALPHA]
     for i in range(n):  # input-bounds (eqs. 2, 12), in properties' order of the four slacks
         low = min(
             min(min(v[i] - s[_VM], s[_VP] - v[i]), v[i] * s[_CLIMB] - abs(l[i])),
@@ -148,6 +137,32 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
                 + (rz / norm) * (l[i] - l[j])
             )
             _worse(s, _BLIND, rate, t, i, j)
+
+
+@njit(cache=True, error_model="numpy")
+def _step(
+    s: Array, u: Array, l: Array, v: Array, monitor: bool
+) -> int:  # pragma: no cover - compiled
+    """Fold the margins of the current state and its commands (separation only unless
+    ``monitor``), advance one Euler step.
+
+    Returns ``CONTACT`` when the new sample has touching spheres, else ``OK``.
+    """
+    n = u.shape[0]
+    k = s[_K]
+    t = k * s[_DT]
+    dt, two_r = s[_DT], s[_TWO_R]
+    q = s[_STATE : _STATE + 3 * n]
+    theta = s[_STATE + 3 * n : _STATE + 4 * n]
+    # scratch after the state (no allocation per step): cos, sin, the step's start positions
+    cos_th = s[_STATE + 4 * n : _STATE + 5 * n]
+    sin_th = s[_STATE + 5 * n : _STATE + 6 * n]
+    start = s[_STATE + 6 * n : _STATE + 9 * n]
+    for i in range(n):
+        cos_th[i] = math.cos(theta[i])
+        sin_th[i] = math.sin(theta[i])
+    if monitor:
+        _fold_monitored(s, t, q, theta, cos_th, sin_th, u, l, v)
     for i in range(n):  # forward Euler on eq. (1)
         start[3 * i] = q[3 * i]
         start[3 * i + 1] = q[3 * i + 1]
@@ -174,7 +189,7 @@ def _step(s: Array, u: Array, l: Array, v: Array) -> int:  # pragma: no cover - 
 
 @njit(cache=True, error_model="numpy")
 def _advance(
-    buffers: Array, go: np.ndarray, commands: Array, codes: np.ndarray
+    buffers: Array, go: np.ndarray, commands: Array, codes: np.ndarray, monitor: bool
 ) -> int:  # pragma: no cover - compiled
     """:func:`_step` for each run ``go[a]`` (skipped where -1) with its ``commands[a]`` (u, l, v):
     one compiled call per step for the whole lockstep batch. Writes each run's code into
@@ -183,7 +198,8 @@ def _advance(
     for a in range(go.shape[0]):
         codes[a] = OK
         if go[a] >= 0:
-            codes[a] = _step(buffers[go[a]], commands[a, 0], commands[a, 1], commands[a, 2])
+            u, l, v = commands[a, 0], commands[a, 1], commands[a, 2]
+            codes[a] = _step(buffers[go[a]], u, l, v, monitor)
             contacts += codes[a] == CONTACT
     return contacts
 
@@ -210,9 +226,11 @@ def _buffer(scenario: Scenario) -> Array:
     return s
 
 
-def _margins(s: Array, status: str, steps: int, scenario: Scenario) -> dict[str, Margin]:
+def _margins(
+    s: Array, status: str, steps: int, scenario: Scenario, monitor: bool
+) -> dict[str, Margin]:
     out = {}
-    for k, name in enumerate(KERNEL_PROPERTIES):
+    for k, name in enumerate(KERNEL_PROPERTIES if monitor else KERNEL_PROPERTIES[:1]):
         tolerance = PROPERTIES[name].tolerance
         value = float(s[_MARGINS + k])
         if status == "nonfinite":  # as properties.trace_margin: undefined past a NaN
@@ -251,7 +269,9 @@ def lean_margins(scenario: Scenario, controller: Controller) -> LeanRun:
     return lockstep_margins([scenario], controller)[0]
 
 
-def lockstep_margins(scenarios: Sequence[Scenario], controller: Controller) -> list[LeanRun]:
+def lockstep_margins(
+    scenarios: Sequence[Scenario], controller: Controller, monitor: bool = True
+) -> list[LeanRun]:
     """:func:`lean_margins` of each scenario, the encounters stepped together (in lockstep).
 
     Per step: one copy of the state of the runs still going, the controller called on each
@@ -267,6 +287,9 @@ def lockstep_margins(scenarios: Sequence[Scenario], controller: Controller) -> l
         The encounters, all of one fleet size ``N`` (horizons and parameters may differ).
     controller : Controller
         Any callable ``controller(q, theta, dest, params)``.
+    monitor : bool
+        Fold all four margins; False folds separation only (its margins have that one
+        property: a search of separation needs no more, as the kernel's ``monitor``).
 
     Returns
     -------
@@ -311,7 +334,7 @@ def lockstep_margins(scenarios: Sequence[Scenario], controller: Controller) -> l
                     break
                 status[rows[a]], faults[rows[a]], go[a] = "nonfinite", str(exc), -1
         codes = np.empty(len(go), dtype=np.int64)
-        contacts = _advance(buffers, go, commands, codes)
+        contacts = _advance(buffers, go, commands, codes, monitor)
         done += 1
         if stops or contacts or done == last:
             for k in go[codes == CONTACT]:
@@ -322,6 +345,6 @@ def lockstep_margins(scenarios: Sequence[Scenario], controller: Controller) -> l
         raise error
     steps = buffers[:, _K].astype(int)
     return [
-        LeanRun(_margins(s, st, int(k), sc), st, int(k), fault)
+        LeanRun(_margins(s, st, int(k), sc, monitor), st, int(k), fault)
         for s, st, k, sc, fault in zip(buffers, status, steps, scenarios, faults, strict=True)
     ]

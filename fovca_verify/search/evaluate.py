@@ -72,8 +72,8 @@ class Evaluator:
                 encounters.params, self.controller, monitor=self.property != "separation",
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
-        runs = lockstep_margins([encounters.scenario(b) for b in range(len(encounters))],
-                                self.controller)  # fmt: skip
+        scenarios = [encounters.scenario(b) for b in range(len(encounters))]
+        runs = lockstep_margins(scenarios, self.controller, self.property != "separation")
         return np.array([run.margins[self.property].value for run in runs])
 
     def objective(self, x: Array) -> Array:

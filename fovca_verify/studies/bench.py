@@ -151,25 +151,36 @@ def engine_overhead(
     """Lean-engine time per encounter-step over the controller's own time per call.
 
     The engine's time is the wall time of :func:`~fovca_verify.engine.lockstep_margins` on
-    ``batch`` Fig. 5 encounters of ``steps`` steps (as a campaign runs a batch of points), its
-    controller calls included, over the encounter-steps it ran. The controller's own time is
-    that of calling it directly, in a list, on each encounter's initial state. The two are
-    timed in turn, best of ``repeats`` each (so a busy spell of a shared machine hits both).
+    ``batch`` Fig. 5 encounters of ``steps`` steps, all four margins folded (a campaign's
+    batch of points), its controller calls included, over the encounter-steps it ran. The
+    controller's own time is, as before the lockstep engine, ``steps`` direct calls collected
+    in a list (here on the encounters' initial states in turn); ``controller_dropped_us`` is
+    the same calls with each answer dropped at once (numpy's allocator then recycles the
+    arrays: the stricter denominator, ``ratio_dropped``). Timed in turn, best of ``repeats``
+    each (so a busy spell of a shared machine hits all three).
     """
     scenarios = [fig5_scenario(0, i, steps=steps) for i in range(batch)]
     states = [(s.q0, s.theta0, s.dest, s.params) for s in scenarios]
-    calls = max(steps // 10, 1)  # the own time is a mean over batch x calls direct calls
+    turns = [states[i % batch] for i in range(steps)]
+
+    def dropped() -> None:
+        for state in turns:
+            controller(*state)
+
     done = sum(run.steps_done for run in lockstep_margins(scenarios, controller))
     best = _best_of_each(repeats, {
-        "own": lambda: [controller(*state) for _ in range(calls) for state in states],
+        "own": lambda: [controller(*state) for state in turns],
+        "dropped": dropped,
         "engine": lambda: lockstep_margins(scenarios, controller),
     })  # fmt: skip
-    own = best["own"] / (calls * batch)
+    own, own_dropped = best["own"] / steps, best["dropped"] / steps
     engine = best["engine"] / done
     return {
         "controller_us": own * 1e6,
+        "controller_dropped_us": own_dropped * 1e6,
         "engine_per_step_us": engine * 1e6,
         "ratio": engine / own,
+        "ratio_dropped": engine / own_dropped,
         "batch": batch,
         "encounter_steps": done,
     }

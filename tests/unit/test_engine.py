@@ -300,3 +300,37 @@ def test_lockstep_refuses_mixed_fleet_sizes_and_takes_an_empty_batch():
     with pytest.raises(ValueError, match=r"fleet sizes \[2, 4\]"):
         lockstep_margins([example("head-on"), example("ring4")], user_laws.tuple_law)
     assert lockstep_margins([], user_laws.tuple_law) == []
+
+
+def test_separation_only_folds_the_same_separation_and_claims_no_other_property():
+    batch = pair_batch(300, 8.0, 4, size=6)
+    full = lockstep_margins(batch, user_laws.nan_when_close)
+    lean = lockstep_margins(batch, user_laws.nan_when_close, monitor=False)
+    assert [list(r.margins) for r in lean] == [["separation"]] * len(batch)
+    for a, b in zip(full, lean, strict=True):
+        assert (a.status, a.steps_done, a.fault) == (b.status, b.steps_done, b.fault)
+        want, got = a.margins["separation"], b.margins["separation"]
+        assert (got.value, got.time, got.where) == (want.value, want.time, want.where) or (
+            math.isnan(got.value) and math.isnan(want.value)
+        )
+
+
+def test_the_evaluator_runs_a_batch_in_lockstep_once(monkeypatch):
+    """One lockstep call per batch, monitoring all margins only for another property."""
+    engine = importlib.import_module("fovca_verify.search.evaluate")
+    calls = []
+    real = engine.lockstep_margins
+
+    def spy(scenarios, controller, monitor=True):
+        calls.append((len(scenarios), monitor))
+        return real(scenarios, controller, monitor)
+
+    monkeypatch.setattr(engine, "lockstep_margins", spy)
+    space = PairSpace(steps=100)
+    x = np.random.default_rng(1).random((5, space.dim))
+    law = plain(PaperLaw())
+    for name in ("separation", "turn-bound"):
+        want = [lean_margins(space.decode(x).scenario(b), law).margins[name].value
+                for b in range(5)]  # fmt: skip
+        assert Evaluator(space, law, name)(x).tolist() == want
+    assert calls == [(5, False), (5, True)]
