@@ -331,11 +331,13 @@ class LockstepCall:
         self.fast = not is_batched(controller)
         self._rows: np.ndarray | None = None
         self._args: tuple[list[Array], list[Params]] = ([], [])
+        self._finite = np.empty(0, dtype=np.bool_)
 
     def _bound(self, rows: np.ndarray) -> tuple[list[Array], list[Params]]:
         if rows is not self._rows:  # the engine hands the same rows until a run stops
             self._rows = rows
             self._args = ([self.runs[k].dest for k in rows], [self.runs[k].params for k in rows])
+            self._finite = np.empty(len(rows), dtype=np.bool_)
         return self._args
 
     def __call__(self, rows: np.ndarray, q: Array, theta: Array) -> tuple[Array, list[Stop]]:
@@ -362,7 +364,7 @@ class LockstepCall:
             if stops and not isinstance(stops[-1][1], NonFiniteCommandError):
                 return commands, stops  # an interface fault: the runs after it never count
             return commands, stops + raised
-        finite = np.empty(len(outs), dtype=np.bool_)
+        finite = self._finite[: len(outs)]
         stops = []
         if _nonfinite_runs(commands, finite):
             stops = [

@@ -96,7 +96,7 @@ def _start(s: Array, n: int) -> None:  # pragma: no cover - compiled
 def _fold_monitored(
     s: Array, t: float, q: Array, theta: Array, cos_th: Array, sin_th: Array,
     u: Array, l: Array, v: Array,
-) -> None:  # pragma: no cover - compiled
+) -> None:  # fmt: skip  # pragma: no cover - compiled
     """Fold input-bounds, turn-bound and blind-approach at the current state and commands."""
     n = u.shape[0]
     two_r, alpha = s[_TWO_R], s[_ALPHA]
@@ -320,10 +320,10 @@ def lockstep_margins(
     error: ControllerError | None = None
     rows = np.flatnonzero(horizon > 0)
     done, last = 0, int(horizon[rows].min()) if rows.size else 0
+    states, codes = buffers[:, _STATE : _STATE + 4 * n], np.empty(len(rows), dtype=np.int64)
     while rows.size:
         # fresh each step: the controller may keep or change what it gets
-        state = buffers[:, _STATE : _STATE + 4 * n]
-        state = state.copy() if len(rows) == len(buffers) else state[rows]  # both copy
+        state = states.copy() if len(rows) == len(buffers) else states[rows]  # both copy
         commands, stops = call(rows, state[:, : 3 * n].reshape(-1, n, 3), state[:, 3 * n :])
         go = rows
         if stops:
@@ -333,7 +333,6 @@ def lockstep_margins(
                     error, go[a:] = exc, -1
                     break
                 status[rows[a]], faults[rows[a]], go[a] = "nonfinite", str(exc), -1
-        codes = np.empty(len(go), dtype=np.int64)
         contacts = _advance(buffers, go, commands, codes, monitor)
         done += 1
         if stops or contacts or done == last:
@@ -341,6 +340,7 @@ def lockstep_margins(
                 status[k] = "contact"
             rows = go[(go >= 0) & (codes != CONTACT) & (horizon[go] > done)]
             last = int(horizon[rows].min()) if rows.size else 0
+            codes = np.empty(len(rows), dtype=np.int64)
     if error is not None:
         raise error
     steps = buffers[:, _K].astype(int)
