@@ -9,6 +9,10 @@ the wrong thing is a :class:`ControllerError` (an interface fault: the run canno
 that answers a NaN or an infinity is a :class:`NonFiniteCommandError`, which the engines turn
 into a ``nonfinite`` run, a finding of kind ``numerical-fault``.
 
+The lockstep lean engine steps many encounters together through :class:`LockstepCall`: one
+call per encounter, then all answers checked at once (one conversion when all are plain, else
+each as :class:`CheckedController` checks it, with the same messages).
+
 A ``@batched`` controller (:mod:`fovca_verify.batched`) is called through
 :class:`BatchedCall` for a batch — the same answers accepted, shapes ``(B, N)``, a non-finite
 entry marking only its own run — and, on a path that runs one encounter, by
@@ -343,7 +347,8 @@ class LockstepCall:
     def __call__(self, rows: np.ndarray, q: Array, theta: Array) -> tuple[Array, list[Stop]]:
         """The checked commands of runs ``rows`` at ``(q, theta)``, and the runs that stop.
 
-        Rows of ``commands`` at a stopped (or not reached) run are undefined.
+        ``commands`` has a row per run called (fewer than ``rows`` after a raise); the row of
+        a run in ``stops`` is undefined.
         """
         n = theta.shape[1]
         if not self.fast:

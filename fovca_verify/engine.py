@@ -8,6 +8,12 @@ every call through the checked adapter — but folds the four margins of
 sensing weights for every step. A search needs the margins only; the full
 :class:`~fovca_verify.simulate.Trace` stays for replay, reports and plots.
 
+Encounters run in lockstep (:func:`lockstep_margins`, what a search's batch of points runs
+as): per step one copy of the state of the runs still going, one controller call per run on
+its rows of that copy, all answers checked together by the adapter, and one compiled call
+that folds and advances every run, so the Python and numba overheads of a step are shared by
+the batch. :func:`lean_margins` is a batch of one.
+
 Per step it computes only what the margins need, in one compiled call: the closest approach
 of each pair inside the step (separation), the faithful bearings of eq. (3) of a pair
 (blind-approach, Prop. 1), the slack of eqs. (2) and (12) (input-bounds), and the physical
@@ -279,7 +285,8 @@ def lockstep_margins(
     (:class:`~fovca_verify.adapter.LockstepCall`), and one compiled call that folds the
     margins and advances every run. A run leaves the batch at its horizon, a contact or a
     non-finite command. Each result equals ``lean_margins`` of that scenario alone, bit for
-    bit (the runs share nothing but the controller).
+    bit: the runs share nothing but the controller (one that keeps state between calls sees
+    the runs' calls interleaved, step by step).
 
     Parameters
     ----------

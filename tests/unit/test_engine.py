@@ -14,6 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import fovca_verify
 from fovca_verify.adapter import ControllerError
 from fovca_verify.controller import Commands, PaperLaw
 from fovca_verify.engine import LeanRun, lean_margins, lockstep_margins
@@ -334,3 +335,16 @@ def test_the_evaluator_runs_a_batch_in_lockstep_once(monkeypatch):
                 for b in range(5)]  # fmt: skip
         assert Evaluator(space, law, name)(x).tolist() == want
     assert calls == [(5, False), (5, True)]
+
+
+@fovca_verify.batched
+def batched_straight(q, theta, dest, params):
+    """Straight and level at v_plus; NaN yaw rate once a pair is within 6 (a batched law)."""
+    close = np.linalg.norm(q[:, 1] - q[:, 0], axis=-1) < 6.0
+    u = np.where(close[:, None], np.nan, np.zeros(theta.shape))
+    return u, np.zeros(theta.shape), np.broadcast_to(params.v_plus, theta.shape)
+
+
+def test_a_batched_controller_runs_in_lockstep_one_encounter_at_a_time():
+    runs = assert_batch_same(pair_batch(300, 8.0, 4, size=6), batched_straight)
+    assert {r.status for r in runs} >= {"nonfinite"}
