@@ -154,20 +154,29 @@ def engine_overhead(
     ``batch`` Fig. 5 encounters of ``steps`` steps, all four margins folded (a campaign's
     batch of points), its controller calls included, over the encounter-steps it ran. The
     controller's own time is, as before the lockstep engine, ``steps`` direct calls collected
-    in a list (here on the encounters' initial states in turn); ``controller_dropped_us`` is
-    the same calls with each answer dropped at once (numpy's allocator then recycles the
-    arrays: the stricter denominator, ``ratio_dropped``). Timed in turn, best of ``repeats``
-    each (so a busy spell of a shared machine hits all three).
+    in a list, here on ``steps`` states the engine visited (evenly spread over the run: a
+    law's cost depends on the state); ``controller_dropped_us`` is the same calls with each
+    answer dropped at once (numpy's allocator then recycles the arrays: the stricter
+    denominator, ``ratio_dropped``). Timed in turn, best of ``repeats`` each (so a busy
+    spell of a shared machine hits all three).
     """
     scenarios = [fig5_scenario(0, i, steps=steps) for i in range(batch)]
-    states = [(s.q0, s.theta0, s.dest, s.params) for s in scenarios]
-    turns = [states[i % batch] for i in range(steps)]
+    visited: list[tuple[Any, ...]] = []
+    count = [0]
+
+    def recording(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, p: Params) -> Any:
+        if count[0] % batch == count[0] // batch % batch:  # one run per step, in turn
+            visited.append((q.copy(), theta.copy(), dest, p))
+        count[0] += 1
+        return controller(q, theta, dest, p)
+
+    done = sum(run.steps_done for run in lockstep_margins(scenarios, recording))
+    turns = [visited[i * len(visited) // steps] for i in range(steps)]
 
     def dropped() -> None:
         for state in turns:
             controller(*state)
 
-    done = sum(run.steps_done for run in lockstep_margins(scenarios, controller))
     best = _best_of_each(repeats, {
         "own": lambda: [controller(*state) for state in turns],
         "dropped": dropped,
@@ -357,9 +366,9 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
             "engine_overhead": "lean engine time per encounter-step over the controller's own "
             f"time per call: {OVERHEAD_BATCH} Fig. 5 encounters stepped in lockstep (as a "
-            "campaign's batch), all four margins folded; own time: direct calls on the "
-            "encounters' initial states; a controller returning zeros and the paper's law as "
-            "a plain callable",
+            "campaign's batch), all four margins folded; own time: direct calls on states the "
+            "engine visited (dropped: each answer freed at once); a controller returning "
+            "zeros and the paper's law as a plain callable",
             "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
             "Fig. 5 encounters (B=1000, N=2), separation only (monitored: all four margins)",
             "compiled_example": "examples/compiled_paper_law.py on the kernel_n2 workload",
