@@ -413,8 +413,9 @@ def _stacked(outs: list[Any], n: int) -> Array | None:
     if m == 0:
         return np.empty((0, 3, n))
     try:
-        if not set(map(type, outs)) <= _ANSWERS or set(map(len, outs)) != {3}:
-            return None
+        types = set(map(type, outs))
+        if not types <= _ANSWERS or (types != {Commands} and set(map(len, outs)) != {3}):
+            return None  # (a Commands always has three)
         flat = np.asarray(list(chain.from_iterable(outs)), dtype=np.float64)
     except (TypeError, ValueError):
         return None

@@ -31,6 +31,7 @@ from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner
 from ..compiled import CompiledController
 from ..controller import Commands, Controller, paper_law
 from ..engine import lockstep_margins
+from ..geometry import Array
 from ..kernel import simulate_batch
 from ..loading import controller_spec
 from ..mutants import MUTANTS
@@ -157,18 +158,19 @@ def engine_overhead(
     in a list, here on ``steps`` states the engine visited (evenly spread over the run: a
     law's cost depends on the state); ``controller_dropped_us`` is the same calls with each
     answer dropped at once (numpy's allocator then recycles the arrays: the stricter
-    denominator, ``ratio_dropped``). Timed in turn, best of ``repeats`` each (so a busy
-    spell of a shared machine hits all three).
+    denominator, ``ratio_dropped``). ``ratio_separation_only`` is the engine folding
+    separation only, as a campaign of that property runs. Timed in turn, best of
+    ``repeats`` each (so a busy spell of a shared machine hits them all).
     """
     scenarios = [fig5_scenario(0, i, steps=steps) for i in range(batch)]
     visited: list[tuple[Any, ...]] = []
     count = [0]
 
-    def recording(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, p: Params) -> Any:
+    def recording(q: Array, theta: Array, dest: Array, params: Params) -> Commands:
         if count[0] % batch == count[0] // batch % batch:  # one run per step, in turn
-            visited.append((q.copy(), theta.copy(), dest, p))
+            visited.append((q.copy(), theta.copy(), dest, params))
         count[0] += 1
-        return controller(q, theta, dest, p)
+        return controller(q, theta, dest, params)
 
     done = sum(run.steps_done for run in lockstep_margins(scenarios, recording))
     turns = [visited[i * len(visited) // steps] for i in range(steps)]
@@ -181,15 +183,18 @@ def engine_overhead(
         "own": lambda: [controller(*state) for state in turns],
         "dropped": dropped,
         "engine": lambda: lockstep_margins(scenarios, controller),
+        "separation": lambda: lockstep_margins(scenarios, controller, monitor=False),
     })  # fmt: skip
     own, own_dropped = best["own"] / steps, best["dropped"] / steps
-    engine = best["engine"] / done
+    engine, separation = best["engine"] / done, best["separation"] / done
     return {
         "controller_us": own * 1e6,
         "controller_dropped_us": own_dropped * 1e6,
         "engine_per_step_us": engine * 1e6,
         "ratio": engine / own,
         "ratio_dropped": engine / own_dropped,
+        "separation_only_per_step_us": separation * 1e6,
+        "ratio_separation_only": separation / own,
         "batch": batch,
         "encounter_steps": done,
     }
@@ -366,7 +371,8 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
             "engine_overhead": "lean engine time per encounter-step over the controller's own "
             f"time per call: {OVERHEAD_BATCH} Fig. 5 encounters stepped in lockstep (as a "
-            "campaign's batch), all four margins folded; own time: direct calls on states the "
+            "campaign's batch), all four margins folded (separation_only: as a campaign of "
+            "separation); own time: direct calls on states the "
             "engine visited (dropped: each answer freed at once); a controller returning "
             "zeros and the paper's law as a plain callable",
             "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
