@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import signals
 from ..controller import Controller
-from ..engine import lean_margins
+from ..engine import lean_margins, lockstep_margins
 from ..geometry import Array
 from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margins
 from ..scenarios import Scenario
@@ -41,10 +41,12 @@ class Evaluator:
 
     Built-in and ``@compiled`` laws run on the kernel and ``@batched`` controllers on the
     batched engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other
-    controller runs point by point on the lean engine (:func:`~fovca_verify.engine.lean_margins`).
-    In a non-ideal world (the space's :attr:`~.spaces.SearchSpace.world`) a controller off the
-    kernel runs on the reference engine (:func:`scenario_margins`). ``simulations`` counts
-    every run. A run that went non-finite has margin NaN, which
+    controller runs on the lean engine, the batch's encounters in lockstep
+    (:func:`~fovca_verify.engine.lockstep_margins`: one controller call per encounter and step,
+    one compiled call per step). In a non-ideal world (the space's
+    :attr:`~.spaces.SearchSpace.world`) a controller off the kernel runs point by point on the
+    reference engine (:func:`scenario_margins`). ``simulations`` counts every run. A run that
+    went non-finite has margin NaN, which
     :meth:`violated` counts as a finding.
     """
 
@@ -73,10 +75,13 @@ class Evaluator:
                 world=encounters.world, signals=encounters.signals,
             )  # fmt: skip
             return np.asarray(result.margin(self.property), dtype=np.float64)
-        return np.array(
-            [scenario_margins(encounters.scenario(b), self.controller)[self.property].value
-             for b in range(len(encounters))]
-        )  # fmt: skip
+        scenarios = [encounters.scenario(b) for b in range(len(encounters))]
+        if not all(s.world.is_ideal for s in scenarios):  # knobs or signals
+            return np.array(
+                [scenario_margins(s, self.controller)[self.property].value for s in scenarios]
+            )
+        runs = lockstep_margins(scenarios, self.controller, self.property != "separation")
+        return np.array([run.margins[self.property].value for run in runs])
 
     def objective(self, x: Array) -> Array:
         """The margins, :func:`ranked` (for optimisers)."""

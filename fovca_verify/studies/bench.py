@@ -20,7 +20,6 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -31,12 +30,13 @@ from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
 from ..compiled import CompiledController
 from ..controller import Commands, Controller, paper_law
-from ..engine import lean_margins
+from ..engine import lockstep_margins
+from ..geometry import Array
 from ..kernel import simulate_batch
 from ..loading import controller_spec
 from ..mutants import MUTANTS
 from ..params import Params
-from ..scenarios import Scenario, example, fig5_scenario, swarm
+from ..scenarios import Scenario, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
@@ -141,20 +141,63 @@ def _python_law(q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Para
     return paper_law(q, theta, dest, params)
 
 
-def engine_overhead(controller: Controller, steps: int, repeats: int) -> dict[str, float]:
-    """Lean-engine time per step over the controller's own time per call (head-on example).
+OVERHEAD_BATCH = 100
+"""Encounters stepped together in the engine-overhead figures (the first Fig. 5 draws): what a
+campaign's batch of points runs as on the lean engine (:class:`~.search.evaluate.Evaluator`)."""
 
-    The controller's own time is that of calling it directly on the example's initial state;
-    the engine's is the wall time of :func:`~fovca_verify.engine.lean_margins` per step (its
-    controller calls included). Best of ``repeats`` each.
+
+def engine_overhead(
+    controller: Controller, steps: int, repeats: int, batch: int = OVERHEAD_BATCH
+) -> dict[str, float]:
+    """Lean-engine time per encounter-step over the controller's own time per call.
+
+    The engine's time is the wall time of :func:`~fovca_verify.engine.lockstep_margins` on
+    ``batch`` Fig. 5 encounters of ``steps`` steps, all four margins folded (a campaign's
+    batch of points), its controller calls included, over the encounter-steps it ran. The
+    controller's own time is, as before the lockstep engine, ``steps`` direct calls collected
+    in a list, here on ``steps`` states the engine visited (evenly spread over the run: a
+    law's cost depends on the state); ``controller_dropped_us`` is the same calls with each
+    answer dropped at once (numpy's allocator then recycles the arrays: the stricter
+    denominator, ``ratio_dropped``). ``ratio_separation_only`` is the engine folding
+    separation only, as a campaign of that property runs. Timed in turn, best of
+    ``repeats`` each (so a busy spell of a shared machine hits them all).
     """
-    scenario = replace(example("head-on"), steps=steps)
-    q, theta, dest, p = scenario.q0, scenario.theta0, scenario.dest, scenario.params
-    calls = range(steps)
-    own = _best_of(repeats, lambda: [controller(q, theta, dest, p) for _ in calls]) / steps
-    done = lean_margins(scenario, controller).steps_done
-    engine = _best_of(repeats, lambda: lean_margins(scenario, controller)) / done
-    return {"controller_us": own * 1e6, "engine_per_step_us": engine * 1e6, "ratio": engine / own}
+    scenarios = [fig5_scenario(0, i, steps=steps) for i in range(batch)]
+    visited: list[tuple[Any, ...]] = []
+    count = [0]
+
+    def recording(q: Array, theta: Array, dest: Array, params: Params) -> Commands:
+        if count[0] % batch == count[0] // batch % batch:  # one run per step, in turn
+            visited.append((q.copy(), theta.copy(), dest, params))
+        count[0] += 1
+        return controller(q, theta, dest, params)
+
+    done = sum(run.steps_done for run in lockstep_margins(scenarios, recording))
+    turns = [visited[i * len(visited) // steps] for i in range(steps)]
+
+    def dropped() -> None:
+        for state in turns:
+            controller(*state)
+
+    best = _best_of_each(repeats, {
+        "own": lambda: [controller(*state) for state in turns],
+        "dropped": dropped,
+        "engine": lambda: lockstep_margins(scenarios, controller),
+        "separation": lambda: lockstep_margins(scenarios, controller, monitor=False),
+    })  # fmt: skip
+    own, own_dropped = best["own"] / steps, best["dropped"] / steps
+    engine, separation = best["engine"] / done, best["separation"] / done
+    return {
+        "controller_us": own * 1e6,
+        "controller_dropped_us": own_dropped * 1e6,
+        "engine_per_step_us": engine * 1e6,
+        "ratio": engine / own,
+        "ratio_dropped": engine / own_dropped,
+        "separation_only_per_step_us": separation * 1e6,
+        "ratio_separation_only": separation / own,
+        "batch": batch,
+        "encounter_steps": done,
+    }
 
 
 def _example(module: str) -> Any:
@@ -326,9 +369,12 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
             "kernel_n10": f"{n10_runs} swarms of 10 x {n10_steps} steps, best of {repeats}, "
             "separation only",
             "reference_n2": f"1 Fig. 5 encounter x {ref_steps} steps on the generic engine",
-            "engine_overhead": "lean engine time per step over the controller's own time per "
-            "call, head-on example, a controller returning zeros and the paper's law as a "
-            "plain callable",
+            "engine_overhead": "lean engine time per encounter-step over the controller's own "
+            f"time per call: {OVERHEAD_BATCH} Fig. 5 encounters stepped in lockstep (as a "
+            "campaign's batch), all four margins folded (separation_only: as a campaign of "
+            "separation); own time: direct calls on states the "
+            "engine visited (dropped: each answer freed at once); a controller returning "
+            "zeros and the paper's law as a plain callable",
             "batched_example": "examples/batched_paper_law.py on the batched engine, 1000 "
             "Fig. 5 encounters (B=1000, N=2), separation only (monitored: all four margins)",
             "compiled_example": "examples/compiled_paper_law.py on the kernel_n2 workload",
