@@ -183,12 +183,16 @@ class CheckedController:
         Raises
         ------
         ControllerError
-            ``out`` is not three arrays of shape ``(N,)``.
+            ``out`` is not three arrays of shape ``(N,)`` (the message names the state).
         NonFiniteCommandError
             A command is NaN or infinite (the message names the state).
         """
-        plain = _plain(out, self.shape)
-        commands = _as_commands(self.name, out, self.shape) if plain is None else plain
+        commands = _plain(out, self.shape)
+        if commands is None:
+            try:
+                commands = _as_commands(self.name, out, self.shape)
+            except ControllerError as exc:  # a wrong answer names the state that caused it
+                raise ControllerError(f"{exc} {_state(q, theta)}") from None
         if not _all_finite(commands[0], commands[1], commands[2]):
             raise _nonfinite(self.name, commands, _state(q, theta))
         return commands

@@ -59,6 +59,7 @@ def test_wrong_answers_are_one_clear_error_naming_the_controller(answer, message
     with pytest.raises(ControllerError, match="controller") as info:
         _call(law)
     assert message in str(info.value) and "law" in str(info.value)
+    assert " at q=[[" in str(info.value) and "theta=[" in str(info.value)  # the state
     assert not isinstance(info.value, NonFiniteCommandError)
 
 
