@@ -55,7 +55,10 @@ def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x", required=True, metavar="NAME=LO:HI",
                         help="a parameter (dt, K_avoid, alpha_s, rho, v_plus, k_yaw, ...; deg "
-                             "suffix allowed) or a space knob (min-gap, fleet)")  # fmt: skip
+                             "suffix allowed), a space knob (min-gap, fleet), a world knob "
+                             "(latency, bearing_noise, range_noise, detection_range, p_miss, "
+                             "u_max, actuator_lag) or an adversarial signal's bound (wind, "
+                             "bearing: the falsifier shapes the signal in each cell)")  # fmt: skip
     parser.add_argument("--y", metavar="NAME=LO:HI", help="second axis (default: none, a 1D sweep)")
     parser.add_argument("--grid", default="20x20", metavar="NXxNY", help="cells, NXxNY or N")
     add_choice_option(parser, "--space", list(SPACES), help="search space",
@@ -71,6 +74,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=count(MAX_STEPS),
         metavar="N",
         help="steps per simulation at dt = 0.05 (default: the space's)",
+    )
+    parser.add_argument(
+        "--control-points",
+        type=count(1000),
+        default=2,
+        metavar="K",
+        help="control points per adversarial signal (wind, bearing axes)",
     )
     add_controller_option(parser)
     add_param_option(parser)
@@ -107,6 +117,7 @@ def run(args: argparse.Namespace) -> int:
                 base=base, controller=controller, space_options={"steps": args.steps},
                 progress=update, pool=pool, journal=journal,
                 controller_key=args.controller, time_s=args.time,
+                control_points=args.control_points,
             )  # fmt: skip
             try:
                 result = write_envelope(result, out, "envelope")

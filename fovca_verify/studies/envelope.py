@@ -6,8 +6,12 @@ and the cell records the lowest margin found. A negative margin means the falsif
 violation there; where the map crosses zero is where the guarantee ends (as far as the search
 can tell: a positive cell is "nothing found", not a proof).
 
-The axes are :class:`~fovca_verify.studies.envelope_axes.Axis` (``NAME=LO:HI``: a parameter
-or a space knob). Every cell's falsifier seed is a pure function of ``(seed, cell index)``.
+The axes are :class:`~fovca_verify.studies.envelope_axes.Axis` (``NAME=LO:HI``: a parameter,
+a space knob, a world knob or an adversarial signal's bound). A world knob sets the
+:class:`~fovca_verify.world.World` of every encounter in the cell; a signal's bound sets a
+:class:`~fovca_verify.disturbance.Disturbance` with ``control_points`` points, whose shape the
+falsifier chooses with the initial state (as ``fovca fuzz --disturbance`` does). Every cell's
+falsifier seed is a pure function of ``(seed, cell index)``.
 
 The horizon is held in *time*, not in steps: when ``dt`` changes, a cell runs
 ``ceil(steps * 0.05 / dt)`` steps (``steps`` being the space's default at the paper's 0.05 s),
@@ -31,6 +35,7 @@ from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time
 from ..controller import Controller, PaperLaw
+from ..disturbance import SIGNALS, Disturbance
 from ..errors import EnvironmentFault
 from ..loading import ControllerLoadError, controller_spec
 from ..params import ParamError, Params, field_names
@@ -39,7 +44,8 @@ from ..search.evaluate import Evaluator
 from ..search.outcome import SearchOutcome
 from ..search.protocol import FALSIFIERS, run_falsifier
 from ..search.spaces import SPACES, SearchSpace, make_space
-from .envelope_axes import Axis, EnvelopeError, Ref
+from ..world import IDEAL, WorldError
+from .envelope_axes import WORLD_KNOBS, Axis, EnvelopeError, Ref
 
 PAPER_DT = Params().dt
 
@@ -73,6 +79,8 @@ class EnvelopeResult:
     files: dict[str, str] = field(default_factory=dict)
     time_budget: dict[str, Any] | None = None
     """How ``--time`` chose ``budget_per_cell`` (None: a count)."""
+    control_points: int = 0
+    """Control points per adversarial signal (0: no signal axis)."""
 
     @property
     def tolerance(self) -> float:
@@ -116,7 +124,7 @@ class EnvelopeResult:
         def clean(a: np.ndarray) -> list[Any]:
             return [[float(v) if math.isfinite(v) else None for v in row] for row in a]
 
-        return {
+        out: dict[str, Any] = {
             "schema": "fovca-verify/envelope",
             "version": 1,
             "x": {"name": self.x.name, "low": self.x.low, "high": self.x.high,
@@ -140,6 +148,9 @@ class EnvelopeResult:
             "time_budget": self.time_budget,
             "files": dict(self.files),
         }  # fmt: skip
+        if self.control_points:
+            out["control_points"] = self.control_points
+        return out
 
 
 CellProgress = Callable[[int, int], None]
@@ -150,10 +161,24 @@ def _cell_space(
     base: Params,
     assignment: dict[str, float],
     space_options: dict[str, Any],
+    control_points: int = 2,
 ) -> SearchSpace:
-    """The search space of one cell: the axes applied to the parameters and the knobs."""
+    """The search space of one cell: the axes applied to the parameters, the space's knobs,
+    its world and its disturbance (``control_points`` per signal)."""
     params = base.replace(**{k: v for k, v in assignment.items() if k in field_names()})
     options = dict(space_options)
+    knobs = {k: v for k, v in assignment.items() if k in WORLD_KNOBS}
+    if knobs:
+        world = IDEAL.replace(**knobs)
+        world.check(2, params.dt)
+        options["world"] = world
+    bounds = {k: v for k, v in assignment.items() if k in SIGNALS}
+    if bounds:
+        options["disturbance"] = Disturbance(
+            wind=bounds.get("wind", 0.0),
+            bearing=bounds.get("bearing", 0.0),
+            control_points=control_points,
+        )
     if "min_gap" in assignment:
         options["min_gap"] = assignment["min_gap"]
         if space_name == "pair":
@@ -220,6 +245,7 @@ def run_envelope(
     journal: CellJournal | None = None,
     controller_key: Any = None,
     time_s: float | None = None,
+    control_points: int = 2,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
@@ -230,7 +256,8 @@ def run_envelope(
     resumes, taken from it instead of being run again; ``controller_key`` is what identifies
     the controller there (default: its spec, else its ``repr``). With ``time_s``, a probe of
     the middle cell's search picks ``budget_per_cell`` so that all cells fill about that time
-    on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`); the result records it.
+    on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`); the result records it. A signal
+    axis (``wind``, ``bearing``) gives each cell a disturbance of ``control_points`` points.
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -271,8 +298,8 @@ def run_envelope(
             if y is not None:
                 assignment[y.name] = float(yv)
             try:
-                cell = _cell_space(space, base, assignment, options)
-            except ParamError as exc:
+                cell = _cell_space(space, base, assignment, options, control_points)
+            except (ParamError, WorldError) as exc:
                 raise EnvelopeError("cell", f"{assignment}: {exc}") from None
             seeds[iy, ix] = cell_seed(seed, index)
             jobs.append((cell, controller, property_name, method, budget_per_cell,
@@ -303,6 +330,8 @@ def run_envelope(
             "budget_per_cell": budget_per_cell, "seed": seed, "params": base.to_dict(),
             "controller": controller_key or _controller_key(controller), "space_options": options,
         }  # fmt: skip
+        if any(a.is_signal for a in axes):  # old journals (no signal axis) keep their config
+            config["control_points"] = control_points
         try:
             done = journal.start(config, total)
         except EnvironmentFault as exc:  # its first write
@@ -348,6 +377,7 @@ def run_envelope(
         property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,
         seconds=time.perf_counter() - start,
         time_budget=None if timed is None else timed.to_dict(),
+        control_points=control_points if any(a.is_signal for a in axes) else 0,
     )  # fmt: skip
 
 

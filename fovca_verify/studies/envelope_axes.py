@@ -1,10 +1,16 @@
 """The axes of an envelope map and their text ``NAME=LO:HI``; the envelope's one error class.
 
 ``NAME`` is a :class:`~fovca_verify.params.Params` field (``dt``, ``K_avoid``, ``alpha_s``,
-``rho``, ``v_plus``, ``k_yaw``, ...; ``deg`` suffix allowed) or a space knob: ``min-gap``
+``rho``, ``v_plus``, ``k_yaw``, ...; ``deg`` suffix allowed), a space knob: ``min-gap``
 (smallest initial surface gap, pair and swarm spaces) or ``fleet`` (number of aircraft, swarm
-space; integer-valued). Errors name the argument as the library knows it (``x``, ``y``,
-``space``, ...); an interface renders them in its own spelling (the CLI: by its flags).
+space; integer-valued), a world knob of :class:`~fovca_verify.world.World` (``latency``,
+``bearing_noise``, ``range_noise``, ``detection_range``, ``p_miss``, ``u_max``,
+``actuator_lag``), or the bound of an adversarial signal of
+:class:`~fovca_verify.disturbance.Disturbance` (``wind``, ``bearing``) that the falsifier
+shapes in each cell. ``latency`` takes whole steps of ``dt`` only, so its values are rounded
+to them (the map shows the latencies it ran). Errors name the argument as the library knows
+it (``x``, ``y``, ``space``, ...); an interface renders them in its own spelling (the CLI:
+by its flags).
 """
 
 from __future__ import annotations
@@ -14,11 +20,34 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..disturbance import SIGNALS, Disturbance, DisturbanceError
 from ..errors import InputError, Ref
 from ..params import ParamError, Params, field_names, parse_assignment
+from ..world import IDEAL, WorldError
 
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 """Space knobs an axis can name (both spellings of the gap), mapped to the space option."""
+WORLD_KNOBS = ("latency", "bearing_noise", "range_noise", "detection_range", "p_miss", "u_max",
+               "actuator_lag")  # fmt: skip
+"""The scalar world knobs an axis can name (the world of every encounter in the cell)."""
+_LABELS = {
+    "min_gap": "min-gap (initial surface gap)",
+    "fleet": "fleet size",
+    "latency": "latency (s)",
+    "bearing_noise": "bearing noise, std (rad)",
+    "range_noise": "range noise, relative std",
+    "detection_range": "detection range (surface gap)",
+    "p_miss": "probability of a missed detection per step",
+    "u_max": "turn-rate saturation u_max (rad/s)",
+    "actuator_lag": "actuator lag (s)",
+    "wind": "adversarial wind bound per aircraft and component (L/s)",
+    "bearing": "adversarial bearing error bound (rad)",
+}
+
+
+def known_names() -> str:
+    """Every name an axis takes, for the error of an unknown one."""
+    return ", ".join([*field_names(), "min-gap", "fleet", *WORLD_KNOBS, *SIGNALS])
 
 
 class EnvelopeError(InputError):
@@ -42,17 +71,27 @@ class Axis:
     """One axis of an envelope: a parameter or a space knob over ``[low, high]``."""
 
     name: str
-    """Canonical name: a Params field, ``min_gap`` or ``fleet``."""
+    """Canonical name: a Params field, ``min_gap``, ``fleet``, a world knob or a signal."""
     low: float
     high: float
     text: str = ""
     """The text it was parsed from (for messages and labels)."""
     argument: str = "x"
     """The argument it came from (for messages): ``x`` or ``y``."""
+    step: float = 0.0
+    """Values are whole multiples of it (``latency``: the time step), 0 for none."""
 
     @property
     def is_param(self) -> bool:
         return self.name in field_names()
+
+    @property
+    def is_world(self) -> bool:
+        return self.name in WORLD_KNOBS
+
+    @property
+    def is_signal(self) -> bool:
+        return self.name in SIGNALS
 
     @property
     def is_integer(self) -> bool:
@@ -60,14 +99,16 @@ class Axis:
 
     @property
     def label(self) -> str:
-        return {"min_gap": "min-gap (initial surface gap)", "fleet": "fleet size"}.get(
-            self.name, self.name
-        )
+        return _LABELS.get(self.name, self.name)
 
     def values(self, n: int) -> np.ndarray:
-        """``n`` evenly spaced values (integer axes: the distinct rounded ones)."""
+        """``n`` evenly spaced values (integer axes and axes with a ``step``: the distinct
+        rounded ones)."""
         if self.is_integer:
             return np.unique(np.round(np.linspace(self.low, self.high, n))).astype(float)
+        if self.step > 0.0:
+            steps = np.unique(np.round(np.linspace(self.low, self.high, n) / self.step))
+            return steps * self.step
         return np.linspace(self.low, self.high, n)
 
 
@@ -75,7 +116,10 @@ def parse_axis(text: str, argument: str = "x", base: Params = Params()) -> Axis:
     """Parse ``NAME=LO:HI`` into a validated :class:`Axis`.
 
     Parameters take ``deg`` suffixes and must be valid (physical rules of :class:`Params`) at
-    both ends; ``min-gap`` must be ``> 0``; ``fleet`` must be whole numbers ``>= 2``.
+    both ends; ``min-gap`` must be ``> 0``; ``fleet`` must be whole numbers ``>= 2``; world
+    knobs and signal bounds take ``deg`` suffixes and must be valid knobs (rules of
+    :class:`~fovca_verify.world.World`, :class:`~fovca_verify.disturbance.Disturbance`) at
+    both ends and finite; ``latency`` must reach at least one step ``dt`` of ``base``.
 
     Parameters
     ----------
@@ -117,9 +161,40 @@ def parse_axis(text: str, argument: str = "x", base: Params = Params()) -> Axis:
                 base.replace(**{name: value})
             except ParamError as exc:
                 raise EnvelopeError(argument, f"{text!r}: {exc}") from None
+    elif name in WORLD_KNOBS or name in SIGNALS:
+        canonical = name
+        low, high = (_knob_value(text, name, part, argument) for part in (low_text, high_text))
     else:
-        known = ", ".join([*field_names(), "min-gap", "fleet"])
-        raise EnvelopeError(argument, f"{text!r}: unknown name {name!r}; known are {known}")
+        raise EnvelopeError(argument, f"{text!r}: unknown name {name!r}; known are {known_names()}")
     if not low < high:
         raise EnvelopeError(argument, f"{text!r}: needs LO < HI")
-    return Axis(canonical, low, high, text, argument)
+    step = base.dt if canonical == "latency" else 0.0
+    if step and high < step:
+        raise EnvelopeError(
+            argument, f"{text!r}: latency runs in whole steps dt={base.dt:g}; needs HI >= dt"
+        )
+    return Axis(canonical, low, high, text, argument, step)
+
+
+def _knob_value(text: str, name: str, part: str, argument: str) -> float:
+    """One end of a world-knob or signal axis (``deg`` allowed), checked against the knob's
+    own rule."""
+    part = part.strip()
+    scale = math.pi / 180.0 if part.endswith("deg") else 1.0
+    try:
+        value = float(part.removesuffix("deg")) * scale
+    except ValueError:
+        raise EnvelopeError(
+            argument, f"{text!r}: LO and HI must be numbers (optionally with deg)"
+        ) from None
+    if not math.isfinite(value):
+        raise EnvelopeError(argument, f"{text!r}: LO and HI must be finite")
+    try:
+        if name in WORLD_KNOBS:
+            IDEAL.replace(**{name: value})
+        else:
+            Disturbance(wind=value if name == "wind" else 0.0,
+                        bearing=value if name == "bearing" else 0.0)  # fmt: skip
+    except (WorldError, DisturbanceError) as exc:
+        raise EnvelopeError(argument, f"{text!r}: {exc}") from None
+    return value
