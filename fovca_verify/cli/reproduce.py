@@ -1,4 +1,5 @@
-"""``fovca reproduce``: the paper's simulations (Sec. VI) and its guarantee as envelope maps."""
+"""``fovca reproduce``: the paper's simulations (Sec. VI), its guarantee as envelope maps, and
+where it ends beyond the ideal world (one sweep per world knob)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from ..campaigns.checkpoint import check_journals
 from ..studies.envelope_maps import ENVELOPES, reproduce_envelopes
 from ..studies.fig6 import reproduce_fig6
 from ..studies.fig34 import reproduce_fig3, reproduce_fig4
+from ..studies.robustness import ROBUSTNESS, finding_text, reproduce_robustness
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,
@@ -25,16 +27,23 @@ from .envelope import parse_grid
 from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "reproduce"
-HELP = "re-run the paper's Figs. 3, 4 and 6 and the envelope maps; write PNG, CSV and claims"
+HELP = (
+    "re-run the paper's Figs. 3, 4 and 6, the envelope maps and the robustness sweeps; write "
+    "PNG, CSV and claims"
+)
 
-CHOICES = ("fig3", "fig4", "fig6", "envelopes", "all")
+CHOICES = ("fig3", "fig4", "fig6", "envelopes", "robustness", "all")
+RESUMABLE = ("envelopes", "robustness", "all")
 
 _WHAT = {
     "fig3": "Fig. 3: head-on and crossing trajectories, 3D law and 2D baseline",
     "fig4": "Fig. 4: the four-aircraft encounter",
     "fig6": "Fig. 6: random encounters, the turn-rate ratio 2D/3D and the closest distances",
     "envelopes": "the guarantee as envelope maps (resumable)",
-    "all": "everything above, each in its own folder of --out",
+    "robustness": "where the guarantee ends: one sweep per world knob and property, the "
+    "ledger's derived tolerances drawn on them (resumable)",
+    "all": "fig3, fig4, fig6 and envelopes, each in its own folder of --out (robustness runs "
+    "on its own)",
 }
 
 
@@ -48,24 +57,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
     """The options of one figure (``run`` reads only those of the figures it makes)."""
-    resumes = figure in ("envelopes", "all")
+    resumes = figure in RESUMABLE
     add_out_option(parser, resumes=resumes)
     if resumes:
-        add_resume_option(parser, "envelopes")
+        add_resume_option(parser, "robustness" if figure == "robustness" else "envelopes")
     else:  # taken only to say that this figure does not resume
         parser.add_argument("--resume", metavar="DIR", help=argparse.SUPPRESS)
     if figure in ("fig6", "all"):
         parser.add_argument(
             "--runs", type=count(MAX_RUNS), default=1000, metavar="N", help="fig6: encounters"
         )
-    if figure in ("fig6", "envelopes", "all"):
+    if figure in ("fig6", *RESUMABLE):
         add_seed_option(parser)
-    if resumes:
+    if figure == "robustness":
+        parser.add_argument("--grid", type=count(200), metavar="N",
+                            help="values per sweep (default: 9)")  # fmt: skip
+        parser.add_argument("--control-points", type=count(1000), default=2, metavar="K",
+                            help="control points per adversarial signal")  # fmt: skip
+        knobs = sorted({s.knob for s in ROBUSTNESS})
+        parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
+                            help=f"only this knob, repeatable: {', '.join(knobs)} "
+                                 "(default: every knob)")  # fmt: skip
+    elif resumes:
         parser.add_argument(
             "--grid",
             metavar="NXxNY",
             help="one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
         )
+    if resumes:
         parser.add_argument(
             "--budget-per-cell",
             type=count(MAX_BUDGET),
@@ -80,10 +99,14 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.figure == "robustness":
+        return _robustness(args)
     grid = parse_grid(args.grid, two_d=True) if args.grid else None
     out = writable_dir(output_dir(args))
-    if args.resume is not None and args.figure not in ("envelopes", "all"):
-        raise InputError(f"--resume: only envelopes resume ({args.figure} takes seconds)")
+    if args.resume is not None and args.figure not in RESUMABLE:
+        raise InputError(
+            f"--resume: only envelopes and robustness resume ({args.figure} takes seconds)"
+        )
     if args.figure in ("envelopes", "all"):  # before anything is written
         folder = out / "envelopes" if args.figure == "all" else out
         check_journals(folder, [spec.stem for spec in ENVELOPES], args.resume is not None)
@@ -128,6 +151,28 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(summaries)
     return 0 if safe else 1
+
+
+def _robustness(args: argparse.Namespace) -> int:
+    """``reproduce robustness``: the sweeps, a line per knob and property (exit 0: ran)."""
+    out = writable_dir(output_dir(args))
+    stems = [s.stem for s in ROBUSTNESS if args.knob is None or s.knob in args.knob]
+    check_journals(out, stems, args.resume is not None)  # before anything is written
+    with make_pool(args) as pool:
+        r = reproduce_robustness(out, grid=args.grid, budget_per_cell=args.budget_per_cell,
+                                 seed=args.seed, control_points=args.control_points,
+                                 only=args.knob, pool=pool,
+                                 resume=args.resume is not None)  # fmt: skip
+    lines = []
+    for row in r.rows:
+        t = row["tolerance"]
+        tol = "" if t is None else f"  [{t['name']} = {t['value']:.4g}]"
+        lines.append(f"  {row['knob']:15s} {row['property']:14s} {finding_text(row)}{tol}")
+    lines.append(f"  in {r.seconds:.1f} s")
+    if args.json:
+        print_json(r.to_dict())
+    _say("robustness", r.files["md"], lines, args.json)
+    return 0
 
 
 def _say(figure: str, table: str, lines: list[str], quiet: bool) -> None:

@@ -136,6 +136,9 @@ def reproduce_envelopes(
     show_progress: bool = True,
     pool: Pool | None = None,
     resume: bool = False,
+    specs: Sequence[EnvelopeSpec] = ENVELOPES,
+    summary: bool = True,
+    control_points: int = 2,
 ) -> EnvelopesResult:
     """The paper's guarantee against its own limits (Props. 1-2, Sec. VI), as envelope maps.
 
@@ -144,19 +147,24 @@ def reproduce_envelopes(
     overrides every map's grid (a 1D sweep uses its first number); ``only`` picks maps by stem.
     The cells run on ``pool`` (see :func:`~fovca_verify.studies.envelope.run_envelope`); ``out`` is
     locked while they run, each map journals its finished cells (``<stem>.cells.json``), and
-    ``resume`` takes those instead of running them again.
+    ``resume`` takes those instead of running them again. ``specs`` are the maps to choose
+    from (default :data:`ENVELOPES`); ``summary`` writes ``envelopes.md`` and ``summary.json``
+    (a caller with its own summary turns it off); a signal axis takes ``control_points``.
     """
     start = time.perf_counter()
     out.mkdir(parents=True, exist_ok=True)
     with DirLock(out):
-        chosen = [spec for spec in ENVELOPES if only is None or spec.stem in only]
+        chosen = [spec for spec in specs if only is None or spec.stem in only]
         check_journals(out, [spec.stem for spec in chosen], resume)
         journals = [CellJournal(out, spec.stem, resume) for spec in chosen]
         try:
-            return _run_maps(out, chosen, journals, start, grid, budget_per_cell, seed, params,
-                             show_progress, pool)  # fmt: skip
+            result = _run_maps(out, chosen, journals, start, grid, budget_per_cell, seed, params,
+                               show_progress, pool, control_points)  # fmt: skip
+            if summary:
+                _write_summary(out, chosen, result)
         except EnvironmentFault as exc:  # told what every map kept, not only the one that failed
             raise keeping(exc, journals) from None
+        return result
 
 
 def _run_maps(
@@ -170,10 +178,10 @@ def _run_maps(
     params: Params,
     show_progress: bool,
     pool: Pool | None,
+    control_points: int,
 ) -> EnvelopesResult:
     """The maps ``chosen`` of :func:`reproduce_envelopes`, each journalled in ``journals``."""
     maps: dict[str, EnvelopeResult] = {}
-    summary_lines = ["# The guarantee against its limits: envelope maps", ""]
     for spec, journal in zip(chosen, journals, strict=True):
         x: Axis = parse_axis(spec.x, "x", params)
         y = parse_axis(spec.y, "y", params) if spec.y else None
@@ -183,14 +191,21 @@ def _run_maps(
         try:
             result = run_envelope(x, y, cells, property_name=spec.property_name,
                                   budget_per_cell=budget_per_cell, seed=seed, base=params,
-                                  progress=update, pool=pool,
-                                  journal=journal)  # fmt: skip
+                                  progress=update, pool=pool, journal=journal,
+                                  control_points=control_points)  # fmt: skip
         finally:
             if close is not None:
                 close()
         result = write_envelope(result, out, spec.stem, spec.title, spec.notes, spec.overlay)
         maps[spec.stem] = result
-        d = result.to_dict()
+    return EnvelopesResult(maps, time.perf_counter() - start)
+
+
+def _write_summary(out: Path, chosen: list[EnvelopeSpec], result_all: EnvelopesResult) -> None:
+    """``envelopes.md`` (a paragraph per map) and ``summary.json``; ``files`` records them."""
+    summary_lines = ["# The guarantee against its limits: envelope maps", ""]
+    for spec in chosen:
+        d = result_all.maps[spec.stem].to_dict()
         summary_lines += [
             f"## {spec.title}",
             "",
@@ -198,8 +213,7 @@ def _run_maps(
             f"margin {d['worst_margin']:.4g}; details in `{spec.stem}.md`.",
             "",
         ]
-    files = {"summary_md": str(out / "envelopes.md"), "json": str(out / "summary.json")}
-    result_all = EnvelopesResult(maps, time.perf_counter() - start, files)
+    result_all.files.update(summary_md=str(out / "envelopes.md"), json=str(out / "summary.json"))
+    files = result_all.files
     atomic_write_text(Path(files["summary_md"]), "\n".join(summary_lines))
     write_json(Path(files["json"]), result_all.to_dict())
-    return result_all

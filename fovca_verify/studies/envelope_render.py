@@ -50,6 +50,8 @@ def envelope_figure(result: EnvelopeResult, title: str = "", overlay: Overlay | 
         bad = result.violated[0]
         if bad.any():
             ax.plot(xs[bad], shown[0][bad], "x", color="red", ms=9, label="violation found")
+        if overlay is not None:
+            overlay(ax, result)
         ax.set(xlabel=xlabel, ylabel="worst margin found")
         ax.legend(loc="best", fontsize=8)
     else:

@@ -64,7 +64,7 @@ def test_every_command_is_covered():
     assert names == {"verify", "simulate", "prove", "check-certificate", "fuzz", "replay",
                      "mutants", "bench", "reproduce", "envelope", "risk"}  # fmt: skip
     assert {argv[1] for argv, _ in COMMANDS if argv[0] == "reproduce"} == {
-        "fig3", "fig4", "fig6", "envelopes", "all"}  # fmt: skip
+        "fig3", "fig4", "fig6", "envelopes", "robustness", "all"}  # fmt: skip
 
 
 @pytest.mark.parametrize(("argv", "parser"), COMMANDS, ids=IDS)
@@ -87,7 +87,7 @@ def test_every_repeatable_flag_repeats(argv, parser):
         flag = action.option_strings[0]
         assert "repeatable" in (action.help or ""), (argv, flag)
         values = list(action.choices)[:2] if action.choices else ["dt=0.01", "r=1"]
-        line = [*argv[1:], *REQUIRED.get(argv[0], [])]
+        line = list(REQUIRED.get(argv[0], []))  # parser is the (sub)command's own
         for value in values:
             line += [flag, value]
         parsed = parser.parse_args(line)
