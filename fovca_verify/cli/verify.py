@@ -11,7 +11,14 @@ from ..findings.triage import fmt_margin
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
-from ..studies.verify import KERNEL_BUDGET, USER_DEFAULT_SECONDS, VerifyConfig, run_verify
+from ..studies.verify import (
+    KERNEL_BUDGET,
+    ROBUSTNESS_BUDGET,
+    ROBUSTNESS_GRID,
+    USER_DEFAULT_SECONDS,
+    VerifyConfig,
+    run_verify,
+)
 from ..world import World
 from .common import (
     MAX_BUDGET,
@@ -38,6 +45,17 @@ DEFAULT_OUT = "fovca-report"
 """The output directory without ``--out`` (in the current directory)."""
 
 HELP = "the main job: the proof ledger, then every property in every space; one report"
+
+
+def _cell_budget(text: str) -> int:
+    """An argparse type: simulations per cell, a whole number >= 0 (0: skip)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid int value: {text!r}") from None
+    if not 0 <= value <= MAX_BUDGET:
+        raise argparse.ArgumentTypeError(f"{value}: must be in [0, {MAX_BUDGET:,}] (0 skips)")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -72,6 +90,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-figures", action="store_true", help="skip reproducing Fig. 6 in the report"
     )
+    parser.add_argument(
+        "--robustness-budget",
+        type=_cell_budget,
+        default=ROBUSTNESS_BUDGET,
+        metavar="N",
+        help=f"simulations per cell of the robustness sweeps, {ROBUSTNESS_GRID} values per "
+        "world knob (0 skips them; built-in paper law only)",
+    )
     add_json_option(parser, "print verify.json")
 
 
@@ -96,6 +122,7 @@ def run(args: argparse.Namespace) -> int:
         space_names=tuple(args.space or ("pair", "fig5", "swarm")),
         figures=not args.no_figures,
         world=resolve_world(World(), args.world),
+        robustness_budget=args.robustness_budget,
     )
     chatty = not args.json
 

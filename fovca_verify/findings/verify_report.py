@@ -175,6 +175,7 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
         lines += [f"| {c['claim']} | {c['paper']} | {c['measured']} |" for c in fig6["claims"]]
         lines += ["", f"Notes and our reading of the paper: `{fig6['claims_md']}`."]
     lines += _risk_lines(result)
+    lines += _robustness_lines(result)
     lines += ["", "## Timings", "", "| part | seconds |", "|---|---|"]
     lines += [f"| {part} | {seconds:.1f} |" for part, seconds in result["timings_s"].items()]
     return "\n".join(lines) + "\n"
@@ -192,6 +193,57 @@ def _risk_lines(result: dict[str, Any]) -> list[str]:
     if "curve" in section["files"]:
         lines += ["", f"![risk curve]({section['files']['curve']})"]
     return lines
+
+
+_ROBUSTNESS_TITLE = "Where the guarantee ends beyond the ideal world"
+
+
+def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str]]:
+    """Per knob and property: knob, property, what the sweep found, the derived tolerance."""
+    from ..studies.robustness import finding_text
+
+    out = []
+    for row in section["rows"]:
+        t = row["tolerance"]
+        tol = "—" if t is None else f"{t['name']} = {t['value']:.4g} (ledger)"
+        out.append((row["knob"], row["property"], finding_text(row), tol))
+    return out
+
+
+def _robustness_intro(section: dict[str, Any]) -> str:
+    return (
+        f"A small sweep per world knob: {section['grid']} values, {section['budget_per_cell']} "
+        f"simulations per cell, {section['simulations']} simulations in "
+        f"{section['seconds']:.1f} s. No violation found is not a proof; a violation here is of "
+        "the simulated tier (triage does not model the world's knobs beyond it). The maps are in "
+        f"`{section['md']}`; a larger sweep: `{section['command']}`."
+    )
+
+
+def _robustness_lines(result: dict[str, Any]) -> list[str]:
+    """The robustness section (``figures.robustness``, :mod:`fovca_verify.studies.robustness`)."""
+    lines = ["", f'## <a id="robustness"></a>{_ROBUSTNESS_TITLE}', ""]
+    section = result["figures"].get("robustness")
+    if section is None:
+        return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
+    lines += [_robustness_intro(section), "",
+              "| knob | property | found | derived tolerance |", "|---|---|---|---|"]  # fmt: skip
+    lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
+    return lines
+
+
+def _robustness_html(result: dict[str, Any]) -> str:
+    section = result["figures"].get("robustness")
+    if section is None:
+        return "<p>Not run (a user's controller, or --robustness-budget 0).</p>"
+    rows = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>"
+        for row in robustness_rows(section)
+    )
+    return (
+        f"<p>{html.escape(_robustness_intro(section))}</p><table><tr><th>knob</th>"
+        f"<th>property</th><th>found</th><th>derived tolerance</th></tr>{rows}</table>"
+    )
 
 
 def _risk_html(result: dict[str, Any], out: Path) -> str:
@@ -311,6 +363,7 @@ falsifier <code>{esc(result["method"])}</code></li>
 <h2>Findings</h2>{finding_html}
 <h2 id="figures">The paper's figures, reproduced</h2>{figures_html}
 <h2 id="risk">Collision risk per encounter (Fig. 5 model)</h2>{_risk_html(result, out)}
+<h2 id="robustness">{_ROBUSTNESS_TITLE}</h2>{_robustness_html(result)}
 <h2>Timings</h2><table><tr><th>part</th><th>seconds</th></tr>{timing_rows}</table>
 {_IMAGE_CHECK}
 </body></html>

@@ -48,6 +48,10 @@ BUDGET_FILE = "budget.json"
 """Where a chosen-by-time budget is kept, so that ``--resume`` continues with the same count."""
 SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
 """Each space's budget as a share of the ``pair`` budget (its runs are longer)."""
+ROBUSTNESS_BUDGET = 30
+"""Default simulations per cell of the report's robustness sweeps (a few seconds in all)."""
+ROBUSTNESS_GRID = 5
+"""Values per knob in the report's robustness sweeps (``fovca reproduce robustness``: 9)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -74,6 +78,9 @@ class VerifyConfig:
     world: World = IDEAL
     """The world of every campaign (:mod:`fovca_verify.world`); the ledger, Fig. 6 and the
     risk section stay in the paper's ideal world."""
+    robustness_budget: int = ROBUSTNESS_BUDGET
+    """Simulations per cell of the robustness sweeps (:mod:`.robustness`; built-in paper law
+    only); 0 skips them."""
 
     def __post_init__(self) -> None:
         check_rules(self, [
@@ -96,6 +103,8 @@ class VerifyConfig:
              f"must be a tuple of {', '.join(SPACE_SHARE)}"),
             ("figures", isinstance(self.figures, bool), "must be True or False"),
             ("world", isinstance(self.world, World), "must be a World"),
+            ("robustness_budget", whole(self.robustness_budget, 0),
+             "must be a whole number >= 0 (simulations per cell; 0 skips the sweeps)"),
         ])  # fmt: skip
 
     @property
@@ -289,6 +298,26 @@ def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
     return risk_section(config.params, config.seed, _budget(config, Fig5Space()), out)
 
 
+def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, Any]:
+    """A small sweep per world knob (:func:`~.robustness.reproduce_robustness`), journalled in
+    ``folder`` and resumed from it."""
+    from .robustness import reproduce_robustness
+
+    resuming = resume and any(folder.glob("*.cells.json"))
+    r = reproduce_robustness(folder, grid=ROBUSTNESS_GRID, budget_per_cell=config.robustness_budget,
+                             seed=config.seed, params=config.params, show_progress=False,
+                             resume=resuming)  # fmt: skip
+    return {
+        "rows": r.rows,
+        "grid": ROBUSTNESS_GRID,
+        "budget_per_cell": config.robustness_budget,
+        "simulations": sum(row["simulations"] for row in r.rows),
+        "seconds": r.seconds,
+        "md": "robustness/robustness.md",
+        "command": "fovca reproduce robustness --budget-per-cell N --out DIR",
+    }
+
+
 def _run_verify(
     config: VerifyConfig,
     out: Path,
@@ -333,6 +362,10 @@ def _run_verify(
         tick = time.perf_counter()
         figures["risk"] = _risk(config, out)
         timings["risk under the Fig. 5 model"] = time.perf_counter() - tick
+    if config.robustness_budget and isinstance(config.controller, PaperLaw):
+        tick = time.perf_counter()
+        figures["robustness"] = _robustness(config, out / "robustness", resume)
+        timings["robustness sweeps"] = time.perf_counter() - tick
     refuted = [e.id for e in entries if str(e.status) == "refuted"]
     found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
     ledger_rows = [e.to_dict() for e in entries]

@@ -191,3 +191,34 @@ def test_report_opens_in_headless_chromium(report, tmp_path):
     subprocess.run([*flags, f"--screenshot={shot}", "--window-size=1200,900", url],
                    capture_output=True, timeout=120, check=False)  # fmt: skip
     assert shot.exists() and shot.stat().st_size > 10_000
+
+
+def test_report_has_the_robustness_table(report):
+    _, out = report
+    result = json.loads((out / "verify.json").read_text())
+    section = result["figures"]["robustness"]
+    knobs = {row["knob"] for row in section["rows"]}
+    assert {"bearing", "wind", "u_max", "latency", "p_miss", "detection_range"} <= knobs
+    assert section["simulations"] == sum(r["simulations"] for r in section["rows"]) > 0
+    assert "robustness sweeps" in result["timings_s"]
+    md = (out / "report.md").read_text()
+    assert "Where the guarantee ends beyond the ideal world" in md
+    assert "T-umax = 0.8113" in md and "| u_max | turn-bound |" in md
+    assert f"{section['simulations']} simulations in" in md
+    assert "T-wind" in (out / "report.html").read_text()
+    assert (out / section["md"]).exists()
+
+
+def test_robustness_budget_0_skips_the_sweeps(cli, tmp_path):
+    code, _, _ = cli("verify", "--budget", "10", "--space", "pair", "--property",
+                     "separation", "--no-figures", "--robustness-budget", "0",
+                     "--out", tmp_path, "--json")  # fmt: skip
+    assert code == 0
+    result = json.loads((tmp_path / "verify.json").read_text())
+    assert "robustness" not in result["figures"] and "robustness sweeps" not in result["timings_s"]
+    assert (
+        "Not run (a user's controller, or --robustness-budget 0)."
+        in (tmp_path / "report.md").read_text()
+    )
+    code, _, err = cli("verify", "--robustness-budget", "-1", "--out", tmp_path / "x")
+    assert code == 2 and "--robustness-budget" in err and len(err.splitlines()) == 1
