@@ -34,7 +34,8 @@ from .envelope_maps import EnvelopeSpec, reproduce_envelopes
 from .tables import write_json
 
 SIMULATED_ONLY = (
-    "simulated: the world's knobs are not modelled in triage's sampled-data and continuous tiers"
+    "the simulated tier only: triage does not model the world's knobs in its sampled-data and "
+    "continuous tiers"
 )
 
 
@@ -93,7 +94,7 @@ class KnobSweep:
         if self.tolerance is not None:
             t = self.tolerance
             notes.append(f"{t.label} = {t.value(params):.4g} (ledger): {t.meaning}.")
-        notes.append("A violation found here is of the simulated tier (" + SIMULATED_ONLY + ").")
+        notes.append(f"A violation found here is evidence of {SIMULATED_ONLY}.")
         return EnvelopeSpec(self.stem, f"{self.knob}: {self.property_name} (pair space)",
                             self.axis, None, self.property_name, tuple(notes),
                             grid=(self.grid, 1), overlay=_line(self.tolerance, params))  # fmt: skip
@@ -268,7 +269,7 @@ def robustness_markdown(result: RobustnessResult, control_points: int) -> str:
         f"Pair space, cem, {budget} simulations per cell, {control_points} control points per "
         f"adversarial signal, {result.seconds:.1f} s. A value with no violation is what the "
         "search did not find, not a proof; the derived tolerances are the ledger's proofs.",
-        f"Violations are of the {SIMULATED_ONLY}.",
+        f"A violation is evidence of {SIMULATED_ONLY}.",
         "",
         *robustness_table(result.rows),
         "",
