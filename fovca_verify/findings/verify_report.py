@@ -210,11 +210,11 @@ def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str]]:
     return out
 
 
-def _robustness_intro(section: dict[str, Any]) -> str:
+def _robustness_intro(section: dict[str, Any], seconds: float) -> str:
     return (
         f"A small sweep per world knob: {section['grid']} values, {section['budget_per_cell']} "
         f"simulations per cell, {section['simulations']} simulations in "
-        f"{section['seconds']:.1f} s. No violation found is not a proof; a violation here is of "
+        f"{seconds:.1f} s. No violation found is not a proof; a violation here is of "
         "the simulated tier (triage does not model the world's knobs beyond it). The maps are in "
         f"`{section['md']}`; a larger sweep: `{section['command']}`."
     )
@@ -226,7 +226,7 @@ def _robustness_lines(result: dict[str, Any]) -> list[str]:
     section = result["figures"].get("robustness")
     if section is None:
         return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
-    lines += [_robustness_intro(section), "",
+    lines += [_robustness_intro(section, result["timings_s"]["robustness sweeps"]), "",
               "| knob | property | found | derived tolerance |", "|---|---|---|---|"]  # fmt: skip
     lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
     return lines
@@ -241,7 +241,8 @@ def _robustness_html(result: dict[str, Any]) -> str:
         for row in robustness_rows(section)
     )
     return (
-        f"<p>{html.escape(_robustness_intro(section))}</p><table><tr><th>knob</th>"
+        f"<p>{html.escape(_robustness_intro(section, result['timings_s']['robustness sweeps']))}"
+        "</p><table><tr><th>knob</th>"
         f"<th>property</th><th>found</th><th>derived tolerance</th></tr>{rows}</table>"
     )
 

@@ -300,7 +300,8 @@ def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
 
 def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, Any]:
     """A small sweep per world knob (:func:`~.robustness.reproduce_robustness`), journalled in
-    ``folder`` and resumed from it."""
+    ``folder`` and resumed from it (its time is in the timings, not here: a resumed run's
+    section equals an uninterrupted one's)."""
     from .robustness import reproduce_robustness
 
     resuming = resume and any(folder.glob("*.cells.json"))
@@ -312,7 +313,6 @@ def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, A
         "grid": ROBUSTNESS_GRID,
         "budget_per_cell": config.robustness_budget,
         "simulations": sum(row["simulations"] for row in r.rows),
-        "seconds": r.seconds,
         "md": "robustness/robustness.md",
         "command": "fovca reproduce robustness --budget-per-cell N --out DIR",
     }
