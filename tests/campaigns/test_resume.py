@@ -252,7 +252,7 @@ def test_reproduce_envelopes_resumes_after_kill_9(cli, tmp_path):
         tmp_path / "straight" / "summary.json"
     )
     code, _, err = cli("reproduce", "fig6", "--resume", killed)
-    assert code == 2 and "only envelopes resume" in err, err
+    assert code == 2 and "only envelopes and robustness resume" in err, err
 
 
 def test_sigterm_releases_the_lock_and_resume_continues(cli, tmp_path):

@@ -153,7 +153,7 @@ CATALOGUE = [
     (["envelope", "--x", "dt=0.1:1", "--grid", "0x0", "--out", "{out}"], "--grid"),
     (["reproduce", "fig6", "--runs", "-1", "--out", "{out}"], "--runs: -1: must be >= 1"),
     (["reproduce", "fig6", "--runs", "10000000", "--out", "{out}"], "must be <= 1,000,000"),
-    (["reproduce", "fig3", "--resume", "{tmp}"], "only envelopes resume"),
+    (["reproduce", "fig3", "--resume", "{tmp}"], "only envelopes and robustness resume"),
     (["envelope", "--x", "dt=0.1:1", "--resume", "{tmp}"], "no envelope.cells.json"),
     (["bench", "--repeats", "0"], "--repeats: 0: must be >= 1"),
     # an unknown --controller
