@@ -10,7 +10,7 @@ from ..campaigns.checkpoint import check_journals
 from ..studies.envelope_maps import ENVELOPES, reproduce_envelopes
 from ..studies.fig6 import reproduce_fig6
 from ..studies.fig34 import reproduce_fig3, reproduce_fig4
-from ..studies.robustness import ROBUSTNESS, finding_text, reproduce_robustness
+from ..studies.robustness import ROBUSTNESS, reproduce_robustness
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,
@@ -167,7 +167,7 @@ def _robustness(args: argparse.Namespace) -> int:
     for row in r.rows:
         t = row["tolerance"]
         tol = "" if t is None else f"  [{t['name']} = {t['value']:.4g}]"
-        lines.append(f"  {row['knob']:15s} {row['property']:14s} {finding_text(row)}{tol}")
+        lines.append(f"  {row['knob']:15s} {row['property']:14s} {row['found']}{tol}")
     lines.append(f"  in {r.seconds:.1f} s")
     if args.json:
         print_json(r.to_dict())

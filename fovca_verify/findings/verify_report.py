@@ -199,14 +199,13 @@ _ROBUSTNESS_TITLE = "Where the guarantee ends beyond the ideal world"
 
 
 def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str]]:
-    """Per knob and property: knob, property, what the sweep found, the derived tolerance."""
-    from ..studies.robustness import finding_text
-
+    """Per knob and property: knob, property, what the sweep found (its words, written by the
+    study), the derived tolerance."""
     out = []
     for row in section["rows"]:
         t = row["tolerance"]
         tol = "—" if t is None else f"{t['name']} = {t['value']:.4g} (ledger)"
-        out.append((row["knob"], row["property"], finding_text(row), tol))
+        out.append((row["knob"], row["property"], row["found"], tol))
     return out
 
 

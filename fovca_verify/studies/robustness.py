@@ -230,6 +230,7 @@ def reproduce_robustness(
                                                  "meaning": t.meaning},
             **knob_boundary(result, sweep.worse),
         })  # fmt: skip
+        rows[-1]["found"] = finding_text(rows[-1])  # the words, for reports that read the JSON
     files = {"md": str(out / "robustness.md"), "json": str(out / "robustness.json")}
     r = RobustnessResult(maps, rows, time.perf_counter() - start, files)
     atomic_write_text(Path(files["md"]), robustness_markdown(r, control_points))
@@ -256,7 +257,7 @@ def robustness_table(rows: Sequence[dict[str, Any]]) -> list[str]:
     for row in rows:
         t = row["tolerance"]
         tol = "—" if t is None else f"{t['name']} = {t['value']:.4g}"
-        lines.append(f"| {row['knob']} | {row['property']} | {finding_text(row)} | {tol} |")
+        lines.append(f"| {row['knob']} | {row['property']} | {row['found']} | {tol} |")
     return lines
 
 
