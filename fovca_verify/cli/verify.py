@@ -15,6 +15,7 @@ from ..studies.verify import (
     KERNEL_BUDGET,
     ROBUSTNESS_BUDGET,
     ROBUSTNESS_GRID,
+    SPACE_NAMES,
     USER_DEFAULT_SECONDS,
     VerifyConfig,
     run_verify,
@@ -85,7 +86,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
     add_choice_option(parser, "--property", list(PROPERTIES), help="only this property",
                       repeatable=True, unset="all")  # fmt: skip
-    add_choice_option(parser, "--space", ["pair", "fig5", "swarm"], help="only this search space",
+    add_choice_option(parser, "--space", list(SPACE_NAMES), help="only this search space",
                       repeatable=True, unset="all")  # fmt: skip
     parser.add_argument(
         "--no-figures", action="store_true", help="skip reproducing Fig. 6 in the report"
@@ -119,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         method=args.method,
         properties=tuple(args.property or PROPERTIES),
-        space_names=tuple(args.space or ("pair", "fig5", "swarm")),
+        space_names=tuple(args.space or SPACE_NAMES),
         figures=not args.no_figures,
         world=resolve_world(World(), args.world),
         robustness_budget=args.robustness_budget,

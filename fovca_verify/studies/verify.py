@@ -32,7 +32,7 @@ from ..files import write_json
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
-from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SwarmSpace
+from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SqueezeSpace, SwarmSpace
 from ..simulate import controller_name
 from ..world import IDEAL, World
 from .claims import failures, headline, headline_tone, paper_claims
@@ -46,8 +46,12 @@ MIN_TIMED_BUDGET = 10
 """The least a time budget gives a ``pair`` campaign (a very slow controller still gets tried)."""
 BUDGET_FILE = "budget.json"
 """Where a chosen-by-time budget is kept, so that ``--resume`` continues with the same count."""
-SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25}
-"""Each space's budget as a share of the ``pair`` budget (its runs are longer)."""
+SPACE_SHARE = {"pair": 1.0, "fig5": 0.2, "swarm": 0.25, "squeeze": 0.25}
+"""Each space's budget as a share of the ``pair`` budget (its runs are longer). ``squeeze``
+(three aircraft, one between two intruders) asks whether Prop. 2 survives a third aircraft,
+where its eq. (24) does not (ledger ``P2-eq24-N``)."""
+SPACE_NAMES = tuple(SPACE_SHARE)
+"""The spaces ``fovca verify`` searches by default: all of them."""
 ROBUSTNESS_BUDGET = 30
 """Default simulations per cell of the report's robustness sweeps (a few seconds in all)."""
 ROBUSTNESS_GRID = 5
@@ -72,7 +76,7 @@ class VerifyConfig:
     seed: int = 0
     method: str = "cem"
     properties: tuple[str, ...] = tuple(PROPERTIES)
-    space_names: tuple[str, ...] = ("pair", "fig5", "swarm")
+    space_names: tuple[str, ...] = SPACE_NAMES
     figures: bool = True
     """Reproduce Fig. 6 (the paper's randomised study) into the report (built-in laws only)."""
     world: World = IDEAL
@@ -132,6 +136,7 @@ class VerifyConfig:
             ),
             Fig5Space(base=self.params, steps=900 if short else 3600, world=self.world),
             SwarmSpace(base=self.params, fleet=4, steps=400 if short else 1000, world=self.world),
+            SqueezeSpace(base=self.params, steps=400 if short else 1000, world=self.world),
         ]
         return [s for s in spaces if s.name in self.space_names]
 

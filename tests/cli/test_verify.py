@@ -26,7 +26,7 @@ def test_verify_on_the_paper_law_says_what_was_shown(report):
     result = json.loads((out / "verify.json").read_text())
     assert code == 0 and result["verdict"] == "PASS"  # exit-code verdict: nothing refuted
     assert {e["id"] for e in result["ledger"]} >= {"P1", "P2-eq21", "E-eq3"}
-    assert len(result["campaigns"]) == 12
+    assert len(result["campaigns"]) == 16  # 4 properties x 4 spaces
     assert result["figures"]["fig6"]["runs"] == 1000
     assert {"proof ledger", "fuzz pair separation"} <= set(result["timings_s"])
     claims = {c["claim"].split(":")[0]: c for c in result["claims"]}

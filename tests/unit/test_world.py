@@ -192,7 +192,7 @@ def test_verify_runs_its_campaigns_in_the_world(cli):
     from fovca_verify.studies.verify import VerifyConfig
 
     config = VerifyConfig(controller=paper_law, controller_spec={}, world=NOISY)
-    assert {s.name for s in config.spaces()} == {"pair", "fig5", "swarm"}
+    assert {s.name for s in config.spaces()} == {"pair", "fig5", "swarm", "squeeze"}
     assert all(s.world == NOISY for s in config.spaces())
     assert all(s.world == IDEAL for s in VerifyConfig(controller=paper_law,
                                                       controller_spec={}).spaces())  # fmt: skip
