@@ -2,8 +2,9 @@
 
 :func:`paper_claims` reads plain JSON data — the ledger rows (``LedgerEntry.to_dict()``), the
 campaign summaries, the counterexamples they wrote and the Fig. 6 study — and returns one
-:class:`ClaimVerdict` per claim: Proposition 1, Proposition 2, the rho boundary of Prop. 1,
-Fig. 6's "about 3x", "no run below 2r", and every ledger entry marked erratum or refuted. A
+:class:`ClaimVerdict` per claim: Proposition 1, Proposition 2 (and with a third aircraft), the
+rho boundary of Prop. 1, Fig. 6's "about 3x", "no run below 2r", and every ledger entry marked
+erratum or refuted. A
 verdict claims what its evidence shows and no more: a proposition is ``proved`` or
 ``certified`` only when every step it rests on is; simulations never prove, they only fail to
 refute. ``tone`` is the colour class: ``holds`` (green) only for a claim fully proved or
@@ -195,6 +196,45 @@ def separation_claim(
     return ClaimVerdict(label, verdict, OPEN, "#campaigns", "campaigns")
 
 
+SQUEEZE = "squeeze"
+"""The search space of three aircraft built to break Prop. 2's two-aircraft argument."""
+
+
+def _space(record: Mapping[str, Any]) -> str:
+    return str((record.get("space") or {}).get("space", ""))
+
+
+def third_aircraft_claim(
+    ledger: Ledger, campaigns: Sequence[Mapping[str, Any]], findings: Sequence[Mapping[str, Any]]
+) -> list[ClaimVerdict]:
+    """Prop. 2 with a third aircraft: the paper proves two. The ledger's ``P2-eq24-N`` says
+    whether eq. (24) carries over; the ``squeeze`` campaigns whether a collision or a turn
+    violation follows (their counterexamples, or the simulations spent and the best margins:
+    never a proof, so never green)."""
+    mine = [c for c in campaigns if _space(c) == SQUEEZE]
+    if "P2-eq24-N" not in ledger.rows and not mine:
+        return []
+    label = "Proposition 2 with a third aircraft (the paper argues for two; eq. (24), N = 3)"
+    status = ledger.status("P2-eq24-N") if "P2-eq24-N" in ledger.rows else None
+    said = {
+        "proved": "eq. (24) fails with a third aircraft (P2-eq24-N proved)",
+        None: "eq. (24) with three aircraft not in the ledger",
+    }.get(status, f"P2-eq24-N {status}")
+    bad = [f for f in findings if str(f.get("where", "")).startswith(f"{SQUEEZE} /")]
+    if bad:
+        words, link = _finding_words(bad)
+        tone = OPEN if words.startswith("violated as simulated only") else REFUTED
+        return [ClaimVerdict(label, f"{words} in the squeeze space; {said}", tone, link, link)]
+    if not mine:
+        return [ClaimVerdict(label, f"not searched (no squeeze campaign); {said}", OPEN,
+                             "#ledger-P2-eq24-N", "ledger P2-eq24-N")]  # fmt: skip
+    searched = sum(int(c["simulations"]) for c in mine)
+    best = ", ".join(f"{c['property']} {fmt_margin(c.get('best_margin'))}" for c in mine)
+    verdict = (f"{said}; no violation found in {searched} simulations of the squeeze space "
+               f"(best margins: {best})")  # fmt: skip
+    return [ClaimVerdict(label, verdict, OPEN, "#campaigns", "campaigns")]
+
+
 def with_simulations(
     claim: ClaimVerdict, name: str, prop: str, findings: Sequence[Mapping[str, Any]]
 ) -> ClaimVerdict:
@@ -243,7 +283,8 @@ def paper_claims(
     Returns
     -------
     list of ClaimVerdict
-        Props. 1 and 2, the rho boundary, Fig. 6, "no run below 2r", then each erratum.
+        Props. 1 and 2, Prop. 2 with a third aircraft (the paper's law only), the rho
+        boundary, Fig. 6, "no run below 2r", then each erratum.
     """
     book = Ledger(ledger)
     p1 = _proposition(book, "Prop. 1", "Proposition 1: mutually blind aircraft never close in",
@@ -257,6 +298,7 @@ def paper_claims(
     return [
         p1,
         p2,
+        *(third_aircraft_claim(book, campaigns, findings) if subject is None else []),
         *boundary_claim(book),
         fig6_claim(fig6),
         separation_claim(campaigns, findings, fig6, two_r, subject),

@@ -303,3 +303,43 @@ def test_exit_reasons():
     below = paper_claims(paper_ledger(), CAMPAIGNS, [], {**FIG6, "below_2r_3d": 1}, 2.0)
     assert failures([], [], below) == [
         "refuted: no run comes closer than 2r (separation, Sec. II; Fig. 6)"]  # fmt: skip
+
+
+SQUEEZE = [
+    {
+        "property": "separation",
+        "simulations": 300,
+        "best_margin": 0.3,
+        "space": {"space": "squeeze"},
+    },
+    {
+        "property": "turn-bound",
+        "simulations": 300,
+        "best_margin": 0.0,
+        "space": {"space": "squeeze"},
+    },
+]
+THIRD = "Proposition 2 with a third aircraft (the paper argues for two; eq. (24), N = 3)"
+
+
+def test_a_third_aircraft_is_stated_from_the_ledger_and_the_squeeze_campaigns():
+    ledger = paper_ledger(**{"P2-eq24-N": "proved"})
+    got = {c.claim: c for c in paper_claims(ledger, CAMPAIGNS + SQUEEZE, [], FIG6, 2.0)}
+    row = got[THIRD]
+    assert row.tone == OPEN  # never green: the search does not prove
+    assert row.verdict == (
+        "eq. (24) fails with a third aircraft (P2-eq24-N proved); no violation found in 600 "
+        "simulations of the squeeze space (best margins: separation +0.3, turn-bound +0)"
+    )
+    # a counterexample in the squeeze space refutes it; one elsewhere does not
+    cx = {**_finding("separation", verdict="real"), "where": "squeeze / separation"}
+    hit = {c.claim: c for c in paper_claims(ledger, CAMPAIGNS + SQUEEZE, [cx], FIG6, 2.0)}
+    assert hit[THIRD].tone == REFUTED and "in the squeeze space" in hit[THIRD].verdict
+    elsewhere = {**cx, "where": "pair / separation"}
+    got = {c.claim: c for c in paper_claims(ledger, CAMPAIGNS + SQUEEZE, [elsewhere], FIG6, 2.0)}
+    assert got[THIRD].tone == OPEN
+    # without the ledger's step and the campaigns there is no row; a weak step is named
+    assert THIRD not in {c.claim for c in paper_claims(paper_ledger(), CAMPAIGNS, [], FIG6, 2.0)}
+    weak = paper_ledger(**{"P2-eq24-N": "checked"})
+    row = {c.claim: c for c in paper_claims(weak, CAMPAIGNS, [], FIG6, 2.0)}[THIRD]
+    assert row.verdict.startswith("not searched (no squeeze campaign); P2-eq24-N checked")
