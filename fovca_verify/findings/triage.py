@@ -17,6 +17,11 @@ or stalled integration, or a non-finite run — with the horizon it covered). A 
 *real* when it is violated in the sampled-data or the continuous tier. The same horizon at
 ``dt/2, dt/4, dt/8`` (``finer_steps``) is kept as supporting evidence, and the hypotheses of
 the paper are checked (``Params.hypotheses_violated``).
+
+In a non-ideal world (:mod:`fovca_verify.world`) the sampled-data tier runs the world's
+commands at ``k dt`` (perception, latency, mixed fleets, ``u_max``) with a continuous lag and
+wind (:mod:`.triage_world`), and the continuous tier models the knobs that exist in continuous
+time; a knob defined only at sample instants leaves it ``inconclusive``, the reason naming it.
 """
 
 from __future__ import annotations
@@ -30,12 +35,20 @@ import numpy as np
 from .. import signals
 from ..adapter import NonFiniteCommandError, checked_commands, controller_name
 from ..controller import Controller
-from ..geometry import Array, velocities, wrap_angle
+from ..geometry import velocities, wrap_angle
 from ..params import Params
 from ..properties import PROPERTIES, Margin, is_violated, trace_margin
 from ..scenarios import Scenario
 from ..search.evaluate import finite, scenario_margins
 from ..simulate import Trace, build_trace
+from .triage_world import (
+    SAMPLED_METHOD_QUADRATURE,
+    SAMPLED_METHOD_SMOOTH,
+    WorldODE,
+    held_step,
+    sample_only_knobs,
+    world_sampled_trace,
+)
 
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64
@@ -53,24 +66,6 @@ class StalledError(RuntimeError):
         self.t = t
 
 
-def held_step(q: Array, theta: Array, u: Array, l: Array, v: Array, tau: Array) -> Array:
-    """Exact solution of eq. (1) with ``u, l, v`` held, at times ``tau`` after the start.
-
-    .. math:: \\theta(\\tau) = \\theta + u\\tau,\\quad
-              x(\\tau) = x + v\\tau\\cos(\\theta + u\\tau/2)\\,\\mathrm{sinc}(u\\tau/2),
-
-    likewise ``y`` with ``sin``, and ``z(tau) = z + l tau`` (a circular arc of radius
-    ``v/u`` and a linear climb; the sinc form holds at ``u = 0`` too). Returns the positions,
-    shape ``(len(tau), N, 3)``; the headings are ``theta + u tau``.
-    """
-    t = tau[:, None]
-    half = u * t / 2.0
-    chord = v * t * np.sinc(half / math.pi)  # np.sinc(x) = sin(pi x) / (pi x)
-    mid = theta + half
-    step = np.stack([chord * np.cos(mid), chord * np.sin(mid), l * t], axis=-1)
-    return np.asarray(q[None] + step, dtype=np.float64)
-
-
 def sampled_data_trace(
     scenario: Scenario, controller: Controller, substeps: int = SUBSTEPS
 ) -> Trace:
@@ -79,8 +74,11 @@ def sampled_data_trace(
     Commands from the adapter at each ``k dt``, held for ``dt``; the plant of eq. (1) solved
     exactly over the step (:func:`held_step`) and sampled ``substeps`` times in it. Stops at
     contact (a sample with touching spheres) or at a non-finite command (``nonfinite``).
-    The trace's ``params.dt`` is the sample spacing ``dt / substeps``.
+    The trace's ``params.dt`` is the sample spacing ``dt / substeps``. A non-ideal world runs
+    :func:`~.triage_world.world_sampled_trace`.
     """
+    if not scenario.world.is_ideal:
+        return world_sampled_trace(scenario, controller, substeps)
     p, n = scenario.params, scenario.n_aircraft
     q, theta = scenario.q0.astype(np.float64), scenario.theta0.astype(np.float64)
     tau = np.arange(1, substeps + 1, dtype=np.float64) * (p.dt / substeps)
@@ -114,7 +112,17 @@ def sampled_data_trace(
                   fault, substeps)  # fmt: skip
 
 
-def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: int) -> Any:
+def _ideal_derivative(controller: Controller, scenario: Scenario, n: int) -> Any:
+    def f(t: float, y: np.ndarray) -> np.ndarray:
+        q, theta = y[: 3 * n].reshape(n, 3), wrap_angle(y[3 * n :])
+        cmd = checked_commands(controller, q, theta, scenario.dest, scenario.params)
+        return np.concatenate([velocities(theta, cmd.v, cmd.l).ravel(), cmd.u])
+
+    return f
+
+
+def _rhs(derivative: Any, max_evaluations: int) -> Any:
+    """``derivative`` counted (:class:`StalledError` past ``max_evaluations``)."""
     calls = [0]
 
     def f(t: float, y: np.ndarray) -> np.ndarray:
@@ -122,12 +130,10 @@ def _rhs(controller: Controller, scenario: Scenario, n: int, max_evaluations: in
         calls[0] += 1
         if calls[0] > max_evaluations:
             raise StalledError(f"more than {max_evaluations} evaluations, stuck at t = {t:.6g}", t)
-        q, theta = y[: 3 * n].reshape(n, 3), wrap_angle(y[3 * n :])
         try:
-            cmd = checked_commands(controller, q, theta, scenario.dest, scenario.params)
+            return np.asarray(derivative(t, y))
         except NonFiniteCommandError as exc:
             raise StalledError(f"non-finite command at t = {t:.6g}: {exc}", t) from None
-        return np.concatenate([velocities(theta, cmd.v, cmd.l).ravel(), cmd.u])
 
     return f
 
@@ -144,7 +150,9 @@ def continuous_trace(
     spacing, so property times read off it are in seconds.
 
     Its ``status`` is ``contact`` (the event fired), ``ok`` (the whole horizon), or
-    ``failed`` (``sol.success`` false: the trace covers only the horizon reached). A
+    ``failed`` (``sol.success`` false: the trace covers only the horizon reached). In a
+    non-ideal world the ODE is :class:`~.triage_world.WorldODE` (the caller checks
+    :func:`~.triage_world.sample_only_knobs` first). A
     controller with discontinuous commands can make the step size collapse; after
     ``40 * steps`` right-hand-side evaluations (at least 20,000), or at a non-finite command,
     :class:`StalledError` is raised with the time reached.
@@ -162,10 +170,15 @@ def continuous_trace(
     horizon = scenario.steps * p.dt
     fine = p.dt / samples_per_step
     grid = np.arange(scenario.steps * samples_per_step + 1) * fine
-    y0 = np.concatenate([scenario.q0.ravel(), scenario.theta0])
+    ode = None if scenario.world.is_ideal else WorldODE(scenario, controller)
+    if ode is None:
+        derivative = _ideal_derivative(controller, scenario, n)
+        y0 = np.concatenate([scenario.q0.ravel(), scenario.theta0])
+    else:
+        derivative, y0 = ode.rhs, ode.y0()
     with np.errstate(divide="ignore", invalid="ignore"):  # the law is singular at contact
         sol = solve_ivp(
-            _rhs(controller, scenario, n, max(20_000, 40 * scenario.steps)),
+            _rhs(derivative, max(20_000, 40 * scenario.steps)),
             (0.0, horizon),
             y0,
             method="RK45",
@@ -175,17 +188,23 @@ def continuous_trace(
             atol=atol,
             max_step=p.dt,
         )
-    q = sol.y[: 3 * n].T.reshape(-1, n, 3)
-    theta = wrap_angle(sol.y[3 * n :].T)
+    ys, ts = sol.y.T, sol.t
     status = "contact" if sol.status == 1 else ("ok" if sol.success else "failed")
     if sol.status == 1 and sol.t_events[0].size:  # append the contact state itself
-        q = np.concatenate([q, sol.y_events[0][:, : 3 * n].reshape(-1, n, 3)[:1]])
-        theta = np.concatenate([theta, wrap_angle(sol.y_events[0][:1, 3 * n :])])
-    with np.errstate(divide="ignore", invalid="ignore"):  # the contact state itself is singular
-        commands = [checked_commands(controller, q[k], theta[k], scenario.dest, p)
-                    for k in range(len(q) - 1)]  # fmt: skip
+        ys = np.concatenate([ys, sol.y_events[0][:1]])
+        ts = np.concatenate([ts, sol.t_events[0][:1]])
+    q = ys[:, : 3 * n].reshape(-1, n, 3)
+    theta = wrap_angle(ys[:, 3 * n : 4 * n])
     name = controller_name(controller) + " (RK45)"
-    return build_trace(q, theta, commands, p.replace(dt=fine), status, name)
+    with np.errstate(divide="ignore", invalid="ignore"):  # the contact state itself is singular
+        if ode is None:
+            commands = [checked_commands(controller, q[k], theta[k], scenario.dest, p)
+                        for k in range(len(q) - 1)]  # fmt: skip
+            return build_trace(q, theta, commands, p.replace(dt=fine), status, name)
+        commands = [ode.commands(float(ts[k]), ys[k])[0] for k in range(len(q) - 1)]
+    wind = np.array([scenario.world.wind_at(float(t), n) for t in ts[:-1]]).reshape(-1, n, 3)
+    return build_trace(q, theta, commands, p.replace(dt=fine), status, name + ", world",
+                       wind=wind)  # fmt: skip
 
 
 def refined(scenario: Scenario, factor: int) -> Scenario:
@@ -227,10 +246,17 @@ def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> 
     trace = sampled_data_trace(scenario, controller)
     m = trace_margin(trace, prop)
     hit = prop == "separation" and trace.status == "contact"
+    world = scenario.world
+    if world.is_ideal:
+        method = f"commands held for dt, eq. (1) solved exactly, sampled at dt/{SUBSTEPS}"
+    elif world.actuator_lag == 0.0 and not world.wind_points:
+        method = f"world commands at k dt, {SAMPLED_METHOD_SMOOTH}, sampled at dt/{SUBSTEPS}"
+    else:
+        method = "world commands at k dt, " + SAMPLED_METHOD_QUADRATURE.format(substeps=SUBSTEPS)
     tier = {
         "status": "violated" if hit else _status(m, True),
         "margin": finite(m.value),
-        "method": f"commands held for dt, eq. (1) solved exactly, sampled at dt/{SUBSTEPS}",
+        "method": method,
         "closest_approach": "along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
         "horizon_covered": trace.steps_done * trace.params.dt,
     }
@@ -242,6 +268,12 @@ def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> 
 def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> dict[str, Any]:
     """The commands re-evaluated along the trajectory (:func:`continuous_trace`)."""
     method = "scipy solve_ivp RK45, rtol 1e-8, contact event"
+    if not scenario.world.is_ideal:
+        method += ", world knobs in continuous time (u_max, lag state, w(t), modes, range test)"
+        gaps = sample_only_knobs(scenario.world)
+        if gaps:
+            return {"status": "inconclusive", "margin": None, "method": None,
+                    "horizon_covered": None, "reason": "; ".join(gaps)}  # fmt: skip
     try:
         trace = continuous_trace(scenario, controller)
     except StalledError as exc:
@@ -277,17 +309,11 @@ def triage(
     """
     tolerance = PROPERTIES[property_name].tolerance
     base = scenario_margins(scenario, controller)[property_name]
-    unmodelled = {"status": "inconclusive", "margin": None, "method": None,
-                  "reason": "the world's knobs are not modelled in this tier"}  # fmt: skip
-    ideal = scenario.world.is_ideal
     tiers: dict[str, dict[str, Any]] = {
         "as_simulated": as_simulated_tier(base, scenario.params.dt),
-        "sampled_data": (
-            sampled_data_tier(scenario, controller, property_name) if ideal else unmodelled
-        ),
+        "sampled_data": sampled_data_tier(scenario, controller, property_name),
         "continuous": (
-            continuous_tier(scenario, controller, property_name) if continuous and ideal
-            else unmodelled if continuous
+            continuous_tier(scenario, controller, property_name) if continuous
             else {"status": "inconclusive", "margin": None, "reason": "not run"}
         ),
     }  # fmt: skip
