@@ -213,6 +213,31 @@ def _cell_job(job: tuple[SearchSpace, Controller, str, str, int, int]) -> tuple[
     return outcome.best_margin, outcome.simulations
 
 
+def rerun_cell(
+    result: EnvelopeResult,
+    ix: int,
+    iy: int = 0,
+    base: Params = Params(),
+    controller: Controller = PaperLaw(),
+    space_options: dict[str, Any] | None = None,
+) -> tuple[SearchSpace, SearchOutcome]:
+    """Cell ``(iy, ix)``'s search space and its falsifier run again, with its best point.
+
+    A cell journal keeps each cell's margin and count, not its point; a cell is a pure function
+    of its job (space, controller, property, method, budget, seed), so running it again gives
+    the same search. ``base``, ``controller`` and ``space_options`` must be the ones the map
+    ran with (the caller compares the margin with ``result.margins[iy, ix]``).
+    """
+    assignment = {result.x.name: float(result.xs[ix])}
+    if result.y is not None:
+        assignment[result.y.name] = float(result.ys[iy])
+    cell = _cell_space(result.space, base, assignment, dict(space_options or {}),
+                       result.control_points or 2)  # fmt: skip
+    evaluator = Evaluator(cell, controller, result.property_name)
+    seed = int(result.seeds[iy, ix])
+    return cell, _search(result.method, evaluator, result.budget_per_cell, seed)
+
+
 def keeping(fault: EnvironmentFault, journals: Sequence[CellJournal]) -> EnvironmentFault:
     """``fault`` told what is kept: the cell journals on disk, which ``--resume`` takes."""
     kept = [text for text in (journal.kept() for journal in journals) if text]

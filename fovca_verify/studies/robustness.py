@@ -9,9 +9,11 @@ value computed by the ledger's own function. :func:`reproduce_robustness` runs t
 reads off, per knob and property, the last value from the ideal end with no violation found and
 the first with one (:func:`knob_boundary`).
 
-A violation in a world that is not ideal is evidence of the simulated tier only: triage
-(:mod:`fovca_verify.findings.triage`) does not model the world's knobs in its sampled-data and
-continuous tiers, so nothing here claims more than "found in simulation".
+At each first violating value the cell's falsifier is run again (a cell is a pure function of
+its job; the journal keeps no point) and its worst point is triaged
+(:mod:`fovca_verify.findings.triage`, which models the world in its sampled-data tier and, for
+the knobs defined in continuous time, in its continuous tier): the row's ``tier`` says in
+which tier the boundary is real (:func:`tier_words`).
 """
 
 from __future__ import annotations
@@ -26,16 +28,20 @@ from typing import Any
 import numpy as np
 
 from ..campaigns.runner import Pool
+from ..controller import PaperLaw
 from ..files import atomic_write_text
+from ..findings.triage import triage
 from ..params import Params
+from ..search.evaluate import Evaluator
 from ..symbolic.tolerances import bearing_tolerance, turn_rate_needed, wind_tolerance
-from .envelope import EnvelopeResult
+from .envelope import EnvelopeResult, rerun_cell
 from .envelope_maps import EnvelopeSpec, reproduce_envelopes
 from .tables import write_json
 
-SIMULATED_ONLY = (
-    "the simulated tier only: triage does not model the world's knobs in its sampled-data and "
-    "continuous tiers"
+TIER_NOTE = (
+    "the tier of the first violation is its worst point's triage: real in sampled data (the "
+    "world's commands at k dt, held) and/or continuous time (where the knob exists in "
+    "continuous time), or as simulated only"
 )
 
 
@@ -94,7 +100,7 @@ class KnobSweep:
         if self.tolerance is not None:
             t = self.tolerance
             notes.append(f"{t.label} = {t.value(params):.4g} (ledger): {t.meaning}.")
-        notes.append(f"A violation found here is evidence of {SIMULATED_ONLY}.")
+        notes.append("The tier of the first violation is in robustness.md (triage).")
         return EnvelopeSpec(self.stem, f"{self.knob}: {self.property_name} (pair space)",
                             self.axis, None, self.property_name, tuple(notes),
                             grid=(self.grid, 1), overlay=_line(self.tolerance, params))  # fmt: skip
@@ -185,7 +191,7 @@ class RobustnessResult:
             "schema": "fovca-verify/robustness",
             "version": 1,
             "knobs": self.rows,
-            "tier_note": SIMULATED_ONLY,
+            "tier_note": TIER_NOTE,
             "seconds": self.seconds,
             "files": dict(self.files),
         }
@@ -230,12 +236,48 @@ def reproduce_robustness(
                                                  "meaning": t.meaning},
             **knob_boundary(result, sweep.worse),
         })  # fmt: skip
+        if rows[-1]["first_violation"] is not None:
+            rows[-1].update(boundary_tier(result, rows[-1]["first_violation"], params))
         rows[-1]["found"] = finding_text(rows[-1])  # the words, for reports that read the JSON
     files = {"md": str(out / "robustness.md"), "json": str(out / "robustness.json")}
     r = RobustnessResult(maps, rows, time.perf_counter() - start, files)
     atomic_write_text(Path(files["md"]), robustness_markdown(r, control_points))
     write_json(Path(files["json"]), r.to_dict())
     return r
+
+
+def tier_words(real_in: Sequence[str]) -> str:
+    """A triage's ``real_in`` as the row's tier: ``real: sampled data``, ``real: continuous``,
+    both, or ``as simulated only``."""
+    real = [w for t, w in (("sampled_data", "sampled data"), ("continuous", "continuous"))
+            if t in real_in]  # fmt: skip
+    return "real: " + " and ".join(real) if real else "as simulated only"
+
+
+def boundary_tier(result: EnvelopeResult, value: float, params: Params) -> dict[str, Any]:
+    """The tier of a sweep's first violation at ``value``: the cell run again, its worst point
+    triaged (the map's cells ran the paper's law on the default space options)."""
+    k = int(np.flatnonzero(result.xs == value)[0])
+    cell, outcome = rerun_cell(result, k, base=params)
+    recorded = float(result.margins[0, k])
+    if outcome.best_x is None:
+        return {"tier": "as simulated only", "triage": None}
+    scenario = Evaluator(cell, PaperLaw(), result.property_name).evaluate(outcome.best_x).scenario
+    record = triage(scenario, PaperLaw(), result.property_name)
+    return {
+        "tier": tier_words(record["real_in"]),
+        "worst_point": [float(v) for v in outcome.best_x],
+        "triage": {
+            "verdict": record["verdict"],
+            "real_in": record["real_in"],
+            "rerun_margin": float(outcome.best_margin),
+            "rerun_matches_cell": math.isclose(outcome.best_margin, recorded, abs_tol=1e-12)
+            or (math.isnan(outcome.best_margin) and math.isnan(recorded)),
+            "tiers": {name: {"status": t["status"], "margin": t["margin"],
+                             **({"reason": t["reason"]} if "reason" in t else {})}
+                      for name, t in record["tiers"].items()},
+        },
+    }  # fmt: skip
 
 
 def finding_text(row: dict[str, Any]) -> str:
@@ -270,7 +312,7 @@ def robustness_markdown(result: RobustnessResult, control_points: int) -> str:
         f"Pair space, cem, {budget} simulations per cell, {control_points} control points per "
         f"adversarial signal, {result.seconds:.1f} s. A value with no violation is what the "
         "search did not find, not a proof; the derived tolerances are the ledger's proofs.",
-        f"A violation is evidence of {SIMULATED_ONLY}.",
+        f"Tier: {TIER_NOTE}.",
         "",
         *robustness_table(result.rows),
         "",

@@ -17,6 +17,7 @@ from fovca_verify.studies.robustness import (
     T_WIND,
     finding_text,
     knob_boundary,
+    tier_words,
 )
 from fovca_verify.symbolic.tolerances import turn_rate_needed, wind_tolerance
 
@@ -54,6 +55,13 @@ def test_wording_claims_only_what_was_found() -> None:
     assert finding_text(row) == "no violation in 20 simulations up to 0.3"
 
 
+def test_the_tier_says_where_the_triage_found_it_real() -> None:
+    assert tier_words(["as_simulated", "sampled_data"]) == "real: sampled data"
+    assert tier_words(["continuous"]) == "real: continuous"
+    assert tier_words(["sampled_data", "continuous"]) == "real: sampled data and continuous"
+    assert tier_words(["as_simulated"]) == tier_words([]) == "as simulated only"
+
+
 def test_tolerances_come_from_the_ledger() -> None:
     p = Params()
     assert T_UMAX.value(p) == turn_rate_needed(p)
@@ -80,8 +88,11 @@ def test_reproduce_robustness_small_and_resumes(cli, tmp_path) -> None:
     rows = {row["stem"]: row for row in data["knobs"]}
     assert set(rows) == {"u_max-turn-bound", "u_max-separation", "u_max-blind-approach"}
     turn = rows["u_max-turn-bound"]
-    # a saturated turn rate cannot turn 2 pi v_max / d at full weight: violated at 0.2
-    assert turn["first_violation"] == 0.2 and turn["tier"] == "simulated"
+    # a saturated turn rate cannot turn 2 pi v_max / d at full weight: violated at 0.2, and
+    # the cell's worst point, run again and triaged, is real in both tiers (u_max is continuous)
+    assert turn["first_violation"] == 0.2 and turn["tier"] == "real: sampled data and continuous"
+    assert turn["triage"]["rerun_matches_cell"] and len(turn["worst_point"]) > 0
+    assert "(real: sampled data and continuous)" in turn["found"]
     assert turn["tolerance"]["name"] == "T-umax"
     assert turn["tolerance"]["value"] == turn_rate_needed(Params())
     for stem in rows:
