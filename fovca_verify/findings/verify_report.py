@@ -213,8 +213,8 @@ def _robustness_intro(section: dict[str, Any], seconds: float) -> str:
     return (
         f"A small sweep per world knob: {section['grid']} values, {section['budget_per_cell']} "
         f"simulations per cell, {section['simulations']} simulations in "
-        f"{seconds:.1f} s. No violation found is not a proof; a violation here is of "
-        "the simulated tier (triage does not model the world's knobs beyond it). The maps are in "
+        f"{seconds:.1f} s. No violation found is not a proof; a violation's tier (in parentheses) "
+        "is its cell's worst point triaged in the world. The maps are in "
         f"`{section['md']}`; a larger sweep: `{section['command']}`."
     )
 
