@@ -115,6 +115,14 @@ def add_world_option(
     )
 
 
+def add_control_points_option(
+    parser: argparse.ArgumentParser, default: int, what: str = "adversarial signal"
+) -> None:
+    """``--control-points K``: the points that parameterise each adversarial signal."""
+    parser.add_argument("--control-points", type=count(1000), default=default, metavar="K",
+                        help=f"control points per {what} (default: {default})")  # fmt: skip
+
+
 def add_controller_option(parser: argparse.ArgumentParser, help: str | None = None) -> None:
     parser.add_argument(
         "--controller",

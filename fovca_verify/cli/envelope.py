@@ -18,6 +18,7 @@ from .common import (
     MAX_STEPS,
     InputError,
     add_choice_option,
+    add_control_points_option,
     add_controller_option,
     add_executor_options,
     add_json_option,
@@ -75,13 +76,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="steps per simulation at dt = 0.05 (default: the space's)",
     )
-    parser.add_argument(
-        "--control-points",
-        type=count(1000),
-        default=2,
-        metavar="K",
-        help="control points per adversarial signal (wind, bearing axes)",
-    )
+    add_control_points_option(parser, 2, "adversarial signal (wind, bearing axes)")
     add_controller_option(parser)
     add_param_option(parser)
     add_executor_options(parser)

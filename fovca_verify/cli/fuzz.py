@@ -29,6 +29,7 @@ from .common import (
     MAX_STEPS,
     InputError,
     add_choice_option,
+    add_control_points_option,
     add_executor_options,
     add_json_option,
     add_out_option,
@@ -108,13 +109,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "component of each aircraft's wind within +-B, L/s) or bearing=B (each observer's "
         "azimuth error within +-B rad, or Bdeg); repeatable (default: none)",
     )
-    parser.add_argument(
-        "--control-points",
-        type=count(1000),
-        default=10,
-        metavar="K",
-        help="control points per --disturbance signal",
-    )
+    add_control_points_option(parser, 10, "--disturbance signal")
     add_choice_option(parser, "--interpolation", ["linear", "constant"], "linear",
                       "of a --disturbance signal between its control points")  # fmt: skip
     parser.add_argument(

@@ -15,6 +15,7 @@ from .common import (
     MAX_BUDGET,
     MAX_RUNS,
     InputError,
+    add_control_points_option,
     add_executor_options,
     add_json_option,
     add_out_option,
@@ -72,8 +73,7 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
     if figure == "robustness":
         parser.add_argument("--grid", type=count(200), metavar="N",
                             help="values per sweep (default: 9)")  # fmt: skip
-        parser.add_argument("--control-points", type=count(1000), default=2, metavar="K",
-                            help="control points per adversarial signal")  # fmt: skip
+        add_control_points_option(parser, 2)
         knobs = sorted({s.knob for s in ROBUSTNESS})
         parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
                             help=f"only this knob, repeatable: {', '.join(knobs)} "

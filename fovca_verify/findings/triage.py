@@ -46,6 +46,7 @@ from .triage_world import (
     SAMPLED_METHOD_SMOOTH,
     WorldODE,
     held_step,
+    kept_until_contact,
     sample_only_knobs,
     world_sampled_trace,
 )
@@ -94,17 +95,10 @@ def sampled_data_trace(
             break
         fine_q = held_step(q, theta, cmd.u, cmd.l, cmd.v, tau)
         fine_theta = wrap_angle(theta + cmd.u * tau[:, None])
-        gaps = np.linalg.norm(fine_q[:, j] - fine_q[:, i], axis=-1) - 2.0 * p.r
-        touching = np.flatnonzero(np.any(gaps <= 0.0, axis=-1))
         commands.append(cmd)
-        if touching.size:  # keep the samples up to the first contact
-            cut = int(touching[0]) + 1
-            qs.append(fine_q[:cut])
-            thetas.append(fine_theta[:cut])
+        if kept_until_contact(qs, thetas, fine_q, fine_theta, (i, j), 2.0 * p.r):
             status = "contact"
             break
-        qs.append(fine_q)
-        thetas.append(fine_theta)
         q, theta = fine_q[-1], fine_theta[-1]
     fine = p.replace(dt=p.dt / substeps)
     name = controller_name(controller) + f" (held, exact arcs, dt/{substeps} samples)"

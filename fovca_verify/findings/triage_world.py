@@ -120,6 +120,21 @@ def lagged_step(
     return fine_q, wrap_angle(heading[2::2]), u_t[2::2], u_t[0:-1:2]
 
 
+def kept_until_contact(
+    qs: list[Array], thetas: list[Array], fine_q: Array, fine_theta: Array,
+    pairs: tuple[np.ndarray, np.ndarray], two_r: float,
+) -> bool:  # fmt: skip
+    """Append one held step's samples to ``qs`` and ``thetas``, up to the first sample with
+    touching spheres (``pairs``: the pair indices ``i, j``); True when there is one."""
+    i, j = pairs
+    gaps = np.linalg.norm(fine_q[:, j] - fine_q[:, i], axis=-1) - two_r
+    touching = np.flatnonzero(np.any(gaps <= 0.0, axis=-1))
+    cut = int(touching[0]) + 1 if touching.size else len(fine_q)
+    qs.append(fine_q[:cut])
+    thetas.append(fine_theta[:cut])
+    return bool(touching.size)
+
+
 def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: int) -> Trace:
     """The sampled-data closed loop in ``scenario.world`` (module doc); stops at contact (a
     sample with touching spheres) or at a non-finite command (``nonfinite``). The trace's
@@ -158,16 +173,9 @@ def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: in
         rates.append(starts)
         commands.append(Commands(u_sat, cmd.l, cmd.v))
         winds.append(_wind(world, k * dt + tau - tau[0], n))
-        gaps = np.linalg.norm(fine_q[:, j] - fine_q[:, i], axis=-1) - 2.0 * p.r
-        touching = np.flatnonzero(np.any(gaps <= 0.0, axis=-1))
-        if touching.size:  # keep the samples up to the first contact
-            cut = int(touching[0]) + 1
-            qs.append(fine_q[:cut])
-            thetas.append(fine_theta[:cut])
+        if kept_until_contact(qs, thetas, fine_q, fine_theta, (i, j), 2.0 * p.r):
             status = "contact"
             break
-        qs.append(fine_q)
-        thetas.append(fine_theta)
         q, theta = fine_q[-1], fine_theta[-1]
         step_q.append(q)
         step_theta.append(theta)
