@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -248,27 +248,44 @@ def field_names() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(Params))
 
 
+def split_assignment(
+    text: str, argument: str, known: Sequence[str], noun: str, example: str,
+    error: type[InputError] = ParamError,
+) -> tuple[str, str]:  # fmt: skip
+    """``NAME=VALUE`` split into its name, one of ``known`` (a ``noun``), and its raw value;
+    else one ``error`` naming ``argument``, with ``example`` of the form."""
+    name, sep, raw = text.partition("=")
+    name, raw = name.strip(), raw.strip()
+    if not sep or not name:
+        raise error(Ref(argument), f" {text!r}: expected NAME=VALUE, e.g. {example}")
+    if name not in known:
+        listed = ", ".join(known)
+        raise error(Ref(argument), f" {text!r}: unknown {noun} {name!r}; known are {listed}")
+    return name, raw
+
+
+def number_of(
+    raw: str, text: str, argument: str, error: type[InputError] = ParamError
+) -> float:  # fmt: skip
+    """``raw`` as a float, a ``deg`` suffix converting degrees to radians (``110deg``); else
+    one ``error`` naming ``argument`` and the assignment ``text``."""
+    scale = 1.0
+    if raw.endswith("deg"):
+        raw, scale = raw[:-3], math.pi / 180.0
+    try:
+        return float(raw) * scale
+    except ValueError:
+        raise error(Ref(argument), f" {text!r}: {raw!r} is not a number") from None
+
+
 def parse_assignment(text: str, argument: str = "param") -> tuple[str, float]:
     """Parse ``NAME=VALUE`` (as given to ``--param``) into a validated pair.
 
     ``VALUE`` is a float; a ``deg`` suffix converts degrees to radians (``alpha_s=110deg``).
     A :class:`ParamError` names ``argument``, the argument ``text`` came from.
     """
-    name, sep, raw = text.partition("=")
-    name, raw = name.strip(), raw.strip()
-    if not sep or not name:
-        raise ParamError(Ref(argument), f" {text!r}: expected NAME=VALUE, e.g. alpha_s=1.9")
-    if name not in field_names():
-        known = ", ".join(field_names())
-        raise ParamError(Ref(argument), f" {text!r}: unknown parameter {name!r}; known are {known}")
-    scale = 1.0
-    if raw.endswith("deg"):
-        raw, scale = raw[:-3], math.pi / 180.0
-    try:
-        value = float(raw) * scale
-    except ValueError:
-        raise ParamError(Ref(argument), f" {text!r}: {raw!r} is not a number") from None
-    return name, value
+    name, raw = split_assignment(text, argument, field_names(), "parameter", "alpha_s=1.9")
+    return name, number_of(raw, text, argument)
 
 
 def params_with(base: Params, assignments: list[str]) -> Params:

@@ -45,6 +45,7 @@ import numpy as np
 from .disturbance import INTERPOLATIONS, signal_at
 from .errors import InputError, Ref
 from .geometry import Array
+from .params import number_of, split_assignment
 
 MODES = ("avoid", "straight", "baseline2d")
 """The per-aircraft modes of a mixed fleet (their codes are their indices)."""
@@ -301,22 +302,10 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
     ``aircraft_wind=wx,wy,wz/wx,wy,wz/...`` (one triple per aircraft) and
     ``modes=avoid,straight``. A :class:`WorldError` names ``argument``.
     """
-    name, sep, raw = text.partition("=")
-    name, raw = name.strip(), raw.strip()
-    if not sep or not name:
-        raise WorldError(Ref(argument), f" {text!r}: expected NAME=VALUE, e.g. latency=0.1")
-    if name not in knob_names():
-        known = ", ".join(knob_names())
-        raise WorldError(Ref(argument), f" {text!r}: unknown knob {name!r}; known are {known}")
+    name, raw = split_assignment(text, argument, knob_names(), "knob", "latency=0.1", WorldError)
 
     def number(part: str) -> float:
-        scale = 1.0
-        if part.endswith("deg"):
-            part, scale = part[:-3], math.pi / 180.0
-        try:
-            return float(part) * scale
-        except ValueError:
-            raise WorldError(Ref(argument), f" {text!r}: {part!r} is not a number") from None
+        return number_of(part, text, argument, WorldError)
 
     if name in ("wind_points", "bearing_points"):
         raise WorldError(

@@ -127,8 +127,8 @@ def test_a_raising_or_misshapen_controller_is_a_controller_error():
         lean_margins(example("head-on"), misshapen)
 
 
-def test_the_controller_gets_fresh_copies_each_step():
-    """A controller that keeps and scribbles on what it gets changes nothing of the run."""
+def scribbler():
+    """A controller that keeps every array it gets and scribbles on all of them each call."""
     kept = []
 
     def vandal(q, theta, dest, params):
@@ -138,6 +138,13 @@ def test_the_controller_gets_fresh_copies_each_step():
         theta[:] = 0.0
         n = len(theta)
         return Commands(np.zeros(n), np.zeros(n), np.full(n, params.v_plus))
+
+    return vandal
+
+
+def test_the_controller_gets_fresh_copies_each_step():
+    """A controller that keeps and scribbles on what it gets changes nothing of the run."""
+    vandal = scribbler()
 
     scenario = example("head-on")
     straight = lean_margins(scenario, plain(lambda q, t, d, p: vandal(q.copy(), t.copy(), d, p)))
@@ -281,15 +288,7 @@ def _errors(scenario: Scenario, law) -> bool:
 
 def test_lockstep_keeps_the_controllers_fresh_copies_per_encounter():
     """A controller scribbling on every array it ever got changes nothing of any run."""
-    kept = []
-
-    def vandal(q, theta, dest, params):
-        kept.append(q)
-        for old in kept:
-            old[:] = 1e6
-        theta[:] = 0.0
-        n = len(theta)
-        return Commands(np.zeros(n), np.zeros(n), np.full(n, params.v_plus))
+    vandal = scribbler()
 
     batch = pair_batch(200, 8.0, 2, size=4)
     runs = lockstep_margins(batch, vandal)
