@@ -31,7 +31,7 @@ import numpy as np
 from numba import njit, types
 
 from .controller import Commands, PaperLaw, baseline_2d
-from .disturbance import signal_at
+from .disturbance import Signals, signal_at
 from .geometry import Array
 from .noise import perceived_offset
 from .params import Params
@@ -83,33 +83,22 @@ def law_flags(law: PaperLaw) -> np.ndarray:
     )
 
 
-def _signal_points(
-    world: World, signals: tuple[Array | None, Array | None], batch: int, n: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Per-run control points as the kernel takes them: (B, K, 3N) and (B, K, N)."""
-    own_wind, own_bearing = world.signal_arrays(n)
-    wind = (
-        signals[0]
-        if signals[0] is not None
-        else np.broadcast_to(own_wind, (batch, *own_wind.shape))
-    )
-    bearing = (
-        signals[1]
-        if signals[1] is not None
-        else np.broadcast_to(own_bearing, (batch, *own_bearing.shape))
-    )
-    wind = np.reshape(wind, (batch, -1, 3 * n))
-    bearing = np.reshape(bearing, (batch, -1, n))
-    return np.require(wind, np.float64, ["C", "W"]), np.require(bearing, np.float64, ["C", "W"])
+def _signal_points(world: World, signals: Signals, batch: int, n: int) -> list[np.ndarray]:
+    """Per-run control points as the kernel takes them: wind (B, K, 3N), bearing and miss
+    (B, K, N)."""
+    out = []
+    given_all = (*signals, None, None, None)[:3]
+    for given, own, width in zip(given_all, world.signal_arrays(n), (3 * n, n, n), strict=True):
+        points = given if given is not None else np.broadcast_to(own, (batch, *own.shape))
+        out.append(np.require(np.reshape(points, (batch, -1, width)), np.float64, ["C", "W"]))
+    return out
 
 
-def world_vector(
-    world: World, signals: tuple[Array | None, Array | None] = (None, None)
-) -> np.ndarray:
+def world_vector(world: World, signals: Signals = (None, None, None)) -> np.ndarray:
     """The world's knobs in :data:`WORLD_COLUMNS` order (the flags as 0/1); per-run
     ``signals`` turn on the wind and the perception they drive."""
     values = {**{c: getattr(world, c) for c in WORLD_COLUMNS[:7]},
-              "perceives": world.perceives or signals[1] is not None,
+              "perceives": world.perceives or any(s is not None for s in signals[1:]),
               "has_wind": world.has_wind or signals[0] is not None,
               "signal_horizon": world.signal_horizon,
               "linear": world.signal_interpolation == "linear"}  # fmt: skip
@@ -358,14 +347,14 @@ def _fleet_commands(law, builtin, q, theta, dest, p, flags, u, l, v):
 
 @njit(cache=True, error_model="numpy")
 def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, base_flags,
-                    modes, world, seed, step, bias, u, l, v):  # fmt: skip
+                    modes, world, seed, step, bias, blind, u, l, v):  # fmt: skip
     """The commands of every aircraft in a world, each by its mode (before actuation).
 
     The kernel's copy of :func:`fovca_verify.perception.world_commands`: ``avoid`` aircraft
     run the law, ``baseline2d`` ones the 2D baseline (``base_flags``), ``straight`` ones hold
     heading and height at ``v_plus``; with a sensing knob on, each observer runs on its own
     perceived fleet (:func:`fovca_verify.noise.perceived_offset` of the delayed offsets,
-    observer ``i``'s azimuth error ``bias[i]``).
+    observer ``i``'s azimuth error ``bias[i]``, its miss signal ``blind[i]`` a sure miss at 1).
     """
     n = theta.shape[0]
     two_r = 2.0 * p[_R]
@@ -412,7 +401,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
                 seen, px, py, pz = perceived_offset(
                     past_q[j, 0] - past_q[i, 0], past_q[j, 1] - past_q[i, 1],
                     past_q[j, 2] - past_q[i, 2], two_r, seed, step, i, j, world[_W_BEARING],
-                    world[_W_RANGE], world[_W_DETECT], world[_W_MISS], bias[i],
+                    world[_W_RANGE], world[_W_DETECT], max(world[_W_MISS], blind[i]), bias[i],
                 )  # fmt: skip
                 if seen:
                     seen_q[m, 0] = past_q[i, 0] + px
@@ -442,7 +431,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
     types.void(
         types.FunctionType(LAW_SIGNATURE), types.boolean, _F3, _F2, _F3, types.int64, _F2, _I1,
         types.boolean, _F3, _F2, _F1, _I1, _I1, _F2, _F2, types.int64[:, :, ::1],
-        types.boolean, _F1, types.int64, _I1, _F2, _I1, _F3, _F3,
+        types.boolean, _F1, types.int64, _I1, _F2, _I1, _F3, _F3, _F3,
     ),
     cache=True,
     error_model="numpy",
@@ -450,7 +439,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
 def _run_batch(
     law, builtin, q0, theta0, dest, steps, params, flags, monitor,
     final_q, final_theta, rms_u, status, steps_done, margins, times, where,
-    ideal, world, seed, modes, base_wind, base_flags, wind_points, bearing_points,
+    ideal, world, seed, modes, base_wind, base_flags, wind_points, bearing_points, miss_points,
 ):  # fmt: skip
     """Step the batch with a built-in law (``builtin``, selected by ``flags``) or ``law``.
 
@@ -459,9 +448,9 @@ def _run_batch(
     it sees copies of the state, and commands it leaves unwritten stay NaN (a nonfinite run).
     Unless ``ideal``, the commands come from :func:`_world_commands` (the world vector
     ``world``, per-aircraft ``modes`` and ``base_wind``, noise ``seed``, each run's signal
-    control points ``wind_points`` (B, K, 3N) and ``bearing_points`` (B, K, N), K = 0 for
-    none), the turn rate is saturated and lagged and the wind is added to eq. (1); ``ideal``
-    is the original path.
+    control points ``wind_points`` (B, K, 3N), ``bearing_points`` and ``miss_points``
+    (B, K, N), K = 0 for none), the turn rate is saturated and lagged and the wind is added
+    to eq. (1); ``ideal`` is the original path.
     """
     batch, n = theta0.shape
     q = np.empty((n, 3))
@@ -486,6 +475,7 @@ def _run_batch(
     wind = base_wind.copy()
     gust = np.zeros(3 * n)
     bias = np.zeros(n)
+    blind = np.zeros(n)
     u_applied = np.zeros(n)
     run_margins = np.empty(margins.shape[1])  # this run's, folded locally then stored
     run_times = np.empty(margins.shape[1])
@@ -535,13 +525,15 @@ def _run_batch(
                         wind[i, c] = base_wind[i, c] + gust[3 * i + c]
             if bearing_points.shape[1] > 0:
                 signal_at(bearing_points[b], k * dt, world[_W_HORIZON], linear, bias)
+            if miss_points.shape[1] > 0:  # always piecewise-constant: missed or not
+                signal_at(miss_points[b], k * dt, world[_W_HORIZON], False, blind)
             if not ideal:
                 past_q[k % (delay + 1)] = q
                 past_theta[k % (delay + 1)] = theta
                 oldest = (k + 1) % (delay + 1)  # the state of step max(k - delay, 0)
                 _world_commands(law, builtin, q, theta, past_q[oldest], past_theta[oldest],
                                 dest[b], p, flags, base_flags, modes, world, seed, k, bias,
-                                u, l, v)  # fmt: skip
+                                blind, u, l, v)  # fmt: skip
                 for i in range(n):  # actuation: saturation, then the first-order lag
                     command = min(max(u[i], -u_max), u_max)
                     if lag > 0.0:
@@ -664,7 +656,7 @@ def simulate_batch(
     law: PaperLaw | KernelLaw = PaperLaw(),
     monitor: bool = True,
     world: World = IDEAL,
-    signals: tuple[Array | None, Array | None] = (None, None),
+    signals: Signals = (None, None, None),
 ) -> BatchResult:
     """Run B encounters of N aircraft; shapes (B,N,3), (B,N), (B,N,3).
 
@@ -673,8 +665,8 @@ def simulate_batch(
     only the separation margin is computed (the others stay ``inf``), which is faster.
     ``world`` (:mod:`fovca_verify.world`) applies to every run; it is checked against each
     run's ``dt`` (a :class:`~fovca_verify.world.WorldError` if it does not fit). ``signals``
-    are per-run control points of adversarial signals, wind ``(B, K, N, 3)`` and bearing
-    ``(B, K, N)`` (:mod:`fovca_verify.disturbance`; None: the world's own, if any, for every
+    are per-run control points of adversarial signals, wind ``(B, K, N, 3)``, bearing and
+    miss ``(B, K, N)`` (:mod:`fovca_verify.disturbance`; None: the world's own, if any, for every
     run), over the world's ``signal_horizon`` and interpolation.
     """
     # C-contiguous and writeable: the types of _run_batch's signature (a copy only if need be)

@@ -7,7 +7,8 @@ Perception: with a sensing knob on, each observer ``i`` calls its law on its own
 fleet: itself as it is now (navigation is not delayed), and every other aircraft ``j`` it
 detects, at ``q_i(t - tau) + o`` where ``o`` is the perceived offset of the measured offset
 ``q_j(t - tau) - q_i(t - tau)`` (:func:`fovca_verify.noise.perceived_offset`: detection
-range, missed detection, bearing and range noise), with heading ``theta_j(t - tau)``. Before
+range, missed detection, bearing and range noise; an observer blinded by the ``miss`` signal
+misses all), with heading ``theta_j(t - tau)``. Before
 ``t = tau`` the initial state stands for the past. Undetected aircraft are left out of the
 call; the fleet keeps the original order, and ``i`` takes its own row of the answer. With
 every sensing knob off the law is called once on the true fleet.
@@ -35,6 +36,7 @@ def perceived_fleet(
     perceived positions ``(M, 3)`` and headings ``(M,)``."""
     members, positions, headings = [], [], []
     bias = world.bearing_at(step * params.dt, len(theta))
+    blind = world.blind_at(step * params.dt, len(theta))  # 1: a sure miss, as p_miss = 1
     for j in range(len(theta)):
         if j == i:
             members.append(i)
@@ -44,7 +46,7 @@ def perceived_fleet(
         dx, dy, dz = past_q[j] - past_q[i]
         seen, px, py, pz = perceived_offset(
             dx, dy, dz, 2.0 * params.r, world.seed, step, i, j, world.bearing_noise,
-            world.range_noise, world.detection_range, world.p_miss, bias[i],
+            world.range_noise, world.detection_range, max(world.p_miss, blind[i]), bias[i],
         )  # fmt: skip
         if seen:
             members.append(j)

@@ -27,6 +27,7 @@ from .batched import is_batched
 from .batched_engine import simulate_batched
 from .compiled import runs_on_kernel
 from .controller import Commands, Controller, PaperLaw
+from .disturbance import Signals
 from .geometry import (
     Array,
     angle_between,
@@ -292,7 +293,7 @@ def batch_run(
     controller: Controller,
     monitor: bool = True,
     world: World = IDEAL,
-    signals: tuple[Array | None, Array | None] = (None, None),
+    signals: Signals = (None, None, None),
 ) -> BatchResult:
     """A batch of encounters on the engine of its controller kind (see :func:`runs_batched`).
 

@@ -22,8 +22,10 @@ docs/model.md for their physical meaning and typical values):
   possible.
 * **adversarial signals** (:mod:`fovca_verify.disturbance`): ``wind_points`` (K, N, 3), a
   time-varying wind per aircraft added to the constant one, and ``bearing_points`` (K, N), an
-  azimuth error per observer added to every bearing it perceives; control points over
-  ``[0, signal_horizon]`` s, ``signal_interpolation`` ``linear`` or ``constant``.
+  azimuth error per observer added to every bearing it perceives, and ``miss_points`` (K, N),
+  a 0/1 pattern per observer, blind (1: it misses every other aircraft, as with ``p_miss =
+  1``) or seeing (0), always piecewise-constant; control points over ``[0, signal_horizon]``
+  s, ``signal_interpolation`` ``linear`` or ``constant`` (wind and bearing).
 * **mixed fleets**: ``modes`` per aircraft: ``avoid`` (the controller under test),
   ``straight`` (heading held, speed ``v_plus``, no climb) or ``baseline2d`` (the 2D baseline
   of the earlier work, :data:`fovca_verify.controller.baseline_2d`).
@@ -114,6 +116,7 @@ class World:
     seed: int = 0
     wind_points: tuple[tuple[tuple[float, ...], ...], ...] = ()
     bearing_points: tuple[tuple[float, ...], ...] = ()
+    miss_points: tuple[tuple[float, ...], ...] = ()
     signal_horizon: float = 0.0
     signal_interpolation: str = "linear"
 
@@ -152,10 +155,13 @@ class World:
         object.__setattr__(
             self, "bearing_points", _points("bearing_points", self.bearing_points, 2)
         )
+        object.__setattr__(self, "miss_points", _points("miss_points", self.miss_points, 2))
+        if any(v not in (0.0, 1.0) for row in self.miss_points for v in row):
+            raise WorldError("world miss_points: each must be 0 (sees) or 1 (blind)")
         horizon = _number("signal_horizon", self.signal_horizon)
         if not (math.isfinite(horizon) and horizon >= 0.0):
             raise WorldError(f"world signal_horizon={horizon!r}: must be finite and >= 0")
-        if (self.wind_points or self.bearing_points) and not horizon > 0.0:
+        if (self.wind_points or self.bearing_points or self.miss_points) and not horizon > 0.0:
             raise WorldError(f"world signal_horizon={horizon!r}: must be > 0 with a signal")
         object.__setattr__(self, "signal_horizon", horizon)
         if self.signal_interpolation not in INTERPOLATIONS:
@@ -181,25 +187,27 @@ class World:
             or self.detection_range < math.inf
             or self.p_miss > 0.0
             or bool(self.bearing_points)
+            or bool(self.miss_points)
         )
 
     @property
     def has_wind(self) -> bool:
         return any(self.wind) or any(any(w) for w in self.aircraft_wind) or bool(self.wind_points)
 
-    def signal_arrays(self, n_aircraft: int) -> tuple[Array, Array]:
-        """The control points as arrays: wind ``(K, N, 3)`` and bearing ``(K, N)`` (``K = 0``
-        when the signal is off)."""
+    def signal_arrays(self, n_aircraft: int) -> tuple[Array, Array, Array]:
+        """The control points as arrays: wind ``(K, N, 3)``, bearing and miss ``(K, N)``
+        (``K = 0`` when the signal is off)."""
         wind = np.array(self.wind_points, dtype=np.float64).reshape(-1, n_aircraft, 3)
         bearing = np.array(self.bearing_points, dtype=np.float64).reshape(-1, n_aircraft)
-        return wind, bearing
+        miss = np.array(self.miss_points, dtype=np.float64).reshape(-1, n_aircraft)
+        return wind, bearing, miss
 
     def wind_at(self, t: float, n_aircraft: int) -> Array:
         """Each aircraft's wind at time ``t``: the constant part plus the signal, ``(N, 3)``."""
         winds = self.wind_matrix(n_aircraft)
         if self.wind_points:
             now = np.empty(3 * n_aircraft)
-            points, _ = self.signal_arrays(n_aircraft)
+            points = self.signal_arrays(n_aircraft)[0]
             signal_at(points.reshape(len(points), -1), t, self.signal_horizon,
                       self.signal_interpolation == "linear", now)  # fmt: skip
             winds = winds + now.reshape(n_aircraft, 3)
@@ -209,8 +217,16 @@ class World:
         """Each observer's azimuth error at time ``t`` (rad), ``(N,)``."""
         now = np.zeros(n_aircraft)
         if self.bearing_points:
-            _, points = self.signal_arrays(n_aircraft)
+            points = self.signal_arrays(n_aircraft)[1]
             signal_at(points, t, self.signal_horizon, self.signal_interpolation == "linear", now)
+        return now
+
+    def blind_at(self, t: float, n_aircraft: int) -> Array:
+        """Each observer's miss signal at time ``t``, ``(N,)``: 1 blind, 0 seeing
+        (piecewise-constant whatever ``signal_interpolation``)."""
+        now = np.zeros(n_aircraft)
+        if self.miss_points:
+            signal_at(self.signal_arrays(n_aircraft)[2], t, self.signal_horizon, False, now)
         return now
 
     # -- per scenario -------------------------------------------------------------------------
@@ -233,6 +249,7 @@ class World:
             "modes": len(self.modes),
             "wind_points": len(self.wind_points[0]) if self.wind_points else 0,
             "bearing_points": len(self.bearing_points[0]) if self.bearing_points else 0,
+            "miss_points": len(self.miss_points[0]) if self.miss_points else 0,
         }
         for name, given in sizes.items():
             if given not in (0, n_aircraft):
@@ -307,7 +324,7 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
     def number(part: str) -> float:
         return number_of(part, text, argument, WorldError)
 
-    if name in ("wind_points", "bearing_points"):
+    if name in ("wind_points", "bearing_points", "miss_points"):
         raise WorldError(
             Ref(argument), f" {text!r}: a signal's control points come from a scenario or "
             "counterexample file, or from fuzz's ", Ref("disturbance"),

@@ -107,7 +107,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SIGNAL=BOUND",
         help="also search an adversarial signal over the horizon: wind=B (each horizontal "
         "component of each aircraft's wind within +-B, L/s) or bearing=B (each observer's "
-        "azimuth error within +-B rad, or Bdeg); repeatable (default: none)",
+        "azimuth error within +-B rad, or Bdeg) or miss=B in [0, 1] (each observer blind, "
+        "missing every other aircraft, over the control intervals whose coordinate exceeds "
+        "1 - B); repeatable (default: none)",
     )
     add_control_points_option(parser, 10, "--disturbance signal")
     add_choice_option(parser, "--interpolation", ["linear", "constant"], "linear",

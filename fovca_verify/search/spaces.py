@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..disturbance import Disturbance
+from ..disturbance import Disturbance, Signals
 from ..errors import Ref
 from ..geometry import Array
 from ..mutants import Mutant
@@ -91,13 +91,15 @@ class Encounters:
     """Per-run control points of an adversarial wind, ``(B, K, N, 3)`` (None: no signal)."""
     bearing_points: Array | None = None
     """Per-run control points of an adversarial bearing error, ``(B, K, N)``."""
+    miss_points: Array | None = None
+    """Per-run missed-detection patterns (0 sees, 1 blind), ``(B, K, N)``."""
 
     def __len__(self) -> int:
         return int(self.q0.shape[0])
 
     @property
-    def signals(self) -> tuple[Array | None, Array | None]:
-        return self.wind_points, self.bearing_points
+    def signals(self) -> Signals:
+        return self.wind_points, self.bearing_points, self.miss_points
 
     def scenario(self, b: int) -> Scenario:
         world = self.world
@@ -105,6 +107,8 @@ class Encounters:
             world = world.replace(wind_points=self.wind_points[b])
         if self.bearing_points is not None:
             world = world.replace(bearing_points=self.bearing_points[b])
+        if self.miss_points is not None:
+            world = world.replace(miss_points=self.miss_points[b])
         return Scenario(
             self.q0[b],
             self.theta0[b],
@@ -181,12 +185,12 @@ class SearchSpace(ABC):
         labels = self.signal_labels
         if not labels or self.disturbance is None:
             return Encounters(q0, theta0, dest, params, self.steps, self.name, self.world)
-        wind, bearing = self.disturbance.decode(x[:, self.dim - len(labels) :], q0.shape[1])
+        signals = self.disturbance.decode(x[:, self.dim - len(labels) :], q0.shape[1])
         world = self.world.replace(
             signal_horizon=self.steps * self.base.dt,
             signal_interpolation=self.disturbance.interpolation,
         )
-        return Encounters(q0, theta0, dest, params, self.steps, self.name, world, wind, bearing)
+        return Encounters(q0, theta0, dest, params, self.steps, self.name, world, *signals)
 
     @abstractmethod
     def _states(self, x: Array, params: list[Params]) -> tuple[Array, Array, Array]: ...

@@ -177,6 +177,7 @@ def _cell_space(
         options["disturbance"] = Disturbance(
             wind=bounds.get("wind", 0.0),
             bearing=bounds.get("bearing", 0.0),
+            miss=bounds.get("miss", 0.0),
             control_points=control_points,
         )
     if "min_gap" in assignment:

@@ -42,6 +42,7 @@ _LABELS = {
     "actuator_lag": "actuator lag (s)",
     "wind": "adversarial wind bound per aircraft and component (L/s)",
     "bearing": "adversarial bearing error bound (rad)",
+    "miss": "adversarial missed-detection bound B (blind where x > 1 - B)",
 }
 
 
@@ -194,7 +195,8 @@ def _knob_value(text: str, name: str, part: str, argument: str) -> float:
             IDEAL.replace(**{name: value})
         else:
             Disturbance(wind=value if name == "wind" else 0.0,
-                        bearing=value if name == "bearing" else 0.0)  # fmt: skip
+                        bearing=value if name == "bearing" else 0.0,
+                        miss=value if name == "miss" else 0.0)  # fmt: skip
     except (WorldError, DisturbanceError) as exc:
         raise EnvelopeError(argument, f"{text!r}: {exc}") from None
     return value

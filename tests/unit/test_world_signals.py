@@ -18,7 +18,7 @@ from fovca_verify.scenarios import head_on
 from fovca_verify.search.evaluate import Evaluator, scenario_margins
 from fovca_verify.search.spaces import PairSpace, SwarmSpace
 from fovca_verify.simulate import simulate
-from fovca_verify.world import World, WorldError
+from fovca_verify.world import IDEAL, World, WorldError, world_with
 
 
 def value(points, t, horizon=10.0, linear=True):
@@ -56,7 +56,7 @@ def test_signals_change_the_run_and_agree_with_the_reference():
     plain = simulate(scenario)
     assert trace_margins(plain)["separation"].value != ref["separation"].value
     # the same points handed per run give the same batch
-    wind, bearing = world.signal_arrays(2)
+    wind, bearing, _ = world.signal_arrays(2)
     bare = world.replace(wind_points=(), bearing_points=())
     per_run = simulate_batch(scenario.q0[None], scenario.theta0[None], scenario.dest[None],
                              scenario.steps, scenario.params, world=bare,
@@ -138,3 +138,75 @@ def test_fuzz_finds_an_adversarial_wind_that_replays_bit_for_bit(cli, tmp_path):
     assert json.loads(text)["margin"] != cx.margin  # the signal is what the margin rests on
     code, _, err = cli("fuzz", "--disturbance", "gust=1", "--budget", "10", "--out", tmp_path / "x")
     assert code == 2 and err.startswith("fovca fuzz: error: --disturbance 'gust=1'")
+
+
+def _batch(scenario, world, signals=(None, None, None)):
+    s = scenario
+    return simulate_batch(s.q0[None], s.theta0[None], s.dest[None], s.steps, s.params,
+                          world=world, signals=signals)  # fmt: skip
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_a_miss_pattern_agrees_kernel_and_reference(seed):
+    scenario = head_on(steps=1500)
+    rng = np.random.default_rng(seed)
+    pattern = (rng.random((6, 2)) < 0.5).astype(float)
+    world = World(miss_points=pattern, signal_horizon=75.0, signal_interpolation="linear",
+                  bearing_noise=0.01 * seed, seed=seed)  # fmt: skip
+    fast = _batch(scenario, world)
+    ref = trace_margins(simulate(scenario.with_world(world)))
+    assert fast.margin("separation")[0] == pytest.approx(ref["separation"].value, abs=1e-9)
+    assert fast.margin("blind-approach")[0] == pytest.approx(ref["blind-approach"].value, abs=1e-9)
+    per_run = _batch(scenario, world.replace(miss_points=()), (None, None, pattern[None]))
+    assert np.array_equal(per_run.margins, fast.margins)
+    # piecewise-constant whatever the interpolation: a blind interval ends where it ends
+    assert World(miss_points=pattern, signal_horizon=75.0).blind_at(12.6, 2).tolist() == (
+        pattern[1].tolist()
+    )
+
+
+def test_an_all_blind_pattern_flies_as_alone_and_an_all_seeing_one_as_ideal():
+    scenario = head_on(steps=1500)
+    blind = _batch(scenario, World(miss_points=np.ones((4, 2)), signal_horizon=75.0))
+    alone = _batch(scenario, World(p_miss=1.0))
+    assert np.array_equal(blind.margins, alone.margins) and blind.margin("separation")[0] < 0
+    seeing = _batch(scenario, World(miss_points=np.zeros((4, 2)), signal_horizon=75.0))
+    ideal = _batch(scenario, World())
+    assert seeing.margin("separation")[0] == pytest.approx(ideal.margin("separation")[0], abs=1e-9)
+    assert seeing.margin("separation")[0] > 0
+    # the decoding: B = 1 reaches both ends, B = 0 is off, B outside [0, 1] is refused
+    d = Disturbance(miss=1.0, control_points=4)
+    assert d.decode(np.ones((1, 8)), 2)[2].tolist() == np.ones((1, 4, 2)).tolist()
+    assert d.decode(np.zeros((1, 8)), 2)[2].tolist() == np.zeros((1, 4, 2)).tolist()
+    half = Disturbance(miss=0.25, control_points=1).decode(np.array([[0.7, 0.8]]), 2)[2]
+    assert half.tolist() == [[[0.0, 1.0]]]
+    assert not Disturbance(miss=0.0).active
+    with pytest.raises(DisturbanceError, match=re.escape("miss=1.5: must be in [0, 1]")):
+        parse_disturbance(["miss=1.5"])
+    with pytest.raises(WorldError, match=re.escape("miss_points: each must be 0 (sees) or 1")):
+        World(miss_points=[[0.5, 0.0]], signal_horizon=1.0)
+    with pytest.raises(WorldError, match="miss_points=1"):
+        world_with(IDEAL, ["miss_points=1"])
+
+
+def test_fuzz_finds_a_blinding_pattern_that_replays_identical(cli, tmp_path):
+    out = tmp_path / "fz"
+    code, text, _ = cli(
+        "fuzz", "--space", "pair", "--property", "separation", "--budget", "400",
+        "--disturbance", "miss=1", "--control-points", "4",
+        "--steps", "600", "--out", out, "--workers", "1", "--json", "--no-triage",
+    )  # fmt: skip
+    summary = json.loads(text)
+    assert summary["space"]["disturbance"]["miss"] == 1.0
+    assert summary["counterexamples"], summary["best_margin"]
+    path = out / summary["counterexamples"][0]
+    cx = Counterexample.load(path)
+    assert cx.margin < 0 and cx.scenario.world.miss_points
+    code, text, _ = cli("replay", path, "--json")
+    assert code == 1 and json.loads(text)["verdict"] == "identical"
+    seeing = json.loads(path.read_text())
+    del seeing["scenario"]["world"]["miss_points"]  # an old file, without the field, loads
+    seeing_path = tmp_path / "seeing.json"
+    seeing_path.write_text(json.dumps(seeing))
+    code, text, _ = cli("replay", seeing_path, "--json")
+    assert json.loads(text)["margin"] > 0  # seeing, they avoid: the pattern broke separation
