@@ -69,11 +69,11 @@ def sample_only_knobs(world: World) -> list[str]:
     for knob in ("bearing_noise", "range_noise", "p_miss"):
         if getattr(world, knob) > 0.0:
             out.append(f"{knob} is drawn per step k from (seed, k, i, j): no continuous-time model")
-    if world.bearing_points:
-        out.append(
-            "bearing_points is read per step at k dt by the perception model: no "
-            "continuous-time model"
-        )
+    for knob in ("bearing_points", "miss_points"):
+        if getattr(world, knob):
+            out.append(
+                f"{knob} is read per step at k dt by the perception model: no continuous-time model"
+            )
     return out
 
 

@@ -12,6 +12,7 @@ import pytest
 from fovca_verify import paper_law
 from fovca_verify.disturbance import Disturbance, DisturbanceError, parse_disturbance, signal_at
 from fovca_verify.findings.counterexample import Counterexample
+from fovca_verify.findings.triage_world import sample_only_knobs
 from fovca_verify.kernel import simulate_batch
 from fovca_verify.properties import trace_margins
 from fovca_verify.scenarios import head_on
@@ -159,6 +160,7 @@ def test_a_miss_pattern_agrees_kernel_and_reference(seed):
     assert fast.margin("blind-approach")[0] == pytest.approx(ref["blind-approach"].value, abs=1e-9)
     per_run = _batch(scenario, world.replace(miss_points=()), (None, None, pattern[None]))
     assert np.array_equal(per_run.margins, fast.margins)
+    assert "miss_points is read per step" in sample_only_knobs(world)[-1]  # no continuous tier
     # piecewise-constant whatever the interpolation: a blind interval ends where it ends
     assert World(miss_points=pattern, signal_horizon=75.0).blind_at(12.6, 2).tolist() == (
         pattern[1].tolist()
