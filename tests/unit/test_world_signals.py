@@ -114,29 +114,38 @@ def test_disturbance_options_are_one_line():
         Disturbance(wind=0.1, control_points=0)
 
 
-def test_fuzz_finds_an_adversarial_wind_that_replays_bit_for_bit(cli, tmp_path):
-    """A differential wind beyond the ledger's T-wind bound (|dw| < 2 m* = 0.0988) breaks
-    Prop. 1: the falsifier finds the wind, the file carries it, replay is identical."""
+def fuzz_finding_replayed(cli, tmp_path, field, *args):
+    """``fovca fuzz ARGS`` must find a counterexample whose file carries the signal ``field``
+    and replays identical; returns the summary, the counterexample and the margin its file
+    replays to with the signal removed (an old file, without the field, loads)."""
     out = tmp_path / "fz"
-    code, text, err = cli(
-        "fuzz", "--space", "pair", "--property", "blind-approach", "--budget", "3000",
-        "--disturbance", "wind=0.3", "--control-points", "2", "--interpolation", "constant",
-        "--steps", "400", "--out", out, "--workers", "1", "--json", "--no-triage",
-    )  # fmt: skip
+    code, text, _ = cli("fuzz", *args, "--out", out, "--workers", "1", "--json", "--no-triage")
     summary = json.loads(text)
-    assert summary["space"]["disturbance"]["control_points"] == 2
     assert summary["counterexamples"], summary["best_margin"]
     path = out / summary["counterexamples"][0]
     cx = Counterexample.load(path)
-    assert cx.margin < 0 and cx.scenario.world.wind_points
+    assert cx.margin < 0 and getattr(cx.scenario.world, field)
     code, text, _ = cli("replay", path, "--json")
     assert code == 1 and json.loads(text)["verdict"] == "identical"
-    calm = json.loads(path.read_text())
-    del calm["scenario"]["world"]["wind_points"]
-    calm_path = tmp_path / "calm.json"
-    calm_path.write_text(json.dumps(calm))
-    code, text, _ = cli("replay", calm_path, "--json")
-    assert json.loads(text)["margin"] != cx.margin  # the signal is what the margin rests on
+    without = json.loads(path.read_text())
+    del without["scenario"]["world"][field]
+    without_path = tmp_path / "without.json"
+    without_path.write_text(json.dumps(without))
+    code, text, _ = cli("replay", without_path, "--json")
+    return summary, cx, json.loads(text)["margin"]
+
+
+def test_fuzz_finds_an_adversarial_wind_that_replays_bit_for_bit(cli, tmp_path):
+    """A differential wind beyond the ledger's T-wind bound (|dw| < 2 m* = 0.0988) breaks
+    Prop. 1: the falsifier finds the wind, the file carries it, replay is identical."""
+    summary, cx, calm = fuzz_finding_replayed(
+        cli, tmp_path, "wind_points",
+        "--space", "pair", "--property", "blind-approach", "--budget", "3000",
+        "--disturbance", "wind=0.3", "--control-points", "2", "--interpolation", "constant",
+        "--steps", "400",
+    )  # fmt: skip
+    assert summary["space"]["disturbance"]["control_points"] == 2
+    assert calm != cx.margin  # the signal is what the margin rests on
     code, _, err = cli("fuzz", "--disturbance", "gust=1", "--budget", "10", "--out", tmp_path / "x")
     assert code == 2 and err.startswith("fovca fuzz: error: --disturbance 'gust=1'")
 
@@ -192,23 +201,10 @@ def test_an_all_blind_pattern_flies_as_alone_and_an_all_seeing_one_as_ideal():
 
 
 def test_fuzz_finds_a_blinding_pattern_that_replays_identical(cli, tmp_path):
-    out = tmp_path / "fz"
-    code, text, _ = cli(
-        "fuzz", "--space", "pair", "--property", "separation", "--budget", "400",
-        "--disturbance", "miss=1", "--control-points", "4",
-        "--steps", "600", "--out", out, "--workers", "1", "--json", "--no-triage",
+    summary, _, seeing = fuzz_finding_replayed(
+        cli, tmp_path, "miss_points",
+        "--space", "pair", "--property", "separation", "--budget", "400",
+        "--disturbance", "miss=1", "--control-points", "4", "--steps", "600",
     )  # fmt: skip
-    summary = json.loads(text)
     assert summary["space"]["disturbance"]["miss"] == 1.0
-    assert summary["counterexamples"], summary["best_margin"]
-    path = out / summary["counterexamples"][0]
-    cx = Counterexample.load(path)
-    assert cx.margin < 0 and cx.scenario.world.miss_points
-    code, text, _ = cli("replay", path, "--json")
-    assert code == 1 and json.loads(text)["verdict"] == "identical"
-    seeing = json.loads(path.read_text())
-    del seeing["scenario"]["world"]["miss_points"]  # an old file, without the field, loads
-    seeing_path = tmp_path / "seeing.json"
-    seeing_path.write_text(json.dumps(seeing))
-    code, text, _ = cli("replay", seeing_path, "--json")
-    assert json.loads(text)["margin"] > 0  # seeing, they avoid: the pattern broke separation
+    assert seeing > 0  # seeing, they avoid: the pattern broke separation
