@@ -156,6 +156,8 @@ class CampaignSummary:
     """How ``--time`` chose the budget (None: the budget was a count)."""
     retried: int = 0
     """Tasks a cluster ran again after their worker died (the results are the same)."""
+    stopped: str | None = None
+    """Why the search ended before its budget (a library it drives failed), or None."""
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form, ``summary.json`` (key order fixed)."""
@@ -187,6 +189,7 @@ class CampaignSummary:
                 "resumed_at": self.resumed_at,
             },
             "time_budget": self.time_budget,
+            "stopped": self.stopped,
         }
 
 
@@ -386,6 +389,7 @@ def _fuzz(
         resumed_at=already if resuming else None,
         time_budget=config.time_budget,
         retried=runner.tasks_retried,
+        stopped=outcome.stopped,
     )
     write_json(out / "summary.json", summary.to_dict())
     atomic_write_text(out / "summary.md", summary_markdown(summary, out))
@@ -424,6 +428,9 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         f"{summary.tasks} tasks, {summary.retried} run again after their worker died",
         "",
     ]
+    if summary.stopped:
+        lines[-1:-1] = [f"- stopped after {summary.simulations} of {summary.budget} simulations: "
+                        f"{summary.stopped} (the rest of the budget is inconclusive)"]  # fmt: skip
     for name in found:
         cx = Counterexample.load(out / name)
         verdict = (cx.triage or {}).get("verdict", "not triaged")

@@ -44,6 +44,7 @@ from typing import Any, TypeVar
 from .. import signals
 from ..controller import Controller, PaperLaw
 from ..errors import EnvironmentFault, ExecutorError, Ref
+from ..libraries import LibraryFailure, errors_of
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -299,6 +300,8 @@ class Pool:
                 f"{self.choice.describe()}: cannot start or reach the cluster within "
                 f"{self.lost_after:g} s ({exc})"
             ) from None
+        except errors_of("distributed") as exc:  # a configuration or version it refuses
+            raise LibraryFailure("distributed", f"{self.choice.describe()} start-up", exc) from None
         self._stack.callback(client.close)
         self._client = client
         executor: Executor = client.get_executor(pure=False)

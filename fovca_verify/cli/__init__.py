@@ -65,10 +65,11 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    from .. import __version__
-
-    parser.add_argument("--version", action="version", version=f"fovca-verify {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
+    parser.add_argument(
+        "--verbose", action="store_true", help="with --version: Python's and every library's"
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for module in SUBCOMMANDS:
         command = sub.add_parser(
             module.NAME, help=module.HELP, description=module.HELP, formatter_class=HelpFormatter
@@ -83,6 +84,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     :class:`~fovca_verify.errors.EnvironmentFault` one line, exit 3)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.version:
+        sys.stdout.write(version_text(args.verbose))
+        return 0
+    if args.command is None:
+        parser.error("the following arguments are required: COMMAND")
     # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
     # and risk with crude Monte Carlo (the adaptive estimators' state is OpenTURNS')
     resumable = (
@@ -106,6 +112,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code
+
+
+def version_text(verbose: bool) -> str:
+    """``fovca-verify X``; verbose: one line per library in use, ``name version``."""
+    from .. import __version__
+    from ..libraries import versions
+
+    if not verbose:
+        return f"fovca-verify {__version__}\n"
+    found = versions()
+    width = max(map(len, found))
+    return "".join(f"{name:<{width}}  {version}\n" for name, version in found.items())
 
 
 def continuation(

@@ -4,7 +4,8 @@ A counterexample records, beside its margin, a *fingerprint*:
 
 * ``controller`` — a built-in law by its fields; an import path by the module's source file
   (its SHA-256 and its path relative to the folder that holds its top-level package);
-* ``versions`` — fovca-verify, numpy, numba, scipy and Python;
+* ``versions`` — fovca-verify, Python and every library the toolkit imports
+  (:func:`fovca_verify.libraries.versions`);
 * ``cpu`` — the machine, the CPU features numpy was built for (``baseline``) and the ones it
   dispatches to here (``dispatch``: the dispatch targets this CPU has), and the CPU numba
   compiles the kernel for. numpy's SIMD paths may differ from the scalar ones by an ulp in
@@ -25,7 +26,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from ..libraries import versions as library_versions
 
 
 def controller_identity(spec: Mapping[str, Any]) -> dict[str, Any]:
@@ -54,18 +55,8 @@ def controller_identity(spec: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def versions() -> dict[str, str]:
-    """The versions of fovca-verify, numpy, numba, scipy and Python in this process."""
-    import numba
-    import numpy
-    import scipy
-
-    return {
-        "fovca-verify": __version__,
-        "numpy": numpy.__version__,
-        "numba": numba.__version__,
-        "scipy": scipy.__version__,
-        "python": platform.python_version(),
-    }
+    """The versions of fovca-verify, Python and every library in use in this process."""
+    return dict(library_versions())
 
 
 def cpu() -> dict[str, Any]:
@@ -109,11 +100,13 @@ def changes(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[dict[str,
     """The items of two fingerprints that differ: ``[{"item", "stored", "now"}, ...]``.
 
     Items are dotted names (``controller.sha256``, ``versions.numpy``, ``cpu.numpy_dispatch``).
+    An item the stored fingerprint does not have (a file written by an older version, which
+    recorded fewer libraries) is unknown, not changed, and is left out.
     """
     old, new = _flat(stored), _flat(now)
     return [
         {"item": key, "stored": old.get(key), "now": new.get(key)}
-        for key in sorted(set(old) | set(new))
+        for key in sorted(old)
         if old.get(key) != new.get(key)
     ]
 

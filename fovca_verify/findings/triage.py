@@ -36,6 +36,7 @@ from .. import signals
 from ..adapter import NonFiniteCommandError, checked_commands, controller_name
 from ..controller import Controller
 from ..geometry import velocities, wrap_angle
+from ..libraries import LibraryFailure, calling, own_callback
 from ..params import Params
 from ..properties import PROPERTIES, Margin, is_violated, trace_margin
 from ..scenarios import Scenario
@@ -119,6 +120,7 @@ def _rhs(derivative: Any, max_evaluations: int) -> Any:
     """``derivative`` counted (:class:`StalledError` past ``max_evaluations``)."""
     calls = [0]
 
+    @own_callback  # the controller's and the run's own errors are not scipy's
     def f(t: float, y: np.ndarray) -> np.ndarray:
         signals.check()
         calls[0] += 1
@@ -170,8 +172,8 @@ def continuous_trace(
         y0 = np.concatenate([scenario.q0.ravel(), scenario.theta0])
     else:
         derivative, y0 = ode.rhs, ode.y0()
-    with np.errstate(divide="ignore", invalid="ignore"):  # the law is singular at contact
-        sol = solve_ivp(
+    with calling("scipy", "solve_ivp"), np.errstate(divide="ignore", invalid="ignore"):
+        sol = solve_ivp(  # the law is singular at contact (errstate)
             _rhs(derivative, max(20_000, 40 * scenario.steps)),
             (0.0, horizon),
             y0,
@@ -276,6 +278,9 @@ def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> di
     except NonFiniteCommandError as exc:  # at a dense sample the integrator stepped over
         return {"status": "inconclusive", "margin": None, "method": method,
                 "horizon_covered": None, "reason": str(exc)}  # fmt: skip
+    except LibraryFailure as failure:  # the integrator itself failed
+        return {"status": "inconclusive", "margin": None, "method": method,
+                "horizon_covered": None, "reason": failure.line}  # fmt: skip
     m = trace_margin(trace, prop)
     # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
     hit = prop == "separation" and trace.status == "contact"

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry import Array
+from ..libraries import LibraryFailure, calling, own_callback
 from ..scenarios import rng_for
 from .evaluate import BIG, Evaluator, ranked
 from .hypothesis_run import HYPOTHESIS_RUN
@@ -168,6 +169,7 @@ class DifferentialEvolution:
         batch = context.batch or self.batch
         popsize = max(5, batch // max(evaluator.dim, 1)) if batch else 15
 
+        @own_callback  # the simulations' faults are the controller's, not scipy's
         def objective(xt: Array) -> Array:
             x = np.atleast_2d(xt.T)
             if context.done(out):
@@ -179,20 +181,23 @@ class DifferentialEvolution:
             full[: len(margins)] = ranked(margins)
             return full
 
-        with contextlib.suppress(_BudgetSpentError):
-            scipy_de(
-                objective,
-                [(0.0, 1.0)] * evaluator.dim,
-                seed=context.seed,
-                popsize=popsize,
-                maxiter=budget,
-                tol=0.0,
-                atol=0.0,
-                polish=False,
-                vectorized=True,
-                updating="deferred",
-                init="latinhypercube",
-            )
+        try:
+            with calling("scipy", "differential_evolution"), contextlib.suppress(_BudgetSpentError):
+                scipy_de(
+                    objective,
+                    [(0.0, 1.0)] * evaluator.dim,
+                    seed=context.seed,
+                    popsize=popsize,
+                    maxiter=budget,
+                    tol=0.0,
+                    atol=0.0,
+                    polish=False,
+                    vectorized=True,
+                    updating="deferred",
+                    init="latinhypercube",
+                )
+        except LibraryFailure as failure:  # what was found stands; the rest is inconclusive
+            out.stopped = failure.line
         return out
 
 

@@ -30,6 +30,9 @@ class SearchOutcome:
     """Simulations whose margin broke the property (all of them, beyond the cap)."""
     numerical_faults: int = 0
     """Of those, the simulations that went non-finite (margin NaN)."""
+    stopped: str | None = None
+    """Why the search ended before its budget, when a library it drives failed (the
+    library's own line): what it found stands, the rest of the budget is inconclusive."""
 
     def record(self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5) -> None:
         """Fold a batch whose first index is ``self.simulations`` (before this batch)."""
@@ -73,6 +76,7 @@ class SearchOutcome:
             "history": [list(h) for h in self.history],
             "violations": self.violations,
             "numerical_faults": self.numerical_faults,
+            "stopped": self.stopped,
         }
 
     @classmethod
@@ -93,6 +97,7 @@ class SearchOutcome:
             history=[(int(n), float(m)) for n, m in data["history"]],
             violations=data["violations"],
             numerical_faults=data.get("numerical_faults", 0),
+            stopped=data.get("stopped"),
         )
 
 

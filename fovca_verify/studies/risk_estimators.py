@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ..libraries import LibraryFailure, calling
 from ..search.encounters import EncounterModel, ModelDraw, openturns, to_standard
 from ..search.evaluate import ranked
 from ..search.tasks import TASK_SIZE, Task, TaskRunner, split
@@ -209,72 +210,101 @@ def _sampling_estimate(name: str, result: Any, g: LimitState) -> Estimate:
 
 
 def adaptive(name: str, g: LimitState, budget: int, seed: int) -> Estimate:
-    """``subset``, ``nais`` or ``ce-is`` on ``g`` with at most ``budget`` simulations."""
+    """``subset``, ``nais`` or ``ce-is`` on ``g`` with at most ``budget`` simulations.
+
+    OpenTURNS stops a run that the budget's callback ends, or that falls below the smallest
+    probability, by raising; that and every other failure of OpenTURNS is "no estimate" with
+    the library's own line, never a traceback.
+    """
     ot = openturns()
-    ot.RandomGenerator.SetSeed(int(seed))
-    event = g.ot_event()
     per_step = max(budget // LEVELS, 10)
-    make: dict[str, Callable[[], Any]] = {
-        "subset": lambda: ot.SubsetSampling(event),
-        "nais": lambda: ot.NAIS(event, QUANTILE),
-        "ce-is": lambda: ot.StandardSpaceCrossEntropyImportanceSampling(event, QUANTILE),
-    }
-    algorithm = make[name]()
-    algorithm.setMaximumOuterSampling(per_step)
-    algorithm.setBlockSize(1)  # one call of g per step: the whole step in one kernel batch
 
     def out_of_budget() -> int:  # the next step would overspend
         return int(g.simulations + per_step > budget)
 
-    algorithm.setStopCallback(out_of_budget)
-    if name == "subset":
-        algorithm.setConditionalProbability(QUANTILE)
-        algorithm.setMinimumProbability(QUANTILE**LEVELS)
     try:
-        algorithm.run()
-    except RuntimeError as exc:  # stopped by the budget or below the smallest probability
+        with calling("openturns", f"{name} set-up"):
+            ot.RandomGenerator.SetSeed(int(seed))
+            algorithm = _algorithm(ot, name, g.ot_event())
+            algorithm.setMaximumOuterSampling(per_step)
+            algorithm.setBlockSize(1)  # one call of g per step: the whole step in one batch
+            algorithm.setStopCallback(out_of_budget)
+            if name == "subset":
+                algorithm.setConditionalProbability(QUANTILE)
+                algorithm.setMinimumProbability(QUANTILE**LEVELS)
+    except LibraryFailure as failure:
+        return Estimate(name, None, None, None, g.simulations, note=failure.line)
+    try:
+        with calling("openturns", f"{type(algorithm).__name__}.run"):
+            algorithm.run()
+            estimate = _sampling_estimate(name, algorithm.getResult(), g)
+    except LibraryFailure as failure:  # stopped by the budget, or any failure of OpenTURNS
         levels = _levels(name, algorithm)
         reached = f"{levels[-1][0]:.4g}" if levels else "none"
         return Estimate(
             name, None, None, None, g.simulations, levels=levels,
             note=f"event not reached within the budget (lowest level {reached}; "
-            f"OpenTURNS: {str(exc).splitlines()[0][:120]})",
+            f"{failure.line})",
         )  # fmt: skip
-    estimate = _sampling_estimate(name, algorithm.getResult(), g)
     return Estimate(**{**asdict(estimate), "levels": _levels(name, algorithm)})
 
 
+def _algorithm(ot: Any, name: str, event: Any) -> Any:
+    """The OpenTURNS algorithm of estimator ``name`` on ``event``."""
+    if name == "subset":
+        return ot.SubsetSampling(event)
+    if name == "nais":
+        return ot.NAIS(event, QUANTILE)
+    return ot.StandardSpaceCrossEntropyImportanceSampling(event, QUANTILE)
+
+
 def _levels(name: str, algorithm: Any) -> list[tuple[float, float]]:
-    """``(threshold, P(g < threshold))`` per step; ``P`` is known per level for subset only."""
+    """``(threshold, P(g < threshold))`` per step; ``P`` is known per level for subset only
+    (none when OpenTURNS cannot say: a run that failed before its first step)."""
+    try:
+        with calling("openturns", "getThresholdPerStep"):
+            return _levels_of(name, algorithm)
+    except LibraryFailure:
+        return []
+
+
+def _levels_of(name: str, algorithm: Any) -> list[tuple[float, float]]:
     thresholds = [float(x) for x in algorithm.getThresholdPerStep()]
     ps = [float(p) for p in algorithm.getProbabilityEstimatePerStep()] if name == "subset" else []
     return [(x, ps[i] if i < len(ps) else math.nan) for i, x in enumerate(thresholds)]
 
 
 def form(g: LimitState, budget: int, seed: int) -> Estimate:
-    """FORM from the origin of the standard space, Cobyla with at most ``budget`` calls."""
+    """FORM from the origin of the standard space, Cobyla with at most ``budget`` calls.
+
+    When OpenTURNS fails (OpenTURNS 1.28 raises "No feasible point found during optimization"
+    where 1.27 returned a point off the limit state), "no estimate" with its line.
+    """
     ot = openturns()
-    ot.RandomGenerator.SetSeed(int(seed))
-    solver = ot.Cobyla()
-    solver.setMaximumCallsNumber(budget)
-    solver.setStartingPoint(ot.Point(g.model.space.dim, 0.0))  # the standard space's origin
-    algorithm = ot.FORM(solver, g.ot_event())
     try:
-        algorithm.run()
-    except RuntimeError as exc:
+        with calling("openturns", "FORM.run"):
+            ot.RandomGenerator.SetSeed(int(seed))
+            solver = ot.Cobyla()
+            solver.setMaximumCallsNumber(budget)
+            solver.setStartingPoint(ot.Point(g.model.space.dim, 0.0))  # the origin
+            algorithm = ot.FORM(solver, g.ot_event())
+            algorithm.run()
+            result = algorithm.getResult()
+            u = np.asarray(result.getStandardSpaceDesignPoint(), dtype=np.float64)
+            probability = float(result.getEventProbability())
+            beta = float(result.getHasoferReliabilityIndex())
+    except LibraryFailure as failure:  # e.g. "No feasible point found during optimization"
         return Estimate("form", None, None, None, g.simulations,
-                        note=f"FORM failed: {str(exc).splitlines()[0][:120]}")  # fmt: skip
-    result = algorithm.getResult()
-    u = np.asarray(result.getStandardSpaceDesignPoint(), dtype=np.float64)
+                        note=f"FORM failed: {failure.line}")  # fmt: skip
     margin = float(g(u[None])[0])
     return Estimate(
         "form",
-        probability=float(result.getEventProbability()),
+        probability=probability,
         cv=None,
         interval=None,
         simulations=g.simulations,
         design_z=u.tolist(),
         design_margin=margin,
-        note=f"FORM approximation Phi(-beta), beta = {result.getHasoferReliabilityIndex():.4g}; "
+        note=f"FORM approximation Phi(-beta), beta = {beta:.4g}; "
         "no interval (the margin is not smooth: a guide, not an estimate)",
     )

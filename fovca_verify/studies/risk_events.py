@@ -21,6 +21,7 @@ import numpy as np
 from ..controller import Controller
 from ..errors import InputError, Ref
 from ..geometry import Array
+from ..libraries import own_callback
 from ..search.encounters import EncounterModel, openturns, to_unit
 from ..search.evaluate import Evaluator, ranked
 
@@ -100,9 +101,9 @@ class LimitState:
         """The OpenTURNS event ``g(Z) < threshold`` with ``Z ~ N(0, I)``."""
         ot = openturns()
         dim = self.model.space.dim
-        function = ot.PythonFunction(
-            dim, 1, func_sample=lambda sample: self(np.asarray(sample))[:, None]
-        )
+        # a controller's fault inside the callback is the controller's, never OpenTURNS'
+        evaluate = own_callback(lambda sample: self(np.asarray(sample))[:, None])
+        function = ot.PythonFunction(dim, 1, func_sample=evaluate)
         output = ot.CompositeRandomVector(function, ot.RandomVector(ot.Normal(dim)))
         return ot.ThresholdEvent(output, ot.Less(), self.event.threshold)
 

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..controller import Controller
 from ..errors import InputError, Ref
+from ..libraries import LibraryFailure, calling
 from ..search.encounters import EncounterModel, openturns
 from ..search.evaluate import Evaluator
 from ..search.spaces import ParamRange
@@ -73,16 +74,24 @@ def sobol_indices(
     """
     ot = openturns()
     check_inputs(model, size)
-    ot.RandomGenerator.SetSeed(int(seed))
-    x = np.asarray(ot.SobolIndicesExperiment(model.distribution, size).generate())
+    try:
+        with calling("openturns", "SobolIndicesExperiment"):
+            ot.RandomGenerator.SetSeed(int(seed))
+            x = np.asarray(ot.SobolIndicesExperiment(model.distribution, size).generate())
+    except LibraryFailure as failure:
+        return {"simulations": 0, "note": f"not computed: {failure.line}"}
     gap = Evaluator(model.space, controller, "separation")(x)
     if not np.all(np.isfinite(gap)):
         bad = int(np.sum(~np.isfinite(gap)))
         return {"simulations": len(x), "note": f"not computed: {bad} runs went non-finite"}
-    algorithm = ot.SaltelliSensitivityAlgorithm(ot.Sample(x), ot.Sample(gap[:, None]), size)
-    first, total = algorithm.getFirstOrderIndices(), algorithm.getTotalOrderIndices()
-    first_ci = algorithm.getFirstOrderIndicesInterval()
-    total_ci = algorithm.getTotalOrderIndicesInterval()
+    try:
+        with calling("openturns", "SaltelliSensitivityAlgorithm"):
+            algorithm = ot.SaltelliSensitivityAlgorithm(ot.Sample(x), ot.Sample(gap[:, None]), size)
+            first, total = algorithm.getFirstOrderIndices(), algorithm.getTotalOrderIndices()
+            first_ci = algorithm.getFirstOrderIndicesInterval()
+            total_ci = algorithm.getTotalOrderIndicesInterval()
+    except LibraryFailure as failure:
+        return {"simulations": len(x), "note": f"not computed: {failure.line}"}
     return {
         "output": "minimum surface gap (separation margin)",
         "estimator": "Saltelli",

@@ -18,6 +18,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..libraries import LibraryFailure, calling
 from ..params import Params
 
 
@@ -245,6 +246,25 @@ Resolver = Callable[[str], Status]
 """Maps an id the obligation rests on (``"X"`` or ``"X/step"``) to the status it lends."""
 
 
+PROOF_LIBRARIES = ("sympy", "flint")
+"""The libraries a check calls: a failure of theirs is no verdict on the statement."""
+
+
+def checked(check: Callable[..., Evidence], *args: Any) -> Evidence:
+    """``check(*args)``; a failure of sympy or python-flint inside it is ``inconclusive``.
+
+    A solver that raises (``NotImplementedError`` from ``solveset``, a ``PolynomialError``,
+    an arb ball that cannot be evaluated) has decided nothing: the evidence says which
+    library failed, in its own words, and never lends the statement a status.
+    """
+    try:
+        with calling(PROOF_LIBRARIES, getattr(check, "__name__", "check")):
+            return check(*args)
+    except LibraryFailure as failure:
+        return Evidence(Status.INCONCLUSIVE, f"not established: {failure.line}",
+                        {"library_failure": failure.line})  # fmt: skip
+
+
 def evaluate(ob: Obligation, params: Params | None, resolve: Resolver) -> LedgerEntry:
     """Run one obligation, in general (``params=None``) or for one parameter set.
 
@@ -264,17 +284,17 @@ def evaluate(ob: Obligation, params: Params | None, resolve: Resolver) -> Ledger
     LedgerEntry
         With the status computed by :func:`weakest_link`.
     """
-    general = ob.check()
+    general = checked(ob.check)
     violated: tuple[str, ...] = ()
     evidence, steps = general, general.steps
     if params is not None:
         broken = {h.name: str(h) for h in params.hypotheses_violated()}
         violated = tuple(h for h in ob.hypotheses if h in broken)
         if ob.direct and ob.instance is not None:
-            evidence = ob.instance(params)
+            evidence = checked(ob.instance, params)
             steps = evidence.steps
         elif violated:
-            at_values = ob.instance(params) if ob.instance is not None else None
+            at_values = checked(ob.instance, params) if ob.instance is not None else None
             summary = "breaks " + "; ".join(broken[h] for h in violated)
             details: dict[str, Any] = {"violated": [broken[h] for h in violated]}
             if at_values is not None:
@@ -282,7 +302,7 @@ def evaluate(ob: Obligation, params: Params | None, resolve: Resolver) -> Ledger
                 details["at_values"] = {"status": str(at_values.status), **at_values.details}
             evidence = Evidence(Status.HYPOTHESIS_VIOLATED, summary, details)
         elif ob.instance is not None:
-            at_values = ob.instance(params)
+            at_values = checked(ob.instance, params)
             steps = _merge_steps(general.steps, at_values.steps)
             summary = general.summary
             if at_values.summary != general.summary:

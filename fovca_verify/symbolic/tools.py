@@ -19,6 +19,7 @@ from typing import Any
 
 import sympy as sp
 
+from ..libraries import LibraryFailure, calling
 from .obligation import Status, Step
 
 
@@ -99,10 +100,13 @@ def sympy_step(name: str, *checks: Callable[[], str], hence: str = "") -> Step:
     texts = []
     for check in checks:
         try:
-            texts.append(check())
-        except (ProofError, ValueError, NotImplementedError) as exc:
-            # sympy failing to decide (or to accept the form) is no refutation
+            with calling("sympy", name):
+                texts.append(check())
+        except ProofError as exc:
             return Step(name, Status.INCONCLUSIVE, f"sympy did not establish it: {exc}")
+        except LibraryFailure as failure:
+            # sympy failing to decide (or to accept the form) is no refutation
+            return Step(name, Status.INCONCLUSIVE, f"sympy did not establish it: {failure.line}")
     return Step(name, Status.PROVED, "; ".join(texts) + (f"; hence {hence}" if hence else ""))
 
 
