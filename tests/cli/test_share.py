@@ -100,7 +100,9 @@ def test_changed_source_differs_unchanged_is_identical_and_a_fix_is_fixed(tmp_pa
     cx = tmp_path / "out" / json.loads(found.stdout)["counterexamples"][0]
     stored = json.loads(cx.read_text())["fingerprint"]
     assert stored["controller"]["path"] == "mylaw.py"
-    assert set(stored["versions"]) == {"fovca-verify", "numpy", "numba", "scipy", "python"}
+    assert {"fovca-verify", "numpy", "numba", "scipy", "sympy", "openturns", "python"} <= set(
+        stored["versions"]
+    )  # every library in use (fovca_verify.libraries)
     assert stored["cpu"]["numpy_dispatch"] is not None
 
     same = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser")
