@@ -52,6 +52,8 @@ def test_corpus_triage_is_recomputed(path):
         if stored["margin"] is None:
             assert now["margin"] is None, name
         else:
-            assert now["margin"] == pytest.approx(stored["margin"], rel=1e-9, abs=1e-12), name
+            # the refined tiers come from scipy's adaptive RK45 at rtol 1e-8: another scipy
+            # (the lowest allowed, 1.11) steps differently, within the integrator's tolerance
+            assert now["margin"] == pytest.approx(stored["margin"], rel=1e-6, abs=1e-10), name
     assert result["real_in"] == cx.triage["real_in"]
     assert result["verdict"] == cx.triage["verdict"]
