@@ -29,7 +29,7 @@ from .fuzz import add_resume_option, output_dir, writable_dir
 
 NAME = "reproduce"
 HELP = (
-    "re-run the paper's Figs. 3, 4 and 6, the envelope maps and the robustness sweeps; write "
+    "re-run the paper's Figs. 3, 4 and 6, the envelope maps and the robustness verdicts; write "
     "PNG, CSV and claims"
 )
 
@@ -41,8 +41,9 @@ _WHAT = {
     "fig4": "Fig. 4: the four-aircraft encounter",
     "fig6": "Fig. 6: random encounters, the turn-rate ratio 2D/3D and the closest distances",
     "envelopes": "the guarantee as envelope maps (resumable)",
-    "robustness": "where the guarantee ends: one sweep per world knob and property, the "
-    "ledger's derived tolerances drawn on them (resumable)",
+    "robustness": "where the guarantee ends: a verdict per world knob and property (boundary, "
+    "tight, vacuous, start-set or no violation found), a boundary search where it is searched "
+    "(resumable)",
     "all": "fig3, fig4, fig6 and envelopes, each in its own folder of --out (robustness runs "
     "on its own)",
 }
@@ -71,8 +72,23 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
     if figure in ("fig6", *RESUMABLE):
         add_seed_option(parser)
     if figure == "robustness":
-        parser.add_argument("--grid", type=count(200), metavar="N",
-                            help="values per sweep (default: 9)")  # fmt: skip
+        parser.add_argument("--budget-per-probe", type=count(MAX_BUDGET), default=2000,
+                            metavar="N", help="simulations per probe of a boundary search "
+                            "(after the witnesses of harsher values)")  # fmt: skip
+        parser.add_argument(
+            "--probes",
+            type=count(30),
+            default=6,
+            metavar="N",
+            help="halvings of each boundary search after its two ends",
+        )
+        parser.add_argument(
+            "--triage",
+            type=count(20),
+            default=2,
+            metavar="K",
+            help="violations triaged per row (the worst first)",
+        )
         add_control_points_option(parser, 2)
         knobs = sorted({s.knob for s in ROBUSTNESS})
         parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
@@ -84,7 +100,7 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
             metavar="NXxNY",
             help="one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
         )
-    if resumes:
+    if resumes and figure != "robustness":
         parser.add_argument(
             "--budget-per-cell",
             type=count(MAX_BUDGET),
@@ -92,6 +108,7 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
             metavar="N",
             help="simulations per cell",
         )
+    if resumes:
         add_executor_options(parser)
     else:
         parser.set_defaults(grid=None)
@@ -154,20 +171,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _robustness(args: argparse.Namespace) -> int:
-    """``reproduce robustness``: the sweeps, a line per knob and property (exit 0: ran)."""
+    """``reproduce robustness``: a verdict per knob and property (exit 0: ran)."""
     out = writable_dir(output_dir(args))
-    stems = [s.stem for s in ROBUSTNESS if args.knob is None or s.knob in args.knob]
-    check_journals(out, stems, args.resume is not None)  # before anything is written
     with make_pool(args) as pool:
-        r = reproduce_robustness(out, grid=args.grid, budget_per_cell=args.budget_per_cell,
-                                 seed=args.seed, control_points=args.control_points,
-                                 only=args.knob, pool=pool,
-                                 resume=args.resume is not None)  # fmt: skip
-    lines = []
-    for row in r.rows:
-        t = row["tolerance"]
-        tol = "" if t is None else f"  [{t['name']} = {t['value']:.4g}]"
-        lines.append(f"  {row['knob']:15s} {row['property']:14s} {row['found']}{tol}")
+        r = reproduce_robustness(out, budget_per_probe=args.budget_per_probe,
+                                 probes=args.probes, seed=args.seed,
+                                 control_points=args.control_points, only=args.knob, pool=pool,
+                                 resume=args.resume is not None,
+                                 triage_k=args.triage)  # fmt: skip
+    lines = [f"  {row['knob']:15s} {row['property']:14s} {row['verdict']:18s} {row['found']}"
+             for row in r.rows]  # fmt: skip
     lines.append(f"  in {r.seconds:.1f} s")
     if args.json:
         print_json(r.to_dict())

@@ -96,8 +96,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=_cell_budget,
         default=ROBUSTNESS_BUDGET,
         metavar="N",
-        help=f"simulations per cell of the robustness sweeps, {ROBUSTNESS_GRID} values per "
-        "world knob (0 skips them; built-in paper law only)",
+        help=f"simulations per probe of the robustness boundary searches ({ROBUSTNESS_GRID} "
+        "halvings after the two ends; 0 skips them; built-in paper law only)",
     )
     add_json_option(parser, "print verify.json")
 

@@ -198,24 +198,28 @@ def _risk_lines(result: dict[str, Any]) -> list[str]:
 _ROBUSTNESS_TITLE = "Where the guarantee ends beyond the ideal world"
 
 
-def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str]]:
-    """Per knob and property: knob, property, what the sweep found (its words, written by the
-    study), the derived tolerance."""
+def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str, str]]:
+    """Per knob and property: knob, property, verdict, its evidence in words (written by the
+    study), the ledger's tolerance."""
     out = []
     for row in section["rows"]:
         t = row["tolerance"]
         tol = "—" if t is None else f"{t['name']} = {t['value']:.4g} (ledger)"
-        out.append((row["knob"], row["property"], row["found"], tol))
+        out.append((row["knob"], row["property"], row["verdict"], row["found"], tol))
     return out
+
+
+_ROBUSTNESS_HEAD = ("knob", "property", "verdict", "evidence", "ledger tolerance")
 
 
 def _robustness_intro(section: dict[str, Any], seconds: float) -> str:
     return (
-        f"A small sweep per world knob: {section['grid']} values, {section['budget_per_cell']} "
-        f"simulations per cell, {section['simulations']} simulations in "
-        f"{seconds:.1f} s. No violation found is not a proof; a violation's tier (in parentheses) "
-        "is its cell's worst point triaged in the world. The maps are in "
-        f"`{section['md']}`; a larger sweep: `{section['command']}`."
+        "A verdict per world knob and property: vacuous and derived (tight) rows cost no "
+        f"simulation; the others a short boundary search ({section['probes']} halvings after "
+        f"its two ends, {section['budget_per_probe']} simulations per probe), "
+        f"{section['simulations']} simulations in {seconds:.1f} s. No violation found is not a "
+        "proof; a violation's tier is its triage in the world. The table is in "
+        f"`{section['md']}`; a longer search: `{section['command']}`."
     )
 
 
@@ -226,7 +230,7 @@ def _robustness_lines(result: dict[str, Any]) -> list[str]:
     if section is None:
         return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
     lines += [_robustness_intro(section, result["timings_s"]["robustness sweeps"]), "",
-              "| knob | property | found | derived tolerance |", "|---|---|---|---|"]  # fmt: skip
+              f"| {' | '.join(_ROBUSTNESS_HEAD)} |", "|---|---|---|---|---|"]  # fmt: skip
     lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
     return lines
 
@@ -239,10 +243,10 @@ def _robustness_html(result: dict[str, Any]) -> str:
         "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>"
         for row in robustness_rows(section)
     )
+    head = "".join(f"<th>{h}</th>" for h in _ROBUSTNESS_HEAD)
     return (
         f"<p>{html.escape(_robustness_intro(section, result['timings_s']['robustness sweeps']))}"
-        "</p><table><tr><th>knob</th>"
-        f"<th>property</th><th>found</th><th>derived tolerance</th></tr>{rows}</table>"
+        f"</p><table><tr>{head}</tr>{rows}</table>"
     )
 
 

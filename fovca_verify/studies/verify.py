@@ -53,9 +53,10 @@ where its eq. (24) does not (ledger ``P2-eq24-N``)."""
 SPACE_NAMES = tuple(SPACE_SHARE)
 """The spaces ``fovca verify`` searches by default: all of them."""
 ROBUSTNESS_BUDGET = 30
-"""Default simulations per cell of the report's robustness sweeps (a few seconds in all)."""
-ROBUSTNESS_GRID = 5
-"""Values per knob in the report's robustness sweeps (``fovca reproduce robustness``: 9)."""
+"""Default simulations per probe of the report's boundary searches (a few seconds in all)."""
+ROBUSTNESS_GRID = 2
+"""Halvings per boundary search in the report, after its two ends (``fovca reproduce
+robustness``: 6)."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -304,22 +305,23 @@ def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
 
 
 def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, Any]:
-    """A small sweep per world knob (:func:`~.robustness.reproduce_robustness`), journalled in
-    ``folder`` and resumed from it (its time is in the timings, not here: a resumed run's
-    section equals an uninterrupted one's)."""
-    from .robustness import reproduce_robustness
+    """A verdict per world knob and property (:func:`~.robustness.reproduce_robustness`:
+    vacuous and derived rows cost no simulation, the others a short boundary search),
+    journalled in ``folder`` and resumed from it (its time is in the timings, not here: a
+    resumed run's section equals an uninterrupted one's)."""
+    from .robustness import JOURNAL, reproduce_robustness
 
-    resuming = resume and any(folder.glob("*.cells.json"))
-    r = reproduce_robustness(folder, grid=ROBUSTNESS_GRID, budget_per_cell=config.robustness_budget,
-                             seed=config.seed, params=config.params, show_progress=False,
-                             resume=resuming)  # fmt: skip
+    resuming = resume and (folder / JOURNAL).exists()
+    r = reproduce_robustness(folder, budget_per_probe=config.robustness_budget,
+                             probes=ROBUSTNESS_GRID, seed=config.seed, params=config.params,
+                             resume=resuming, triage_k=1)  # fmt: skip
     return {
         "rows": r.rows,
-        "grid": ROBUSTNESS_GRID,
-        "budget_per_cell": config.robustness_budget,
+        "probes": ROBUSTNESS_GRID,
+        "budget_per_probe": config.robustness_budget,
         "simulations": sum(row["simulations"] for row in r.rows),
         "md": "robustness/robustness.md",
-        "command": "fovca reproduce robustness --budget-per-cell N --out DIR",
+        "command": "fovca reproduce robustness --budget-per-probe N --out DIR",
     }
 
 

@@ -626,10 +626,14 @@ def model_statement() -> sp.Expr:
 
 def _bnb_details(result: Attempt, params: Params, aircraft: int) -> dict[str, Any]:
     exact = infimum_per_speed(params, aircraft)
+    # two aircraft blind to each other fly at v_plus (eq. 11, nothing sensed); among N >= 3 a
+    # third one sensed can slow both to v_minus, so the pair's infimum is at v_minus
+    speed = params.v_plus if aircraft == 2 else params.v_minus
     return {
         "aircraft": "2" if aircraft == 2 else ">= 3", "alpha_s": params.alpha_s,
         "rho": params.rho, "climb_sine": reachable_climb(params, aircraft),
-        "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * params.v_plus * exact,
+        "exact_infimum_per_speed": exact, "pair_range_rate_infimum": 2 * speed * exact,
+        "pair_range_rate_speed": "v_plus" if aircraft == 2 else "v_minus",
         "bnb": {**result.summary(), "complete": result.proof.outcome == "proved"},
     }  # fmt: skip
 

@@ -16,6 +16,18 @@ measures with the disturbance knobs is a separate question):
     profile), it cancels in ``n . (qdot_i - qdot_j)``: Prop. 1 holds unchanged. A wind field
     whose values at the two aircraft differ by ``Delta w`` costs at most ``|Delta w|`` of the
     range rate, so Prop. 1 holds while ``|Delta w| < 2 m*``.
+``T-wind-tight``
+    The toolkit's adversarial wind (:mod:`fovca_verify.disturbance`) keeps each horizontal
+    component of each aircraft's wind within ``+-b``, so ``Delta w`` has components within
+    ``+-2b`` and ``n . Delta w >= -2 b (|n_x| + |n_y|) >= -2 sqrt(2) b cos e`` (``e`` the
+    elevation of ``n``). T-wind spends ``|Delta w| <= 2 sqrt(2) b`` against the infimum of
+    the kinematic part, reached at ``|sin e| = cos a``; the two are not reached together. The
+    exact boundary is the smallest ``b`` at which some elevation closes the range:
+    ``b* = v_plus / sqrt(2) min_s (sin a - sigma s) / sqrt(1 - s^2)`` over ``s = |sin e| in
+    [0, cos a]``, at ``s = min(sigma / sin a, cos a)``: ``b* = v_plus sqrt(sin^2 a -
+    sigma^2) / sqrt(2)`` when ``sigma <= sin a cos a``. Certified on its safe side (a
+    certificate at ``b*`` less a relative ``1e-3``) and refuted just beyond it (a witness at
+    ``b*`` plus ``1e-3``, run through the kernel).
 ``T-umax``
     With ``|u| <= u_max`` the turn over ``Delta t = R / v_max`` (eq. 20) is at most
     ``u_max R / v_max``: eq. 23's turn of ``pi`` needs ``R >= pi v_max / u_max``, and fails
@@ -26,14 +38,32 @@ measures with the disturbance knobs is a separate question):
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from functools import cache
+from typing import Any
 
+import numpy as np
 import sympy as sp
 
+from ..geometry import wrap_angle
+from ..kernel import simulate_batch
 from ..params import HALF_PI, Params
+from ..scenarios import Scenario
+from ..world import IDEAL
 from . import symbols as sym
+from .certificate import Attempt, attempt
 from .obligation import Evidence, Obligation, Status
-from .prop1 import P1_HYPOTHESES, infimum_per_speed, reachable_climb
+from .prop1 import (
+    _E,
+    P1_HYPOTHESES,
+    _exact_params,
+    blind_domain_expr,
+    blind_root,
+    blind_state,
+    infimum_per_speed,
+    reachable_climb,
+    share_per_speed_expr,
+)
 from .tools import SignFact, cross_check, require_identity, require_sign, require_true, sympy_step
 
 delta = sp.Symbol("delta", nonnegative=True)
@@ -193,6 +223,182 @@ def wind_instance(params: Params) -> Evidence:
     return Evidence(Status.PROVED, f"2 m* = {tol:.6g}", {"wind_difference_tolerance": tol})
 
 
+# -- T-wind-tight: the exact bound on the toolkit's per-component wind ---------------------------
+
+WIND_SLACK = Fraction(1, 1000)
+"""The relative step each side of ``b*``: certified at ``b* (1 - WIND_SLACK)``, refuted by a
+witness at ``b* (1 + WIND_SLACK)``."""
+_B, _VP = sp.Symbol("b"), sp.Symbol("v_plus")
+
+
+def wind_component_point(params: Params) -> tuple[float, float]:
+    """``(s*, beta*)``: the worst ``|sin e|`` and ``beta* = sqrt(2) b* / v_plus`` there."""
+    a = params.alpha_s - HALF_PI
+    sigma_v = reachable_climb(params, 2)
+    s_star = min(sigma_v / math.sin(a), math.cos(a)) if math.sin(a) > 0 else 0.0
+    return s_star, (math.sin(a) - sigma_v * s_star) / math.sqrt(1.0 - s_star * s_star)
+
+
+def wind_component_tolerance(params: Params) -> float:
+    r"""``b*``: the exact bound per wind component under which Prop. 1 holds (eq. (1), Prop. 1).
+
+    Two aircraft blind to each other fly at ``v_plus`` (eq. 11); each one's share of the range
+    rate is at least ``v_plus (sin a - sigma |sin e|)`` on the blind set (P1-reduction with
+    the elevation ``e`` of ``n`` kept), and a wind of components within ``+-b`` per aircraft
+    costs at most ``2 sqrt(2) b cos e``:
+
+    .. math:: b^* = \frac{v_+}{\sqrt 2} \min_{0 \le s \le \cos a}
+              \frac{\sin a - \sigma s}{\sqrt{1 - s^2}}
+              = \frac{v_+}{\sqrt 2} \sqrt{\sin^2 a - \sigma^2}
+              \quad (\sigma \le \sin a \cos a)
+
+    ``<= 0`` (returned as 0) when Prop. 1 fails without wind.
+    """
+    if infimum_per_speed(params, 2) <= 0.0:
+        return 0.0
+    return params.v_plus * wind_component_point(params)[1] / math.sqrt(2.0)
+
+
+def wind_share_expr() -> sp.Expr:
+    """``c + lam sigma sin e - sqrt(2) (b / v_plus) cos e``: i's share per unit speed, less
+    its half of the worst per-component wind difference (the certificate's function)."""
+    with sp.evaluate(False):
+        return share_per_speed_expr() - sp.sqrt(2) * _B * _VP**-1 * sp.cos(_E)
+
+
+def certify_wind_component(params: Params, bound: Fraction, max_boxes: int = 20_000) -> Attempt:
+    """Prove ``c + lam sigma sin e - sqrt(2) b cos e / v_plus > 0`` on the blind set's closure
+    at the wind bound ``bound`` (exact), by arb bisection; the checker re-checks the tree."""
+    exact = {**_exact_params(params, 2), "b": bound,
+             "v_plus": Fraction(params.v_plus)}  # fmt: skip
+    return attempt(
+        "T-wind-tight", wind_share_expr(), ("c", "e", "lam"), blind_root(params), exact,
+        domain=blind_domain_expr(), split=(0, 1), max_boxes=max_boxes,
+        note="i's share per unit speed on the blind set (as P1) less sqrt(2) b cos e / v_plus, "
+        "its half of n . (w_i - w_j) >= -2 sqrt(2) b cos e for components within +-b; "
+        "decreasing in b, so it holds for every smaller bound",
+    )  # fmt: skip
+
+
+def wind_witness(params: Params, bound: float, steps: int = 2) -> Scenario:
+    """A mutually blind pair closing under a per-component wind ``bound`` just above ``b*``.
+
+    :func:`~fovca_verify.symbolic.prop1.blind_state` at ``c`` just above ``sin a`` (both
+    blind), elevation ``asin s*``, climb commands ``-+ l_sat`` (saturated by navigation),
+    turned about ``z`` so that ``n``'s azimuth is 45 deg; each aircraft's wind holds
+    ``(-+bound, -+bound, 0)`` (one control point: a constant signal of bound ``bound``).
+    """
+    a = params.alpha_s - HALF_PI
+    s_star, _ = wind_component_point(params)
+    c = math.sin(a) * (1.0 + 1e-9)
+    q, theta, dest = blind_state(c, params, min(1.0, 0.5 * params.R_s), math.asin(s_star), -1.0)
+    n = q[0] - q[1]
+    turn = math.pi / 4 - math.atan2(n[1], n[0])
+    rot = np.array([[math.cos(turn), -math.sin(turn), 0.0],
+                    [math.sin(turn), math.cos(turn), 0.0], [0.0, 0.0, 1.0]])  # fmt: skip
+    wind = ((-bound, -bound, 0.0), (bound, bound, 0.0))
+    world = IDEAL.replace(wind_points=(wind,), signal_horizon=steps * params.dt)
+    return Scenario(q @ rot.T, np.array([wrap_angle(t + turn) for t in theta]), dest @ rot.T,
+                    steps, params, "wind-witness", world)  # fmt: skip
+
+
+def _witness_margin(params: Params, bound: float) -> float:
+    """The witness's blind-approach margin on the kernel (as the search runs it)."""
+    s = wind_witness(params, bound)
+    result = simulate_batch(s.q0[None], s.theta0[None], s.dest[None], s.steps, s.params,
+                            world=s.world)  # fmt: skip
+    return float(result.margin("blind-approach")[0])
+
+
+def wind_component_instance(params: Params) -> Evidence:
+    """``b*`` at ``params``: certified below it, a witness re-checked beyond it."""
+    star = wind_component_tolerance(params)
+    if star <= 0.0:
+        return Evidence(Status.PROVED, "b* = 0: Prop. 1 fails (or is tight) without wind",
+                        {"wind_component_bound": 0.0})  # fmt: skip
+    safe = Fraction(star) * (1 - WIND_SLACK)
+    beyond = star * (1.0 + float(WIND_SLACK))
+    result = certify_wind_component(params, safe)
+    margin = _witness_margin(params, beyond)
+    details: dict[str, Any] = {
+        "wind_component_bound": star, "certified_at": float(safe), "witness_at": beyond,
+        "witness_margin": margin,
+        "t_wind_per_component": wind_tolerance(params) / (2 * math.sqrt(2)),
+        "bnb": result.summary(), "elevation_sine": wind_component_point(params)[0],
+    }  # fmt: skip
+    if not result.certified:
+        why = result.summary()["checker"] or result.proof.outcome
+        return Evidence(Status.INCONCLUSIVE, f"b* = {star:.6g}: no checked certificate at "
+                        f"{float(safe):.6g} ({why})", details)  # fmt: skip
+    details["certificate"] = result.certificate
+    if not margin < -1e-9:
+        return Evidence(Status.INCONCLUSIVE, f"b* = {star:.6g} certified below, but the witness "
+                        f"at {beyond:.6g} does not close the range (margin {margin:.3g})",
+                        details)  # fmt: skip
+    return Evidence(
+        Status.CERTIFIED,
+        f"b* = {star:.6g} per wind component: certificate at {float(safe):.6g} accepted by the "
+        f"checker ({result.check.leaves if result.check else 0} leaves); a witness at "
+        f"{beyond:.6g} closes the range of a blind pair (blind-approach margin {margin:.3g})",
+        details,
+    )
+
+
+def wind_component_statement() -> sp.Expr:
+    """``b* = v_plus sqrt(sin^2 a - sigma^2) / sqrt(2)`` for ``sigma <= sin a cos a``."""
+    return sp.Eq(_B, _VP * sp.sqrt(sp.sin(sym.a) ** 2 - sigma**2) / sp.sqrt(2))
+
+
+@cache
+def check_wind_component() -> Evidence:
+    """Derive ``b*`` (sympy) and certify it at Sec. VI (``T-wind-tight``)."""
+    x, y = sp.symbols("x y", nonnegative=True)
+    s = sp.Symbol("s", nonnegative=True)
+    sine = sp.Symbol("S", positive=True)  # sin a
+    g = (sine - sigma * s) / sp.sqrt(1 - s**2)
+    instance = wind_component_instance(Params())
+    star = instance.details["wind_component_bound"]
+    steps = (
+        sympy_step(
+            "per-component",
+            lambda: require_identity(2 * (x**2 + y**2) - (x + y) ** 2, (x - y) ** 2,
+                                     "2(x^2 + y^2) - (x + y)^2"),
+            hence="|n_x| + |n_y| <= sqrt(2) |n_h| = sqrt(2) cos e, so n . (w_i - w_j) >= "
+            "-2 sqrt(2) b cos e for components within +-b, reached at n's azimuth 45 deg",
+        ),
+        sympy_step(
+            "stationary",
+            lambda: require_identity(sp.diff(g, s),
+                                     (s * sine - sigma) / (1 - s**2) ** sp.Rational(3, 2),
+                                     "d/ds (sin a - sigma s)/sqrt(1 - s^2)"),
+            hence="the margin of i per unit speed on the blind set's edge c = sin a is "
+            "sin a - sigma s - sqrt(2) (b/v) sqrt(1 - s^2), s = |sin e|; it is >= 0 for all s "
+            "iff sqrt(2) b / v <= g(s) = (sin a - sigma s)/sqrt(1 - s^2); g falls then rises, "
+            "its minimum at s = sigma / sin a",
+        ),
+        sympy_step(
+            "value",
+            lambda: require_identity(g.subs(s, sigma / sine) ** 2, sine**2 - sigma**2,
+                                     "g(sigma / sin a)^2"),
+            hence="g >= 0 there (sin a > sigma: P1 holds), so g(s*) = sqrt(sin^2 a - sigma^2) "
+            "and b* = v_plus sqrt(sin^2 a - sigma^2) / sqrt(2)",
+        ),
+        cross_check(
+            "code", f"Sec. VI: b* = {star:.6g} per component (T-wind gives "
+            f"{instance.details['t_wind_per_component']:.6g}); {instance.summary}",
+            instance.status is Status.CERTIFIED, {k_: v for k_, v in instance.details.items()
+                                                  if k_ != "certificate"},
+        ),
+    )  # fmt: skip
+    return Evidence(
+        Status.CERTIFIED if instance.status is Status.CERTIFIED else Status.INCONCLUSIVE,
+        f"the exact bound on each wind component is b* = v_plus sqrt(sin^2 a - sigma^2)/sqrt 2, "
+        f"not T-wind's 2 m*/(2 sqrt 2); Sec. VI: {instance.summary}",
+        instance.details,
+        steps,
+    )
+
+
 # -- T-umax --------------------------------------------------------------------------------------
 
 
@@ -263,6 +469,11 @@ OBLIGATIONS: tuple[Obligation, ...] = (
         "T-wind", "Prop. 1, eq. (1)", "a uniform wind leaves Prop. 1 unchanged; the wind "
         "difference it absorbs", wind_statement, P1_HYPOTHESES, check_wind, wind_instance,
         rests_on=("P1",),
+    ),
+    Obligation(
+        "T-wind-tight", "Prop. 1, eq. (1)", "the exact bound on each component of the "
+        "toolkit's adversarial wind under which Prop. 1 holds", wind_component_statement,
+        P1_HYPOTHESES, check_wind_component, wind_component_instance, rests_on=("P1",),
     ),
     Obligation(
         "T-umax", "eqs. (20)-(23)", "the turn rate Prop. 2's turn of pi needs",

@@ -1,111 +1,143 @@
-"""``fovca reproduce robustness``: one sweep per world knob, the ledger's tolerances on them."""
+"""``fovca reproduce robustness``: one verdict per knob and property, claiming its evidence."""
 
 from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
-import numpy as np
+import pytest
 
 from fovca_verify.params import Params
-from fovca_verify.studies.envelope import EnvelopeResult
-from fovca_verify.studies.envelope_axes import parse_axis
-from fovca_verify.studies.envelope_render import envelope_figure
+from fovca_verify.studies import robustness
+from fovca_verify.studies.boundary import BoundarySearch, run_boundary, strongest_tier, tier_words
 from fovca_verify.studies.robustness import (
     ROBUSTNESS,
-    T_UMAX,
-    T_WIND,
+    VERDICTS,
+    RowJob,
     finding_text,
-    knob_boundary,
-    tier_words,
+    run_row,
+    start_set,
+    vacuous_reason,
 )
-from fovca_verify.symbolic.tolerances import turn_rate_needed, wind_tolerance
+from fovca_verify.symbolic.obligation import Evidence, Status
+from fovca_verify.symbolic.tolerances import wind_component_tolerance
+
+ROWS = {r.stem: r for r in ROBUSTNESS}
 
 
-def _sweep(text: str, margins: list[float]) -> EnvelopeResult:
-    axis = parse_axis(text)
-    xs = axis.values(len(margins))
-    n = len(margins)
-    return EnvelopeResult(axis, None, xs, np.array([math.nan]), np.array([margins]),
-                          np.full((1, n), 10), np.zeros((1, n), dtype=np.int64), "pair",
-                          "separation", "cem", 10, 0)  # fmt: skip
+def _job(stem: str, budget: int = 40, probes: int = 1, params: Params = Params()) -> RowJob:
+    return RowJob(ROWS[stem], params, budget, probes, 0, 2, 1)
 
 
-def test_boundary_is_read_from_the_ideal_end() -> None:
-    up = knob_boundary(_sweep("p_miss=0:0.9", [1.0, 0.5, -0.1, 0.2]))
-    assert (up["no_violation_up_to"], up["first_violation"]) == (0.3, 0.6)
-    assert up["clean_simulations"] == 20 and up["tier"] == "simulated"
-    down = knob_boundary(_sweep("u_max=1:4", [-1.0, -0.5, 0.1, 0.2]), "down")
-    assert (down["no_violation_up_to"], down["first_violation"]) == (3.0, 2.0)
-    # the evidence broken: a violation at the ideal end leaves nothing clean
-    bad = knob_boundary(_sweep("p_miss=0:0.9", [-1.0, 0.5, 0.5, 0.5]))
-    assert bad["no_violation_up_to"] is None and bad["first_violation"] == 0.0
-    clean = knob_boundary(_sweep("p_miss=0:0.9", [1.0, 0.5, 0.5, 0.5]))
-    assert clean["first_violation"] is None and clean["tier"] is None
+def test_blind_approach_is_vacuous_under_perception_and_turn_knobs() -> None:
+    for knob in ("bearing", "u_max", "latency", "p_miss", "detection_range"):
+        row, files = run_row(_job(f"{knob}-blind-approach"))
+        assert row["verdict"] == "vacuous" and row["simulations"] == 0 and not files
+        assert "Prop. 1's kinematic bound" in row["reason"] and "0.07905" in row["reason"]
+    # the wind reaches the velocities: not vacuous
+    assert vacuous_reason(ROWS["wind-blind-approach"], Params()) is None
 
 
-def test_wording_claims_only_what_was_found() -> None:
-    row = {"worse": "up", "no_violation_up_to": 0.3, "clean_simulations": 20,
-           "first_violation": 0.6, "tier": "simulated"}  # fmt: skip
-    assert (
-        finding_text(row)
-        == "no violation in 20 simulations up to 0.3; violation at 0.6 (simulated)"
-    )
-    row.update(first_violation=None, tier=None)
-    assert finding_text(row) == "no violation in 20 simulations up to 0.3"
+def test_vacuity_drops_when_prop1_fails() -> None:
+    """The evidence broken: below rho* the kinematic bound is negative, so nothing is vacuous."""
+    assert vacuous_reason(ROWS["bearing-blind-approach"], Params(rho=-0.05)) is None
 
 
-def test_the_tier_says_where_the_triage_found_it_real() -> None:
-    assert tier_words(["as_simulated", "sampled_data"]) == "real: sampled data"
-    assert tier_words(["continuous"]) == "real: continuous"
-    assert tier_words(["sampled_data", "continuous"]) == "real: sampled data and continuous"
-    assert tier_words(["as_simulated"]) == tier_words([]) == "as simulated only"
-
-
-def test_tolerances_come_from_the_ledger() -> None:
+def test_turn_bound_under_u_max_is_start_set_below_the_space_value() -> None:
     p = Params()
-    assert T_UMAX.value(p) == turn_rate_needed(p)
-    assert T_WIND.value(p) == wind_tolerance(p) / (2 * math.sqrt(2))
-    assert T_UMAX.value(p.replace(R_a=8.0)) < T_UMAX.value(p)  # moves with the parameters
-    knobs = {s.knob for s in ROBUSTNESS}
-    assert {"bearing", "wind", "u_max", "latency", "p_miss", "detection_range"} <= knobs
-    assert {s.property_name for s in ROBUSTNESS if s.knob == "u_max"} >= {"turn-bound"}
+    start = start_set(ROWS["u_max-turn-bound"], p)
+    assert start is not None and start["smallest_gap"] == 2.0
+    assert start["value"] == pytest.approx(2 * math.pi * p.v_max / 2.0, rel=1e-12)
+    assert start["margin_below_at_t0"] < -1e-9
+    # the evidence broken: a smallest gap beyond R_a is never at full weight, no start set
+    assert start_set(ROWS["u_max-turn-bound"], p.replace(R_a=1.5, R_s=20.0)) is None
+    assert start_set(ROWS["u_max-separation"], p) is None
 
 
-def test_the_tolerance_line_is_drawn_where_the_ledger_puts_it() -> None:
-    spec = next(s for s in ROBUSTNESS if s.stem == "u_max-turn-bound").spec(Params())
-    fig = envelope_figure(_sweep("u_max=0.2:5", [-1.0, 0.1, 0.2]), overlay=spec.overlay)
-    lines = [ln for ln in fig.axes[0].lines if "T-umax" in str(ln.get_label())]
-    assert len(lines) == 1 and lines[0].get_xdata()[0] == turn_rate_needed(Params())
+def test_wind_blind_approach_is_tight_and_claims_nothing_clean_beyond_it() -> None:
+    row, files = run_row(_job("wind-blind-approach"))
+    star = wind_component_tolerance(Params())
+    assert row["verdict"] == "tight" and row["derived"]["value"] == star
+    assert row["last_clean"] < star < row["first_violation"] < 0.2625 / 2
+    assert set(files) >= {"derived-witness"} and files["derived-witness"].margin < -1e-9
+    assert row["tier"] is not None
 
 
-def test_reproduce_robustness_small_and_resumes(cli, tmp_path) -> None:
-    argv = ["reproduce", "robustness", "--knob", "u_max", "--grid", 3, "--budget-per-cell", 16,
-            "--out", tmp_path]  # fmt: skip
+def test_wind_row_drops_to_its_search_without_the_certificate(monkeypatch) -> None:
+    """The evidence broken: with no certified T-wind-tight the row is what the search found."""
+    monkeypatch.setattr(robustness, "wind_component_instance",
+                        lambda params: Evidence(Status.INCONCLUSIVE, "broken", {}))  # fmt: skip
+    row, files = run_row(_job("wind-blind-approach"))
+    assert row["verdict"] in ("boundary", "no violation found") and "derived-witness" not in files
+
+
+def test_boundary_search_is_deterministic_and_warm_starts() -> None:
+    search = BoundarySearch("u_max-separation", "u_max", "separation", 0.2, 5.0, "down",
+                            budget=200, probes=1)  # fmt: skip
+    a, b = run_boundary(search), run_boundary(search)
+    assert [p.to_dict() for p in a.probes] == [p.to_dict() for p in b.probes]
+    assert a.probes[0].value == 0.2 and a.probes[0].violated and a.probes[1].value == 5.0
+    assert a.first_violation is not None and a.witness is not None
+    # another seed, another search (the seed is used)
+    c = run_boundary(replace(search, seed=1))
+    assert [p.margin for p in c.probes] != [p.margin for p in a.probes]
+
+
+def test_a_witness_is_reevaluated_before_a_search() -> None:
+    """The harshest probe's violating points are tried first at the next value."""
+    search = BoundarySearch("wind-blind-approach", "wind", "blind-approach", 0.0, 0.3, budget=200,
+                            probes=1)  # fmt: skip
+    result = run_boundary(search)
+    assert result.probes[0].violated  # 0.3 per component breaks Prop. 1 within 200
+    # the ideal end was searched whole after the witnesses were re-evaluated there
+    assert result.probes[1].simulations > search.budget
+
+
+def test_the_tier_is_the_strongest_triaged() -> None:
+    assert tier_words(["as_simulated", "sampled_data"]) == "real: sampled data"
+    assert tier_words(["sampled_data", "continuous"]) == "real: sampled data and continuous"
+    assert tier_words([]) == "as simulated only"
+    assert strongest_tier(["as simulated only", "real: sampled data"]) == "real: sampled data"
+    assert strongest_tier([]) is None
+
+
+def test_words_never_overclaim() -> None:
+    for stem in ("bearing-blind-approach", "u_max-blind-approach"):
+        row, _ = run_row(_job(stem))
+        text = finding_text(row)
+        assert not any(w in text for w in ("safe", "harmless", "broke nothing"))
+
+
+def test_reproduce_robustness_schema_replay_and_resume(cli, tmp_path) -> None:
+    argv = ["reproduce", "robustness", "--knob", "wind", "--budget-per-probe", 40, "--probes", 1,
+            "--triage", 1, "--out", tmp_path]  # fmt: skip
     code, out, err = cli(*argv)
     assert code == 0, (out, err)
     data = json.loads((tmp_path / "robustness.json").read_text())
-    rows = {row["stem"]: row for row in data["knobs"]}
-    assert set(rows) == {"u_max-turn-bound", "u_max-separation", "u_max-blind-approach"}
-    turn = rows["u_max-turn-bound"]
-    # a saturated turn rate cannot turn 2 pi v_max / d at full weight: violated at 0.2, and
-    # the cell's worst point, run again and triaged, is real in both tiers (u_max is continuous)
-    assert turn["first_violation"] == 0.2 and turn["tier"] == "real: sampled data and continuous"
-    assert turn["triage"]["rerun_matches_cell"] and len(turn["worst_point"]) > 0
-    assert "(real: sampled data and continuous)" in turn["found"]
-    assert turn["tolerance"]["name"] == "T-umax"
-    assert turn["tolerance"]["value"] == turn_rate_needed(Params())
-    for stem in rows:
-        for ext in ("png", "csv", "md", "json", "cells.json"):
-            assert (tmp_path / f"{stem}.{ext}").exists()
-    assert "| u_max | turn-bound |" in (tmp_path / "robustness.md").read_text()
-    assert "u_max" in out and "T-umax = 0.8113" in out
+    rows = {row["stem"]: row for row in data["rows"]}
+    assert set(rows) == {"wind-blind-approach", "wind-separation"}
+    for row in rows.values():
+        assert row["verdict"] in VERDICTS
+        for key in (
+            "knob",
+            "property",
+            "last_clean",
+            "first_violation",
+            "simulations",
+            "tier",
+            "witness",
+        ):
+            assert key in row
+    tight = rows["wind-blind-approach"]
+    assert tight["verdict"] == "tight"
+    code, out, err = cli("replay", tight["derived-witness"]["file"])
+    assert "still violating" in out and "identical" in out, (out, err)
+    assert "| wind | blind-approach | tight |" in (tmp_path / "robustness.md").read_text()
     code, out, err = cli(*argv[:-2], "--resume", tmp_path)
     assert code == 0, (out, err)
     again = json.loads((tmp_path / "robustness.json").read_text())
-    assert [r["first_violation"] for r in again["knobs"]] == [
-        r["first_violation"] for r in data["knobs"]
-    ]
+    assert [r["found"] for r in again["rows"]] == [r["found"] for r in data["rows"]]
 
 
 def test_bad_knob_is_one_line_exit_2(cli, tmp_path) -> None:

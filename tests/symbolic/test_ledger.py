@@ -30,6 +30,7 @@ EXPECTED_DEFAULT = {
     "E-eq3": Status.ERRATUM,
     "T-bearing": Status.PROVED,
     "T-wind": Status.CERTIFIED,
+    "T-wind-tight": Status.CERTIFIED,
     "T-umax": Status.PROVED,
 }
 
@@ -60,6 +61,28 @@ def test_p1_margin_matches_closed_form(default_ledger):
     bnb = details["bnb"]
     assert bnb["complete"] and bnb["lower"] <= expected <= bnb["upper"] and bnb["boxes"] >= 1
     assert len(details["grid"]) >= 20
+
+
+def test_p1n_pair_infimum_is_at_v_minus(default_ledger):
+    """Among N >= 3 a sensed third aircraft slows a blind pair to v_minus (eq. 11)."""
+    details = default_ledger["P1-N"].details
+    expected = 2 * Params().v_minus * details["exact_infimum_per_speed"]
+    assert details["pair_range_rate_infimum"] == pytest.approx(expected, rel=1e-12)
+    assert details["pair_range_rate_infimum"] == pytest.approx(0.0791, abs=1e-4)
+    assert default_ledger["P1"].details["pair_range_rate_infimum"] == pytest.approx(
+        0.0988, abs=1e-4
+    )
+
+
+def test_wind_component_bound_is_exact_and_beyond_t_wind(default_ledger):
+    """T-wind-tight: b* = v_plus sqrt(sin^2 a - sigma^2) / sqrt 2 at Sec. VI, above T-wind's
+    per-component value; certified just below, a witness violating just above."""
+    details = default_ledger["T-wind-tight"].details
+    a, sigma = math.radians(20), math.sin(math.radians(15))
+    star = 0.5 * math.sqrt(math.sin(a) ** 2 - sigma**2) / math.sqrt(2)
+    assert details["wind_component_bound"] == pytest.approx(star, rel=1e-12)
+    assert details["t_wind_per_component"] < details["certified_at"] < star < details["witness_at"]
+    assert details["witness_margin"] < -1e-9
 
 
 def test_p1_boundary_value(default_ledger):

@@ -37,7 +37,7 @@ from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_l
 OWNED = (
     "L-beta", "L-cone", "L-lsat", "P1-chain", "P1-angles", "P1-reduction", "P1-boundary",
     "P1-alpha", "P2-eq20", "P2-eq21", "P2-integral", "P2-gain", "P2-eq24", "P2-eq24-N",
-    "P2-limit", "P2-turn-away", "E-eq3", "T-bearing", "T-wind", "T-umax",
+    "P2-limit", "P2-turn-away", "E-eq3", "T-bearing", "T-wind", "T-wind-tight", "T-umax",
 )  # fmt: skip
 DEFAULT = {
     "L-beta": Status.PROVED, "L-cone": Status.PROVED, "L-lsat": Status.PROVED,
@@ -47,7 +47,7 @@ DEFAULT = {
     "P2-eq24": Status.PROVED, "P2-eq24-N": Status.PROVED, "P2-limit": Status.INFORMAL,
     "P2-turn-away": Status.INFORMAL,
     "E-eq3": Status.ERRATUM, "T-bearing": Status.PROVED, "T-wind": Status.CERTIFIED,
-    "T-umax": Status.PROVED,
+    "T-wind-tight": Status.CERTIFIED, "T-umax": Status.PROVED,
 }  # fmt: skip
 
 
@@ -179,11 +179,22 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
      lambda mp: mp.setattr(tolerances, "require_identity", _failing_identity)),
     ("T-wind", "the code's wind tolerance not positive",
      lambda mp: mp.setattr(tolerances, "wind_tolerance", lambda params: -1.0)),
+    ("T-wind-tight", "the witness beyond b* no longer closes the range",
+     lambda mp: mp.setattr(tolerances, "_witness_margin", lambda params, bound: 1e-3)),
+    ("T-wind-tight", "b* overstated by 1%: the certificate at it fails",
+     lambda mp: mp.setattr(tolerances, "wind_component_tolerance",
+                           _scaled(tolerances.wind_component_tolerance, 1.01))),
+    ("T-wind-tight", "a sympy identity that does not go through",
+     lambda mp: mp.setattr(tolerances, "require_identity", _failing_identity)),
     ("T-umax", "a sympy identity that does not go through",
      lambda mp: mp.setattr(tolerances, "require_identity", _failing_identity)),
     ("T-umax", "the code's turn rate not finite",
      lambda mp: mp.setattr(tolerances, "turn_rate_needed", lambda params: math.inf)),
 ]  # fmt: skip
+
+
+def _scaled(function, factor):
+    return lambda params: function(params) * factor
 
 
 def _shifted(function, offset):
