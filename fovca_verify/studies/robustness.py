@@ -390,6 +390,8 @@ def reproduce_robustness(
                 "replay": replay_command(path),
                 "margin": cx.margin if math.isfinite(cx.margin) else None,
             }
+        if row["verdict"] == "tight":  # its first violation is the derived witness's
+            row["searched-witness"], row["witness"] = row["witness"], row["derived-witness"]
         if row["search"] is not None:
             row["plot"] = str(write_row_plot(out / f"{r.stem}.png", row))
         row["found"] = finding_text(row)

@@ -25,7 +25,7 @@ def robustness_table(rows: Sequence[dict[str, Any]]) -> list[str]:
     lines = ["| knob | property | verdict | last clean | first violation | simulations | tier "
              "| witness | evidence |", "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for row in rows:
-        witness = row.get("witness") or row.get("derived-witness")
+        witness = row.get("witness")
         file = "—" if not witness else f"`{Path(witness['file']).name}`"
         tier = "—" if row["tier"] is None else f"{row['tier']} ({row['triaged']} triaged)"
         lines.append(f"| {row['knob']} | {row['property']} | {row['verdict']} | "
