@@ -90,7 +90,8 @@ def _advance(  # pragma: no cover - compiled
             consts[2] = 2.0 * math.pi * math.sqrt(p[_VP] ** 2 + (p[_VP] * consts[1]) ** 2)
             _sense(q[a], cos_th, sin_th, p, 1.0, weights, gaps)
             _check_state(k * dt, q[a], theta[a], cos_th, sin_th, u[a], l[a], v[a], weights,
-                         gaps, p, consts, margins[b], times[b], where[b])  # fmt: skip
+                         gaps, p, consts, margins[b], times[b], where[b], weights,
+                         False)  # fmt: skip  # exact perception: sensed-blind is blind
         prev[:, :] = q[a]
         for i in range(n):  # forward Euler on eq. (1)
             q[a, i, 0] += dt * v[a, i] * cos_th[i]

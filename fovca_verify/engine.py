@@ -3,7 +3,7 @@
 It steps the encounter exactly as :func:`~fovca_verify.simulate.simulate` does — forward
 Euler on eq. (1), ``q += dt (v cos th, v sin th, l)``, ``th = wrap(th + dt u)``, a stop at the
 first sample with touching spheres (``contact``) or at a non-finite command (``nonfinite``),
-every call through the checked adapter — but folds the four margins of
+every call through the checked adapter — but folds the five margins of
 :mod:`fovca_verify.properties` as it goes instead of keeping states, commands and the paper's
 sensing weights for every step. A search needs the margins only; the full
 :class:`~fovca_verify.simulate.Trace` stays for replay, reports and plots.
@@ -18,7 +18,8 @@ Per step it computes only what the margins need, in one compiled call: the close
 of each pair inside the step (separation), the faithful bearings of eq. (3) of a pair
 (blind-approach, Prop. 1), the slack of eqs. (2) and (12) (input-bounds), and the physical
 weight ``beta_a beta_d`` of eqs. (7)–(8) only where ``beta_d = 1`` could make it 1
-(turn-bound, eq. 21). The arithmetic follows :mod:`fovca_verify.properties` operation by
+(turn-bound, eq. 21); in the ideal world perception is exact, so sensed-blind-approach folds
+the blind-approach range rates. The arithmetic follows :mod:`fovca_verify.properties` operation by
 operation, so margins, times and pairs agree with ``trace_margins(simulate(...))`` (a
 differential test holds them together).
 """
@@ -48,10 +49,10 @@ OK, CONTACT = 0, 1
 # (q, theta) and the scratch of a step.
 _K, _DT, _TWO_R, _ALPHA, _RS, _RA, _VM, _VP, _CLIMB, _TWO_PI_VMAX, _WIDTH = range(11)
 _MARGINS = 11
-_TIMES = _MARGINS + 4
-_WHERE = _TIMES + 4
-_STATE = _WHERE + 8
-_SEP, _BLIND, _INPUT, _TURN = range(4)
+_TIMES = _MARGINS + 5
+_WHERE = _TIMES + 5
+_STATE = _WHERE + 10
+_SEP, _BLIND, _INPUT, _TURN, _SENSED = range(5)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -103,7 +104,7 @@ def _fold_monitored(
     s: Array, t: float, q: Array, theta: Array, cos_th: Array, sin_th: Array,
     u: Array, l: Array, v: Array,
 ) -> None:  # fmt: skip  # pragma: no cover - compiled
-    """Fold input-bounds, turn-bound and blind-approach at the current state and commands."""
+    """Fold input-bounds, turn-bound and (sensed-)blind-approach at the state and commands."""
     n = u.shape[0]
     two_r, alpha = s[_TWO_R], s[_ALPHA]
     for i in range(n):  # input-bounds (eqs. 2, 12), in properties' order of the four slacks
@@ -143,6 +144,7 @@ def _fold_monitored(
                 + (rz / norm) * (l[i] - l[j])
             )
             _worse(s, _BLIND, rate, t, i, j)
+            _worse(s, _SENSED, rate, t, i, j)  # the ideal world: perceived as it is
 
 
 @njit(cache=True, error_model="numpy")
@@ -226,7 +228,7 @@ def _buffer(scenario: Scenario) -> Array:
     s[_DT], s[_TWO_R], s[_ALPHA], s[_RS], s[_RA] = p.dt, 2.0 * p.r, p.alpha_s, p.R_s, p.R_a
     s[_VM], s[_VP], s[_CLIMB] = p.v_minus, p.v_plus, p.climb_sine
     s[_TWO_PI_VMAX], s[_WIDTH] = 2.0 * math.pi * p.v_max, p.alpha_s - HALF_PI
-    s[_MARGINS : _MARGINS + 4] = np.inf
+    s[_MARGINS : _MARGINS + 5] = np.inf
     s[_STATE : _STATE + 3 * n] = scenario.q0.ravel()
     s[_STATE + 3 * n : _STATE + 4 * n] = scenario.theta0
     return s
@@ -295,7 +297,7 @@ def lockstep_margins(
     controller : Controller
         Any callable ``controller(q, theta, dest, params)``.
     monitor : bool
-        Fold all four margins; False folds separation only (its margins have that one
+        Fold all five margins; False folds separation only (its margins have that one
         property: a search of separation needs no more, as the kernel's ``monitor``).
 
     Returns

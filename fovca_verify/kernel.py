@@ -56,8 +56,10 @@ PARAM_COLUMNS = Params.FIELDS
 (_VP, _VM, _ALPHA, _R, _RA, _RS, _KA, _KZ, _KNAV, _KAVOID, _RHO, _DT, _KYAW) = range(13)
 
 # Properties whose margins the kernel folds, in this column order (see properties.py).
-KERNEL_PROPERTIES = ("separation", "blind-approach", "input-bounds", "turn-bound")
-_P_SEPARATION, _P_BLIND, _P_INPUT, _P_TURN = range(4)
+KERNEL_PROPERTIES = (
+    "separation", "blind-approach", "input-bounds", "turn-bound", "sensed-blind-approach",
+)  # fmt: skip
+_P_SEPARATION, _P_BLIND, _P_INPUT, _P_TURN, _P_SENSED = range(5)
 
 # Law flags: [kind (0 paper, 1 baseline2d), printed bearing, saturate vertical, wrap error].
 _KIND, _PRINTED, _SATURATE, _WRAP = range(4)
@@ -259,15 +261,69 @@ def _worse(margins, times, where, prop, value, t, i, j):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _range_rate(dx, dy, dz, dist, i, j, cos_th, sin_th, l, v, wind=None):
+    """``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / dist``; (dx, dy, dz) = q_j - q_i."""
+    if wind is None:  # pruned at compile time: one specialisation each
+        return (
+            -(
+                dx * (v[i] * cos_th[i] - v[j] * cos_th[j])
+                + dy * (v[i] * sin_th[i] - v[j] * sin_th[j])
+                + dz * (l[i] - l[j])
+            )
+            / dist
+        )
+    wx = (v[i] * cos_th[i] + wind[i, 0]) - (v[j] * cos_th[j] + wind[j, 0])
+    wy = (v[i] * sin_th[i] + wind[i, 1]) - (v[j] * sin_th[j] + wind[j, 1])
+    wz = (l[i] + wind[i, 2]) - (l[j] + wind[j, 2])
+    return -(dx * wx + dy * wy + dz * wz) / dist
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _perceive(past_q, i, j, two_r, world, seed, step, bias, blind):
+    """What observer ``i`` perceives of ``j`` (:func:`fovca_verify.noise.perceived_offset` of
+    the delayed offset, ``i``'s azimuth error ``bias[i]``, its miss signal ``blind[i]``)."""
+    return perceived_offset(
+        past_q[j, 0] - past_q[i, 0], past_q[j, 1] - past_q[i, 1], past_q[j, 2] - past_q[i, 2],
+        two_r, seed, step, i, j, world[_W_BEARING], world[_W_RANGE], world[_W_DETECT],
+        max(world[_W_MISS], blind[i]), bias[i],
+    )  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def _perceived_blind(q, cos_th, sin_th, past_q, p, world, seed, step, bias, blind, out):
+    """``out[i, j] = 1`` where observer ``i`` perceives ``j`` outside its field of view.
+
+    The kernel's copy of :func:`fovca_verify.perception.perceived_blind`: no detection, or a
+    detection whose perceived offset ``o`` has ``h_i . o < cos(alpha_s) |o|`` (eq. 3 on the
+    perceived offset, ``h_i`` the own true heading), from the same draws as the law's view.
+    """
+    n = q.shape[0]
+    two_r = 2.0 * p[_R]
+    cos_alpha = math.cos(p[_ALPHA])
+    for i in range(n):
+        out[i, i] = 0.0
+        for j in range(n):
+            if j == i:
+                continue
+            seen, px, py, pz = _perceive(past_q, i, j, two_r, world, seed, step, bias, blind)
+            norm = math.sqrt(px * px + py * py + pz * pz)
+            outside = cos_th[i] * px + sin_th[i] * py < cos_alpha * norm
+            out[i, j] = 1.0 if not seen or outside else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _check_state(
     t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where,
-    wind=None,
+    sensed, perceived, wind=None,
 ):  # fmt: skip
     """Fold the property margins of one sampled state and its commands into run b.
 
     blind-approach: for each pair where neither field of view holds the other
     (``lambda > alpha_s`` both ways, faithful eq. 3), the range rate
     ``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / |q_i - q_j|``, must be >= 0 (Prop. 1).
+    sensed-blind-approach: the same range rate where each perceives the other outside its
+    field of view, ``sensed[i, j] = sensed[j, i] = 1`` (:func:`_perceived_blind`) when
+    ``perceived``, else where both are truly blind (exact perception).
     input-bounds: ``v - v_minus``, ``v_plus - v``, ``l_sat(v) - |l|`` (eqs. 2, 12) and
     ``pi - |theta|``. turn-bound: where ``beta_a beta_d = 1`` (physical sensor),
     ``-u_i d_ij / (2 pi v_max) - 1 >= 0`` (eq. 21 with eq. 15's 2 pi). With ``wind``
@@ -293,29 +349,23 @@ def _check_state(
                 i_blind = cos_th[i] * dx + sin_th[i] * dy < cos_alpha * dist
                 j_blind = -(cos_th[j] * dx + sin_th[j] * dy) < cos_alpha * dist
                 if i_blind and j_blind:
-                    if wind is None:  # pruned at compile time: one specialisation each
-                        rate = (
-                            -(
-                                dx * (v[i] * cos_th[i] - v[j] * cos_th[j])
-                                + dy * (v[i] * sin_th[i] - v[j] * sin_th[j])
-                                + dz * (l[i] - l[j])
-                            )
-                            / dist
-                        )
-                    else:
-                        wx = (v[i] * cos_th[i] + wind[i, 0]) - (v[j] * cos_th[j] + wind[j, 0])
-                        wy = (v[i] * sin_th[i] + wind[i, 1]) - (v[j] * sin_th[j] + wind[j, 1])
-                        wz = (l[i] + wind[i, 2]) - (l[j] + wind[j, 2])
-                        rate = -(dx * wx + dy * wy + dz * wz) / dist
+                    rate = _range_rate(dx, dy, dz, dist, i, j, cos_th, sin_th, l, v, wind)
                     _worse(margins, times, where, _P_BLIND, rate, t, i, j)
+                    if not perceived:
+                        _worse(margins, times, where, _P_SENSED, rate, t, i, j)
+                if perceived and sensed[i, j] != 0.0 and sensed[j, i] != 0.0:
+                    rate = _range_rate(dx, dy, dz, dist, i, j, cos_th, sin_th, l, v, wind)
+                    _worse(margins, times, where, _P_SENSED, rate, t, i, j)
 
 
 @njit(cache=True, error_model="numpy")
 def _check_state_wind(
-    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where, wind
-):  # not inlined: one copy of _check_state in the stepping loop keeps the ideal path fast
+    t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where,
+    sensed, perceived, wind,
+):  # fmt: skip
+    # not inlined: one copy of _check_state in the stepping loop keeps the ideal path fast
     _check_state(t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins,
-                 times, where, wind)  # fmt: skip
+                 times, where, sensed, perceived, wind)  # fmt: skip
 
 
 _F1 = types.float64[::1]
@@ -398,11 +448,7 @@ def _world_commands(law, builtin, q, theta, past_q, past_theta, dest, p, flags, 
                     members[m] = j
                     m += 1
                     continue
-                seen, px, py, pz = perceived_offset(
-                    past_q[j, 0] - past_q[i, 0], past_q[j, 1] - past_q[i, 1],
-                    past_q[j, 2] - past_q[i, 2], two_r, seed, step, i, j, world[_W_BEARING],
-                    world[_W_RANGE], world[_W_DETECT], max(world[_W_MISS], blind[i]), bias[i],
-                )  # fmt: skip
+                seen, px, py, pz = _perceive(past_q, i, j, two_r, world, seed, step, bias, blind)
                 if seen:
                     seen_q[m, 0] = past_q[i, 0] + px
                     seen_q[m, 1] = past_q[i, 1] + py
@@ -466,6 +512,8 @@ def _run_batch(
     weights = np.empty((n, n))
     gaps = np.empty((n, n))
     physical = np.empty((n, n))
+    sensed_blind = np.zeros((n, n))
+    perceives = not ideal and world[_W_PERCEIVES] == 1.0
     prev = np.empty((n, 3))
     printed = flags[_PRINTED] == 1
     consts = np.empty(3)
@@ -513,6 +561,7 @@ def _run_batch(
             past_q[s] = q
             past_theta[s] = theta
         u_applied[:] = 0.0
+        oldest = 0
         k = 0
         while k < steps and code == STATUS_OK:
             for i in range(n):
@@ -562,13 +611,17 @@ def _run_batch(
                 if printed or not builtin or not ideal:  # the properties: the physical sensor
                     _sense(q, cos_th, sin_th, p, 1.0, physical, gaps)
                     sensed = physical
+                if perceives:  # what each observer perceived this step (sensed-blind-approach)
+                    _perceived_blind(q, cos_th, sin_th, past_q[oldest], p, world, seed, k,
+                                     bias, blind, sensed_blind)  # fmt: skip
                 if has_wind:
                     _check_state_wind(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps,
                                       p, consts, run_margins, run_times, run_where,
-                                      wind)  # fmt: skip
+                                      sensed_blind, perceives, wind)  # fmt: skip
                 else:
                     _check_state(k * dt, q, theta, cos_th, sin_th, u, l, v, sensed, gaps, p,
-                                 consts, run_margins, run_times, run_where)  # fmt: skip
+                                 consts, run_margins, run_times, run_where, sensed_blind,
+                                 perceives)  # fmt: skip
             prev[:, :] = q
             for i in range(n):  # forward Euler on eq. 1
                 q[i, 0] += dt * v[i] * cos_th[i]

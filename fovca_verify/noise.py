@@ -20,6 +20,9 @@ _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
 _UNIT = 1.0 / 9007199254740992.0  # 2**-53
+PERCEIVED_GAP_FLOOR = 0.01
+"""The smallest perceived surface gap under range noise, a fraction of ``2r``
+(:func:`perceived_offset`)."""
 
 
 @njit(cache=True, inline="always")
@@ -67,7 +70,7 @@ def perceived_offset(
     target: int, bearing_noise: float, range_noise: float, detection_range: float,
     p_miss: float, bearing_bias: float,
 ) -> tuple[bool, float, float, float]:  # fmt: skip
-    """What ``observer`` perceives of ``target`` at offset ``(dx, dy, dz) = q_t - q_o``.
+    r"""What ``observer`` perceives of ``target`` at offset ``(dx, dy, dz) = q_t - q_o``.
 
     Returns ``(seen, px, py, pz)``. The target is not seen when its surface gap exceeds
     ``detection_range`` or when the key's uniform falls below ``p_miss`` (a missed detection).
@@ -75,6 +78,19 @@ def perceived_offset(
     times a standard normal (the azimuth also by ``bearing_bias``, an adversarial signal's
     error), and its range scaled by ``1 + range_noise`` times another; with both noises and
     the bias 0 the offset is returned exactly.
+
+    With range noise the perceived range is floored at ``2r (1 + PERCEIVED_GAP_FLOOR)``, a
+    perceived surface gap of ``0.01 (2r)``:
+
+    .. math:: \hat d = \max\left(d\,(1 + \sigma_r n),\; 2r\,(1 + 0.01)\right)
+
+    Unfloored, a draw ``1 + sigma_r n <= 2r / d`` gives a perceived gap ``<= 0``, where the
+    law's ``1/d_ij`` terms of eqs. (5) and (15) change sign (a repulsion turned into an
+    attraction: ``u = -32.5`` at a perceived gap of ``+0.1`` became ``+32.5`` at ``-0.1``) and
+    a negative range also flips the direction. No sensor reports the other inside the own
+    collision sphere; the nearest physical reading is "about to touch", so the floor keeps the
+    repulsion at its strongest and its sign and direction as perceived. Without range noise
+    nothing is floored (the true range exceeds ``2r`` while the run goes on).
     """
     distance = math.sqrt(dx * dx + dy * dy + dz * dz)
     if distance - two_r > detection_range:
@@ -90,5 +106,7 @@ def perceived_offset(
     azimuth = math.atan2(dy, dx) + bearing_bias + bearing_noise * n_az
     elevation = math.atan2(dz, math.sqrt(dx * dx + dy * dy)) + bearing_noise * n_el
     rng = distance * (1.0 + range_noise * n_range)
+    if range_noise > 0.0:  # eq. (5) needs a perceived gap > 0: floored, never reversed
+        rng = max(rng, two_r * (1.0 + PERCEIVED_GAP_FLOOR))
     flat = rng * math.cos(elevation)
     return True, flat * math.cos(azimuth), flat * math.sin(azimuth), rng * math.sin(elevation)

@@ -12,6 +12,10 @@ misses all), with heading ``theta_j(t - tau)``. Before
 ``t = tau`` the initial state stands for the past. Undetected aircraft are left out of the
 call; the fleet keeps the original order, and ``i`` takes its own row of the answer. With
 every sensing knob off the law is called once on the true fleet.
+
+What an observer perceives also decides the ``sensed-blind-approach`` property
+(:func:`perceived_blind`): ``i`` perceives ``j`` outside its field of view when the same
+perception gives no detection of ``j`` or a detection at a bearing beyond ``alpha_s``.
 """
 
 from __future__ import annotations
@@ -26,6 +30,19 @@ from .geometry import Array
 from .noise import perceived_offset
 from .params import Params
 from .world import MODE_AVOID, MODE_BASELINE, World
+
+
+def _perceive(
+    past_q: Array, i: int, j: int, params: Params, world: World, step: int, bias: Array,
+    blind: Array,
+) -> tuple[bool, float, float, float]:  # fmt: skip
+    """What observer ``i`` perceives of ``j`` at ``step`` (``perceived_offset`` of the delayed
+    offset, ``i``'s azimuth error ``bias[i]``, its miss signal ``blind[i]`` a sure miss at 1)."""
+    dx, dy, dz = past_q[j] - past_q[i]
+    return perceived_offset(
+        dx, dy, dz, 2.0 * params.r, world.seed, step, i, j, world.bearing_noise,
+        world.range_noise, world.detection_range, max(world.p_miss, blind[i]), bias[i],
+    )  # fmt: skip
 
 
 def perceived_fleet(
@@ -43,16 +60,45 @@ def perceived_fleet(
             positions.append(q[i])
             headings.append(theta[i])
             continue
-        dx, dy, dz = past_q[j] - past_q[i]
-        seen, px, py, pz = perceived_offset(
-            dx, dy, dz, 2.0 * params.r, world.seed, step, i, j, world.bearing_noise,
-            world.range_noise, world.detection_range, max(world.p_miss, blind[i]), bias[i],
-        )  # fmt: skip
+        seen, px, py, pz = _perceive(past_q, i, j, params, world, step, bias, blind)
         if seen:
             members.append(j)
             positions.append(past_q[i] + np.array([px, py, pz]))
             headings.append(past_theta[j])
     return members, np.array(positions), np.array(headings)
+
+
+def perceived_blind(
+    q: Array, theta: Array, past_q: Array, params: Params, world: World, step: int
+) -> Array:
+    r"""Whether each observer perceives each other aircraft outside its field of view, ``(N, N)``.
+
+    ``out[i, j]`` is True when observer ``i``'s perception of ``j`` at ``step`` (the same draw
+    as :func:`perceived_fleet`: delayed offset, detection range, missed detection, bearing
+    error) is no detection, or a detection at the perceived offset ``o`` whose bearing from
+    ``i``'s own (true, undelayed) heading ``h_i`` exceeds ``alpha_s`` (eq. 3 on the perceived
+    offset):
+
+    .. math:: \hat\lambda_{ij} > \alpha_s \iff h_i \cdot o < \cos(\alpha_s)\, \lVert o \rVert
+
+    Either way the law gives ``j`` no angle weight (eq. 8): the controller sees what Prop. 1's
+    blind set is from its side. The diagonal is False. The kernel computes the same
+    (``kernel._perceived_blind``), operation by operation.
+    """
+    n = len(theta)
+    out = np.zeros((n, n), dtype=bool)
+    bias = world.bearing_at(step * params.dt, n)
+    blind = world.blind_at(step * params.dt, n)
+    cos_alpha = math.cos(params.alpha_s)
+    for i in range(n):
+        c, s = math.cos(theta[i]), math.sin(theta[i])
+        for j in range(n):
+            if j == i:
+                continue
+            seen, px, py, pz = _perceive(past_q, i, j, params, world, step, bias, blind)
+            norm = math.sqrt(px * px + py * py + pz * pz)
+            out[i, j] = not seen or c * px + s * py < cos_alpha * norm
+    return out
 
 
 def world_commands(

@@ -6,6 +6,13 @@
   contains the other (``lambda_ij > alpha_s`` and ``lambda_ji > alpha_s``, faithful eq. 3),
   their range must not shrink; the margin is the worst range rate ``d/dt ||q_i - q_j||`` of
   the commanded velocities in such moments.
+* ``sensed-blind-approach`` — Proposition 1 from the controller's side: whenever each aircraft
+  *perceives* the other outside its field of view (no detection, or a perceived bearing
+  beyond ``alpha_s``, through latency, bearing error, range noise, misses and detection
+  range: :func:`~fovca_verify.perception.perceived_blind`), their true range must not
+  shrink; the margin is the worst true range rate in such moments. With exact perception
+  it is ``blind-approach``. It is the statement the ledger's ``T-bearing`` bounds: a bearing
+  error up to ``delta*`` keeps it.
 * ``input-bounds`` — ``v`` in ``[v_minus, v_plus]`` (eq. 2), ``|l| <= l_sat(v)`` (eq. 12),
   heading in ``[-pi, pi]``: the smallest slack.
 * ``turn-bound`` — Proposition 2 locally (eq. 21 with eq. 15's ``2 pi``): where
@@ -32,6 +39,7 @@ import numpy as np
 from .geometry import velocities
 from .kernel import KERNEL_PROPERTIES, BatchResult
 from .simulate import Trace
+from .world import World
 
 
 @dataclass(frozen=True)
@@ -106,20 +114,42 @@ def _velocities(trace: Trace) -> np.ndarray:
     return vel if trace.wind is None else vel + trace.wind  # the world's wind, eq. (1)
 
 
-def blind_approach_margin(trace: Trace) -> Margin:
-    """Worst range rate while neither aircraft's field of view holds the other (Prop. 1)."""
+def _closing_margin(name: str, trace: Trace, blind: np.ndarray) -> Margin:
+    """Worst range rate ``n . (qdot_i - qdot_j)`` over the (step, pair) cells of ``blind``
+    (``(T, P)``, pairs in ``np.triu_indices`` order)."""
     steps = trace.steps_done
     i, j = np.triu_indices(trace.q.shape[1], k=1)
-    lam = trace.bearings
-    blind = (lam[:, i, j] > trace.params.alpha_s) & (lam[:, j, i] > trace.params.alpha_s)
     rel = trace.q[:steps, i] - trace.q[:steps, j]  # (T, P, 3), q_i - q_j
     normal = rel / np.linalg.norm(rel, axis=-1, keepdims=True)
     vel = _velocities(trace)
     rate = np.sum(normal * (vel[:, i] - vel[:, j]), axis=-1)
     k, p = np.nonzero(blind)
-    return _argmin_margin(
-        "blind-approach", rate[k, p], k * trace.params.dt, np.stack([i[p], j[p]], axis=-1)
-    )
+    return _argmin_margin(name, rate[k, p], k * trace.params.dt, np.stack([i[p], j[p]], axis=-1))
+
+
+def _truly_blind(trace: Trace) -> np.ndarray:
+    i, j = np.triu_indices(trace.q.shape[1], k=1)
+    lam = trace.bearings
+    return (lam[:, i, j] > trace.params.alpha_s) & (lam[:, j, i] > trace.params.alpha_s)
+
+
+def blind_approach_margin(trace: Trace) -> Margin:
+    """Worst range rate while neither aircraft's field of view holds the other (Prop. 1)."""
+    return _closing_margin("blind-approach", trace, _truly_blind(trace))
+
+
+def sensed_blind_approach_margin(trace: Trace) -> Margin:
+    """Worst true range rate while each aircraft perceives the other outside its field of view.
+
+    The perceived blindness is the trace's ``sensed_blind`` (what the world's perception gave
+    the controller, :func:`~fovca_verify.perception.perceived_blind`); without it (exact
+    perception) the faithful bearings decide, as in :func:`blind_approach_margin`.
+    """
+    if trace.sensed_blind is None:
+        return _closing_margin("sensed-blind-approach", trace, _truly_blind(trace))
+    i, j = np.triu_indices(trace.q.shape[1], k=1)
+    seen = np.asarray(trace.sensed_blind[: trace.steps_done], dtype=bool)
+    return _closing_margin("sensed-blind-approach", trace, seen[:, i, j] & seen[:, j, i])
 
 
 def input_bounds_margin(trace: Trace) -> Margin:
@@ -185,12 +215,26 @@ PROPERTIES: dict[str, Property] = {
             1e-9,
             turn_bound_margin,
         ),
+        Property(
+            "sensed-blind-approach",
+            "aircraft that perceive each other outside their fields of view never close in",
+            "Prop. 1, eq. 16; T-bearing",
+            1e-9,
+            sensed_blind_approach_margin,
+        ),
     ]
 }
 """The properties by name; every one is also folded by the kernel."""
 
 if tuple(PROPERTIES) != KERNEL_PROPERTIES:  # the kernel's columns follow this order
     raise ImportError("properties and kernel disagree on the property order")
+
+
+def campaign_properties(world: World) -> tuple[str, ...]:
+    """The properties worth a campaign of their own in ``world``: all of them, less
+    ``sensed-blind-approach`` when perception is exact (there it is ``blind-approach``,
+    margin for margin)."""
+    return tuple(n for n in PROPERTIES if world.perceives or n != "sensed-blind-approach")
 
 
 def trace_margins(trace: Trace) -> dict[str, Margin]:

@@ -39,7 +39,7 @@ from .geometry import (
 )  # fmt: skip
 from .kernel import STATUS_NAMES, BatchResult, simulate_batch
 from .params import Params
-from .perception import actuate, world_commands
+from .perception import actuate, perceived_blind, world_commands
 from .scenarios import Scenario
 from .world import IDEAL, World
 
@@ -119,6 +119,10 @@ class Trace:
     wind: Array | None = None
     """Each aircraft's wind, added to its velocity in eq. (1): ``(N, 3)`` when constant,
     ``(T, N, 3)`` per step under an adversarial wind signal; None: no wind."""
+    sensed_blind: Array | None = None
+    """``[k, i, j]``: observer ``i`` perceived ``j`` outside its field of view at step ``k``
+    (:func:`~fovca_verify.perception.perceived_blind`), ``(T, N, N)``, in a world with a
+    sensing knob on; None: perception is exact (the faithful bearings decide)."""
 
     @property
     def steps_done(self) -> int:
@@ -175,6 +179,7 @@ def build_trace(
     fault: str | None = None,
     repeat: int = 1,
     wind: Array | None = None,
+    sensed_blind: Array | None = None,
 ) -> Trace:
     """The :class:`Trace` of sampled states and the commands that drove them.
 
@@ -198,15 +203,21 @@ def build_trace(
     wind : Array, optional
         Each aircraft's wind, ``(N, 3)`` or ``(T, N, 3)`` (:mod:`fovca_verify.world`); None:
         no wind.
+    sensed_blind : Array, optional
+        What each observer perceived outside its field of view, ``(C, N, N)`` per command
+        (held over ``repeat`` samples like the commands); None: exact perception.
     """
     n, steps = q.shape[1], q.shape[0] - 1
     held = [np.repeat(np.array([c[k] for c in commands]).reshape(-1, n), repeat, axis=0)[:steps]
             for k in range(3)]  # fmt: skip
     weights, lam = _sensing(q[:steps], theta[:steps], params)
+    if sensed_blind is not None:
+        sensed_blind = np.repeat(np.asarray(sensed_blind, dtype=bool).reshape(-1, n, n), repeat,
+                                 axis=0)[:steps]  # fmt: skip
     return Trace(
         times=np.arange(steps + 1, dtype=np.float64) * params.dt, q=q, theta=theta,
         u=held[0], l=held[1], v=held[2], weights=weights, bearings=lam, params=params,
-        status=status, controller=controller, fault=fault, wind=wind,
+        status=status, controller=controller, fault=fault, wind=wind, sensed_blind=sensed_blind,
     )  # fmt: skip
 
 
@@ -227,6 +238,7 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     ideal, delay = world.is_ideal, world.delay_steps(dt)
     wind = world.wind_matrix(n) if world.has_wind else None
     gusts = []  # the wind of each step, under an adversarial wind signal
+    sensed = []  # what each observer perceived outside its field of view, per step
     u_applied = np.zeros(n)
     for k in range(scenario.steps):
         try:
@@ -238,6 +250,8 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
                                      scenario.dest, params, world, k)  # fmt: skip
                 u_applied = actuate(cmd.u, u_applied, world, dt)
                 cmd = Commands(u_applied, cmd.l, cmd.v)
+                if world.perceives:
+                    sensed.append(perceived_blind(q, theta, qs[past], params, world, k))
         except NonFiniteCommandError as exc:
             status, fault = "nonfinite", str(exc)
             break
@@ -258,8 +272,11 @@ def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
     name = controller_name(controller)
     if gusts:
         wind = np.array(gusts[: len(commands)]).reshape(len(commands), n, 3)
+    blind = np.array(sensed[: len(commands)]).reshape(len(commands), n, n) if sensed else None
+    if world.perceives and not commands:
+        blind = np.zeros((0, n, n), dtype=bool)
     return build_trace(np.array(qs), np.array(thetas), commands, params, status, name, fault,
-                       wind=wind)  # fmt: skip
+                       wind=wind, sensed_blind=blind)  # fmt: skip
 
 
 def batch_summaries(result: BatchResult, params: Sequence[Params]) -> list[RunSummary]:

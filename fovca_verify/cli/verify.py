@@ -7,9 +7,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..findings.triage import fmt_margin
+from ..findings.triage import fmt_best_margin
 from ..params import Params
-from ..properties import PROPERTIES
+from ..properties import PROPERTIES, campaign_properties
 from ..search.falsifiers import FALSIFIERS
 from ..studies.verify import (
     KERNEL_BUDGET,
@@ -111,6 +111,7 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is None and args.out is None:
         args.out = DEFAULT_OUT  # named: a fault's line then says --resume fovca-report
     out = writable_dir(output_dir(args))
+    world = resolve_world(World(), args.world)
     config = VerifyConfig(
         controller=controller,
         controller_spec=spec,
@@ -119,10 +120,10 @@ def run(args: argparse.Namespace) -> int:
         seconds=args.time,
         seed=args.seed,
         method=args.method,
-        properties=tuple(args.property or PROPERTIES),
+        properties=tuple(args.property or campaign_properties(world)),
         space_names=tuple(args.space or SPACE_NAMES),
         figures=not args.no_figures,
-        world=resolve_world(World(), args.world),
+        world=world,
         robustness_budget=args.robustness_budget,
     )
     chatty = not args.json
@@ -132,7 +133,8 @@ def run(args: argparse.Namespace) -> int:
             found = len(summary["counterexamples"])
             print(
                 f"  {summary['space']['space']:6s} {summary['property']:15s} "
-                f"{summary['simulations']:7d} sims  best {fmt_margin(summary['best_margin'])}"
+                f"{summary['simulations']:7d} sims  best "
+                f"{fmt_best_margin(summary['best_margin'], summary['property'])}"
                 + (f"  FOUND {found}" if found else ""),
                 flush=True,
             )

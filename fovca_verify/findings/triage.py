@@ -37,6 +37,7 @@ from ..adapter import NonFiniteCommandError, checked_commands, controller_name
 from ..controller import Controller
 from ..geometry import velocities, wrap_angle
 from ..params import Params
+from ..perception import perceived_blind
 from ..properties import PROPERTIES, Margin, is_violated, trace_margin
 from ..scenarios import Scenario
 from ..search.evaluate import finite, scenario_margins
@@ -197,8 +198,12 @@ def continuous_trace(
             return build_trace(q, theta, commands, p.replace(dt=fine), status, name)
         commands = [ode.commands(float(ts[k]), ys[k])[0] for k in range(len(q) - 1)]
     wind = np.array([scenario.world.wind_at(float(t), n) for t in ts[:-1]]).reshape(-1, n, 3)
+    sensed = None
+    if scenario.world.perceives:  # detection range only: what each perceives of the state
+        sensed = np.array([perceived_blind(q[k], theta[k], q[k], p, scenario.world, 0)
+                           for k in range(len(q) - 1)]).reshape(-1, n, n)  # fmt: skip
     return build_trace(q, theta, commands, p.replace(dt=fine), status, name + ", world",
-                       wind=wind)  # fmt: skip
+                       wind=wind, sensed_blind=sensed)  # fmt: skip
 
 
 def refined(scenario: Scenario, factor: int) -> Scenario:
@@ -386,3 +391,13 @@ def _also(said: dict[str, str], words: dict[str, str]) -> str:
 
 def fmt_margin(value: float | None) -> str:
     return "n/a" if value is None or not math.isfinite(value) else f"{value:+.4g}"
+
+
+def fmt_best_margin(value: float | None, property_name: str) -> str:
+    """A campaign's best margin, saying so when it is below 0 but inside the property's
+    tolerance (``-1.11e-16`` on ``turn-bound`` is rounding, not a violation)."""
+    text = fmt_margin(value)
+    prop = PROPERTIES.get(property_name)
+    if value is not None and prop is not None and -prop.tolerance <= value < 0.0:
+        text += f" (inside the tolerance {prop.tolerance:g}: not a violation)"
+    return text

@@ -28,7 +28,7 @@ from .. import signals
 from ..adapter import NonFiniteCommandError, controller_name
 from ..controller import Commands, Controller
 from ..geometry import Array, wrap_angle
-from ..perception import world_commands
+from ..perception import perceived_blind, world_commands
 from ..scenarios import Scenario
 from ..simulate import Trace, build_trace
 from ..world import World
@@ -146,7 +146,7 @@ def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: in
     tau = np.arange(1, substeps + 1, dtype=np.float64) * (dt / substeps)
     i, j = np.triu_indices(n, k=1)
     step_q, step_theta = [q], [theta]  # the states at k dt, which latency looks back on
-    qs, thetas, rates, winds = [q[None]], [theta[None]], [], []
+    qs, thetas, rates, winds, sensed = [q[None]], [theta[None]], [], [], []
     commands: list[Commands] = []
     u_a = np.zeros(n)
     status, fault = "ok", None
@@ -171,6 +171,8 @@ def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: in
             )
             u_a = ends[-1]
         rates.append(starts)
+        if world.perceives:  # the controller's view, held over the step like its command
+            sensed.extend([perceived_blind(q, theta, step_q[past], p, world, k)] * substeps)
         commands.append(Commands(u_sat, cmd.l, cmd.v))
         winds.append(_wind(world, k * dt + tau - tau[0], n))
         if kept_until_contact(qs, thetas, fine_q, fine_theta, (i, j), 2.0 * p.r):
@@ -186,8 +188,9 @@ def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: in
     per_sample = [Commands(u, c.l, c.v) for c, block in zip(commands, rates, strict=True)
                   for u in block][:cut]  # fmt: skip
     wind = np.concatenate(winds)[:cut] if winds else None
+    blind = np.array(sensed[:cut]).reshape(-1, n, n) if world.perceives else None
     return build_trace(np.concatenate(qs), np.concatenate(thetas), per_sample, fine, status,
-                       name, fault, 1, wind)  # fmt: skip
+                       name, fault, 1, wind, blind)  # fmt: skip
 
 
 class WorldODE:

@@ -12,7 +12,7 @@ from typing import Any
 
 from ..files import atomic_write_text
 from .counterexample import Counterexample, replay_command
-from .triage import fmt_margin
+from .triage import fmt_best_margin, fmt_margin
 
 
 def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
@@ -142,7 +142,7 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
     ]
     lines += [
         f"| {c['space']['space']} | {c['property']} | {c['simulations']} | "
-        f"{fmt_margin(c['best_margin'])} | {len(c['counterexamples'])} |"
+        f"{fmt_best_margin(c['best_margin'], c['property'])} | {len(c['counterexamples'])} |"
         for c in result["campaigns"]
     ]
     lines += ["", "## Findings", ""]
@@ -310,7 +310,8 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
     )
     campaign_rows = "".join(
         f"<tr><td>{esc(c['space']['space'])}</td><td>{esc(c['property'])}</td>"
-        f"<td>{c['simulations']}</td><td>{esc(fmt_margin(c['best_margin']))}</td>"
+        f"<td>{c['simulations']}</td>"
+        f"<td>{esc(fmt_best_margin(c['best_margin'], c['property']))}</td>"
         f"<td>{len(c['counterexamples'])}</td></tr>"
         for c in result["campaigns"]
     )

@@ -13,8 +13,11 @@ means"):
   which the range rate does not contain (:func:`vacuous_reason`).
 * ``start-set`` — the start states violate the property at ``t = 0`` for these values:
   ``turn-bound`` under ``u_max`` below ``2 pi v_max / g`` (``g`` the space's smallest gap, at
-  full weight), computed from the space and checked on a start state (:func:`start_set`).
-  Above it the boundary search runs as for any row.
+  full weight), and ``sensed-blind-approach`` under ``detection_range`` below the space's
+  largest gap (nothing detected there), computed from the space and checked on a start state
+  (:func:`start_set`). Above it the boundary search runs as for any row.
+* ``sensed-blind-approach`` (the perceived blind set, what ``T-bearing`` bounds) is searched
+  under every perception knob: bearing error, latency, misses and detection range reach it.
 * ``tight`` — the ledger derives the boundary exactly: the wind per component for
   ``blind-approach`` (``T-wind-tight``: certified just below ``b*``, a witness just beyond
   it, written as a counterexample file). The searched boundary is reported beside it; no
@@ -46,7 +49,7 @@ from ..files import atomic_write_text, load_json_file, make_dir
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import triage
-from ..kernel import simulate_batch
+from ..kernel import KERNEL_PROPERTIES, simulate_batch
 from ..loading import controller_spec
 from ..params import Params
 from ..symbolic.obligation import Status
@@ -95,8 +98,9 @@ def wind_bound_tolerance(params: Params) -> float:
 
 
 T_BEARING = Tolerance("T-bearing", bearing_tolerance,
-                      "a sensed-blind statement of Prop. 1 holds for every bearing error up to "
-                      "it (rad)")  # fmt: skip
+                      "sensed-blind-approach (Prop. 1 on the perceived blind set) holds for "
+                      "every bearing error up to it (rad); sufficient, not shown "
+                      "tight")  # fmt: skip
 T_WIND = Tolerance(
     "T-wind",
     wind_bound_tolerance,
@@ -127,6 +131,7 @@ ROBUSTNESS: tuple[KnobRow, ...] = (
     KnobRow("bearing", "blind-approach", 0.0, 3.0, tolerance=T_BEARING),
     KnobRow("bearing", "separation", 0.0, 0.3, tolerance=T_BEARING,
             note="Adversarial azimuth error per observer within +-bound (rad)."),
+    KnobRow("bearing", "sensed-blind-approach", 0.0, 3.0, tolerance=T_BEARING),
     KnobRow("wind", "blind-approach", 0.0, 0.3, tolerance=T_WIND,
             note="Adversarial horizontal wind per aircraft, each component within +-bound."),
     KnobRow("wind", "separation", 0.0, 0.3, tolerance=T_WIND),
@@ -135,12 +140,15 @@ ROBUSTNESS: tuple[KnobRow, ...] = (
     KnobRow("u_max", "blind-approach", 0.2, 5.0, "down", T_UMAX),
     KnobRow("latency", "separation", 0.0, 0.5, note="Latency in whole steps of dt = 0.05 s."),
     KnobRow("latency", "blind-approach", 0.0, 0.5),
+    KnobRow("latency", "sensed-blind-approach", 0.0, 0.5),
     KnobRow("p_miss", "separation", 0.0, 0.9,
             note="Each (observer, target) pair is missed with this probability per step."),
     KnobRow("p_miss", "blind-approach", 0.0, 0.9),
+    KnobRow("p_miss", "sensed-blind-approach", 0.0, 0.9),
     KnobRow("detection_range", "separation", 0.25, 5.0, "down",
             note="A surface gap beyond which the other aircraft is not seen (R_s = 20)."),
     KnobRow("detection_range", "blind-approach", 0.25, 5.0, "down"),
+    KnobRow("detection_range", "sensed-blind-approach", 0.25, 25.0, "down"),
 )  # fmt: skip
 
 PERCEIVED_OR_TURN = ("bearing", "u_max", "latency", "p_miss", "detection_range")
@@ -171,20 +179,44 @@ def vacuous_reason(row: KnobRow, params: Params) -> str | None:
 
 
 def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
+    """The value below which the start set violates ``row``'s property at ``t = 0``, or None.
+
+    * ``turn-bound`` under ``u_max`` (:func:`_turn_start_set`);
+    * ``sensed-blind-approach`` under ``detection_range``: below the pair space's largest gap
+      ``G`` a head-on pair at ``G`` detects nothing, so each perceives the other outside its
+      field of view while closing at ``2 v_plus`` from ``t = 0``. Checked on that start state
+      with ``detection_range`` 0.1% below (violated at ``t = 0``) and above (not at ``t = 0``).
+    """
+    if (row.knob, row.property_name) == ("u_max", "turn-bound"):
+        return _turn_start_set(params)
+    if (row.knob, row.property_name) != ("detection_range", "sensed-blind-approach"):
+        return None
+    gap = float(_cell_space("pair", params, {}, {}).max_gap)  # type: ignore[attr-defined]
+    world = {"detection_range": gap * 0.999}
+    below = _at_start(params, gap, "sensed-blind-approach", world)
+    above = _at_start(params, gap, "sensed-blind-approach", {"detection_range": gap * 1.001})
+    if not (below[0] < -1e-9 and below[1] == 0.0 and (above[0] >= -1e-9 or above[1] > 0.0)):
+        return None
+    return {"value": gap, "largest_gap": gap, "margin_below_at_t0": below[0],
+            "reason": f"the pair space's largest gap {gap:g}: below it a head-on pair there "
+                      "detects nothing, so each perceives the other outside its field of view "
+                      "while the range closes at t = 0"}  # fmt: skip
+
+
+def _turn_start_set(params: Params) -> dict[str, Any] | None:
     """``turn-bound`` under ``u_max``: below ``2 pi v_max / g`` the start set violates it.
 
     ``g`` is the pair space's smallest gap; at full weight (``g <= R_a``, j ahead) eq. 21 asks
     ``u <= -2 pi v_max / g`` at ``t = 0``, which ``|u| <= u_max`` cannot give below that
     value. Checked on a head-on start state at gap ``g`` with ``u_max`` 0.1% below (violated
-    at ``t = 0``) and above (not at ``t = 0``). None for other rows or when the check fails.
+    at ``t = 0``) and above (not at ``t = 0``). None when the check fails.
     """
-    if (row.knob, row.property_name) != ("u_max", "turn-bound"):
-        return None
     gap = float(_cell_space("pair", params, {}, {}).min_gap)  # type: ignore[attr-defined]
     if not 0.0 < gap <= params.R_a:
         return None
     value = 2.0 * math.pi * params.v_max / gap
-    below, above = (_turn_at_start(params, gap, value * f) for f in (0.999, 1.001))
+    below, above = (_at_start(params, gap, "turn-bound", {"u_max": value * f})
+                    for f in (0.999, 1.001))  # fmt: skip
     if not (below[0] < -1e-9 and below[1] == 0.0 and (above[0] >= -1e-9 or above[1] > 0.0)):
         return None
     return {"value": value, "smallest_gap": gap, "margin_below_at_t0": below[0],
@@ -193,15 +225,17 @@ def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
                       f"{value:.4g} gives it"}  # fmt: skip
 
 
-def _turn_at_start(params: Params, gap: float, u_max: float) -> tuple[float, float]:
-    """The turn-bound margin and its time of a head-on pair at ``gap``, one step."""
+def _at_start(
+    params: Params, gap: float, name: str, knobs: dict[str, float]
+) -> tuple[float, float]:
+    """``name``'s margin and its time on a head-on pair at ``gap`` in a world of ``knobs``,
+    one step."""
     d = 2.0 * params.r + gap
     q = np.array([[[0.0, 0.0, 0.0], [d, 0.0, 0.0]]])
     dest = np.array([[[200.0, 0.0, 0.0], [d - 200.0, 0.0, 0.0]]])
     result = simulate_batch(q, np.array([[0.0, math.pi]]), dest, 1, params,
-                            world=IDEAL.replace(u_max=u_max))  # fmt: skip
-    k = 3  # turn-bound's column
-    return float(result.margins[0, k]), float(result.times[0, k])
+                            world=IDEAL.replace(**knobs))  # fmt: skip
+    return float(result.margin(name)[0]), float(result.times[0, KERNEL_PROPERTIES.index(name)])
 
 
 @dataclass(frozen=True)

@@ -19,10 +19,11 @@ from fovca_verify.compiled import runs_on_kernel
 from fovca_verify.controller import PaperLaw
 from fovca_verify.findings.counterexample import replay_command
 from fovca_verify.loading import controller_spec, load_controller
-from fovca_verify.properties import PROPERTIES
+from fovca_verify.properties import campaign_properties
 from fovca_verify.search.evaluate import Evaluator, ranked
 from fovca_verify.search.spaces import PairSpace
 from fovca_verify.suite.plugin import TIME_NOTE
+from fovca_verify.world import IDEAL
 
 
 @pytest.fixture(scope="session")
@@ -48,7 +49,7 @@ def _examples(pytestconfig: Any, controller: Any, space: PairSpace) -> int:
     if seconds is None:
         return int(examples or (200 if runs_on_kernel(controller) else 25))
     measure = campaign_probe(space, controller, None, "separation", "hypothesis", 0, Pool())
-    timed = budget_for_time(seconds, measure, share=1.0 / len(PROPERTIES))
+    timed = budget_for_time(seconds, measure, share=1.0 / len(campaign_properties(IDEAL)))
     pytestconfig.stash[TIME_NOTE] = (
         f"fovca: --fovca-time {seconds:g} -> --fovca-examples {timed.budget} per property "
         f"({timed.rate:.3g} examples/s measured)"
@@ -85,7 +86,7 @@ def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) ->
     )
 
 
-@pytest.mark.parametrize("prop", list(PROPERTIES))
+@pytest.mark.parametrize("prop", list(campaign_properties(IDEAL)))  # the pair space: ideal
 def test_property_holds(subject: dict[str, Any], prop: str) -> None:
     evaluator = Evaluator(subject["space"], subject["controller"], prop)
     unit = st.floats(0.0, 1.0, allow_nan=False)

@@ -11,6 +11,8 @@ measures with the disturbance knobs is a separate question):
     ``m*(delta) = v sin(a - delta) - L cos(a - delta)`` (P1-reduction with the blind set
     widened; ``L = l_sat`` of eq. 12 does not depend on sensing). It is ``>= 0`` iff
     ``delta <= delta* = a - atan(L / v)``.
+    The property ``sensed-blind-approach`` (:mod:`fovca_verify.properties`) monitors this
+    statement along a run.
 ``T-wind``
     A wind adds ``w(q, t)`` to every ground velocity (eq. 1). Uniform in space (any time
     profile), it cancels in ``n . (qdot_i - qdot_j)``: Prop. 1 holds unchanged. A wind field

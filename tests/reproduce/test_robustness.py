@@ -55,6 +55,30 @@ def test_turn_bound_under_u_max_is_start_set_below_the_space_value() -> None:
     assert start_set(ROWS["u_max-separation"], p) is None
 
 
+def test_sensed_blind_approach_is_searched_under_perception_and_fails_under_bearing() -> None:
+    """Not vacuous under any perception knob (it reads what the law perceives); a 3 rad
+    bearing error breaks it, with a witness, beside T-bearing."""
+    for knob in ("bearing", "latency", "p_miss", "detection_range"):
+        assert vacuous_reason(ROWS[f"{knob}-sensed-blind-approach"], Params()) is None
+    row, files = run_row(_job("bearing-sensed-blind-approach"))
+    assert row["verdict"] == "boundary" and row["first_violation"] is not None
+    assert files["witness"].margin < -1e-9 and row["tolerance"]["name"] == "T-bearing"
+    assert row["last_clean"] == 0.0 and row["simulations"] > 0
+
+
+def test_sensed_blind_approach_under_detection_range_is_start_set_below_the_largest_gap(
+    monkeypatch,
+) -> None:
+    p = Params()
+    row = ROWS["detection_range-sensed-blind-approach"]
+    start = start_set(row, p)
+    assert start is not None and start["value"] == 20.0 and start["margin_below_at_t0"] < -0.9
+    assert start_set(ROWS["detection_range-separation"], p) is None
+    # the evidence broken: the start state no longer violates at t = 0, no start set
+    monkeypatch.setattr(robustness, "_at_start", lambda *args: (0.5, 0.0))
+    assert start_set(row, p) is None
+
+
 def test_wind_blind_approach_is_tight_and_claims_nothing_clean_beyond_it() -> None:
     row, files = run_row(_job("wind-blind-approach"))
     star = wind_component_tolerance(Params())

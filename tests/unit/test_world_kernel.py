@@ -42,11 +42,12 @@ _vector = st.tuples(*[st.floats(-0.2, 0.2, allow_nan=False)] * 3)
 
 
 @st.composite
-def worlds(draw: st.DrawFn, n: int) -> World:
-    """A world with any subset of knobs on, at values a small UAV could meet."""
+def worlds(draw: st.DrawFn, n: int, dt: float = 0.05) -> World:
+    """A world with any subset of knobs on, at values a small UAV could meet (the latency a
+    whole number of steps ``dt``)."""
     knobs: dict = {}
     if draw(st.booleans()):
-        knobs["latency"] = 0.05 * draw(st.integers(0, 10))
+        knobs["latency"] = dt * draw(st.integers(0, 10))
     if draw(st.booleans()):
         knobs["bearing_noise"] = draw(st.floats(0.0, 0.2))
     if draw(st.booleans()):
@@ -58,7 +59,7 @@ def worlds(draw: st.DrawFn, n: int) -> World:
     if draw(st.booleans()):
         knobs["u_max"] = draw(st.floats(0.05, 5.0))
     if draw(st.booleans()):
-        knobs["actuator_lag"] = draw(st.floats(0.05, 2.0))
+        knobs["actuator_lag"] = draw(st.floats(max(0.05, dt), 2.0))
     if draw(st.booleans()):
         knobs["wind"] = draw(_vector)
     if draw(st.booleans()):
@@ -72,9 +73,17 @@ def worlds(draw: st.DrawFn, n: int) -> World:
         if draw(st.booleans()):
             knobs["wind_points"] = draw(st.lists(coord, min_size=3 * k * n, max_size=3 * k * n)
                                         .map(lambda v: np.reshape(v, (k, n, 3))))  # fmt: skip
+        if draw(st.booleans()):  # up to 3 rad: far beyond T-bearing (sensed-blind-approach)
+            scale = draw(st.sampled_from([1.0, 15.0]))
+            knobs["bearing_points"] = draw(
+                st.lists(coord, min_size=k * n, max_size=k * n).map(
+                    lambda v: scale * np.reshape(v, (k, n))
+                )
+            )
         if draw(st.booleans()):
-            knobs["bearing_points"] = draw(st.lists(coord, min_size=k * n, max_size=k * n)
-                                           .map(lambda v: np.reshape(v, (k, n))))  # fmt: skip
+            knobs["miss_points"] = draw(st.lists(st.sampled_from([0.0, 1.0]), min_size=k * n,
+                                                 max_size=k * n)
+                                        .map(lambda v: np.reshape(v, (k, n))))  # fmt: skip
         knobs["signal_horizon"] = draw(st.floats(0.5, 8.0))
         knobs["signal_interpolation"] = draw(st.sampled_from(["linear", "constant"]))
     knobs["seed"] = draw(st.integers(0, 2**40))
@@ -110,6 +119,33 @@ def test_kernel_and_reference_agree_in_any_world(seed, n, data, law):
     assert int(fast.steps_done[0]) == trace.steps_done
     np.testing.assert_allclose(fast.final_q[0], trace.q[-1], rtol=1e-9, atol=1e-9)
     assert_margins_agree(fast.margins[0], np.array([ref[n].value for n in KERNEL_PROPERTIES]))
+
+
+def _long_runs_agree(seed: int, dt: float, data: st.DataObject) -> None:
+    q, theta, dest = generic_fleet(seed, 3)
+    world = data.draw(worlds(3, dt))
+    scenario = Scenario(q, theta, dest, 2000, Params(dt=dt), "w", world)
+    fast = kernel(scenario)
+    trace = simulate(scenario)
+    ref = trace_margins(trace)
+    assert int(fast.steps_done[0]) == trace.steps_done
+    np.testing.assert_allclose(fast.final_q[0], trace.q[-1], rtol=1e-9, atol=1e-9)
+    assert_margins_agree(fast.margins[0], np.array([ref[n].value for n in KERNEL_PROPERTIES]))
+
+
+@settings(max_examples=3, deadline=None)
+@given(st.integers(0, 2**32), st.floats(0.01, 0.2), st.data())
+def test_kernel_and_reference_agree_over_2000_steps_at_any_dt(seed, dt, data):
+    """N = 3, 2000 steps, dt from 0.01 to 0.2, any world (miss patterns included): the
+    default run draws a few; the ``slow`` variant many."""
+    _long_runs_agree(seed, dt, data)
+
+
+@pytest.mark.slow
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 2**32), st.floats(0.01, 0.2), st.data())
+def test_kernel_and_reference_agree_over_2000_steps_at_any_dt_slow(seed, dt, data):
+    _long_runs_agree(seed, dt, data)
 
 
 @pytest.mark.parametrize("make", [head_on, crossing, lambda: ring(4, steps=800)])
