@@ -75,20 +75,12 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
         parser.add_argument("--budget-per-probe", type=count(MAX_BUDGET), default=2000,
                             metavar="N", help="simulations per probe of a boundary search "
                             "(after the witnesses of harsher values)")  # fmt: skip
-        parser.add_argument(
-            "--probes",
-            type=count(30),
-            default=6,
-            metavar="N",
-            help="halvings of each boundary search after its two ends",
-        )
-        parser.add_argument(
-            "--triage",
-            type=count(20),
-            default=2,
-            metavar="K",
-            help="violations triaged per row (the worst first)",
-        )
+        for flag, most, default, metavar, text in (
+            ("--probes", 30, 6, "N", "halvings of each boundary search after its two ends"),
+            ("--triage", 20, 2, "K", "violations triaged per row (the worst first)"),
+        ):
+            parser.add_argument(flag, type=count(most), default=default, metavar=metavar,
+                                help=text)  # fmt: skip
         add_control_points_option(parser, 2)
         knobs = sorted({s.knob for s in ROBUSTNESS})
         parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
