@@ -2,21 +2,34 @@
 
 One file: its margin now, the stored one, the verdict (``identical``, ``equal within
 tolerance``, ``differs``), what changed in its fingerprint, and the outcome. Several files or
-a folder (every ``*.json`` in it, a corpus): one table. Nothing a file names is imported
-unless the user allows it (``--controller`` naming the same, or ``--trust-file``); every file
-is read and checked before any runs.
+a folder (its counterexample files, a corpus or a fuzz output folder; the other ``*.json``
+there, ``summary.json`` or ``checkpoint.json``, are named as skipped): one table. Nothing a
+file names is imported unless the user allows it (``--controller`` naming the same, or
+``--trust-file``); every file is read and checked before any runs. ``--against SPEC`` runs
+each stored encounter under another controller (the user's fix, typed on the command line,
+so imported like any ``--controller``) and says ``fixed`` or ``still violating`` and how far
+the margin moved; the files' own controllers are then not imported.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..findings.counterexample import Counterexample
-from ..findings.replay import REPLAY_TOLERANCE, ReplayCheck, check_replay, load_for_replay
+from ..controller import Controller
+from ..findings.counterexample import Counterexample, json_kind
+from ..findings.replay import (
+    REPLAY_TOLERANCE,
+    ReplayCheck,
+    check_against,
+    check_replay,
+    load_for_replay,
+)
 from ..findings.triage import fmt_margin
-from ..loading import Consent, controller_from_spec
+from ..loading import Consent, controller_from_spec, load_controller
 from .common import (
     InputError,
     add_json_option,
@@ -39,6 +52,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="SPEC",
         help="allow the import path package.module:name a file names (the same one; "
         "default: only the built-in controllers)",
+    )
+    parser.add_argument(
+        "--against",
+        metavar="SPEC",
+        help="run the stored encounters under this controller instead (paper, baseline2d or "
+        "package.module:name, your fix): fixed, still violating, and how far the margin moved",
     )
     parser.add_argument(
         "--trust-file",
@@ -65,18 +84,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_json_option(parser)
 
 
-def _paths(names: list[str]) -> list[Path]:
+def _paths(names: list[str]) -> tuple[list[Path], list[Path]]:
+    """The files to replay, and the other JSON files of the folders named (skipped)."""
     paths: list[Path] = []
+    skipped: list[Path] = []
     for name in names:
         path = Path(name)
         if path.is_dir():
             found = sorted(path.glob("*.json"))
-            if not found:
-                raise InputError(f"{name!r}: a folder without counterexample files (*.json)")
-            paths += found
+            other = [f for f in found if json_kind(f) == "other"]
+            if len(other) == len(found):
+                raise InputError(
+                    f"{name!r}: a folder without counterexample files (*.json)"
+                    + (f"; only {_names(other)}" if other else "")
+                )
+            paths += [f for f in found if f not in other]
+            skipped += other
         else:
             paths.append(path)
-    return paths
+    return paths, skipped
+
+
+def _names(paths: list[Path]) -> str:
+    return ", ".join(p.name for p in paths[:6]) + (f" and {len(paths) - 6} more" * (len(paths) > 6))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -86,30 +116,51 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--tolerance {args.tolerance}: must be in [0, 1)")
     if args.plot and not args.plot.endswith(".png"):
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
-    paths = _paths(args.files)
+    paths, skipped = _paths(args.files)
     table = len(paths) > 1 or Path(args.files[0]).is_dir()
     if args.plot and table:
         raise InputError(f"--plot {args.plot!r}: draws one file's run, not {len(paths)}")
     consent = Consent(controller=args.controller, trust_file=args.trust_file)
-    files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
-    if args.controller and not table:
+    if args.against:  # the files' controllers are not run: nothing of theirs is imported
+        files = [(str(path), Counterexample.load(path)) for path in paths]
+    else:
+        files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
+    if args.controller and not table and not args.against:
         _check_named(args.controller, files[0][1])
-    checks = [
-        check_replay(cx, name, consent, args.dt, args.tolerance,
-                     world=resolve_world(cx.scenario.world, args.world) if args.world else None)
-        for name, cx in files
-    ]  # fmt: skip
+    against = load_controller(args.against) if args.against else None
+    checks = [_check(args, name, cx, consent, against) for name, cx in files]
     if args.plot:
         name, cx = files[0]
-        controller = controller_from_spec(cx.controller, consent, f"counterexample file {name!r}")
+        controller = against or controller_from_spec(
+            cx.controller, consent, f"counterexample file {name!r}"
+        )
         cx.plot(writable_file("--plot", args.plot), controller)
     if args.json:
         print_json([c.to_dict() for c in checks] if table else checks[0].to_dict())
+        if skipped:
+            print(f"fovca replay: skipped {_names(skipped)} (JSON, not counterexample files)",
+                  file=sys.stderr)  # fmt: skip
     elif table:
         _print_table(checks)
+        if skipped:
+            print(f"skipped    {_names(skipped)} (JSON, not counterexample files)")
     else:
         _print_one(checks[0], files[0][1], args.dt)
     return 1 if any(c.violated for c in checks) else 0
+
+
+def _check(
+    args: argparse.Namespace,
+    name: str,
+    cx: Counterexample,
+    consent: Consent,
+    against: Controller | None,
+) -> ReplayCheck:
+    """Replay one file: under its own controller, or ``--against``'s."""
+    world = resolve_world(cx.scenario.world, args.world) if args.world else None
+    if against is not None:
+        return check_against(cx, name, args.against, against, args.dt, world)
+    return check_replay(cx, name, consent, args.dt, args.tolerance, world=world)
 
 
 def _check_named(spec: str, cx: Counterexample) -> None:
@@ -128,6 +179,9 @@ def _print_one(check: ReplayCheck, cx: Counterexample, dt: float | None) -> None
         f"{check.property_name} margin {fmt_margin(margin.value)} "
         f"(stored {fmt_margin(check.stored_margin)})"
     )
+    if check.against is not None:
+        _print_against(check)
+        return
     if check.verdict is None:
         print(f"at dt = {dt or cx.scenario.params.dt:g} (stored dt = {cx.scenario.params.dt:g})"
               ", or in another world (--world): no verdict")  # fmt: skip
@@ -140,6 +194,22 @@ def _print_one(check: ReplayCheck, cx: Counterexample, dt: float | None) -> None
     print(f"outcome    {check.outcome}")
     if margin.time is not None and margin.applied:
         print(f"worst at t = {margin.time:.6g} s, {margin.where}")
+
+
+def _print_against(check: ReplayCheck) -> None:
+    """One file replayed under ``--against``: the stored margin, the new one, the move."""
+    moved = f"moved by {check.difference:+.6g}" if math.isfinite(check.difference) else "moved"
+    print(f"against    {check.against} (the file's controller: {check.changed[0]['stored']}), "
+          f"{check.steps} steps: the search's horizon")  # fmt: skip
+    if check.verdict is None:
+        print(f"at dt = {check.dt:g}, or in another world (--world): margins not compared")
+    elif check.verdict == "identical":
+        print("verdict    identical (the stored margin, bit for bit: this encounter is unchanged)")
+    else:
+        print(f"verdict    {moved}")
+    print(f"outcome    {check.outcome}")
+    if check.margin.time is not None and check.margin.applied:
+        print(f"worst at t = {check.margin.time:.6g} s, {check.margin.where}")
 
 
 def _print_table(checks: list[ReplayCheck]) -> None:
@@ -158,5 +228,7 @@ def _print_table(checks: list[ReplayCheck]) -> None:
     for row in [head, *rows]:
         print("  ".join(cell.ljust(w) for cell, w in zip(row, widths, strict=True)).rstrip())
     for c in checks:
-        if c.verdict not in (None, "identical"):
+        if c.against is not None and c.verdict == "moved":
+            print(f"{Path(c.file).name}: margin moved by {c.difference:+.6g} under {c.against}")
+        elif c.verdict not in (None, "identical"):
             print(f"{Path(c.file).name}: changed {c.changed_text()}")

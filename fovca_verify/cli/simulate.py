@@ -1,9 +1,15 @@
-"""``fovca simulate``: run one scenario, print its closest approach, draw it."""
+"""``fovca simulate``: run one scenario, print its closest approach, draw it.
+
+The scenario is a scenario file, a built-in example, or a counterexample file: its stored
+encounter (initial state, destinations, parameters, steps, world) is run under
+``--controller``, not under the controller the file names (nothing of that is imported).
+"""
 
 from __future__ import annotations
 
 import argparse
 
+from ..findings.counterexample import Counterexample, json_kind
 from ..scenarios import EXAMPLES, Scenario, example
 from ..simulate import simulate
 from .common import (
@@ -26,7 +32,9 @@ HELP = "run one scenario (a JSON file or a built-in example) and report its clos
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     source = parser.add_mutually_exclusive_group(required=True)
-    source.add_argument("scenario", nargs="?", help="scenario JSON file")
+    source.add_argument(
+        "scenario", nargs="?", help="scenario JSON file, or a counterexample file (its encounter)"
+    )
     add_choice_option(
         source, "--example", sorted(EXAMPLES), help="a built-in scenario (required unless a FILE)"
     )
@@ -39,8 +47,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_json_option(parser)
 
 
+def _scenario(path: str) -> Scenario:
+    """The scenario of a scenario file, or the stored encounter of a counterexample file."""
+    if json_kind(path) == "counterexample":
+        return Counterexample.load(path).scenario
+    return Scenario.load(path)
+
+
 def run(args: argparse.Namespace) -> int:
-    base = Scenario.load(args.scenario) if args.scenario else example(args.example)
+    base = _scenario(args.scenario) if args.scenario else example(args.example)
     params = resolve_params(base.params, args.param)
     scenario = base.with_params(params) if params != base.params else base
     world = resolve_world(scenario.world, args.world)

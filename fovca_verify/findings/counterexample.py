@@ -15,6 +15,7 @@ controller through :func:`~fovca_verify.loading.controller_from_spec` with the u
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -180,6 +181,19 @@ class Counterexample:
         """Read a counterexample file; any problem is a one-line :class:`CounterexampleError`."""
         return load_json_file(Path(path), "counterexample file", CounterexampleError,
                               cls.from_dict)  # fmt: skip
+
+
+def json_kind(path: str | Path) -> str:
+    """What ``path`` holds: ``"counterexample"`` (its ``schema`` is :data:`SCHEMA`),
+    ``"other"`` (valid JSON of another kind: a scenario, a ``summary.json``, a
+    ``checkpoint.json``) or ``"unreadable"`` (cannot be read, or not JSON: a reader says why)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError):
+        return "unreadable"
+    if isinstance(data, Mapping) and data.get("schema") == SCHEMA:
+        return "counterexample"
+    return "other"
 
 
 def _fingerprint(data: Any) -> dict[str, Any] | None:

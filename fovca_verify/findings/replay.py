@@ -11,10 +11,15 @@ items that changed say why a margin moved. The *outcome* is ``still violating``,
 no longer violates its property, ``fixed`` (the controller's code changed), ``drifted`` (the
 same controller: only the environment changed, or nothing recorded did) or ``no longer
 violating`` (the file has no fingerprint to tell the two apart).
+
+:func:`check_against` runs the stored encounter under *another* controller (the user's fix,
+under another name): the outcome is ``fixed`` or ``still violating``, and the verdict says by
+how much the margin moved (``moved``, or ``identical`` when the fix changes nothing here).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +29,7 @@ from .. import __version__
 from ..controller import Controller
 from ..loading import Consent, check_consent, controller_from_spec
 from ..properties import Margin
+from ..scenarios import Scenario
 from ..search.evaluate import finite
 from ..world import World
 from .counterexample import Counterexample, margin_json, replay
@@ -48,6 +54,10 @@ class ReplayCheck:
     changed: tuple[dict[str, Any], ...]
     fingerprinted: bool
     outcome: str
+    against: str | None = None
+    """The controller the encounter was replayed under instead of the file's, or None."""
+    steps: int | None = None
+    """The steps replayed, when not the file's (``against``: the search's whole horizon)."""
 
     @property
     def difference(self) -> float:
@@ -78,6 +88,8 @@ class ReplayCheck:
             "outcome": self.outcome,
             "fingerprinted": self.fingerprinted,
             "changed": list(self.changed),
+            "against": self.against,
+            "steps": self.steps,
         }
 
 
@@ -156,6 +168,62 @@ def check_replay(
         fingerprinted=cx.fingerprint is not None,
         outcome=outcome,
     )
+
+
+def check_against(
+    cx: Counterexample,
+    file: str,
+    against: str,
+    controller: Controller,
+    dt: float | None = None,
+    world: World | None = None,
+) -> ReplayCheck:
+    """Replay the encounter of ``cx`` under ``controller`` (the import path ``against``).
+
+    The file's own controller is neither imported nor run. A file is cut just after its worst
+    moment; a fix is judged on the whole horizon the search ran (``search.steps``), so that
+    a collision it only postpones still counts. The outcome is ``fixed`` when the
+    margin no longer violates the property, else ``still violating``; the verdict is
+    ``identical`` (the stored margin bit for bit: the other controller acts alike here) or
+    ``moved`` (:attr:`ReplayCheck.difference` says by how much), None at another ``dt`` or in
+    another world.
+    """
+    searched = cx.search.get("steps")
+    steps = cx.scenario.steps
+    if isinstance(searched, int) and not isinstance(searched, bool) and searched > steps:
+        s = cx.scenario
+        steps = searched
+        cx = dataclasses.replace(cx, scenario=Scenario(
+            s.q0, s.theta0, s.dest, steps, s.params, s.name, s.world
+        ))  # fmt: skip
+    margin = replay(cx, dt, controller, world=world)
+    stored_dt = cx.scenario.params.dt
+    same = (dt is None or dt == stored_dt) and (world is None or world == cx.scenario.world)
+    verdict = None if not same else (
+        "identical" if margin.value.hex() == cx.margin.hex() else "moved"
+    )  # fmt: skip
+    return ReplayCheck(
+        file=file,
+        property_name=cx.property_name,
+        stored_margin=cx.margin,
+        margin=margin,
+        dt=stored_dt if dt is None else dt,
+        verdict=verdict,
+        changed=({"item": "controller", "stored": _spec_text(cx.controller), "now": against},),
+        fingerprinted=True,
+        outcome="still violating" if margin.violated else "fixed",
+        against=against,
+        steps=steps,
+    )
+
+
+def _spec_text(spec: Any) -> str:
+    """A controller spec in a few words: its import path, or its law's name."""
+    if isinstance(spec, dict) and isinstance(spec.get("import"), str):
+        return str(spec["import"])
+    if isinstance(spec, dict) and isinstance(spec.get("law"), dict):
+        return "law " + ",".join(f"{k}={v}" for k, v in spec["law"].items())
+    return str(spec)[:60]
 
 
 def _verdict(now: float, stored: float, tolerance: float) -> str:
