@@ -36,6 +36,7 @@ from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SqueezeSpace, Swa
 from ..simulate import controller_name
 from ..world import IDEAL, World
 from .claims import failures, headline, headline_tone, paper_claims
+from .controller_verdict import subject_claims, subject_headline
 
 KERNEL_BUDGET = 50_000
 """Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores);
@@ -269,6 +270,12 @@ def run_verify(
         return _run_verify(config, out, progress, pool, resume, time_budget)
 
 
+def _subject(config: VerifyConfig) -> str:
+    """The controller under test by name: its import path, else its law's name."""
+    path = config.controller_spec.get("import")
+    return path if isinstance(path, str) else controller_name(config.controller)
+
+
 def _folder(out: Path, space: SearchSpace, prop: str) -> Path:
     return out / "campaigns" / f"{space.name}-{prop}"
 
@@ -374,15 +381,22 @@ def _run_verify(
     refuted = [e.id for e in entries if str(e.status) == "refuted"]
     found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
     ledger_rows = [e.to_dict() for e in entries]
-    subject = None if config.controller == PaperLaw() else controller_name(config.controller)
-    claims = paper_claims(
-        ledger_rows, campaigns, load_findings(campaigns, out), figures.get("fig6"),
-        2 * config.params.r, subject,
-    )  # fmt: skip
-    failed = failures(refuted, found, claims)
+    subject = None if config.controller == PaperLaw() else _subject(config)
+    findings = load_findings(campaigns, out)
+    if subject is None:
+        claims = paper_claims(ledger_rows, campaigns, findings, figures.get("fig6"),
+                              2 * config.params.r)  # fmt: skip
+        failed = failures(refuted, found, claims)
+        first = headline(claims, sum(c["simulations"] for c in campaigns), failed)
+    else:  # the verdict about the controller under test first, the ledger's as the paper's
+        own, paper = subject_claims(ledger_rows, campaigns, findings, 2 * config.params.r,
+                                    subject, config.properties)  # fmt: skip
+        claims = own + paper
+        failed = failures(refuted, found, claims)
+        first = subject_headline(subject, own, paper, refuted)
     result = VerifyResult(
         verdict="FAIL" if failed else "PASS",
-        headline=headline(claims, sum(c["simulations"] for c in campaigns), failed),
+        headline=first,
         headline_tone=headline_tone(claims, bool(failed)),
         claims=tuple(c.to_dict() for c in claims),
         refuted=tuple(refuted),

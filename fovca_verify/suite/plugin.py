@@ -24,6 +24,7 @@ from ..findings.replay import REPLAY_TOLERANCE, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
 from ..loading import Consent, ControllerLoadError
 from ..simulate import ControllerError
+from .strength import CAP, DEFAULT_SECONDS, FLOOR
 
 
 def pytest_addoption(parser: Any) -> None:
@@ -36,25 +37,26 @@ def pytest_addoption(parser: Any) -> None:
     )
     group.addoption(
         "--fovca-examples",
-        type=int,
+        type=_count,
         default=None,
         metavar="N",
-        help="hypothesis examples per property (default 200 built-in, 25 yours)",
+        help="simulations per property, searched as fovca fuzz searches (default: what "
+        f"{DEFAULT_SECONDS:g} s fit at the throughput a probe measures, {FLOOR} to {CAP})",
     )
     group.addoption(
         "--fovca-time",
         type=_seconds,
         default=None,
         metavar="SECONDS",
-        help="instead of --fovca-examples: as many examples as fit this time (a short probe "
+        help="instead of --fovca-examples: as many simulations as fit this time (a short probe "
         "measures the rate; the summary names the --fovca-examples N that replays the run)",
     )
     group.addoption(
         "--fovca-steps",
         type=int,
-        default=400,
+        default=None,
         metavar="N",
-        help="steps per simulation (default 400, 20 s)",
+        help="steps per simulation (default: the pair space's, as fovca fuzz)",
     )
     group.addoption(
         "--fovca-out",
@@ -75,8 +77,18 @@ def pytest_addoption(parser: Any) -> None:
     )
 
 
-TIME_NOTE = pytest.StashKey[str]()
-"""The examples ``--fovca-time`` chose, for the terminal summary."""
+RESULTS = pytest.StashKey[dict[str, Any]]()
+"""The suite's strength and each property's search, for the terminal summary."""
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text}: must be a whole number of simulations >= 1")
+    return value
 
 
 def _seconds(text: str) -> float:
@@ -98,9 +110,13 @@ def pytest_configure(config: Any) -> None:
 
 
 def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: Any) -> None:
-    note = config.stash.get(TIME_NOTE, None)
-    if note is not None:
-        terminalreporter.write_line(note)
+    results = config.stash.get(RESULTS, None)
+    if results is None:
+        return
+    terminalreporter.write_sep("-", "fovca: search strength per property")
+    terminalreporter.write_line(f"fovca: {results['strength']}")
+    for line in results["properties"]:
+        terminalreporter.write_line(f"fovca: {line}")
 
 
 class CorpusReplayError(AssertionError):

@@ -1,112 +1,103 @@
-"""Every property of fovca-verify, as a hypothesis test against the controller under test."""
+"""Every property of fovca-verify, searched as ``fovca fuzz`` searches it, against the
+controller under test.
+
+Each property is one campaign of :func:`fovca_verify.campaigns.fuzz.fuzz`: the same falsifier
+(``fovca fuzz``'s default method), the same space (``pair``, its default horizon), the same
+shrinking, triage and counterexample files. Its strength (simulations per property) is
+``--fovca-examples N``, or what ``--fovca-time SECONDS`` fits, or by default what
+:data:`~fovca_verify.suite.strength.DEFAULT_SECONDS` fits at the throughput a short probe
+measures, never fewer than :data:`~fovca_verify.suite.strength.FLOOR` nor more than fuzz's
+default budget. A failing test names its counterexample file and the command that replays it;
+the terminal summary gives per property the simulations, the method and the best margin.
+"""
 
 from __future__ import annotations
 
-import contextlib
 import tempfile
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, target
-from hypothesis import strategies as st
 
-from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
+from fovca_verify.campaigns.fuzz import FuzzConfig, fuzz
 from fovca_verify.campaigns.runner import Pool
-from fovca_verify.campaigns.timebudget import budget_for_time, campaign_probe
-from fovca_verify.compiled import runs_on_kernel
-from fovca_verify.controller import PaperLaw
-from fovca_verify.findings.counterexample import replay_command
-from fovca_verify.loading import controller_spec, load_controller
+from fovca_verify.findings.counterexample import Counterexample, replay_command
+from fovca_verify.findings.triage import fmt_margin
+from fovca_verify.loading import BUILTIN_CONTROLLERS, controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
-from fovca_verify.search.evaluate import Evaluator, ranked
-from fovca_verify.search.spaces import PairSpace
-from fovca_verify.suite.plugin import TIME_NOTE
+from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER
+from fovca_verify.search.spaces import make_space
+from fovca_verify.suite.plugin import RESULTS
+from fovca_verify.suite.strength import Strength, suite_strength
 
 
 @pytest.fixture(scope="session")
 def subject(pytestconfig: Any) -> dict[str, Any]:
     spec = pytestconfig.getoption("--fovca-controller")
     controller = load_controller(spec)
-    space = PairSpace(steps=pytestconfig.getoption("--fovca-steps"))
+    space = make_space("pair", steps=pytestconfig.getoption("--fovca-steps"))
     out = pytestconfig.getoption("--fovca-out") or tempfile.mkdtemp(prefix="fovca-suite-")
+    strength = suite_strength(
+        space,
+        controller,
+        controller_spec(controller, None if spec in BUILTIN_CONTROLLERS else spec),
+        DEFAULT_FALSIFIER,
+        examples=pytestconfig.getoption("--fovca-examples"),
+        seconds=pytestconfig.getoption("--fovca-time"),
+    )
+    pytestconfig.stash[RESULTS] = {"strength": strength.describe(), "properties": []}
     return {
         "spec": spec,
         "controller": controller,
-        "examples": _examples(pytestconfig, controller, space),
+        "strength": strength,
         "out": Path(out),
         "space": space,
     }
 
 
-def _examples(pytestconfig: Any, controller: Any, space: PairSpace) -> int:
-    """``--fovca-examples``, or what ``--fovca-time`` fits (a probe of hypothesis on this
-    controller; the count is noted in the summary so that ``--fovca-examples`` replays it)."""
-    examples = pytestconfig.getoption("--fovca-examples")
-    seconds = pytestconfig.getoption("--fovca-time")
-    if seconds is None:
-        return int(examples or (200 if runs_on_kernel(controller) else 25))
-    measure = campaign_probe(space, controller, None, "separation", "hypothesis", 0, Pool())
-    timed = budget_for_time(seconds, measure, share=1.0 / len(PROPERTIES))
-    pytestconfig.stash[TIME_NOTE] = (
-        f"fovca: --fovca-time {seconds:g} -> --fovca-examples {timed.budget} per property "
-        f"({timed.rate:.3g} examples/s measured)"
-    )
-    return timed.budget
-
-
-def _report(subject: dict[str, Any], prop: str, x: np.ndarray, margin: float) -> str:
+@pytest.mark.parametrize("prop", list(PROPERTIES))
+def test_property_holds(
+    subject: dict[str, Any], prop: str, pytestconfig: Any, record_property: Any
+) -> None:
+    strength: Strength = subject["strength"]
     controller = subject["controller"]
-    spec = controller_spec(
-        controller, None if isinstance(controller, PaperLaw) else subject["spec"]
-    )
+    spec = subject["spec"]
     config = FuzzConfig(
         space=subject["space"],
         controller=controller,
-        controller_spec=spec,
+        controller_spec=controller_spec(controller, None if spec in BUILTIN_CONTROLLERS else spec),
         property=prop,
-        method="hypothesis",
-        triage=True,
+        method=DEFAULT_FALSIFIER,
+        budget=strength.budget,
+        max_reports=1,
     )
-    cx = make_counterexample(config, 0, x)
-    subject["out"].mkdir(parents=True, exist_ok=True)
-    path = cx.save(subject["out"] / f"suite-{prop}.json", controller=controller)
-    verdict = (cx.triage or {}).get("verdict", "")
+    out = subject["out"] / f"suite-{prop}"
+    summary = fuzz(config, out, Pool())
+    line = (
+        f"{prop}: {summary.simulations} simulations by {summary.method} on "
+        f"{summary.space['space']}, best margin {fmt_margin(summary.best_margin)}"
+    )
+    record_property("fovca", line)
+    if not summary.counterexamples:
+        pytestconfig.stash[RESULTS]["properties"].append(
+            f"{line}: not refuted in {summary.simulations}"
+        )
+        return
+    path = out / summary.counterexamples[0]
+    cx = Counterexample.load(path)
+    pytestconfig.stash[RESULTS]["properties"].append(
+        f"{line}: REFUTED at simulation {summary.first_counterexample_at} ({path})"
+    )
     what = (
         "a numerical fault (the run went non-finite)"
         if cx.kind == "numerical-fault"
-        else (f"margin {margin:+.6g}")
+        else f"margin {cx.margin:+.6g}"
     )
-    return (
-        f"{prop} violated by {subject['spec']}: {what} "
-        f"(shrunk state in {path}; triage: {verdict}); "
-        f"replay: {replay_command(path, cx.controller)}"
+    verdict = (cx.triage or {}).get("verdict", "not triaged")
+    pytest.fail(
+        f"{prop} violated by {spec}: {what}, first at simulation "
+        f"{summary.first_counterexample_at} of {summary.simulations} by {summary.method} "
+        f"(shrunk encounter in {path}; triage: {verdict}); "
+        f"replay: {replay_command(path, cx.controller)}",
+        pytrace=False,
     )
-
-
-@pytest.mark.parametrize("prop", list(PROPERTIES))
-def test_property_holds(subject: dict[str, Any], prop: str) -> None:
-    evaluator = Evaluator(subject["space"], subject["controller"], prop)
-    unit = st.floats(0.0, 1.0, allow_nan=False)
-    failures: list[tuple[np.ndarray, float]] = []
-
-    @settings(
-        max_examples=subject["examples"],
-        deadline=None,
-        database=None,
-        suppress_health_check=list(HealthCheck),
-    )
-    @given(st.lists(unit, min_size=evaluator.dim, max_size=evaluator.dim))
-    def check(point: list[float]) -> None:
-        margin = float(evaluator(np.array([point]))[0])
-        target(-float(ranked(np.array([margin]))[0]), label="margin")
-        if evaluator.violated(margin):
-            failures.append((np.array(point), margin))
-            raise AssertionError(f"margin {margin}")
-
-    with contextlib.suppress(AssertionError):  # the failures list holds what failed
-        check()
-    if failures:
-        x, margin = failures[-1]  # hypothesis replays the shrunk example last
-        pytest.fail(_report(subject, prop, x, margin), pytrace=False)

@@ -164,7 +164,8 @@ def test_suite_fails_on_a_broken_controller_and_passes_on_the_paper(tmp_path):
     )
     assert broken.returncode == 1, broken.stdout
     assert "separation violated by broken_controllers:chaser" in broken.stdout
-    assert "fovca replay" in broken.stdout and (tmp_path / "suite-separation.json").exists()
+    assert "fovca replay" in broken.stdout and (tmp_path / "suite-separation").is_dir()
+    assert "fovca: separation: 15 simulations by" in broken.stdout
     paper = subprocess.run(
         [*pytest_cmd, "--fovca-examples", "50"],
         cwd=tmp_path,

@@ -106,9 +106,10 @@ def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
     result = json.loads(out)
     assert code == 1 and result["verdict"] == "FAIL"
     assert result["campaigns_with_counterexamples"] == ["pair/separation"]
-    assert result["headline"].startswith("counterexamples in pair/separation; ")
-    separation = next(c for c in result["claims"] if c["claim"].startswith("no run"))
-    assert separation["tone"] == "refuted" and "1 counterexample" in separation["verdict"]
+    assert result["headline"].startswith("broken_controllers:chaser: separation refuted: ")
+    assert " | the paper's law (not your controller): Prop. 1 " in result["headline"]
+    separation = next(c for c in result["claims"] if c["claim"].startswith("separation of"))
+    assert separation["tone"] == "refuted" and "witness campaigns/" in separation["verdict"]
     assert "broken_controllers:chaser" in separation["claim"]  # its runs, not the paper's
     assert separation["evidence"].startswith("campaigns/pair-separation/")
     assert (tmp_path / separation["evidence"]).exists()
