@@ -33,7 +33,7 @@ from ..files import atomic_write_text, make_dir, write_json
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_margin, is_real, triage
-from ..properties import PROPERTIES
+from ..properties import PROPERTIES, Margin
 from ..scenarios import Scenario
 from ..search.evaluate import Evaluator, finite, scenario_margins
 from ..search.outcome import Resume, SearchOutcome
@@ -201,15 +201,53 @@ def _truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
     )  # fmt: skip
 
 
-def make_counterexample(config: FuzzConfig, index: int, x: np.ndarray) -> Counterexample:
-    """Cut, re-measure and triage one (shrunk) finding."""
+def finding_run(config: FuzzConfig, x: np.ndarray) -> tuple[Scenario, Margin]:
+    """The encounter of a (shrunk) finding cut just after its worst moment, and its margin."""
     scenario = config.space.decode(x[None]).scenario(0)
     worst = scenario_margins(scenario, config.controller)[config.property]
-    scenario = _truncated(scenario, worst.time)
-    margin = scenario_margins(scenario, config.controller)[config.property]
+    cut = _truncated(scenario, worst.time)
+    margin = scenario_margins(cut, config.controller)[config.property]
     if not margin.violated:  # cutting never removes the worst moment; keep the full run if so
-        scenario = config.space.decode(x[None]).scenario(0)
-        margin = worst
+        return scenario, worst
+    return cut, margin
+
+
+SAME_ENCOUNTER_TOL = 1e-9
+"""Relative tolerance under which two findings are the same encounter (:func:`same_encounter`)."""
+
+
+def same_encounter(a: tuple[Scenario, Margin], b: tuple[Scenario, Margin]) -> bool:
+    """Whether two findings are one encounter: the same initial state (positions, headings),
+    steps, parameters and world, and the same margin, worst moment and pair, within
+    :data:`SAME_ENCOUNTER_TOL` (their destinations may differ where the run never felt them:
+    the same collision, drawn twice). Two numerical faults compare on the state alone."""
+    (sa, ma), (sb, mb) = a, b
+    if (sa.steps, sa.params, sa.world, ma.where) != (sb.steps, sb.params, sb.world, mb.where):
+        return False
+    close = all(
+        np.allclose(u, v, rtol=SAME_ENCOUNTER_TOL, atol=SAME_ENCOUNTER_TOL)
+        for u, v in ((sa.q0, sb.q0), (sa.theta0, sb.theta0))
+    )
+    if not close or ma.kind != mb.kind:
+        return False
+    if ma.kind == "numerical-fault":
+        return True
+    scale = max(1.0, abs(ma.value))
+    times = (ma.time is None) == (mb.time is None) and (
+        ma.time is None or abs(ma.time - mb.time) <= SAME_ENCOUNTER_TOL * max(1.0, ma.time)
+    )
+    return bool(times and abs(ma.value - mb.value) <= SAME_ENCOUNTER_TOL * scale)
+
+
+def make_counterexample(
+    config: FuzzConfig,
+    index: int,
+    x: np.ndarray,
+    measured: tuple[Scenario, Margin] | None = None,
+) -> Counterexample:
+    """Cut, re-measure and triage one (shrunk) finding (``measured``: its
+    :func:`finding_run`, if already run)."""
+    scenario, margin = measured or finding_run(config, x)
     verdict = triage(scenario, config.controller, config.property) if config.triage else None
     return Counterexample(
         property_name=config.property,
@@ -346,14 +384,17 @@ def _fuzz(
     chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
     files: list[str] = []
     findings: list[dict[str, Any]] = []
-    seen: list[np.ndarray] = []
+    seen: list[tuple[Scenario, Margin]] = []
     on_kernel = runs_on_kernel(config.controller)
     for index, x, _ in chosen:
         x, _ = shrink(evaluator, x, max_simulations=600 if on_kernel else 40)
-        if any(np.array_equal(x, other) for other in seen):
-            continue  # two findings that shrink to one
-        seen.append(x)
-        cx = make_counterexample(config, index, x)
+        run = finding_run(config, x)
+        twin = next((k for k, other in enumerate(seen) if same_encounter(run, other)), None)
+        if twin is not None:  # the same encounter again: written once, counted
+            findings[twin]["duplicates"] += 1
+            continue
+        seen.append(run)
+        cx = make_counterexample(config, index, x, run)
         name = f"cx-{config.property}-{config.method}-s{config.seed}-{len(files)}.json"
         cx.save(out / name, controller=config.controller)
         files.append(name)
@@ -401,7 +442,30 @@ def finding_record(name: str, cx: Counterexample) -> dict[str, Any]:
         "real_in": (cx.triage or {}).get("real_in"),
         "real": is_real(cx.triage),
         "verdict": (cx.triage or {}).get("verdict", "not triaged"),
+        "duplicates": 0,
     }
+
+
+def best_margin_text(best: float | None, numerical_faults: int) -> str:
+    """A campaign's best margin in words: a number, or why there is none (never "n/a" alone)."""
+    if best is not None:
+        return fmt_margin(best)
+    if numerical_faults:
+        return f"none finite ({numerical_faults} simulations went non-finite)"
+    return "none: the property never applied (no run reached a moment it speaks of)"
+
+
+def findings_heading(findings: list[dict[str, Any]] | tuple[dict[str, Any], ...]) -> str:
+    """The heading of a campaign's findings, by their kinds: counterexamples (violations),
+    numerical faults (runs that went non-finite), both, or nothing found."""
+    kinds = {f.get("kind", "violation") for f in findings}
+    if not kinds:
+        return "nothing found"
+    if kinds == {"numerical-fault"}:
+        return "NUMERICAL FAULTS (runs went non-finite; no violation found)"
+    if "numerical-fault" in kinds:
+        return "COUNTEREXAMPLES AND NUMERICAL FAULTS"
+    return "COUNTEREXAMPLES"
 
 
 def summary_markdown(summary: CampaignSummary, out: Path) -> str:
@@ -410,9 +474,9 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
     lines = [
         f"# fovca fuzz: {summary.property_name} on `{summary.space['space']}`",
         "",
-        f"**{'COUNTEREXAMPLES FOUND' if found else 'nothing found'}** — "
+        f"**{findings_heading(summary.findings)}** — "
         f"{summary.simulations} simulations by `{summary.method}` (seed {summary.seed}), "
-        f"best margin {fmt_margin(summary.best_margin)}.",
+        f"best margin {best_margin_text(summary.best_margin, summary.numerical_faults)}.",
         "",
         f"- controller: `{json.dumps(summary.controller)}`"
         + (f", mutant `{summary.mutant}`" if summary.mutant else ""),
@@ -424,16 +488,18 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         f"{summary.tasks} tasks, {summary.retried} run again after their worker died",
         "",
     ]
-    for name in found:
+    for name, record in zip(found, summary.findings, strict=True):
         cx = Counterexample.load(out / name)
         verdict = (cx.triage or {}).get("verdict", "not triaged")
+        again = int(record.get("duplicates") or 0)
         lines += [
             f"## {name}",
             "",
             f"{cx.kind}, margin {fmt_margin(cx.margin)} at t = {cx.worst_time or 0:.4g} s, "
             "aircraft "
             f"{cx.worst_where}; "
-            f"triage: {verdict}",
+            f"triage: {verdict}"
+            + (f"; found {again} more time{'s' * (again > 1)} (the same encounter)" * bool(again)),
             "",
             f"![{name}]({Path(name).with_suffix('.png').name})",
             "",

@@ -94,6 +94,27 @@ def budget_for_time(
     """
     check_seconds(seconds)
     target = min(max(PROBE_SHARE * seconds, PROBE_MIN_S), PROBE_MAX_S)
+    rate, ran, spent = probe_rate(measure, target, maximum, seconds)
+    left = max(seconds - spent, 0.0) * share
+    budget = min(max(int(rate * left), minimum), maximum)
+    return TimedBudget(seconds, budget, rate, ran, spent)
+
+
+def probe_rate(
+    measure: Callable[[int], object],
+    target: float,
+    maximum: int = 10**9,
+    deadline: float = math.inf,
+    slope: bool = True,
+) -> tuple[float, int, float]:
+    """Simulations per second of ``measure``: ``(rate, simulations run, seconds spent)``.
+
+    ``measure(n)`` is called with 1, 2, 4, ... until one call has run for ``target`` seconds,
+    ``n`` reaches ``maximum`` or the whole probe ``deadline`` seconds. The rate is the slope of
+    the last two rounds (it leaves out a fixed cost per run: a pool's round trips, a small
+    first generation), trusted up to 4 times the plain rate of the last round; with
+    ``slope=False`` the plain rate (a whole campaign pays such costs too: an estimate).
+    """
     start = time.perf_counter()
     n, ran, previous = 1, 0, 0.0
     while True:
@@ -101,18 +122,72 @@ def budget_for_time(
         measure(n)
         elapsed = time.perf_counter() - tick
         ran += n
-        if elapsed >= target or n >= maximum or time.perf_counter() - start >= seconds:
+        if elapsed >= target or n >= maximum or time.perf_counter() - start >= deadline:
             break
         n, previous = 2 * n, elapsed
     rate = n / max(elapsed, 1e-9)
-    if n > 1 and elapsed > previous:
-        # the slope of the last two rounds leaves out a fixed cost per run (a pool's round
-        # trips, a small first generation); trusted up to 4 times the plain rate
+    if slope and n > 1 and elapsed > previous:
         rate = min((n - n // 2) / (elapsed - previous), 4.0 * rate)
+    return rate, ran, time.perf_counter() - start
+
+
+ESTIMATE_PROBE_S = 3.0
+"""How long the probe behind a time estimate runs, about (one round past it at most)."""
+LONG_S = 600.0
+"""An estimate above this is called long: the message suggests ``--time`` or the batched form."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """How long ``simulations`` will take at the ``rate`` a probe measured.
+
+    Attributes
+    ----------
+    simulations
+        The simulations the command will run.
+    rate
+        Simulations per second of the probe.
+    probe_seconds
+        What the probe took (its simulations are thrown away).
+    """
+
+    simulations: int
+    rate: float
+    probe_seconds: float
+    seconds: float
+    """The estimated time of the searches (shrinking, triage and reports come on top)."""
+
+    @property
+    def long(self) -> bool:
+        return self.seconds > LONG_S
+
+
+def estimate_time(
+    measure: Callable[[int], object], simulations: int, probed: int | None = None
+) -> Estimate:
+    """:class:`Estimate` of ``simulations`` at the rate of a short probe of ``measure``, after
+    one untimed run (a first call pays for compiling and starting workers; the campaign pays
+    it once too, on top).
+
+    ``probed`` is the number of the probe's simulations the work costs as much as (default
+    ``simulations``: the work is made of runs like the probe's; a study whose longer runs
+    have smaller budgets gives their equivalent).
+    """
+    equivalent = simulations if probed is None else probed
+    start = time.perf_counter()
+    measure(1)  # untimed: compiling, loading the kernel's cache, starting workers
+    rate, _, _ = probe_rate(measure, ESTIMATE_PROBE_S, max(equivalent, 1), slope=False)
     spent = time.perf_counter() - start
-    left = max(seconds - spent, 0.0) * share
-    budget = min(max(int(rate * left), minimum), maximum)
-    return TimedBudget(seconds, budget, rate, ran, spent)
+    return Estimate(simulations, rate, spent, equivalent / max(rate, 1e-12))
+
+
+def duration(seconds: float) -> str:
+    """``seconds`` in words: ``45 s``, ``12 min``, ``2.5 h``."""
+    if seconds < 120:
+        return f"{seconds:.0f} s"
+    if seconds < 7200:
+        return f"{seconds / 60:.0f} min"
+    return f"{seconds / 3600:.1f} h"
 
 
 def campaign_probe(

@@ -102,7 +102,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except (KeyboardInterrupt, Terminated) as exc:
         what = "terminated" if isinstance(exc, Terminated) else "interrupted"
-        again = "; --resume DIR continues it" if resumable else ""
+        argv_now = list(sys.argv[1:] if argv is None else argv)
+        folder = getattr(args, "resume", None) or getattr(args, "out", None)
+        again = (
+            f"; continue with: {resume_command(argv_now, folder)}" if resumable and folder else ""
+        )
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code
@@ -119,12 +123,18 @@ def continuation(
     folder = getattr(args, "resume", None) or getattr(args, "out", None)
     if not resumable or fault.resumable is False or folder is None:
         return f"; once fixed, run again: {shlex.join(['fovca', *words])}"
+    return f"; continue with: {resume_command(words, folder)}"
+
+
+def resume_command(argv: list[str], folder: object) -> str:
+    """``fovca ARGV`` with ``--out DIR`` (and ``--resume DIR``) replaced by ``--resume
+    FOLDER``: the command that continues an interrupted run in ``folder``."""
     kept, skip = [], False
-    for word in words:  # drop --out DIR (and --resume DIR), then name the folder once
+    for word in map(str, argv):  # drop --out DIR (and --resume DIR), then name the folder once
         if skip:
             skip = False
         elif word in ("--out", "--resume"):
             skip = True
         elif not word.startswith(("--out=", "--resume=")):
             kept.append(word)
-    return f"; continue with: {shlex.join(['fovca', *kept, '--resume', str(folder)])}"
+    return shlex.join(["fovca", *kept, "--resume", str(folder)])

@@ -22,7 +22,10 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+from ..batched import is_batched
 from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
+from ..campaigns.timebudget import Estimate, duration
+from ..compiled import runs_on_kernel
 from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
@@ -315,3 +318,29 @@ def resolve_world(base: World, assignments: list[str]) -> World:
 def print_json(data: Any) -> None:
     json.dump(data, sys.stdout, indent=2, allow_nan=False, default=str)
     sys.stdout.write("\n")
+
+
+def plain_callable(controller: object) -> bool:
+    """Whether ``controller`` is called once per encounter (neither batched nor compiled)."""
+    return not (is_batched(controller) or runs_on_kernel(controller))
+
+
+def say_estimate(command: str, estimate: Estimate, name: str, work: str, batched: bool) -> None:
+    """Print, on stderr before the work starts, how long a probe says ``work`` will take.
+
+    ``name`` is the controller's; ``batched``: it already runs a batch per call (or on the
+    kernel), so only ``--time`` is suggested when the estimate is long.
+    """
+    line = (
+        f"fovca {command}: a {estimate.probe_seconds:.1f} s probe ran {name} at "
+        f"{estimate.rate:.3g} simulations/s: {work} ({estimate.simulations} simulations) "
+        f"will take about {duration(estimate.seconds)} of search, shrinking and triage on top"
+    )
+    if estimate.long:
+        line += "; that is long: --time SECONDS bounds it (a probe picks the count)"
+        if not batched:
+            line += (
+                ", and the batched form (@fovca_verify.batched, docs/controller.md) runs a "
+                "whole batch of encounters per call"
+            )
+    print(line, file=sys.stderr, flush=True)

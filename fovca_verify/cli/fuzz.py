@@ -8,15 +8,21 @@ import sys
 import tempfile
 from pathlib import Path
 
+from ..adapter import controller_name
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
-from ..campaigns.fuzz import FuzzConfig, expected_bytes, fuzz
+from ..campaigns.fuzz import (
+    FuzzConfig,
+    best_margin_text,
+    expected_bytes,
+    findings_heading,
+    fuzz,
+)
 from ..campaigns.runner import Pool
-from ..campaigns.timebudget import budget_for_time, campaign_probe
-from ..controller import Controller
+from ..campaigns.timebudget import budget_for_time, campaign_probe, estimate_time
+from ..controller import Controller, PaperLaw
 from ..disturbance import parse_disturbance
 from ..files import free_bytes
 from ..findings.counterexample import replay_command
-from ..findings.triage import fmt_margin
 from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
 from ..mutants import MUTANTS
 from ..params import Params
@@ -41,9 +47,11 @@ from .common import (
     count,
     load_controller,
     make_pool,
+    plain_callable,
     print_json,
     resolve_params,
     resolve_world,
+    say_estimate,
 )
 
 NAME = "fuzz"
@@ -246,6 +254,11 @@ def run(args: argparse.Namespace) -> int:
     pool = make_pool(args)
     out = writable_dir(out_path)  # before a --time probe
     budget, timed = timed_budget(args, space, controller, spec, pool)
+    if timed is None and args.resume is None and not isinstance(controller, PaperLaw):
+        measure = campaign_probe(space, controller, spec, args.property, args.method, args.seed,
+                                 pool)  # fmt: skip
+        say_estimate("fuzz", estimate_time(measure, budget), controller_name(controller),
+                     "the campaign", not plain_callable(controller))  # fmt: skip
     config = FuzzConfig(
         space=space,
         controller=controller,
@@ -268,7 +281,8 @@ def run(args: argparse.Namespace) -> int:
         found = summary.counterexamples
         print(
             f"{args.property} on {args.space}: {summary.simulations} simulations "
-            f"({args.method}, seed {args.seed}), best margin {fmt_margin(summary.best_margin)}"
+            f"({args.method}, seed {args.seed}), best margin "
+            f"{best_margin_text(summary.best_margin, summary.numerical_faults)}"
         )
         if timed is not None:
             print(
@@ -276,9 +290,11 @@ def run(args: argparse.Namespace) -> int:
                 f"measured, budget {budget} (--budget {budget} replays this run)"
             )
         if found:
+            again = sum(int(f.get("duplicates") or 0) for f in summary.findings)
             print(
-                f"COUNTEREXAMPLES: first at simulation {summary.first_counterexample_at}; "
-                f"{len(found)} written to {out}/"
+                f"{findings_heading(summary.findings)}: first at simulation "
+                f"{summary.first_counterexample_at}; {len(found)} written to {out}/"
+                + (f" ({again} more were the same encounter, counted once)" if again else "")
             )
             for name in found:
                 print(f"  {replay_command(out / name, spec)}")

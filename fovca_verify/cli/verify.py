@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
+from ..adapter import controller_name
+from ..campaigns.timebudget import duration
+from ..controller import PaperLaw
 from ..findings.triage import fmt_margin
 from ..params import Params
 from ..properties import PROPERTIES
@@ -18,6 +22,7 @@ from ..studies.verify import (
     SPACE_NAMES,
     USER_DEFAULT_SECONDS,
     VerifyConfig,
+    estimate,
     run_verify,
 )
 from ..world import World
@@ -35,9 +40,11 @@ from .common import (
     budget_or_time,
     count,
     make_pool,
+    plain_callable,
     print_json,
     resolve_params,
     resolve_world,
+    say_estimate,
 )
 from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
 
@@ -126,14 +133,18 @@ def run(args: argparse.Namespace) -> int:
         robustness_budget=args.robustness_budget,
     )
     chatty = not args.json
+    total = len(config.spaces()) * len(config.properties)
+    started: list[float] = []
 
     def progress(summary: dict[str, Any]) -> None:
+        started.append(time.perf_counter())
         if chatty:
             found = len(summary["counterexamples"])
             print(
                 f"  {summary['space']['space']:6s} {summary['property']:15s} "
                 f"{summary['simulations']:7d} sims  best {fmt_margin(summary['best_margin'])}"
-                + (f"  FOUND {found}" if found else ""),
+                + (f"  FOUND {found}" if found else "")
+                + _eta(started, total),
                 flush=True,
             )
 
@@ -144,6 +155,10 @@ def run(args: argparse.Namespace) -> int:
             flush=True,
         )
     with pool:
+        if args.budget is not None and args.resume is None and not isinstance(controller, PaperLaw):
+            say_estimate("verify", estimate(config, pool), controller_name(controller),
+                         f"{total} campaigns", not plain_callable(controller))  # fmt: skip
+        started.append(time.perf_counter())
         result = run_verify(config, out, progress, pool, resume=args.resume is not None)
     data = result.to_dict()
     if args.json:
@@ -163,6 +178,16 @@ def run(args: argparse.Namespace) -> int:
                 f"simulations/s (--budget {timed['budget']} replays it)"
             )
     return 1 if result.verdict == "FAIL" else 0
+
+
+def _eta(done_at: list[float], total: int) -> str:
+    """``[k/n, about T left]`` after the k-th campaign (the first stamp is the start; the
+    ledger's time counts in the first campaign's)."""
+    done = len(done_at) - 1
+    if done < 1 or done >= total:
+        return f"  [{done}/{total}]"
+    left = (done_at[-1] - done_at[0]) / done * (total - done)
+    return f"  [{done}/{total}, about {duration(left)} left]"
 
 
 _MARK = {"holds": "shown", "open": "open", "erratum": "erratum", "refuted": "REFUTED",

@@ -25,7 +25,7 @@ from typing import Any
 from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from ..campaigns.fuzz import FuzzConfig, check_rules, fuzz, whole
 from ..campaigns.runner import Pool
-from ..campaigns.timebudget import budget_for_time, campaign_probe
+from ..campaigns.timebudget import Estimate, budget_for_time, campaign_probe, estimate_time
 from ..compiled import runs_on_kernel
 from ..controller import Controller, PaperLaw
 from ..files import write_json
@@ -228,6 +228,21 @@ def choose_budget(
     record = {**timed.to_dict(), "budget": max(MIN_TIMED_BUDGET, int(timed.budget / share))}
     write_json(stored, record)
     return dataclasses.replace(config, budget=record["budget"], seconds=None), record
+
+
+def estimate(config: VerifyConfig, pool: Pool) -> Estimate:
+    """How long the campaigns of ``config`` (a count budget) will take, by a short probe of
+    the first campaign (its space, property and falsifier, on ``pool``). The space shares
+    make every campaign cost about a ``pair`` campaign, so the campaigns cost as much as
+    ``pair_budget`` probe simulations each."""
+    spaces = config.spaces()
+    first = next((s for s in spaces if s.name == "pair"), spaces[0])
+    measure = campaign_probe(first, config.controller, config.controller_spec,
+                             config.properties[0], config.method, config.seed, pool)  # fmt: skip
+    n = len(config.properties)
+    total = n * sum(_budget(config, s) for s in spaces)
+    equivalent = n * len(spaces) * int(_budget(config, first) / SPACE_SHARE[first.name])
+    return estimate_time(measure, total, equivalent)
 
 
 def _budget(config: VerifyConfig, space: SearchSpace) -> int:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -266,8 +267,10 @@ def test_sigterm_releases_the_lock_and_resume_continues(cli, tmp_path):
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
     lines = err.decode().strip().splitlines()
+    resume = shlex.join(["fovca", "fuzz", *map(str, argv), "--workers", "2", "--resume",
+                         str(tmp_path)])  # fmt: skip
     assert process.returncode == 143 and lines == [
-        "fovca fuzz: terminated; --resume DIR continues it"
+        f"fovca fuzz: terminated; continue with: {resume}"
     ], err
     assert not (tmp_path / ".lock").exists()
     assert not list(tmp_path.glob(".*.tmp")), "no half-written file"

@@ -100,10 +100,13 @@ def test_report_html_is_self_contained(report):
 
 def test_verify_fails_on_a_broken_controller(cli, tmp_path, monkeypatch):
     monkeypatch.chdir(HERE)
-    code, out, _ = cli("verify", "--controller", "broken_controllers:chaser",
-                       "--budget", "12", "--space", "pair", "--property", "separation",
-                       "--out", tmp_path, "--json")  # fmt: skip
+    code, out, err = cli("verify", "--controller", "broken_controllers:chaser",
+                         "--budget", "12", "--space", "pair", "--property", "separation",
+                         "--out", tmp_path, "--json")  # fmt: skip
     result = json.loads(out)
+    assert re.search(r"fovca verify: a [\d.]+ s probe ran broken_controllers:chaser at "
+                     r"[\d.e+]+ simulations/s: 1 campaigns \(12 simulations\) will take about",
+                     err), err  # fmt: skip
     assert code == 1 and result["verdict"] == "FAIL"
     assert result["campaigns_with_counterexamples"] == ["pair/separation"]
     assert result["headline"].startswith("broken_controllers:chaser: separation refuted: ")

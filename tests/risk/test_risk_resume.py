@@ -123,7 +123,9 @@ def test_sigterm_stops_a_crude_study_and_resume_finishes_it(cli, tmp_path):
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 143, err.decode()
-    assert err.decode().strip() == "fovca risk: terminated; --resume DIR continues it"
+    said = err.decode().strip()
+    assert said.startswith("fovca risk: terminated; continue with: fovca risk "), said
+    assert said.endswith(f" --resume {tmp_path}") and " --out " not in said  # the actual path
     stopped = json.loads(checkpoint.read_text())
     assert not stopped["complete"] and 0 < stopped["outcome"]["simulations"] < 24_000
     assert not (tmp_path / ".lock").exists()
