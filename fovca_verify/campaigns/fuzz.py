@@ -233,9 +233,10 @@ def same_encounter(a: tuple[Scenario, Margin], b: tuple[Scenario, Margin]) -> bo
     if ma.kind == "numerical-fault":
         return True
     scale = max(1.0, abs(ma.value))
-    times = (ma.time is None) == (mb.time is None) and (
-        ma.time is None or abs(ma.time - mb.time) <= SAME_ENCOUNTER_TOL * max(1.0, ma.time)
-    )
+    if ma.time is None or mb.time is None:
+        times = ma.time is None and mb.time is None
+    else:
+        times = abs(ma.time - mb.time) <= SAME_ENCOUNTER_TOL * max(1.0, ma.time)
     return bool(times and abs(ma.value - mb.value) <= SAME_ENCOUNTER_TOL * scale)
 
 

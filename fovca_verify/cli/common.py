@@ -26,6 +26,7 @@ from ..batched import is_batched
 from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..campaigns.timebudget import Estimate, duration
 from ..compiled import runs_on_kernel
+from ..controller import Controller
 from ..errors import InputError
 from ..loading import load_controller
 from ..params import Params, params_with
@@ -320,7 +321,7 @@ def print_json(data: Any) -> None:
     sys.stdout.write("\n")
 
 
-def plain_callable(controller: object) -> bool:
+def plain_callable(controller: Controller) -> bool:
     """Whether ``controller`` is called once per encounter (neither batched nor compiled)."""
     return not (is_batched(controller) or runs_on_kernel(controller))
 

@@ -157,17 +157,25 @@ def check_replay(
         outcome = "no longer violating"
     else:
         outcome = "fixed" if controller_changed(cx.fingerprint, items) else "drifted"
-    return ReplayCheck(
-        file=file,
-        property_name=cx.property_name,
-        stored_margin=cx.margin,
-        margin=margin,
-        dt=stored_dt if dt is None else dt,
-        verdict=verdict,
-        changed=tuple(items),
-        fingerprinted=cx.fingerprint is not None,
-        outcome=outcome,
-    )
+    return _check(cx, file, margin, dt, verdict, tuple(items), outcome,
+                  fingerprinted=cx.fingerprint is not None)  # fmt: skip
+
+
+def _check(
+    cx: Counterexample,
+    file: str,
+    margin: Margin,
+    dt: float | None,
+    verdict: str | None,
+    changed: tuple[dict[str, Any], ...],
+    outcome: str,
+    **more: Any,
+) -> ReplayCheck:
+    """The :class:`ReplayCheck` of ``cx`` replayed (``more``: the remaining fields)."""
+    return ReplayCheck(file=file, property_name=cx.property_name, stored_margin=cx.margin,
+                       margin=margin, dt=cx.scenario.params.dt if dt is None else dt,
+                       verdict=verdict, changed=changed, outcome=outcome,
+                       **{"fingerprinted": True, **more})  # fmt: skip
 
 
 def check_against(
@@ -202,19 +210,9 @@ def check_against(
     verdict = None if not same else (
         "identical" if margin.value.hex() == cx.margin.hex() else "moved"
     )  # fmt: skip
-    return ReplayCheck(
-        file=file,
-        property_name=cx.property_name,
-        stored_margin=cx.margin,
-        margin=margin,
-        dt=stored_dt if dt is None else dt,
-        verdict=verdict,
-        changed=({"item": "controller", "stored": _spec_text(cx.controller), "now": against},),
-        fingerprinted=True,
-        outcome="still violating" if margin.violated else "fixed",
-        against=against,
-        steps=steps,
-    )
+    changed = ({"item": "controller", "stored": _spec_text(cx.controller), "now": against},)
+    outcome = "still violating" if margin.violated else "fixed"
+    return _check(cx, file, margin, dt, verdict, changed, outcome, against=against, steps=steps)
 
 
 def _spec_text(spec: Any) -> str:

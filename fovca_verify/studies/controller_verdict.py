@@ -139,17 +139,15 @@ def hypotheses_check(
 
 
 def covering_claims(
-    ledger: Ledger,
-    campaigns: Sequence[Mapping[str, Any]],
-    findings: Sequence[Mapping[str, Any]],
-    subject: str,
+    ledger: Ledger, checked: tuple[bool | None, str], subject: str
 ) -> list[ClaimVerdict]:
     """The ledger statements that cover any controller within the paper's bounds, for
-    ``subject``: Prop. 1's kinematic bound, with its hypotheses checked on the runs."""
+    ``subject``: Prop. 1's kinematic bound, with its hypotheses as ``checked`` on the runs
+    (:func:`hypotheses_check`)."""
     if KINEMATIC_BOUND not in ledger.rows:
         return []
     status = str(ledger.status(KINEMATIC_BOUND))
-    held, said = hypotheses_check(campaigns, findings)
+    held, said = checked
     label = (
         f"Prop. 1's kinematic bound for {subject}: a mutually blind pair never closes in, for "
         f"any controller with {HYPOTHESES}"
@@ -196,7 +194,7 @@ def subject_claims(
     ``properties`` searched.
     """
     own = property_claims(properties, campaigns, findings, subject)
-    own += covering_claims(Ledger(ledger), campaigns, findings, subject)
+    own += covering_claims(Ledger(ledger), hypotheses_check(campaigns, findings), subject)
     paper = [
         c
         for c in paper_claims(ledger, campaigns, findings, None, two_r, subject)
