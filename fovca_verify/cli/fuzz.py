@@ -294,7 +294,11 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"{findings_heading(summary.findings)}: first at simulation "
                 f"{summary.first_counterexample_at}; {len(found)} written to {out}/"
-                + (f" ({again} more were the same encounter, counted once)" if again else "")
+                + (
+                    f" (the same encounter found {again} more time{'s' * (again > 1)}, counted)"
+                    if again
+                    else ""
+                )
             )
             for name in found:
                 print(f"  {replay_command(out / name, spec)}")
