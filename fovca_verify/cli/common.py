@@ -326,16 +326,24 @@ def plain_callable(controller: Controller) -> bool:
     return not (is_batched(controller) or runs_on_kernel(controller))
 
 
-def say_estimate(command: str, estimate: Estimate, name: str, work: str, batched: bool) -> None:
+def say_estimate(
+    command: str,
+    estimate: Estimate,
+    name: str,
+    work: str,
+    batched: bool,
+    on_top: str = "shrinking and triage",
+) -> None:
     """Print, on stderr before the work starts, how long a probe says ``work`` will take.
 
     ``name`` is the controller's; ``batched``: it already runs a batch per call (or on the
-    kernel), so only ``--time`` is suggested when the estimate is long.
+    kernel), so only ``--time`` is suggested when the estimate is long; ``on_top``: what the
+    estimate leaves out.
     """
     line = (
         f"fovca {command}: a {estimate.probe_seconds:.1f} s probe ran {name} at "
         f"{estimate.rate:.3g} simulations/s: {work} ({estimate.simulations} simulations) "
-        f"will take about {duration(estimate.seconds)} of search, shrinking and triage on top"
+        f"will take about {duration(estimate.seconds)} of search, {on_top} on top"
     )
     if estimate.long:
         line += "; that is long: --time SECONDS bounds it (a probe picks the count)"

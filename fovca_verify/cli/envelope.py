@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
+from ..adapter import controller_name
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
+from ..controller import Controller, PaperLaw
 from ..errors import EnvironmentFault
 from ..params import Params
 from ..properties import PROPERTIES
@@ -30,8 +33,10 @@ from .common import (
     count,
     load_controller,
     make_pool,
+    plain_callable,
     print_json,
     resolve_params,
+    say_estimate,
 )
 from .fuzz import add_resume_option, output_dir, writable_dir
 
@@ -85,6 +90,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_json_option(parser, "print envelope.json")
 
 
+def _announcer(args: argparse.Namespace, controller: Controller) -> Any:
+    """What prints the probe's estimate: for a count on a user's controller, not resuming."""
+    if args.time is not None or args.resume is not None or isinstance(controller, PaperLaw):
+        return None
+    name, batched = controller_name(controller), not plain_callable(controller)
+    return lambda guess: say_estimate("envelope", guess, name, "the map", batched, "its files")
+
+
 def run(args: argparse.Namespace) -> int:
     budget_or_time(args, "--budget-per-cell")
     if args.time is not None and args.resume is not None:
@@ -112,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
                 base=base, controller=controller, space_options={"steps": args.steps},
                 progress=update, pool=pool, journal=journal,
                 controller_key=args.controller, time_s=args.time,
-                control_points=args.control_points,
+                control_points=args.control_points, announce=_announcer(args, controller),
             )  # fmt: skip
             try:
                 result = write_envelope(result, out, "envelope")

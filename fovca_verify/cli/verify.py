@@ -9,9 +9,9 @@ from pathlib import Path
 from typing import Any
 
 from ..adapter import controller_name
+from ..campaigns.fuzz import best_margin_text
 from ..campaigns.timebudget import duration
 from ..controller import PaperLaw
-from ..findings.triage import fmt_margin
 from ..params import Params
 from ..properties import PROPERTIES
 from ..search.falsifiers import FALSIFIERS
@@ -142,7 +142,8 @@ def run(args: argparse.Namespace) -> int:
             found = len(summary["counterexamples"])
             print(
                 f"  {summary['space']['space']:6s} {summary['property']:15s} "
-                f"{summary['simulations']:7d} sims  best {fmt_margin(summary['best_margin'])}"
+                f"{summary['simulations']:7d} sims  best "
+                f"{best_margin_text(summary['best_margin'], summary['numerical_faults'])}"
                 + (f"  FOUND {found}" if found else "")
                 + _eta(started, total),
                 flush=True,

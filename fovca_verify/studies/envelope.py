@@ -33,7 +33,7 @@ import numpy as np
 from .. import signals
 from ..campaigns.checkpoint import CellJournal
 from ..campaigns.runner import Pool
-from ..campaigns.timebudget import budget_for_time
+from ..campaigns.timebudget import Estimate, budget_for_time, estimate_time
 from ..controller import Controller, PaperLaw
 from ..disturbance import SIGNALS, Disturbance
 from ..errors import EnvironmentFault
@@ -272,6 +272,7 @@ def run_envelope(
     controller_key: Any = None,
     time_s: float | None = None,
     control_points: int = 2,
+    announce: Callable[[Estimate], None] | None = None,
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
@@ -284,6 +285,9 @@ def run_envelope(
     the middle cell's search picks ``budget_per_cell`` so that all cells fill about that time
     on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`); the result records it. A signal
     axis (``wind``, ``bearing``) gives each cell a disturbance of ``control_points`` points.
+    With ``announce`` and a count, a short probe of the same corner cells estimates the map's
+    time first, and ``announce`` is given the :class:`~fovca_verify.campaigns.timebudget.Estimate`
+    before any cell runs.
     """
     axes = [a for a in (x, y) if a is not None]
     if y is not None and y.name == x.name:
@@ -331,16 +335,20 @@ def run_envelope(
             jobs.append((cell, controller, property_name, method, budget_per_cell,
                          int(seeds[iy, ix])))  # fmt: skip
     timed = None
+    nx, ny = len(xs), len(ys)
+    corners = sorted({0, nx - 1, (ny - 1) * nx, ny * nx - 1})  # the costs' extremes
+    workers = pool.workers if pool is not None and pool.parallel else 1
+
+    def measure(n: int) -> None:  # n simulations in each corner cell
+        for k in corners:
+            job = jobs[k]
+            _search(method, Evaluator(job[0], controller, property_name), n, int(job[5]))
+
+    if time_s is None and announce is not None:  # measure(1) is len(corners) simulations
+        units = max(1, math.ceil(total * budget_per_cell / len(corners) / workers))
+        guess = estimate_time(measure, total * budget_per_cell, units)
+        announce(replace(guess, rate=guess.rate * len(corners) * workers))
     if time_s is not None:
-        nx, ny = len(xs), len(ys)
-        corners = sorted({0, nx - 1, (ny - 1) * nx, ny * nx - 1})  # the costs' extremes
-        workers = pool.workers if pool is not None and pool.parallel else 1
-
-        def measure(n: int) -> None:  # n simulations in each corner cell
-            for k in corners:
-                job = jobs[k]
-                _search(method, Evaluator(job[0], controller, property_name), n, int(job[5]))
-
         timed = budget_for_time(time_s, measure, share=min(1.0, workers / len(jobs)))
         # measure(n) ran n simulations len(corners) times over
         timed = replace(timed, rate=timed.rate * len(corners),

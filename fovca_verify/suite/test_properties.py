@@ -19,10 +19,9 @@ from typing import Any
 
 import pytest
 
-from fovca_verify.campaigns.fuzz import FuzzConfig, fuzz
+from fovca_verify.campaigns.fuzz import FuzzConfig, best_margin_text, fuzz
 from fovca_verify.campaigns.runner import Pool
 from fovca_verify.findings.counterexample import Counterexample, replay_command
-from fovca_verify.findings.triage import fmt_margin
 from fovca_verify.loading import BUILTIN_CONTROLLERS, controller_spec, load_controller
 from fovca_verify.properties import PROPERTIES
 from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER
@@ -75,7 +74,8 @@ def test_property_holds(
     summary = fuzz(config, out, Pool())
     line = (
         f"{prop}: {summary.simulations} simulations by {summary.method} on "
-        f"{summary.space['space']}, best margin {fmt_margin(summary.best_margin)}"
+        f"{summary.space['space']}, best margin "
+        f"{best_margin_text(summary.best_margin, summary.numerical_faults)}"
     )
     record_property("fovca", line)
     if not summary.counterexamples:

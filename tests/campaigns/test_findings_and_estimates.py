@@ -105,3 +105,17 @@ def test_a_long_estimate_suggests_time_and_the_batched_form(capsys):
     say_estimate("fuzz", short, "x:y", "the campaign", batched=False)
     assert "--time" not in capsys.readouterr().err
     assert [duration(s) for s in (45, 720, 9000)] == ["45 s", "12 min", "2.5 h"]
+
+
+def test_envelope_on_a_users_controller_prints_its_estimate_first(cli, tmp_path, monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).parent.parent / "cli")  # broken_controllers.py
+    argv = ["envelope", "--controller", "broken_controllers:chaser", "--x", "dt=0.05:0.2",
+            "--grid", 3, "--steps", 100, "--budget-per-cell", 10, "--workers", 1]  # fmt: skip
+    code, out, err = cli(*argv, "--out", tmp_path / "a")
+    assert code == 1 and "3 cells violated" in out
+    assert err.startswith("fovca envelope: a ") and "the map (30 simulations) will take" in err
+    assert "its files on top" in err
+    code, _, err = cli(*argv[:-4], "--time", 1, "--workers", 1, "--out", tmp_path / "b")
+    assert "probe ran" not in err  # a time is its own estimate
