@@ -6,8 +6,10 @@ import argparse
 import contextlib
 import dataclasses
 
+from ..adapter import controller_name
 from ..campaigns.runner import EvalSpec, Runner
-from ..controller import Controller
+from ..campaigns.timebudget import campaign_probe, estimate_time
+from ..controller import Controller, PaperLaw
 from ..errors import FovcaError, InputError, Ref
 from ..loading import BUILTIN_CONTROLLERS, ControllerLoadError, controller_spec
 from ..mutants import MUTANTS
@@ -29,8 +31,10 @@ from .common import (
     count,
     load_controller,
     make_pool,
+    plain_callable,
     print_json,
     resolve_params,
+    say_estimate,
 )
 from .fuzz import add_resume_option, output_dir, writable_dir
 
@@ -164,6 +168,12 @@ def run(args: argparse.Namespace) -> int:
     if out is not None and args.estimator in RESUMABLE:
         book = RiskBook(out, fingerprint(config, compare), args.resume is not None)
     with make_pool(args) as pool, book or contextlib.nullcontext():
+        if args.resume is None and not isinstance(controller, PaperLaw):
+            measure = campaign_probe(space, controller, spec, event.property, "random",
+                                     args.seed, pool)  # fmt: skip
+            say_estimate("risk", estimate_time(measure, args.budget), controller_name(controller),
+                         f"the {args.estimator} estimate", not plain_callable(controller),
+                         "--compare's runs, Sobol indices and the files")  # fmt: skip
 
         def runners(c: risk.RiskConfig) -> Runner:
             return Runner(EvalSpec(c.model.space, c.controller, c.event.property,

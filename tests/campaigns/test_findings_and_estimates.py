@@ -119,3 +119,13 @@ def test_envelope_on_a_users_controller_prints_its_estimate_first(cli, tmp_path,
     assert "its files on top" in err
     code, _, err = cli(*argv[:-4], "--time", 1, "--workers", 1, "--out", tmp_path / "b")
     assert "probe ran" not in err  # a time is its own estimate
+
+
+def test_risk_on_a_users_controller_prints_its_estimate_first(cli, monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).parent.parent.parent)  # examples/
+    code, out, err = cli("risk", "--controller", "examples.batched_paper_law:controller",
+                         "--estimator", "crude", "--budget", 40, "--workers", 1, "--json")  # fmt: skip
+    assert code == 0, err
+    assert err.startswith("fovca risk: a ") and "the crude estimate (40 simulations)" in err
