@@ -125,7 +125,7 @@ def test_risk_on_a_users_controller_prints_its_estimate_first(cli, monkeypatch):
     from pathlib import Path
 
     monkeypatch.chdir(Path(__file__).parent.parent.parent)  # examples/
-    code, out, err = cli("risk", "--controller", "examples.batched_paper_law:controller",
-                         "--estimator", "crude", "--budget", 40, "--workers", 1, "--json")  # fmt: skip
+    code, _, err = cli("risk", "--controller", "examples.batched_paper_law:controller",
+                       "--estimator", "crude", "--budget", 40, "--workers", 1)  # fmt: skip
     assert code == 0, err
     assert err.startswith("fovca risk: a ") and "the crude estimate (40 simulations)" in err
