@@ -182,11 +182,11 @@ def test_fuzz_of_a_controller_going_nan_writes_numerical_faults(tmp_path):
     assert replay.returncode == 1 and json.loads(replay.stdout)["reproduced"] is True
 
 
-def _suite(law: str, out: Path) -> subprocess.CompletedProcess[str]:
+def _suite(law: str, out: Path, *extra: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "pytest", "--pyargs", "fovca_verify.suite", "-q",
          "-p", "no:cacheprovider", "--fovca-controller", law, "--fovca-examples", "8",
-         "--fovca-steps", "200", "--fovca-out", str(out)],
+         "--fovca-steps", "200", "--fovca-out", str(out), *extra],
         cwd=HERE, capture_output=True, text=True, check=False,
     )  # fmt: skip
 
@@ -205,7 +205,8 @@ def test_the_pytest_suite_passes_the_paper_law_as_a_tuple(tmp_path):
 
 
 def test_the_pytest_suite_reports_a_numerical_fault_of_a_controller_going_nan(tmp_path):
-    run = _suite("user_laws:nan_when_close", tmp_path)
+    # the search as fuzz's: cem's first 8 runs keep their distance; 60 come within 6
+    run = _suite("user_laws:nan_when_close", tmp_path, "--fovca-examples", "60", "-k", "separation")
     assert run.returncode == 1, run.stdout
     assert "violated by user_laws:nan_when_close: a numerical fault" in run.stdout
     assert "triage: numerical fault: the run went non-finite" in run.stdout
