@@ -57,7 +57,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--against",
         metavar="SPEC",
         help="run the stored encounters under this controller instead (paper, baseline2d or "
-        "package.module:name, your fix): fixed, still violating, and how far the margin moved",
+        "package.module:name, your fix): fixed, still violating, and how far the margin moved "
+        "(default: the file's own controller)",
     )
     parser.add_argument(
         "--trust-file",
