@@ -398,9 +398,14 @@ def fmt_margin(value: float | None) -> str:
     return "n/a" if value is None or not math.isfinite(value) else f"{value:+.4g}"
 
 
-def fmt_best_margin(value: float | None, property_name: str) -> str:
-    """A campaign's best margin, saying so when it is below 0 but inside the property's
-    tolerance (``-1.11e-16`` on ``turn-bound`` is rounding, not a violation)."""
+def fmt_best_margin(value: float | None, property_name: str, numerical_faults: int = 0) -> str:
+    """A campaign's best margin in words: a number, saying so when it is below 0 but inside
+    the property's tolerance (``-1.11e-16`` on ``turn-bound`` is rounding, not a violation),
+    or why there is none (never "n/a" alone)."""
+    if value is None:
+        if numerical_faults:
+            return f"none finite ({numerical_faults} simulations went non-finite)"
+        return "none: the property never applied (no run reached a moment it speaks of)"
     text = fmt_margin(value)
     prop = PROPERTIES.get(property_name)
     if value is not None and prop is not None and -prop.tolerance <= value < 0.0:

@@ -145,7 +145,7 @@ def test_a_best_margin_inside_the_tolerance_says_so():
     assert fmt_best_margin(-1e-3, "turn-bound") == "-0.001"  # beyond it: a violation, plain
     assert fmt_best_margin(0.5, "turn-bound") == "+0.5"
     assert fmt_best_margin(-1.11e-16, "separation") == "-1.11e-16"  # tolerance 0
-    assert fmt_best_margin(None, "turn-bound") == "n/a"
+    assert "never applied" in fmt_best_margin(None, "turn-bound")  # never a bare "n/a"
 
 
 def test_a_campaign_of_its_own_only_where_perception_is_not_exact():
