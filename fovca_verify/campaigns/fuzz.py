@@ -1,7 +1,8 @@
 """A fuzzing campaign: search, then shrink, triage and write every finding.
 
 ``fuzz`` runs one falsifier over one space against one property and writes into ``out``:
-``summary.json`` (``best_margin``, ``simulations``, ``first_counterexample_at``,
+``summary.json`` (``best_margin``, ``simulations``, ``first_counterexample_at`` and
+``found_by``, the method whose points held it,
 ``counterexamples``: file names, ``findings``: per file its ``kind`` — ``violation`` or
 ``numerical-fault`` — and the triage tiers it is real in, ``numerical_faults``: simulations
 that went non-finite, ...), ``summary.md``, and per finding a counterexample JSON
@@ -36,6 +37,7 @@ from ..findings.triage import fmt_margin, is_real, triage
 from ..properties import PROPERTIES
 from ..scenarios import Scenario
 from ..search.evaluate import Evaluator, finite, scenario_margins
+from ..search.falsifiers import DEFAULT_FALSIFIER
 from ..search.outcome import Resume, SearchOutcome
 from ..search.protocol import FALSIFIERS, get_falsifier, run_falsifier
 from ..search.shrink import shrink
@@ -91,7 +93,7 @@ class FuzzConfig:
     controller: Controller
     controller_spec: dict[str, Any]
     property: str = "separation"
-    method: str = "cem"
+    method: str = DEFAULT_FALSIFIER
     budget: int = 10_000
     seed: int = 0
     mutant: str | None = None
@@ -140,6 +142,9 @@ class CampaignSummary:
     """The worst margin found (None: not finite)."""
     best_x: tuple[float, ...] | None
     first_counterexample_at: int | None
+    found_by: str | None
+    """The method whose points held the first counterexample (for ``auto``: its member, or
+    ``sobol`` for its first batch; None: nothing found)."""
     counterexamples: tuple[str, ...]
     """The counterexample files written, by name."""
     findings: tuple[dict[str, Any], ...]
@@ -173,6 +178,7 @@ class CampaignSummary:
             "best_margin": self.best_margin,
             "best_x": None if self.best_x is None else list(self.best_x),
             "first_counterexample_at": self.first_counterexample_at,
+            "found_by": self.found_by,
             "counterexamples": list(self.counterexamples),
             "findings": list(self.findings),
             "violations": self.violations,
@@ -372,6 +378,7 @@ def _fuzz(
         best_margin=finite(outcome.best_margin),
         best_x=tuple(outcome.best_x.tolist()) if outcome.best_x is not None else None,
         first_counterexample_at=outcome.first_counterexample_at,
+        found_by=outcome.found_by,
         counterexamples=tuple(files),
         findings=tuple(findings),
         violations=outcome.violations,
@@ -418,7 +425,9 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         + (f", mutant `{summary.mutant}`" if summary.mutant else ""),
         f"- hypotheses of the paper violated by the parameters: "
         f"{', '.join(summary.hypotheses_violated) or 'none'}",
-        f"- first counterexample at simulation {summary.first_counterexample_at}; "
+        f"- first counterexample at simulation {summary.first_counterexample_at}"
+        + (f" (found by `{summary.found_by}`)" if summary.found_by else "")
+        + "; "
         f"{summary.numerical_faults} simulations went non-finite (numerical faults)",
         f"- {summary.simulations_per_second or 0:.0f} simulations/s on {summary.executor}: "
         f"{summary.tasks} tasks, {summary.retried} run again after their worker died",

@@ -8,7 +8,7 @@ from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ..errors import EnvironmentFault
 from ..params import Params
 from ..properties import PROPERTIES
-from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
+from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import SPACES
 from ..studies.envelope import keeping, progress_bar, run_envelope
 from ..studies.envelope_axes import parse_axis
@@ -65,7 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--space", list(SPACES), help="search space",
                       unset="pair; swarm when an axis is fleet")  # fmt: skip
     add_choice_option(parser, "--property", list(PROPERTIES), "separation")
-    add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
+    add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
     parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), metavar="N",
                         help="simulations per cell (default: 200; or --time)")  # fmt: skip
     add_time_option(parser, "--budget-per-cell")

@@ -221,15 +221,19 @@ def output_dir(args: argparse.Namespace) -> str:
     return str(args.resume)
 
 
-def run(args: argparse.Namespace) -> int:
-    out_path = output_dir(args)
+def campaign_problem(
+    args: argparse.Namespace, out_path: str | None = None
+) -> tuple[SearchSpace, Controller, dict]:
+    """The space, controller and controller spec that ``fovca fuzz``'s ``args`` search (the
+    controller of the checkpoint in ``out_path`` on ``--resume``)."""
     mutant = MUTANTS[args.mutant] if args.mutant else None
     base = resolve_params(mutant.params() if mutant else Params(), args.param)
     controller: Controller
     if mutant:
         controller, spec = mutant.law, controller_spec(mutant.law)
     else:
-        controller, spec = chosen_controller(args, [Path(out_path) / CHECKPOINT])
+        checkpoints = [Path(out_path) / CHECKPOINT] if out_path else []
+        controller, spec = chosen_controller(args, checkpoints)
     ranges = tuple(ParamRange.parse(text, base) for text in args.search_param)
     space = make_space(
         args.space,
@@ -243,6 +247,12 @@ def run(args: argparse.Namespace) -> int:
         world=resolve_world(World(), args.world),
         disturbance=parse_disturbance(args.disturbance, args.control_points, args.interpolation),
     )
+    return space, controller, spec
+
+
+def run(args: argparse.Namespace) -> int:
+    out_path = output_dir(args)
+    space, controller, spec = campaign_problem(args, out_path)
     pool = make_pool(args)
     out = writable_dir(out_path)  # before a --time probe
     budget, timed = timed_budget(args, space, controller, spec, pool)

@@ -3,6 +3,7 @@
 from .evaluate import Evaluator
 from .falsifiers import DEFAULT_FALSIFIER
 from .outcome import SearchOutcome
+from .portfolio import Portfolio
 from .protocol import FALSIFIERS, Falsifier, SearchContext, register, run_falsifier
 from .spaces import SPACES, Encounters, ParamRange, SearchSpace, make_space
 from .tasks import Task, TaskResult, TaskRunner
@@ -15,6 +16,7 @@ __all__ = [
     "Evaluator",
     "Falsifier",
     "ParamRange",
+    "Portfolio",
     "SearchContext",
     "SearchOutcome",
     "SearchSpace",

@@ -112,7 +112,6 @@ class CrossEntropy:
             out = SearchOutcome(self.name, seed)
             mean = np.full(evaluator.dim, 0.5)
             sigma = np.full(evaluator.dim, 0.35)
-        smoothing = self.smoothing
         while not context.done(out):
             parts = split(out.simulations, min(budget, out.simulations + batch), runner.workers)
             tasks = [Task(a, b, seed, Normal(mean, sigma)) for a, b in parts]
@@ -121,29 +120,37 @@ class CrossEntropy:
             margins = np.concatenate([r.margins for r in results])
             evaluator.simulations += len(x)
             out.record(evaluator, x, margins)
-            n_elite = max(2, int(len(x) * self.elite_fraction))
-            elite = x[np.argsort(ranked(margins), kind="stable")[:n_elite]]
-            mean = smoothing * elite.mean(axis=0) + (1 - smoothing) * mean
-            sigma = np.maximum(
-                smoothing * elite.std(axis=0) + (1 - smoothing) * sigma, self.min_sigma
-            )
+            mean, sigma = self.refit(mean, sigma, x, margins)
             context.checkpoint(out, {"mean": mean.tolist(), "sigma": sigma.tolist()})
             context.progress(out, budget)
         return out
+
+    def refit(self, mean: Array, sigma: Array, x: Array, margins: Array) -> tuple[Array, Array]:
+        """The Gaussian refitted to the best ``elite_fraction`` of a generation, smoothed."""
+        n_elite = max(2, int(len(x) * self.elite_fraction))
+        elite = x[np.argsort(ranked(margins), kind="stable")[:n_elite]]
+        keep = 1 - self.smoothing
+        mean = self.smoothing * elite.mean(axis=0) + keep * mean
+        sigma = np.maximum(self.smoothing * elite.std(axis=0) + keep * sigma, self.min_sigma)
+        return mean, sigma
 
 
 class _BudgetSpentError(Exception):
     pass
 
 
-def _run_points(evaluator: Evaluator, runner: TaskRunner, out: SearchOutcome, x: Array) -> Array:
-    """Evaluate the driver's points ``x`` as the next simulations, one task per worker; fold."""
+def run_points(
+    evaluator: Evaluator, runner: TaskRunner, out: SearchOutcome, x: Array, by: str | None = None
+) -> Array:
+    """Evaluate the driver's points ``x`` as the next simulations, one task per worker; fold.
+
+    Returns their margins."""
     start = out.simulations
     parts = split(start, start + len(x), runner.workers)
     tasks = [Task(a, b, out.seed, Given(x[a - start : b - start])) for a, b in parts]
     margins = np.concatenate([r.margins for r in runner.run(tasks)])
     evaluator.simulations += len(x)
-    out.record(evaluator, x, margins)
+    out.record(evaluator, x, margins, by=by)
     return margins
 
 
@@ -173,7 +180,7 @@ class DifferentialEvolution:
             if context.done(out):
                 raise _BudgetSpentError
             x = x[: budget - out.simulations]
-            margins = _run_points(evaluator, runner, out, x)
+            margins = run_points(evaluator, runner, out, x)
             context.progress(out, budget)
             full = np.full(xt.shape[1] if xt.ndim == 2 else 1, BIG)
             full[: len(margins)] = ranked(margins)
@@ -206,7 +213,8 @@ for _falsifier in (
 ):
     register(_falsifier)
 
-DEFAULT_FALSIFIER = "cem"
+DEFAULT_FALSIFIER = "auto"
+"""The default falsifier: the portfolio of :mod:`~fovca_verify.search.portfolio`."""
 
 __all__ = [
     "DEFAULT_FALSIFIER",
@@ -216,4 +224,5 @@ __all__ = [
     "IndependentTasks",
     "Normal",
     "run_falsifier",
+    "run_points",
 ]

@@ -30,9 +30,15 @@ class SearchOutcome:
     """Simulations whose margin broke the property (all of them, beyond the cap)."""
     numerical_faults: int = 0
     """Of those, the simulations that went non-finite (margin NaN)."""
+    found_by: str | None = None
+    """The method whose batch held the first counterexample (a portfolio's member; else the
+    falsifier's own name); None while nothing is found."""
 
-    def record(self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5) -> None:
-        """Fold a batch whose first index is ``self.simulations`` (before this batch)."""
+    def record(
+        self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5, by: str | None = None
+    ) -> None:
+        """Fold a batch whose first index is ``self.simulations`` (before this batch), made by
+        the method ``by`` (default: :attr:`method`)."""
         start = self.simulations
         self.simulations += len(x)
         order = ranked(margins)  # a NaN margin (numerical fault) ranks below every other
@@ -49,6 +55,7 @@ class SearchOutcome:
         for offset in violated:
             if self.first_counterexample_at is None:
                 self.first_counterexample_at = start + int(offset)
+                self.found_by = by or self.method
             if len(self.counterexamples) < cap:
                 self.counterexamples.append(
                     (start + int(offset), x[offset].copy(), float(margins[offset]))
@@ -73,6 +80,7 @@ class SearchOutcome:
             "history": [list(h) for h in self.history],
             "violations": self.violations,
             "numerical_faults": self.numerical_faults,
+            "found_by": self.found_by,
         }
 
     @classmethod
@@ -93,6 +101,9 @@ class SearchOutcome:
             history=[(int(n), float(m)) for n, m in data["history"]],
             violations=data["violations"],
             numerical_faults=data.get("numerical_faults", 0),
+            found_by=data.get(
+                "found_by", data["method"] if data["first_counterexample_at"] is not None else None
+            ),  # a checkpoint from before found_by
         )
 
 

@@ -42,6 +42,7 @@ def dask_pool():
         ("cem", "yaw-gain-tenth", 2000),
         ("de", "coarse-dt", 600),
         ("hypothesis", "printed-eq3", 1500),
+        ("auto", "printed-eq3", 1500),
     ],
 )
 def test_serial_two_processes_and_dask_agree_bit_for_bit(

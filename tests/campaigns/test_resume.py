@@ -15,8 +15,10 @@ from fovca_verify.campaigns.fuzz import TIMING_FIELDS
 
 CAMPAIGNS = {
     "random": ["--method", "random", "--budget", 40_000, "--steps", 300, "--seed", 5],
-    "cem": ["--mutant", "yaw-gain-tenth", "--budget", 12_000, "--steps", 400, "--seed", 1,
-            "--max-reports", 1, "--no-triage"],
+    "cem": ["--method", "cem", "--mutant", "yaw-gain-tenth", "--budget", 12_000, "--steps", 400,
+            "--seed", 1, "--max-reports", 1, "--no-triage"],
+    "auto": ["--mutant", "yaw-gain-tenth", "--budget", 12_000, "--steps", 400, "--seed", 1,
+             "--max-reports", 1, "--no-triage"],  # the default method
     "hypothesis": ["--method", "hypothesis", "--budget", 5000, "--steps", 300, "--seed", 2],
 }  # fmt: skip
 

@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from fovca_verify.mutants import MUTANTS
+from fovca_verify.search.portfolio import Portfolio
 
 HERE = Path(__file__).parent
 
@@ -50,6 +51,24 @@ def test_paper_law_short_campaign_finds_nothing(cli, tmp_path):
     summary = json.loads(out)
     assert code == 0 and summary["counterexamples"] == [] and summary["simulations"] == 1000
     assert summary["best_margin"] > 0 and summary["first_counterexample_at"] is None
+
+
+@pytest.mark.parametrize("method", [None, "cem"])
+def test_the_summary_names_the_method_that_found_the_first(cli, tmp_path, method):
+    chosen = ["--method", method] if method else []
+    argv = ["fuzz", "--mutant", "printed-eq3", "--budget", 400, "--steps", 300,
+            "--max-reports", 1, "--no-triage", *chosen, "--out", tmp_path, "--json"]  # fmt: skip
+    code, out, _ = cli(*argv)
+    summary = json.loads(out)
+    assert code == 1 and summary["method"] == (method or "auto")
+    first, by = summary["first_counterexample_at"], summary["found_by"]
+    if method:
+        assert by == method
+    elif first < Portfolio().sizes(400, None)[0]:  # the first batch
+        assert by == "sobol"
+    else:
+        assert by in ("cem", "de", "random")
+    assert f"(found by `{by}`)" in (tmp_path / "summary.md").read_text()
 
 
 def test_fuzz_user_controller_and_search_param(cli, tmp_path, monkeypatch):

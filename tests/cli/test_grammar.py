@@ -148,7 +148,7 @@ def test_mutants_flags_repeat_and_the_old_comma_forms_still_work(cli, table_args
 
 def test_mutants_defaults_and_seed(cli, table_args):
     assert cli("mutants")[0] == 0
-    assert table_args["methods"] == ["cem", "hypothesis", "de", "random"]
+    assert table_args["methods"] == ["cem", "hypothesis", "de", "random", "auto"]
     assert table_args["seed"] == 0 and table_args["runs"] == 5
     assert cli("mutants", "--seed", "7")[0] == 0 and table_args["seed"] == 7
 

@@ -13,16 +13,17 @@ from fovca_verify.search.falsifiers import FALSIFIERS, run_falsifier
 from fovca_verify.search.outcome import SearchOutcome
 from fovca_verify.search.spaces import PairSpace
 
-METHODS = ["cem", "hypothesis", "de", "random"]
+METHODS = ["cem", "hypothesis", "de", "random", "auto"]
 
 
-def test_the_registry_lists_the_four_falsifiers_in_cli_order():
+def test_the_registry_lists_the_five_falsifiers_in_cli_order():
     assert list(FALSIFIERS) == METHODS
     assert {name: f.resumable for name, f in FALSIFIERS.items()} == {
         "cem": True,
         "hypothesis": True,
         "de": False,
         "random": True,
+        "auto": True,
     }
 
 
@@ -90,7 +91,7 @@ def test_the_outcome_does_not_depend_on_the_workers(method, planted, planted_run
     a = run_falsifier(method, planted(), 700, 2, runner=one)
     b = run_falsifier(method, planted(), 700, 2, runner=three)
     assert a.to_dict() == b.to_dict()
-    if method in ("cem", "de"):  # the driver's generations are split one task per worker
+    if method in ("cem", "de", "auto"):  # the driver's generations: one task per worker
         assert len(three.tasks) > len(one.tasks)
 
 
@@ -135,7 +136,7 @@ def test_a_falsifier_that_is_not_resumable_gets_no_checkpoint(planted, planted_r
     assert calls == [] and outcome is not stale and 0 < outcome.simulations <= 200
 
 
-@pytest.mark.parametrize("method", ["cem", "de"])
+@pytest.mark.parametrize("method", ["cem", "de", "auto"])
 def test_the_optimisers_descend_to_a_fault_random_search_cannot_find(
     method, planted, planted_runner
 ):

@@ -142,7 +142,7 @@ def test_a_name_is_registered_once(toy):
 def test_an_unknown_falsifier_is_one_line_naming_the_choices():
     with pytest.raises(ValueError) as info:
         get_falsifier("nope")
-    assert str(info.value) == "method 'nope': choose from cem, hypothesis, de, random"
+    assert str(info.value) == "method 'nope': choose from cem, hypothesis, de, random, auto"
     assert info.value.render(lambda name: "--" + name)  # type: ignore[attr-defined].startswith("--method 'nope'")
 
 
