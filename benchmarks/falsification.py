@@ -25,6 +25,7 @@ Usage::
 
     nice -n 10 python benchmarks/falsification.py --seeds 10 --out bench-falsification.json \
         --write-docs docs/search.md
+    nice -n 10 python benchmarks/falsification.py --out bench-falsification.json --wall 3
     python benchmarks/falsification.py --out bench-falsification.json --table-from  # re-render
 """
 
@@ -167,6 +168,26 @@ def cli_agrees(target: Target, seed: int, result: dict[str, Any]) -> dict[str, A
             "agrees": bool(same), "found_by": summary.get("found_by")}  # fmt: skip
 
 
+def wall_times(target: Target, seeds: list[int]) -> dict[str, Any]:
+    """Wall seconds of whole ``fovca fuzz`` campaigns (``total_seconds``: search, shrinking,
+    reports), ``auto`` and ``cem`` seed by seed, and the median of their ratios."""
+    seconds: dict[str, list[float]] = {"auto": [], "cem": []}
+    cpu: dict[str, list[float]] = {"auto": [], "cem": []}
+    for seed in seeds:
+        for method in seconds:
+            with tempfile.TemporaryDirectory() as folder:
+                start = time.process_time()
+                with contextlib.redirect_stdout(io.StringIO()):
+                    fovca_main(command(target, seed, out=folder, method=method))
+                cpu[method].append(time.process_time() - start)
+                summary = json.loads((Path(folder) / "summary.json").read_text())
+            seconds[method].append(summary["total_seconds"])
+    ratios = np.array(seconds["auto"]) / np.array(seconds["cem"])
+    cpu_ratios = np.array(cpu["auto"]) / np.array(cpu["cem"])
+    return {**seconds, "cpu": cpu, "median_ratio": float(np.median(ratios)),
+            "median_cpu_ratio": float(np.median(cpu_ratios)), "seeds": seeds}  # fmt: skip
+
+
 def values(target: Target, runs: list[dict[str, Any]]) -> np.ndarray:
     """The measured values of ``runs``: simulations to the first (``budget + 1`` if none), or
     the best margins."""
@@ -248,6 +269,14 @@ def table(results: dict[str, Any]) -> str:
         f"(found by {v['found_by']})"
         for v in results["cli"].values()
     ]
+    checks += [
+        f"- whole campaigns (`fovca fuzz` in-process), {k}, seeds {v['seeds'][0]}-"
+        f"{v['seeds'][-1]}: auto / cem median ratio {v['median_ratio']:.2f} in wall time "
+        f"(`total_seconds`; auto {np.median(v['auto']):.2f} s, cem {np.median(v['cem']):.2f} s), "
+        f"{v['median_cpu_ratio']:.2f} in CPU time (auto {np.median(v['cpu']['auto']):.2f} s, "
+        f"cem {np.median(v['cpu']['cem']):.2f} s)"
+        for k, v in results.get("wall", {}).items()
+    ]
     cpu = {m: np.mean([results["targets"][t]["methods"][m]["cpu_seconds"]
                        for t in results["targets"]]) for m in methods}  # fmt: skip
     speed = ", ".join(f"{PEER_LABELS.get(m, m)} {cpu[m]:.2f}" for m in methods)
@@ -274,9 +303,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--methods", default=",".join(FOVCA_METHODS + PEER_METHODS))
     parser.add_argument("--out", type=Path, required=True, help="the results as JSON")
     parser.add_argument("--write-docs", type=Path, help="write the table into this page")
+    parser.add_argument(
+        "--merge",
+        action="store_true",
+        help="run --methods only, replacing their runs in the results in --out",
+    )
     parser.add_argument("--table-from", action="store_true",
                         help="no runs: the table of the results already in --out")  # fmt: skip
+    parser.add_argument("--wall", type=int, metavar="N",
+                        help="no searches: add the wall times of N whole campaigns per target, "
+                        "auto and cem, to the results in --out")  # fmt: skip
     args = parser.parse_args(argv)
+    if args.wall:
+        results = json.loads(args.out.read_text())
+        seeds = list(range(args.first_seed, args.first_seed + args.wall))
+        chosen = [t for t in TARGETS if t.key in args.targets.split(",")]
+        results["wall"] = {t.key: wall_times(t, seeds) for t in chosen}
+        args.out.write_text(json.dumps(results, indent=1, default=str))
+        return 0
     if args.table_from:
         text = table(json.loads(args.out.read_text()))
         print(text)
@@ -288,8 +332,11 @@ def main(argv: list[str] | None = None) -> int:
     chosen = [t for t in TARGETS if t.key in args.targets.split(",")]
     results: dict[str, Any] = {"seeds": seeds, "budget": BUDGET, "methods": dict.fromkeys(methods),
                                "targets": {}, "held_equal": {}, "cli": {}, "runs": {}}  # fmt: skip
+    if args.merge:  # rerun `methods` only, keeping the other methods' runs in --out
+        results = json.loads(args.out.read_text())
+        assert results["seeds"] == seeds, "--merge needs the seeds of the results in --out"
     for target in chosen:
-        by_method: dict[str, list[dict[str, Any]]] = {}
+        by_method: dict[str, list[dict[str, Any]]] = dict(results["runs"].get(target.key, {}))
         for method in methods:
             runs = []
             for seed in seeds:

@@ -78,10 +78,11 @@ def first_batch(dim: int, n: int, seed: int, spread: float) -> Array:
 def de_points(archive: Array, start: int, n: int, seed: int, cr: float = 0.9) -> Array:
     """``n`` trial points of differential evolution (rand/1/bin) on the ``archive``.
 
-    Point ``k`` (the simulation index ``start + i``) takes its target ``archive[k % P]`` and
-    its three parents, dithered weight ``F`` in [0.5, 1) and crossover mask from
-    ``rng_for(seed, k)``: a pure function of ``(seed, k)`` and the archive. Trials are clipped
-    to the cube.
+    Point ``k`` (the simulation index ``start + i``) takes its target ``archive[k % P]``; its
+    three distinct parents ``a, b, c``, dithered weight ``F`` in [0.5, 1), forced coordinate
+    ``j0`` and crossover draws ``r`` come from one ``rng_for(seed, k).random(D + 5)``: a pure
+    function of ``(seed, k)`` and the archive (of ``P >= 3`` points). Trials are clipped to the
+    cube.
 
     .. math::
 
@@ -90,16 +91,21 @@ def de_points(archive: Array, start: int, n: int, seed: int, cr: float = 0.9) ->
         \\end{cases}
     """
     pop, dim = archive.shape
-    out = np.empty((n, dim))
-    for i in range(n):
-        rng = rng_for(seed, start + i)
-        target = archive[(start + i) % pop]
-        a, b, c = archive[rng.choice(pop, 3, replace=pop < 3)]
-        weight = 0.5 + 0.5 * rng.random()
-        mask = np.asarray(rng.random(dim) < cr, dtype=bool)
-        mask[rng.integers(dim)] = True
-        out[i] = np.where(mask, a + weight * (b - c), target)
-    return np.clip(out, 0.0, 1.0)
+    k = np.arange(start, start + n)
+    u = np.array([rng_for(seed, int(i)).random(dim + 5) for i in k]).reshape(n, dim + 5)
+    # three distinct indices of the archive: each draw skips the ones drawn before it
+    a = np.floor(u[:, 0] * pop).astype(int)
+    b = np.floor(u[:, 1] * (pop - 1)).astype(int)
+    b += b >= a
+    c = np.floor(u[:, 2] * (pop - 2)).astype(int)
+    low, high = np.minimum(a, b), np.maximum(a, b)
+    c += c >= low
+    c += c >= high
+    weight = 0.5 + 0.5 * u[:, 3:4]
+    mask = u[:, 5:] < cr
+    mask[np.arange(n), np.floor(u[:, 4] * dim).astype(int)] = True
+    trial = archive[a] + weight * (archive[b] - archive[c])
+    return np.clip(np.where(mask, trial, archive[k % pop]), 0.0, 1.0)
 
 
 @dataclass
@@ -177,6 +183,20 @@ class Portfolio:
     stall: int = 4
     resumable: bool = True
     cem: CrossEntropy = field(default_factory=CrossEntropy)
+
+    def __post_init__(self) -> None:
+        rules = [
+            ("first", self.first >= 16, "must be at least 16 (points of the first batch)"),
+            ("batch", self.batch >= 1, "must be at least 1 (points per round)"),
+            ("spread", 0 < self.spread < np.inf, "must be positive and finite"),
+            ("archive", self.archive >= 3, "must be at least 3 (de's three parents)"),
+            ("decay", 0 <= self.decay < 1, "must be in [0, 1)"),
+            ("explore", 0 <= self.explore < np.inf, "must be >= 0 and finite"),
+            ("stall", self.stall >= 1, "must be at least 1 (rounds)"),
+        ]
+        for name, holds, rule in rules:
+            if not holds:
+                raise ValueError(f"Portfolio field {name}={getattr(self, name)!r}: {rule}")
 
     def sizes(self, budget: int, batch: int | None) -> tuple[int, int]:
         """The first batch's and a round's points for ``budget`` (``batch`` overrides)."""

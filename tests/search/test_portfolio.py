@@ -52,6 +52,17 @@ def test_the_first_simulations_are_the_first_batch(planted, planted_runner):
     assert first["found_by"] == (None if first["first_counterexample_at"] is None else FIRST)
 
 
+@pytest.mark.parametrize(
+    ("changes", "rule"),
+    [({"first": 8}, "first=8: must be at least 16"), ({"spread": 0.0}, "spread=0.0: must be"),
+     ({"archive": 2}, "archive=2: must be at least 3"), ({"decay": 1.0}, "decay=1.0: must be"),
+     ({"stall": 0}, "stall=0: must be at least 1"), ({"batch": 0}, "batch=0: must be")],
+)  # fmt: skip
+def test_a_bad_setting_is_one_line_naming_field_value_and_rule(changes, rule):
+    with pytest.raises(ValueError, match=rule):
+        Portfolio(**changes)
+
+
 def test_sizes_follow_the_budget():
     auto = Portfolio()
     assert auto.sizes(3000, None) == (64, 50)
@@ -83,6 +94,11 @@ def test_de_points_are_pure_functions_of_seed_and_index():
     assert np.array_equal(whole[2:], de_points(archive, 12, 4, seed=2))
     assert not np.array_equal(whole, de_points(archive, 10, 6, seed=3))
     assert np.all((whole >= 0) & (whole <= 1))
+    # with every coordinate crossed, a + F (b - c) on the unit vectors of three distinct
+    # parents is 1 at a, F in [0.5, 1) at b and -F (clipped to 0) at c
+    trials = np.sort(de_points(np.eye(3), 0, 500, seed=4, cr=1.0), axis=1)
+    assert np.all(trials[:, 0] == 0) and np.all(trials[:, 2] == 1)
+    assert np.all((trials[:, 1] >= 0.5) & (trials[:, 1] < 1))
     same = np.tile([0.3, 0.6, 0.1, 0.9], (5, 1))  # a + F (b - c) with b = c is a
     assert np.array_equal(de_points(same, 0, 7, seed=2), np.tile(same[0], (7, 1)))
 
