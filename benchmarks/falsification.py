@@ -169,23 +169,19 @@ def cli_agrees(target: Target, seed: int, result: dict[str, Any]) -> dict[str, A
 
 
 def wall_times(target: Target, seeds: list[int]) -> dict[str, Any]:
-    """Wall seconds of whole ``fovca fuzz`` campaigns (``total_seconds``: search, shrinking,
-    reports), ``auto`` and ``cem`` seed by seed, and the median of their ratios."""
+    """Wall seconds of whole ``fovca fuzz`` campaigns on the default executor
+    (``total_seconds``: search, shrinking, reports), ``auto`` and ``cem`` seed by seed, and the
+    median of their ratios."""
     seconds: dict[str, list[float]] = {"auto": [], "cem": []}
-    cpu: dict[str, list[float]] = {"auto": [], "cem": []}
     for seed in seeds:
         for method in seconds:
             with tempfile.TemporaryDirectory() as folder:
-                start = time.process_time()
                 with contextlib.redirect_stdout(io.StringIO()):
                     fovca_main(command(target, seed, out=folder, method=method))
-                cpu[method].append(time.process_time() - start)
                 summary = json.loads((Path(folder) / "summary.json").read_text())
             seconds[method].append(summary["total_seconds"])
     ratios = np.array(seconds["auto"]) / np.array(seconds["cem"])
-    cpu_ratios = np.array(cpu["auto"]) / np.array(cpu["cem"])
-    return {**seconds, "cpu": cpu, "median_ratio": float(np.median(ratios)),
-            "median_cpu_ratio": float(np.median(cpu_ratios)), "seeds": seeds}  # fmt: skip
+    return {**seconds, "median_ratio": float(np.median(ratios)), "seeds": seeds}
 
 
 def values(target: Target, runs: list[dict[str, Any]]) -> np.ndarray:
@@ -241,6 +237,9 @@ def table(results: dict[str, Any]) -> str:
         stats = results["targets"][target.key]
         cells = []
         for m in methods:
+            if m not in stats["methods"]:
+                cells.append("not run")
+                continue
             s = stats["methods"][m]
             lo, hi = s["ci"]
             q1, q3 = s["iqr"]
@@ -270,15 +269,15 @@ def table(results: dict[str, Any]) -> str:
         for v in results["cli"].values()
     ]
     checks += [
-        f"- whole campaigns (`fovca fuzz` in-process), {k}, seeds {v['seeds'][0]}-"
-        f"{v['seeds'][-1]}: auto / cem median ratio {v['median_ratio']:.2f} in wall time "
-        f"(`total_seconds`; auto {np.median(v['auto']):.2f} s, cem {np.median(v['cem']):.2f} s), "
-        f"{v['median_cpu_ratio']:.2f} in CPU time (auto {np.median(v['cpu']['auto']):.2f} s, "
-        f"cem {np.median(v['cpu']['cem']):.2f} s)"
+        f"- whole campaigns (`fovca fuzz` on its default executor), {k}, seeds "
+        f"{v['seeds'][0]}-{v['seeds'][-1]}: auto / cem median ratio {v['median_ratio']:.2f} in "
+        f"wall time (`total_seconds`; auto {np.median(v['auto']):.2f} s, "
+        f"cem {np.median(v['cem']):.2f} s, medians)"
         for k, v in results.get("wall", {}).items()
     ]
     cpu = {m: np.mean([results["targets"][t]["methods"][m]["cpu_seconds"]
-                       for t in results["targets"]]) for m in methods}  # fmt: skip
+                       for t in results["targets"] if m in results["targets"][t]["methods"]])
+           for m in methods}  # fmt: skip
     speed = ", ".join(f"{PEER_LABELS.get(m, m)} {cpu[m]:.2f}" for m in methods)
     return "\n".join([
         f"Seeds {results['seeds'][0]}-{results['seeds'][-1]}; cells: median "

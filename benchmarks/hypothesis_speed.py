@@ -6,8 +6,8 @@ gaps 1-10, 400 steps):
 * hypothesis's engine alone (``hypothesis_points`` with a margin that costs nothing: its
   generation and ``target()`` phases, the ceiling of any batching of its evaluations);
 * the ``hypothesis`` falsifier as it runs (one simulation per example);
-* the kernel on one point per call, and on a batch of 500 (what ``cem``, ``de``, ``random``
-  and ``auto`` pay per point).
+* the kernel on one point per call, and on one batch of all the points (what ``cem``, ``de``,
+  ``random`` and ``auto`` pay per point).
 
 Usage: ``nice -n 10 python benchmarks/hypothesis_speed.py [--points N]``.
 """
