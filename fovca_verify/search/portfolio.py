@@ -18,9 +18,10 @@
    Gaussian restarts, alternately around the best point found (narrow) and over the whole
    cube (wide).
 
-The ``hypothesis`` falsifier is not a member: it runs at about a fifteenth of the others'
-simulations per second (docs/search.md has the measurement), which would break the portfolio's
-wall-time bound of 1.2 times ``cem``'s.
+The ``hypothesis`` falsifier is not a member: its engine alone makes about a fourteenth of the
+points per CPU second that the kernel evaluates in one batch (``benchmarks/hypothesis_speed.py``;
+docs/search.md has the figures), so any share of the budget given to it would cost more time
+than the rest of the search.
 
 Every point is a pure function of ``(seed, index)`` and of the folds before it, folded in
 index order, so the outcome does not depend on the pool; the state (the Gaussian, the archive,
