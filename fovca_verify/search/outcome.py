@@ -33,9 +33,15 @@ class SearchOutcome:
     stopped: str | None = None
     """Why the search ended before its budget, when a library it drives failed (the
     library's own line): what it found stands, the rest of the budget is inconclusive."""
+    found_by: str | None = None
+    """The method whose batch held the first counterexample (a portfolio's member; else the
+    falsifier's own name); None while nothing is found."""
 
-    def record(self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5) -> None:
-        """Fold a batch whose first index is ``self.simulations`` (before this batch)."""
+    def record(
+        self, evaluator: Evaluator, x: Array, margins: Array, cap: int = 5, by: str | None = None
+    ) -> None:
+        """Fold a batch whose first index is ``self.simulations`` (before this batch), made by
+        the method ``by`` (default: :attr:`method`)."""
         start = self.simulations
         self.simulations += len(x)
         order = ranked(margins)  # a NaN margin (numerical fault) ranks below every other
@@ -52,6 +58,7 @@ class SearchOutcome:
         for offset in violated:
             if self.first_counterexample_at is None:
                 self.first_counterexample_at = start + int(offset)
+                self.found_by = by or self.method
             if len(self.counterexamples) < cap:
                 self.counterexamples.append(
                     (start + int(offset), x[offset].copy(), float(margins[offset]))
@@ -77,6 +84,7 @@ class SearchOutcome:
             "violations": self.violations,
             "numerical_faults": self.numerical_faults,
             "stopped": self.stopped,
+            "found_by": self.found_by,
         }
 
     @classmethod
@@ -98,6 +106,9 @@ class SearchOutcome:
             violations=data["violations"],
             numerical_faults=data.get("numerical_faults", 0),
             stopped=data.get("stopped"),
+            found_by=data.get(
+                "found_by", data["method"] if data["first_counterexample_at"] is not None else None
+            ),  # a checkpoint from before found_by
         )
 
 
