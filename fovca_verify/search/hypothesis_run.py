@@ -50,13 +50,9 @@ def _without_local_constants() -> Iterator[None]:
     (``tests/campaigns/test_determinism.py``) say so.
     """
     global _patch_users, _original
-    try:
-        from hypothesis.internal.constants_ast import Constants
-    except ImportError:  # a hypothesis that draws no local constants (6.100): nothing to keep
-        yield
-        return
     from hypothesis.internal.cache import LRUCache
     from hypothesis.internal.conjecture import providers
+    from hypothesis.internal.constants_ast import Constants
 
     with _PATCH_LOCK:  # a threaded worker may run two tasks at once
         if _patch_users == 0:

@@ -41,7 +41,7 @@ def test_the_planted_fault_fails_with_the_defaults_and_replays(tmp_path):
     assert run.returncode == 1, run.stdout
     budget = _strength(run.stdout)
     assert FLOOR <= budget <= CAP
-    assert f"fovca: separation: {budget} simulations by cem on pair, best margin -" in run.stdout
+    assert f"fovca: separation: {budget} simulations by auto on pair, best margin -" in run.stdout
     line = next(s for s in run.stdout.splitlines() if s.startswith("separation violated by"))
     assert "triage: real" in line
     command = shlex.split(line.split("replay: ", 1)[1])
@@ -54,7 +54,7 @@ def test_the_wrapper_without_the_fault_passes_with_the_defaults(tmp_path):
     run = _suite(CORRECT, tmp_path)
     assert run.returncode == 0, run.stdout
     budget = _strength(run.stdout)
-    assert f"separation: {budget} simulations by cem on pair" in run.stdout
+    assert f"separation: {budget} simulations by auto on pair" in run.stdout
     assert f": not refuted in {budget}" in run.stdout
 
 
