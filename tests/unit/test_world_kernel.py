@@ -194,21 +194,24 @@ def test_the_long_run_tolerance_is_tight_where_the_loop_is_calm():
 def test_kernel_and_reference_agree_over_2000_steps_at_any_dt(seed, dt, data):
     """N = 3, 2000 steps, dt from 0.01 to 0.2, the perception knobs and signals (miss patterns
     included): the default run draws the same few every time (derandomized: the open drift of
-    the ``slow`` variant must not make it flaky); the ``slow`` variant draws many."""
+    the open drift of test_the_open_long_run_drift_reproducer must not make it flaky)."""
     _long_runs_agree(seed, dt, data)
 
 
 @pytest.mark.slow
 @pytest.mark.xfail(
-    strict=False,
+    strict=True,
     reason="open (issue 22): over 2000 steps at dt = 0.125 kernel and reference drift apart "
-    "beyond what one ulp on the start moves either (seed 3103, ideal world: 0.31; seed 0 with "
-    "latency, lag, mixed modes, detection range: 0.23 after 1000 steps agreeing to 2e-12)",
+    "beyond what one ulp on the start moves the kernel (fleet seed 3103, ideal world: 0.31); "
+    "rounding chaos of a chattering heading, or a fault: not yet known",
 )
-@settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**32), st.floats(0.01, 0.2), st.data())
-def test_kernel_and_reference_agree_over_2000_steps_at_any_dt_slow(seed, dt, data):
-    _long_runs_agree(seed, dt, data)
+def test_the_open_long_run_drift_reproducer():
+    """The reproducer the 40-example search found, kept deterministic: it fails today
+    (strict: when the engines are made to agree here, this test says so)."""
+    q, theta, dest = generic_fleet(3103, 3)
+    scenario = Scenario(q, theta, dest, 2000, Params(dt=0.125), "w", IDEAL)
+    fast = kernel(scenario)
+    np.testing.assert_allclose(fast.final_q[0], simulate(scenario).q[-1], rtol=1e-6, atol=1e-6)
 
 
 @pytest.mark.parametrize("make", [head_on, crossing, lambda: ring(4, steps=800)])
