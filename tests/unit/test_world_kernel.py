@@ -194,7 +194,7 @@ def test_the_long_run_tolerance_is_tight_where_the_loop_is_calm():
 def test_kernel_and_reference_agree_over_2000_steps_at_any_dt(seed, dt, data):
     """N = 3, 2000 steps, dt from 0.01 to 0.2, the perception knobs and signals (miss patterns
     included): the default run draws the same few every time (derandomized: the open drift of
-    the open drift of test_the_open_long_run_drift_reproducer must not make it flaky)."""
+    test_the_open_long_run_drift_reproducer must not make it flaky)."""
     _long_runs_agree(seed, dt, data)
 
 
