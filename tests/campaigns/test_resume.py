@@ -148,8 +148,10 @@ def test_a_live_lock_refuses_and_a_stale_lock_is_taken_over(cli, tmp_path):
 
 
 def _verify_result(folder) -> dict:
-    """verify.json without what depends on the clock or on which run did the work."""
-    result = json.loads((folder / "verify.json").read_text())
+    """verify.json without what depends on the clock or on which run did the work (and with
+    the output folder, which the robustness rows' files are named in, written ``<out>``)."""
+    text = (folder / "verify.json").read_text()
+    result = json.loads(text.replace(json.dumps(str(folder))[1:-1], "<out>"))
     for key in ("timings_s", "total_s"):
         result.pop(key)
     for campaign in result["campaigns"]:
