@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from ..campaigns.checkpoint import CampaignDirError
+from ..campaigns.checkpoint import RESUME, CampaignDirError
 from ..campaigns.runner import Pool
 from ..controller import PaperLaw
 from ..files import atomic_write_text, load_json_file, make_dir
@@ -362,18 +362,18 @@ def _journal(out: Path, config: dict[str, Any], resume: bool) -> dict[str, dict[
     path = out / JOURNAL
     if not path.exists():
         if resume:
-            raise CampaignDirError(f"--resume {out}: no {JOURNAL} there to resume")
+            raise CampaignDirError(RESUME, f" {out}: no {JOURNAL} there to resume")
         return {}
     data = load_json_file(path, "robustness journal", CampaignDirError, lambda d: d)
     if not isinstance(data, dict) or data.get("schema") != JOURNAL_SCHEMA:
         raise CampaignDirError(f"{path}: not a robustness journal")
     if not resume:
         if not data.get("complete"):
-            raise CampaignDirError(f"{path}: an unfinished run is there; continue it with "
-                                   f"--resume {out}")  # fmt: skip
+            raise CampaignDirError(f"{path}: an unfinished run is there; continue it with ",
+                                   RESUME, f" {out}")  # fmt: skip
         return {}
     if data.get("config") != config:
-        raise CampaignDirError(f"--resume {out}: {JOURNAL} was written with other settings")
+        raise CampaignDirError(RESUME, f" {out}: {JOURNAL} was written with other settings")
     return dict(data.get("rows") or {})
 
 
