@@ -12,13 +12,12 @@ What is *not* turned into a library failure: the toolkit's own errors (the
 OpenTURNS callback, which OpenTURNS raises again unchanged) and any exception raised inside
 a function the toolkit hands to the library and wraps with :func:`own_callback`.
 
-:func:`versions` lists the version of every library in use, for ``fovca --version
---verbose``, reports and counterexample fingerprints.
+:func:`versions` lists the installed version of every library the toolkit imports, for
+``fovca --version --verbose``, reports and counterexample fingerprints.
 """
 
 from __future__ import annotations
 
-import importlib
 import platform
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager, suppress
@@ -219,24 +218,18 @@ def _origin(exc: BaseException, names: tuple[str, ...]) -> str:
 def versions() -> dict[str, str]:
     """The version of fovca-verify, Python and every library of :data:`DISTRIBUTIONS`.
 
-    A library that is not installed is ``"not installed"``; one that is installed but does
-    not import is ``"broken: <error>"``. The import of each is what makes its version the
-    one in use (not only one on disk). Cached: a process's libraries do not change.
+    Read from each distribution's installed metadata, without importing it: importing every
+    library in every process that writes a finding would cost seconds, and importing
+    OpenTURNS 1.24 inside a process running a Dask cluster crashed it (seen in the
+    lowest-versions run). A library that is not installed is ``"not installed"``. Cached: a
+    process's libraries do not change.
     """
     from . import __version__
 
     found = {"fovca-verify": __version__, "python": platform.python_version()}
-    for module, distribution in DISTRIBUTIONS.items():
-        try:
-            importlib.import_module(module)
-        except ImportError:
-            found[distribution] = "not installed"
-            continue
-        except Exception as exc:  # a library that fails on import: say so, do not crash
-            found[distribution] = f"broken: {type(exc).__name__}: {exc}"[:120]
-            continue
+    for distribution in DISTRIBUTIONS.values():
         try:
             found[distribution] = metadata.version(distribution)
-        except metadata.PackageNotFoundError:  # pragma: no cover - imported but no metadata
-            found[distribution] = "unknown"
+        except metadata.PackageNotFoundError:
+            found[distribution] = "not installed"
     return found
