@@ -33,7 +33,7 @@ def test_every_direct_dependency_is_pinned_to_its_lower_bound():
     names = [line.split("==")[0] for line in pins]
     wanted = [r.split(">=")[0].split("[")[0] for r in project["dependencies"]] + ["openturns"]
     assert names == wanted
-    assert "numpy==1.26" in pins and "openturns==1.24" in pins
+    assert "numpy==1.26" in pins and "openturns==1.27" in pins
 
 
 @pytest.mark.parametrize("requirement", ["numpy", "numpy<3", "numpy>=1,>=2", "numpy==1.26"])
