@@ -239,6 +239,7 @@ def adaptive(name: str, g: LimitState, budget: int, seed: int) -> Estimate:
             algorithm.run()
             estimate = _sampling_estimate(name, algorithm.getResult(), g)
     except LibraryFailure as failure:  # stopped by the budget, or any failure of OpenTURNS
+        g.reraise()
         levels = _levels(name, algorithm)
         reached = f"{levels[-1][0]:.4g}" if levels else "none"
         return Estimate(
@@ -294,6 +295,7 @@ def form(g: LimitState, budget: int, seed: int) -> Estimate:
             probability = float(result.getEventProbability())
             beta = float(result.getHasoferReliabilityIndex())
     except LibraryFailure as failure:  # e.g. "No feasible point found during optimization"
+        g.reraise()
         return Estimate("form", None, None, None, g.simulations,
                         note=f"FORM failed: {failure.line}")  # fmt: skip
     margin = float(g(u[None])[0])

@@ -76,6 +76,9 @@ class LimitState:
     evaluator: Evaluator = field(init=False)
     z: list[Array] = field(default_factory=list)
     g: list[Array] = field(default_factory=list)
+    raised: BaseException | None = None
+    """What the last call from OpenTURNS raised (a controller's fault, say): OpenTURNS 1.27
+    wraps it in its own error, 1.28 raises it again; :meth:`reraise` restores it."""
 
     def __post_init__(self) -> None:
         self.evaluator = Evaluator(self.model.space, self.controller, self.event.property)
@@ -91,6 +94,20 @@ class LimitState:
         self.g.append(values)
         return values
 
+    def _from_openturns(self, sample: Any) -> Array:
+        """``g`` of an OpenTURNS sample, recording what it raises (see :attr:`raised`)."""
+        try:
+            return self(np.asarray(sample))[:, None]
+        except BaseException as exc:
+            self.raised = exc
+            raise
+
+    def reraise(self) -> None:
+        """Raise again what a call from OpenTURNS raised, if anything: a controller's fault
+        inside the callback is the controller's, never OpenTURNS' (whatever it wrapped it in)."""
+        if self.raised is not None:
+            raise self.raised
+
     def points(self) -> tuple[Array, Array]:
         """Every ``z`` evaluated so far (B, D) and its ``g`` (B,)."""
         if not self.z:
@@ -101,9 +118,7 @@ class LimitState:
         """The OpenTURNS event ``g(Z) < threshold`` with ``Z ~ N(0, I)``."""
         ot = openturns()
         dim = self.model.space.dim
-        # a controller's fault inside the callback is the controller's, never OpenTURNS'
-        evaluate = own_callback(lambda sample: self(np.asarray(sample))[:, None])
-        function = ot.PythonFunction(dim, 1, func_sample=evaluate)
+        function = ot.PythonFunction(dim, 1, func_sample=own_callback(self._from_openturns))
         output = ot.CompositeRandomVector(function, ot.RandomVector(ot.Normal(dim)))
         return ot.ThresholdEvent(output, ot.Less(), self.event.threshold)
 
