@@ -109,6 +109,7 @@ _ERRORS: dict[str, Callable[[], tuple[type[BaseException], ...]]] = {
 }
 
 
+@cache
 def errors_of(library: str) -> tuple[type[BaseException], ...]:
     """The exception types ``library``'s calls document (or are seen) to raise."""
     try:
@@ -153,7 +154,7 @@ _OWN = "__fovca_own_callback__"
 def own_callback(function: Callable[P, R]) -> Callable[P, R]:
     """``function``, whose exceptions a surrounding :func:`calling` lets through unchanged.
 
-    For a function the toolkit hands to a library (an OpenTURNS limit state, an optimiser's
+    For a function the toolkit hands to a library (an optimiser's
     objective, an integrator's right-hand side): an error inside it is the toolkit's or the
     controller's, never the library's.
     """

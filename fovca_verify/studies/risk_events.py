@@ -21,7 +21,6 @@ import numpy as np
 from ..controller import Controller
 from ..errors import InputError, Ref
 from ..geometry import Array
-from ..libraries import own_callback
 from ..search.encounters import EncounterModel, openturns, to_unit
 from ..search.evaluate import Evaluator, ranked
 
@@ -118,7 +117,7 @@ class LimitState:
         """The OpenTURNS event ``g(Z) < threshold`` with ``Z ~ N(0, I)``."""
         ot = openturns()
         dim = self.model.space.dim
-        function = ot.PythonFunction(dim, 1, func_sample=own_callback(self._from_openturns))
+        function = ot.PythonFunction(dim, 1, func_sample=self._from_openturns)
         output = ot.CompositeRandomVector(function, ot.RandomVector(ot.Normal(dim)))
         return ot.ThresholdEvent(output, ot.Less(), self.event.threshold)
 
