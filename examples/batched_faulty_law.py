@@ -1,6 +1,6 @@
 """A planted fault in the batched form: the paper's law without eq. (14)'s vertical saturation.
 
-The same fault as the built-in mutant ``no-saturation`` of :mod:`fovca_verify.mutants`
+The same fault as the built-in mutant ``no-saturation`` of :mod:`fovca_verify.model.mutants`
 (``PaperLaw(saturate_vertical=False)``): the climb rate ``l = K_z z_t`` is not held within
 ``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), so the input-bounds property breaks::
 

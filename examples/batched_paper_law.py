@@ -5,10 +5,10 @@ of ``B`` encounters of ``N`` aircraft, every array carrying the batch as its fir
 
     fovca fuzz --controller examples.batched_paper_law:controller --budget 20000
 
-``params`` is a :class:`fovca_verify.batched.ParamsBatch` (every field ``(B, 1)``), so it
+``params`` is a :class:`fovca_verify.model.batched_law.ParamsBatch` (every field ``(B, 1)``), so it
 broadcasts against ``(B, N)``. Pairwise quantities are ``(B, N, N - 1)``: entry ``[b, i, m]``
 is aircraft i's view of aircraft ``j = others[i, m]``, so there is no diagonal to mask. It is
-held to the built-in kernel to 1e-9 on margins (``tests/unit/test_batched.py``).
+held to the built-in kernel to 1e-9 on margins (``tests/engines/test_batched.py``).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Run it with any command that takes ``--controller``::
 It runs inside the batched kernel, so a campaign on it costs about what one on the built-in
 law costs (``fovca bench``: ``compiled_example_aircraft_steps_per_s``). A test holds its
 margins equal to the built-in kernel's. ``p`` holds the parameters in the order of
-``Params.FIELDS``; the index names come from :mod:`fovca_verify.compiled`.
+``Params.FIELDS``; the index names come from :mod:`fovca_verify.engines.compiled`.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import math
 import numba
 
 import fovca_verify
-from fovca_verify.compiled import (
+from fovca_verify.engines.compiled import (
     ALPHA_S,
     K_A,
     K_AVOID,

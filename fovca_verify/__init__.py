@@ -3,22 +3,33 @@
 The public facade; see the README for the command line.
 """
 
-from .batched import batched
-from .compiled import compiled
-from .controller import Commands, Controller, PaperLaw, baseline_2d, paper_law
-from .kernel import BatchResult, simulate_batch
-from .params import Hypothesis, ParamError, Params
-from .scenarios import Scenario, ScenarioError, example
-from .simulate import ControllerError, RunSummary, Trace, simulate, summarize_scenarios
+import warnings
+from typing import Any
 
-__version__ = "0.1.0"
+from .engines.compiled import compiled
+from .engines.kernel import BatchResult, simulate_batch
+from .engines.reference import (
+    ControllerError,
+    RunSummary,
+    Trace,
+    simulate,
+    summarize_scenarios,
+)
+from .errors import EnvironmentFault, FovcaError
+from .model.batched_law import batched
+from .model.law import Commands, Controller, PaperLaw, baseline_2d, paper_law
+from .model.params import PaperHypothesis, ParamError, Params
+from .model.scenarios import Scenario, ScenarioError, example
+from .version import __version__
 
 __all__ = [
     "BatchResult",
     "Commands",
     "Controller",
     "ControllerError",
-    "Hypothesis",
+    "EnvironmentFault",
+    "FovcaError",
+    "PaperHypothesis",
     "PaperLaw",
     "ParamError",
     "Params",
@@ -36,3 +47,19 @@ __all__ = [
     "simulate_batch",
     "summarize_scenarios",
 ]
+
+_RENAMED = {"Hypothesis": "PaperHypothesis"}
+"""Old public names kept for one release, each with a deprecation warning."""
+
+
+def __getattr__(name: str) -> Any:
+    """The renamed public names of :data:`_RENAMED`, with a :class:`DeprecationWarning`."""
+    if name in _RENAMED:
+        new = _RENAMED[name]
+        warnings.warn(
+            f"fovca_verify.{name} is deprecated; use fovca_verify.{new}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return globals()[new]
+    raise AttributeError(f"module 'fovca_verify' has no attribute {name!r}")

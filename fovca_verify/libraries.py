@@ -225,7 +225,7 @@ def versions() -> dict[str, str]:
     lowest-versions run). A library that is not installed is ``"not installed"``. Cached: a
     process's libraries do not change.
     """
-    from . import __version__
+    from .version import __version__
 
     found = {"fovca-verify": __version__, "python": platform.python_version()}
     for distribution in DISTRIBUTIONS.values():

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the regression corpus: one counterexample per planted fault, plus the paper's
 # own law started inside one time step of contact (a time-step artefact). Each file is
-# replayed by tests/unit/test_corpus.py, which demands its stored margin back exactly.
+# replayed by tests/findings/test_corpus.py, which demands its stored margin back exactly.
 set -euo pipefail
 cd "$(dirname "$0")"
 work=$(mktemp -d)

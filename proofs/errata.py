@@ -28,10 +28,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from fovca_verify import PaperLaw, Params
-from fovca_verify.geometry import bearing
-from fovca_verify.symbolic import obligation
+from fovca_verify.model.geometry import bearing
+from fovca_verify.symbolic import evaluate, obligation
 from fovca_verify.symbolic.errata import eq3_statement, head_on_state
-from fovca_verify.symbolic import evaluate
 
 params = Params()
 print(eq3_statement())

@@ -29,8 +29,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from fovca_verify import Params
-from fovca_verify.symbolic import ledger, obligation
-from fovca_verify.symbolic import evaluate
+from fovca_verify.symbolic import evaluate, ledger, obligation
 from fovca_verify.symbolic.prop1 import (
     contribution_expr,
     infimum_per_speed,

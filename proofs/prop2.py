@@ -27,8 +27,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from fovca_verify import PaperLaw, Params, simulate_batch
-from fovca_verify.symbolic import ledger, obligation
-from fovca_verify.symbolic import evaluate
+from fovca_verify.symbolic import evaluate, ledger, obligation
 from fovca_verify.symbolic.prop2 import turn_bound_expr, worst_case_encounters
 
 params = Params()

@@ -155,7 +155,7 @@ def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> dict[str
 def stored_controller(files: Sequence[Path]) -> tuple[Path, Any] | None:
     """The controller spec the first existing checkpoint of ``files`` records, and its path.
 
-    Only read, never built: :func:`~fovca_verify.loading.controller_from_spec` decides, with
+    Only read, never built: :func:`~fovca_verify.model.loading.controller_from_spec` decides, with
     the user's consent, whether a module it names may be imported.
     """
     for file in files:

@@ -27,15 +27,15 @@ from typing import Any
 
 import numpy as np
 
-from ..compiled import runs_on_kernel
-from ..controller import Controller
+from ..engines.compiled import runs_on_kernel
+from ..engines.properties import PROPERTIES, Margin
 from ..errors import EnvironmentFault, InputError
 from ..files import atomic_write_text, make_dir, write_json
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_best_margin, fmt_margin, is_real, triage
-from ..properties import PROPERTIES, Margin
-from ..scenarios import Scenario
+from ..model.law import Controller
+from ..model.scenarios import Scenario
 from ..search.evaluate import Evaluator, finite, scenario_margins
 from ..search.falsifiers import DEFAULT_FALSIFIER
 from ..search.outcome import Resume, SearchOutcome
@@ -203,7 +203,7 @@ class CampaignSummary:
         }
 
 
-def _truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
+def truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
     """The scenario cut just after its worst moment (a shorter, equally failing replay)."""
     if worst_time is None:
         return scenario
@@ -218,7 +218,7 @@ def finding_run(config: FuzzConfig, x: np.ndarray) -> tuple[Scenario, Margin]:
     """The encounter of a (shrunk) finding cut just after its worst moment, and its margin."""
     scenario = config.space.decode(x[None]).scenario(0)
     worst = scenario_margins(scenario, config.controller)[config.property]
-    cut = _truncated(scenario, worst.time)
+    cut = truncated(scenario, worst.time)
     margin = scenario_margins(cut, config.controller)[config.property]
     if not margin.violated:  # cutting never removes the worst moment; keep the full run if so
         return scenario, worst

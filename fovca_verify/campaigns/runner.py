@@ -41,10 +41,10 @@ from contextlib import ExitStack, closing
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from .. import signals
-from ..controller import Controller, PaperLaw
+from .. import interrupts as signals
 from ..errors import EnvironmentFault, ExecutorError, Ref
 from ..libraries import LibraryFailure, errors_of
+from ..model.law import Controller, PaperLaw
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -111,7 +111,7 @@ _CONTROLLERS: dict[str, Controller] = {}
 
 
 def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) -> EvalSpec:
-    from ..loading import Consent, controller_from_spec
+    from ..model.loading import Consent, controller_from_spec
 
     key = json.dumps(spec, sort_keys=True)
     if key not in _CONTROLLERS:  # the driver's user chose this controller: their consent

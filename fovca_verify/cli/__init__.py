@@ -11,7 +11,7 @@ from contextlib import nullcontext
 from typing import NoReturn
 
 from ..errors import EnvironmentFault, FovcaError
-from ..signals import Terminated, sigterm_unwinds
+from ..interrupts import Terminated, sigterm_unwinds
 from . import (
     bench,
     check_certificate,

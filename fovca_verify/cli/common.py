@@ -22,15 +22,15 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from ..batched import is_batched
 from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..campaigns.timebudget import Estimate, duration
-from ..compiled import runs_on_kernel
-from ..controller import Controller
+from ..engines.compiled import runs_on_kernel
 from ..errors import InputError
-from ..loading import load_controller
-from ..params import Params, params_with
-from ..world import World, world_with
+from ..model.batched_law import is_batched
+from ..model.law import Controller
+from ..model.loading import load_controller
+from ..model.params import Params, params_with
+from ..model.world import World, world_with
 
 __all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
            "add_choice_option", "add_controller_option", "add_executor_options",

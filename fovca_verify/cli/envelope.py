@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..adapter import controller_name
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
-from ..controller import Controller, PaperLaw
+from ..engines.adapter import controller_name
+from ..engines.properties import PROPERTIES
 from ..errors import EnvironmentFault
-from ..params import Params
-from ..properties import PROPERTIES
+from ..model.law import Controller, PaperLaw
+from ..model.params import Params
 from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import SPACES
-from ..studies.envelope import keeping, progress_bar, run_envelope
-from ..studies.envelope_axes import parse_axis
-from ..studies.envelope_render import write_envelope
+from ..studies.envelope.axes import parse_axis
+from ..studies.envelope.render import write_envelope
+from ..studies.envelope.study import keeping, progress_bar, run_envelope
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,

@@ -8,27 +8,27 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..adapter import controller_name
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
-from ..campaigns.fuzz import (
-    FuzzConfig,
-    expected_bytes,
-    findings_heading,
-    fuzz,
-)
+from ..campaigns.fuzz import FuzzConfig, expected_bytes, findings_heading, fuzz
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time, campaign_probe, estimate_time
-from ..controller import Controller, PaperLaw
-from ..disturbance import parse_disturbance
+from ..engines.adapter import controller_name
+from ..engines.properties import PROPERTIES
 from ..files import free_bytes
 from ..findings.counterexample import replay_command
-from ..loading import BUILTIN_CONTROLLERS, Consent, controller_from_spec, controller_spec
-from ..mutants import MUTANTS
-from ..params import Params
-from ..properties import PROPERTIES
+from ..model.disturbance import parse_disturbance
+from ..model.law import Controller, PaperLaw
+from ..model.loading import (
+    BUILTIN_CONTROLLERS,
+    Consent,
+    controller_from_spec,
+    controller_spec,
+)
+from ..model.mutants import MUTANTS
+from ..model.params import Params
+from ..model.world import World
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, SearchSpace, make_space
-from ..world import World
 from .common import (
     MAX_BUDGET,
     MAX_STEPS,

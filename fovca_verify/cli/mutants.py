@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from ..files import atomic_write_text, write_json
-from ..mutants import MUTANTS
+from ..model.mutants import MUTANTS
 from ..search.falsifiers import FALSIFIERS
-from ..studies.envelope import progress_bar
+from ..studies.envelope.study import progress_bar
 from ..studies.selftest import mutant_table, table_markdown
 from .common import (
     MAX_BUDGET,

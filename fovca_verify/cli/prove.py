@@ -46,7 +46,7 @@ def _counts(counts: dict[str, int]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..params import Params
+    from ..model.params import Params
     from ..symbolic import any_refuted, ledger
     from ..symbolic.obligation import count_statuses
 

@@ -19,7 +19,6 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from ..controller import Controller
 from ..findings.counterexample import Counterexample, json_kind
 from ..findings.replay import (
     REPLAY_TOLERANCE,
@@ -29,7 +28,8 @@ from ..findings.replay import (
     load_for_replay,
 )
 from ..findings.triage import fmt_margin
-from ..loading import Consent, controller_from_spec, load_controller
+from ..model.law import Controller
+from ..model.loading import Consent, controller_from_spec, load_controller
 from .common import (
     InputError,
     add_json_option,

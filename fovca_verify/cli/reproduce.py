@@ -7,10 +7,10 @@ import argparse
 from typing import Any
 
 from ..campaigns.checkpoint import check_journals
-from ..studies.envelope_maps import ENVELOPES, reproduce_envelopes
+from ..studies.envelope.maps import ENVELOPES, reproduce_envelopes
 from ..studies.fig6 import reproduce_fig6
 from ..studies.fig34 import reproduce_fig3, reproduce_fig4
-from ..studies.robustness import ROBUSTNESS, reproduce_robustness
+from ..studies.robustness.study import ROBUSTNESS, reproduce_robustness
 from .common import (
     MAX_BUDGET,
     MAX_RUNS,

@@ -6,21 +6,21 @@ import argparse
 import contextlib
 import dataclasses
 
-from ..adapter import controller_name
 from ..campaigns.runner import EvalSpec, Runner
 from ..campaigns.timebudget import campaign_probe, estimate_time
-from ..controller import Controller, PaperLaw
+from ..engines.adapter import controller_name
 from ..errors import FovcaError, InputError, Ref
-from ..loading import BUILTIN_CONTROLLERS, ControllerLoadError, controller_spec
-from ..mutants import MUTANTS
-from ..params import ParamError, Params
+from ..model.law import Controller, PaperLaw
+from ..model.loading import BUILTIN_CONTROLLERS, ControllerLoadError, controller_spec
+from ..model.mutants import MUTANTS
+from ..model.params import ParamError, Params
 from ..search.encounters import default_model, load_model, openturns
 from ..search.spaces import SEARCH_PARAM, ParamRange, make_space
-from ..studies import risk
-from ..studies.risk_estimators import ESTIMATORS
-from ..studies.risk_events import EVENT_PROPERTIES, Event
-from ..studies.risk_resume import RESUMABLE, RiskBook, check_resumable
-from ..studies.risk_sobol import check_inputs, sobol_indices, with_params
+from ..studies.risk import study as risk
+from ..studies.risk.estimators import ESTIMATORS
+from ..studies.risk.events import EVENT_PROPERTIES, Event
+from ..studies.risk.resume import RESUMABLE, RiskBook, check_resumable
+from ..studies.risk.sobol import check_inputs, sobol_indices, with_params
 from .common import (
     MAX_BUDGET,
     add_choice_option,

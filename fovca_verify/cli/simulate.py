@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import argparse
 
+from ..engines.reference import simulate
 from ..findings.counterexample import Counterexample, json_kind
-from ..scenarios import EXAMPLES, Scenario, example
-from ..simulate import simulate
+from ..model.scenarios import EXAMPLES, Scenario, example
 from .common import (
     InputError,
     add_choice_option,

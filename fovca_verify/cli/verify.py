@@ -8,12 +8,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..adapter import controller_name
 from ..campaigns.timebudget import duration
-from ..controller import PaperLaw
+from ..engines.adapter import controller_name
+from ..engines.properties import PROPERTIES, campaign_properties
 from ..findings.triage import fmt_best_margin
-from ..params import Params
-from ..properties import PROPERTIES, campaign_properties
+from ..model.law import PaperLaw
+from ..model.params import Params
+from ..model.world import World
 from ..search.falsifiers import FALSIFIERS
 from ..studies.verify import (
     KERNEL_BUDGET,
@@ -25,7 +26,6 @@ from ..studies.verify import (
     estimate,
     run_verify,
 )
-from ..world import World
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -46,7 +46,13 @@ from .common import (
     resolve_world,
     say_estimate,
 )
-from .fuzz import add_resume_option, add_trust_option, chosen_controller, output_dir, writable_dir
+from .fuzz import (
+    add_resume_option,
+    add_trust_option,
+    chosen_controller,
+    output_dir,
+    writable_dir,
+)
 
 NAME = "verify"
 DEFAULT_OUT = "fovca-report"

@@ -10,7 +10,7 @@ exact ``fovca replay`` command. ``kind`` is ``"violation"`` or ``"numerical-faul
 went non-finite; ``margin`` is then null); files without it are violations.
 
 Reading a file imports nothing: :func:`replay` and :meth:`Counterexample.plot` rebuild the
-controller through :func:`~fovca_verify.loading.controller_from_spec` with the user's consent.
+controller through :func:`~fovca_verify.model.loading.controller_from_spec` with the user's consent.
 """
 
 from __future__ import annotations
@@ -23,14 +23,14 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..controller import Controller
+from ..engines.properties import PROPERTIES, Margin, finding_kind
 from ..errors import InputError
 from ..files import load_json_file, write_json
-from ..loading import Consent, controller_from_spec
-from ..properties import PROPERTIES, Margin, finding_kind
-from ..scenarios import Scenario, ScenarioError
+from ..model.law import Controller
+from ..model.loading import Consent, controller_from_spec
+from ..model.scenarios import Scenario, ScenarioError
+from ..model.world import World
 from ..search.evaluate import finite, scenario_margins
-from ..world import World
 
 SCHEMA = "fovca-verify/counterexample"
 SCHEMA_VERSION = 1
@@ -104,7 +104,7 @@ class Counterexample:
 
     def plot(self, png: Path, controller: Controller | None = None) -> None:
         """Draw the run into ``png`` (by default with the file's controller, if a built-in law)."""
-        from ..simulate import simulate
+        from ..engines.reference import simulate
         from .plots import save_figure, trace_figure
 
         trace = simulate(self.scenario, controller or controller_from_spec(self.controller))
@@ -225,11 +225,11 @@ def replay(
     """Re-run a counterexample and return its property's margin.
 
     On the same tool version and the same ``dt`` this is bit-for-bit the stored margin: the
-    file's scenario carries its world (:mod:`fovca_verify.world`), noise seed included. With
+    file's scenario carries its world (:mod:`fovca_verify.model.world`), noise seed included. With
     ``dt`` the same horizon is re-run at that time step (``steps`` scaled to match); with
     ``world`` in that world instead of the file's. The
     controller is ``controller``, else the file's, rebuilt only as ``consent`` allows (by
-    default a built-in law only: :class:`~fovca_verify.loading.ConsentError` otherwise).
+    default a built-in law only: :class:`~fovca_verify.model.loading.ConsentError` otherwise).
     """
     scenario = counterexample.scenario
     if world is not None:
@@ -249,7 +249,7 @@ def replay(
 def replay_command(path: str | Path, controller: Mapping[str, Any] | None = None) -> str:
     """The command that replays the file at ``path``.
 
-    A file naming a module replays only with the user's consent (:mod:`fovca_verify.loading`),
+    A file naming a module replays only with the user's consent (:mod:`fovca_verify.model.loading`),
     so for an import-path controller the command names it with ``--controller``.
     """
     named = controller.get("import") if isinstance(controller, Mapping) else None

@@ -30,7 +30,7 @@ from ..libraries import versions as library_versions
 
 
 def controller_identity(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """The identity of the controller of ``spec`` (a spec of :mod:`fovca_verify.loading`).
+    """The identity of the controller of ``spec`` (a spec of :mod:`fovca_verify.model.loading`).
 
     A built-in law is its spec (its fields). An import path adds ``module``, ``path`` (the
     source file relative to its package's folder) and ``sha256`` of the file's bytes; both are

@@ -12,8 +12,8 @@ matplotlib.use("Agg")  # files only; never needs a display
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..engines.reference import Trace
 from ..files import atomic_write_bytes
-from ..simulate import Trace
 
 
 def trace_figure(

@@ -26,12 +26,12 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from ..controller import Controller
-from ..loading import Consent, check_consent, controller_from_spec
-from ..properties import Margin
-from ..scenarios import Scenario
+from ..engines.properties import Margin
+from ..model.law import Controller
+from ..model.loading import Consent, check_consent, controller_from_spec
+from ..model.scenarios import Scenario
+from ..model.world import World
 from ..search.evaluate import finite
-from ..world import World
 from .counterexample import Counterexample, margin_json, replay
 from .fingerprint import changes, controller_changed, fingerprint
 
@@ -104,7 +104,7 @@ def _item_text(item: dict[str, Any]) -> str:
 
 def load_for_replay(path: Path, consent: Consent) -> Counterexample:
     """Read a counterexample file and check its controller against ``consent``; nothing is
-    imported (:class:`~fovca_verify.loading.ConsentError` if the user did not allow it)."""
+    imported (:class:`~fovca_verify.model.loading.ConsentError` if the user did not allow it)."""
     cx = Counterexample.load(path)
     check_consent(cx.controller, consent, f"counterexample file {str(path)!r}")
     return cx

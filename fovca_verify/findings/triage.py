@@ -18,7 +18,7 @@ or stalled integration, or a non-finite run — with the horizon it covered). A 
 ``dt/2, dt/4, dt/8`` (``finer_steps``) is kept as supporting evidence, and the hypotheses of
 the paper are checked (``Params.hypotheses_violated``).
 
-In a non-ideal world (:mod:`fovca_verify.world`) the sampled-data tier runs the world's
+In a non-ideal world (:mod:`fovca_verify.model.world`) the sampled-data tier runs the world's
 commands at ``k dt`` (perception, latency, mixed fleets, ``u_max``) with a continuous lag and
 wind (:mod:`.triage_world`), and the continuous tier models the knobs that exist in continuous
 time; a knob defined only at sample instants leaves it ``inconclusive``, the reason naming it.
@@ -32,17 +32,17 @@ from typing import Any
 
 import numpy as np
 
-from .. import signals
-from ..adapter import NonFiniteCommandError, checked_commands, controller_name
-from ..controller import Controller
-from ..geometry import velocities, wrap_angle
+from .. import interrupts as signals
+from ..engines.adapter import NonFiniteCommandError, checked_commands, controller_name
+from ..engines.perception import perceived_blind
+from ..engines.properties import PROPERTIES, Margin, is_violated, trace_margin
+from ..engines.reference import Trace, build_trace
 from ..libraries import LibraryFailure, calling, own_callback
-from ..params import Params
-from ..perception import perceived_blind
-from ..properties import PROPERTIES, Margin, is_violated, trace_margin
-from ..scenarios import Scenario
+from ..model.geometry import velocities, wrap_angle
+from ..model.law import Controller
+from ..model.params import Params
+from ..model.scenarios import Scenario
 from ..search.evaluate import finite, scenario_margins
-from ..simulate import Trace, build_trace
 from .triage_world import (
     SAMPLED_METHOD_QUADRATURE,
     SAMPLED_METHOD_SMOOTH,

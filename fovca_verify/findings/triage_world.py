@@ -1,14 +1,17 @@
-"""Triage's sampled-data and continuous tiers in a non-ideal world (:mod:`fovca_verify.world`).
+"""Triage's sampled-data and continuous tiers in a non-ideal world
+(:mod:`fovca_verify.model.world`).
 
 * **sampled data** — the digital controller at ``1/dt`` Hz is exactly what the world's sampled
   knobs describe: at each ``k dt`` the commands come from
-  :func:`~fovca_verify.perception.world_commands` (latency in steps, noise and ``p_miss`` keyed
-  by ``k``, mixed fleets) as in the reference (:func:`fovca_verify.simulate.simulate`), the turn
+  :func:`~fovca_verify.engines.perception.world_commands` (latency in steps, noise and ``p_miss``
+  keyed
+  by ``k``, mixed fleets) as in the reference (:func:`fovca_verify.engines.reference.simulate`),
+  the turn
   rate is saturated at ``u_max``, and the plant of eq. (1) is integrated with the commands held.
   With no lag and no wind signal that is the exact arc (:func:`held_step`) plus the
   constant wind times ``tau``; with a first-order lag (continuous: ``u(t) = u_sat + (u_a -
   u_sat) exp(-t/lag)``, the heading in closed form) or a wind signal ``w(t)`` (continuous in
-  ``t``: :func:`~fovca_verify.disturbance.signal_at`), the positions are integrated by
+  ``t``: :func:`~fovca_verify.model.disturbance.signal_at`), the positions are integrated by
   Simpson's rule on each of the :data:`~.triage.SUBSTEPS` sub-intervals (RK4 on a right-hand
   side that depends on ``t`` only).
 * **continuous time** — RK45 on eq. (1) with the knobs that exist in continuous time:
@@ -24,14 +27,14 @@ import math
 
 import numpy as np
 
-from .. import signals
-from ..adapter import NonFiniteCommandError, controller_name
-from ..controller import Commands, Controller
-from ..geometry import Array, wrap_angle
-from ..perception import perceived_blind, world_commands
-from ..scenarios import Scenario
-from ..simulate import Trace, build_trace
-from ..world import World
+from .. import interrupts as signals
+from ..engines.adapter import NonFiniteCommandError, controller_name
+from ..engines.perception import perceived_blind, world_commands
+from ..engines.reference import Trace, build_trace
+from ..model.geometry import Array, wrap_angle
+from ..model.law import Commands, Controller
+from ..model.scenarios import Scenario
+from ..model.world import World
 
 SAMPLED_METHOD_SMOOTH = "commands held for dt, eq. (1) solved exactly (arcs + wind tau)"
 SAMPLED_METHOD_QUADRATURE = (
@@ -196,7 +199,7 @@ def world_sampled_trace(scenario: Scenario, controller: Controller, substeps: in
 class WorldODE:
     """Eq. (1) in ``scenario.world`` as an ODE for RK45: state ``(q, theta[, u_applied])``.
 
-    Commands by :func:`~fovca_verify.perception.world_commands` on the current state (no
+    Commands by :func:`~fovca_verify.engines.perception.world_commands` on the current state (no
     latency, no noise: :func:`sample_only_knobs` must be empty), saturated at ``u_max``; with a
     lag, ``u_a' = (u_sat - u_a) / lag`` and ``theta' = u_a``; the wind ``w(t)`` added.
     """

@@ -224,7 +224,8 @@ def _robustness_intro(section: dict[str, Any], seconds: float) -> str:
 
 
 def _robustness_lines(result: dict[str, Any]) -> list[str]:
-    """The robustness section (``figures.robustness``, :mod:`fovca_verify.studies.robustness`)."""
+    """The robustness section (``figures.robustness``,
+    :mod:`fovca_verify.studies.robustness.study`)."""
     lines = ["", f'## <a id="robustness"></a>{_ROBUSTNESS_TITLE}', ""]
     section = result["figures"].get("robustness")
     if section is None:

@@ -35,8 +35,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, Ref
-from ..geometry import Array
-from ..scenarios import rng_for
+from ..model.geometry import Array
+from ..model.scenarios import rng_for
 from .evaluate import Evaluator
 from .spaces import SearchSpace
 from .tasks import Task, margins_of

@@ -7,13 +7,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import signals
-from ..controller import Controller
-from ..engine import lean_margins, lockstep_margins
-from ..geometry import Array
-from ..properties import PROPERTIES, Margin, batch_margins, is_violated, trace_margins
-from ..scenarios import Scenario
-from ..simulate import batch_run, runs_batched, simulate
+from .. import interrupts as signals
+from ..engines.lean import lean_margins, lockstep_margins
+from ..engines.properties import (
+    PROPERTIES,
+    Margin,
+    batch_margins,
+    is_violated,
+    trace_margins,
+)
+from ..engines.reference import batch_run, runs_batched, simulate
+from ..model.geometry import Array
+from ..model.law import Controller
+from ..model.scenarios import Scenario
 from .spaces import SearchSpace
 
 BIG = 1e9
@@ -40,9 +46,10 @@ class Evaluator:
     """``evaluator(x) -> margins`` of ``property`` for a batch of unit-cube points.
 
     Built-in and ``@compiled`` laws run on the kernel and ``@batched`` controllers on the
-    batched engine, in one batch (:func:`~fovca_verify.simulate.batch_run`); any other
+    batched engine, in one batch (:func:`~fovca_verify.engines.reference.batch_run`); any other
     controller runs on the lean engine, the batch's encounters in lockstep
-    (:func:`~fovca_verify.engine.lockstep_margins`: one controller call per encounter and step,
+    (:func:`~fovca_verify.engines.lean.lockstep_margins`: one controller call per encounter and
+    step,
     one compiled call per step). In a non-ideal world (the space's
     :attr:`~.spaces.SearchSpace.world`) a controller off the kernel runs point by point on the
     reference engine (:func:`scenario_margins`). ``simulations`` counts every run. A run that
@@ -106,7 +113,7 @@ def scenario_margins(scenario: Scenario, controller: Controller) -> dict[str, Ma
     """All property margins of one scenario, on the engine that the controller runs on.
 
     The kernel for built-in and compiled laws (in any world); else the lean engine in the
-    ideal world, and the reference engine (:func:`~fovca_verify.simulate.simulate`) in a
+    ideal world, and the reference engine (:func:`~fovca_verify.engines.reference.simulate`) in a
     world the lean engine does not model.
     """
     signals.check()  # triage ends here on SIGTERM

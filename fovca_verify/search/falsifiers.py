@@ -33,14 +33,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..geometry import Array
 from ..libraries import LibraryFailure, calling, own_callback
-from ..scenarios import rng_for
+from ..model.geometry import Array
+from ..model.scenarios import rng_for
 from .evaluate import BIG, Evaluator, ranked
 from .hypothesis_run import HYPOTHESIS_RUN
 from .outcome import SearchOutcome
 from .protocol import FALSIFIERS, SearchContext, register, run_falsifier
-from .tasks import TASK_SIZE, UNIFORM, Given, PointSource, Task, TaskRunner, margins_of, split
+from .tasks import (
+    TASK_SIZE,
+    UNIFORM,
+    Given,
+    PointSource,
+    Task,
+    TaskRunner,
+    margins_of,
+    split,
+)
 
 
 @dataclass(frozen=True)

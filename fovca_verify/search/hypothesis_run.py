@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import Array
-from ..scenarios import rng_for
+from ..model.geometry import Array
+from ..model.scenarios import rng_for
 from .evaluate import Evaluator, ranked
 from .tasks import Task
 

@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import Array
+from ..model.geometry import Array
 from .evaluate import Evaluator, ranked
 
 

@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
-from ..geometry import Array
-from ..scenarios import rng_for
+from ..model.geometry import Array
+from ..model.scenarios import rng_for
 from .evaluate import Evaluator, ranked
 from .falsifiers import CrossEntropy, Normal, run_points
 from .outcome import SearchOutcome

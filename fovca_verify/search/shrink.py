@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from ..geometry import Array
+from ..model.geometry import Array
 from .evaluate import Evaluator
 
 SIMPLE_VALUES = (0.5, 0.0, 0.25, 0.75, 1.0)

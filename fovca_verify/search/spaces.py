@@ -11,7 +11,7 @@ hypothesis alike, and a point ``x`` in a counterexample file is enough to rebuil
   all for one shared point.
 
 Any space can also search parameters: ``ParamRange("K_avoid", 10, 100)`` adds a coordinate,
-and adversarial disturbance signals: a :class:`~fovca_verify.disturbance.Disturbance` adds
+and adversarial disturbance signals: a :class:`~fovca_verify.model.disturbance.Disturbance` adds
 their control points as the last coordinates.
 """
 
@@ -23,13 +23,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..disturbance import Disturbance, Signals
 from ..errors import Ref
-from ..geometry import Array
-from ..mutants import Mutant
-from ..params import HALF_PI, ParamError, Params, field_names, parse_assignment
-from ..scenarios import Scenario, fig5_encounter
-from ..world import IDEAL, World
+from ..model.disturbance import Disturbance, DisturbancePoints
+from ..model.geometry import Array
+from ..model.mutants import Mutant
+from ..model.params import HALF_PI, ParamError, Params, field_names, parse_assignment
+from ..model.scenarios import Scenario, fig5_encounter
+from ..model.world import IDEAL, World
 
 TWO_PI = 2.0 * math.pi
 SEARCH_PARAM = Ref("search_param")
@@ -98,7 +98,7 @@ class Encounters:
         return int(self.q0.shape[0])
 
     @property
-    def signals(self) -> Signals:
+    def signals(self) -> DisturbancePoints:
         return self.wind_points, self.bearing_points, self.miss_points
 
     def scenario(self, b: int) -> Scenario:
@@ -124,7 +124,7 @@ class Encounters:
 class SearchSpace(ABC):
     """A map from ``[0, 1]^dim`` to encounters; the last coordinates are parameters.
 
-    ``world`` (:mod:`fovca_verify.world`) holds for every encounter: the knobs are fixed for
+    ``world`` (:mod:`fovca_verify.model.world`) holds for every encounter: the knobs are fixed for
     a whole campaign. ``disturbance`` adds adversarial signals over the whole horizon
     (``steps`` of the base ``dt``) to the coordinates, after the parameters.
     """

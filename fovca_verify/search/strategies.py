@@ -13,8 +13,8 @@ import math
 import numpy as np
 from hypothesis import strategies as st
 
-from ..params import HALF_PI, Params
-from ..scenarios import Scenario
+from ..model.params import HALF_PI, Params
+from ..model.scenarios import Scenario
 from .spaces import SearchSpace
 
 _angle = st.floats(-math.pi, math.pi, allow_nan=False)

@@ -18,10 +18,10 @@ from typing import Protocol
 
 import numpy as np
 
-from .. import signals
-from ..controller import Controller
-from ..geometry import Array
-from ..scenarios import rng_for
+from .. import interrupts as signals
+from ..model.geometry import Array
+from ..model.law import Controller
+from ..model.scenarios import rng_for
 from .evaluate import Evaluator
 from .spaces import SearchSpace
 

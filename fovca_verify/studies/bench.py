@@ -25,22 +25,22 @@ from typing import Any
 
 import numpy as np
 
-from ..batched_engine import simulate_batched
 from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import TASK_SIZE, EvalSpec, ExecutorChoice, Pool, Runner, Task
-from ..compiled import CompiledController
-from ..controller import Commands, Controller, paper_law
-from ..engine import lockstep_margins
-from ..geometry import Array
-from ..kernel import simulate_batch
-from ..loading import controller_spec
-from ..mutants import MUTANTS
-from ..params import Params
-from ..scenarios import Scenario, fig5_scenario, swarm
+from ..engines.batched import simulate_batched
+from ..engines.compiled import CompiledController
+from ..engines.kernel import simulate_batch
+from ..engines.lean import lockstep_margins
+from ..engines.reference import simulate
+from ..model.geometry import Array
+from ..model.law import Commands, Controller, paper_law
+from ..model.loading import controller_spec
+from ..model.mutants import MUTANTS
+from ..model.params import Params
+from ..model.scenarios import Scenario, fig5_scenario, swarm
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
-from ..simulate import simulate
 
 
 def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -151,7 +151,7 @@ def engine_overhead(
 ) -> dict[str, float]:
     """Lean-engine time per encounter-step over the controller's own time per call.
 
-    The engine's time is the wall time of :func:`~fovca_verify.engine.lockstep_margins` on
+    The engine's time is the wall time of :func:`~fovca_verify.engines.lean.lockstep_margins` on
     ``batch`` Fig. 5 encounters of ``steps`` steps, all four margins folded (a campaign's
     batch of points), its controller calls included, over the encounter-steps it ran. The
     controller's own time is, as before the lockstep engine, ``steps`` direct calls collected

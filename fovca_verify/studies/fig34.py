@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from ..controller import Controller, baseline_2d, paper_law
+from ..engines.reference import Trace, simulate
 from ..files import atomic_write_text
-from ..params import Params
-from ..scenarios import Scenario, crossing, head_on, ring
-from ..scenarios import above as above_scenario
-from ..simulate import Trace, simulate
+from ..model.law import Controller, baseline_2d, paper_law
+from ..model.params import Params
+from ..model.scenarios import Scenario, crossing, head_on, ring
+from ..model.scenarios import above as above_scenario
 from .tables import Claim, claims_markdown, csv_text, write_json
 
 

@@ -18,11 +18,11 @@ from typing import Any
 
 import numpy as np
 
-from ..controller import baseline_2d, paper_law
+from ..engines.kernel import STATUS_NAMES, simulate_batch
 from ..files import atomic_write_text
-from ..kernel import STATUS_NAMES, simulate_batch
-from ..params import Params
-from ..scenarios import FIG5_HALF_LENGTH, FIG5_STEPS, fig5_draw, fig5_encounter
+from ..model.law import baseline_2d, paper_law
+from ..model.params import Params
+from ..model.scenarios import FIG5_HALF_LENGTH, FIG5_STEPS, fig5_draw, fig5_encounter
 from .tables import Claim, claims_markdown, csv_text, write_json
 
 NOTES_TEMPLATE = "templates/fig6_notes.md"

@@ -24,7 +24,7 @@ import numpy as np
 
 from ..campaigns.runner import Pool
 from ..findings.triage import confirm
-from ..mutants import MUTANTS, Mutant
+from ..model.mutants import MUTANTS, Mutant
 from ..search.evaluate import Evaluator
 from ..search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from ..search.spaces import mutant_space

@@ -26,15 +26,15 @@ from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from ..campaigns.fuzz import FuzzConfig, check_rules, fuzz, whole
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import Estimate, budget_for_time, campaign_probe, estimate_time
-from ..compiled import runs_on_kernel
-from ..controller import Controller, PaperLaw
+from ..engines.compiled import runs_on_kernel
+from ..engines.properties import PROPERTIES
+from ..engines.reference import controller_name
 from ..files import write_json
-from ..params import Params
-from ..properties import PROPERTIES
+from ..model.law import Controller, PaperLaw
+from ..model.params import Params
+from ..model.world import IDEAL, World
 from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SqueezeSpace, SwarmSpace
-from ..simulate import controller_name
-from ..world import IDEAL, World
 from .claims import failures, headline, headline_tone, paper_claims
 from .controller_verdict import subject_claims, subject_headline
 
@@ -82,7 +82,7 @@ class VerifyConfig:
     figures: bool = True
     """Reproduce Fig. 6 (the paper's randomised study) into the report (built-in laws only)."""
     world: World = IDEAL
-    """The world of every campaign (:mod:`fovca_verify.world`); the ledger, Fig. 6 and the
+    """The world of every campaign (:mod:`fovca_verify.model.world`); the ledger, Fig. 6 and the
     risk section stay in the paper's ideal world."""
     robustness_budget: int = ROBUSTNESS_BUDGET
     """Simulations per cell of the robustness sweeps (:mod:`.robustness`; built-in paper law
@@ -321,7 +321,7 @@ def _campaign(
 
 def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
     """The collision estimate or bound under the Fig. 5 model, with the risk ratios."""
-    from .risk_verify import risk_section
+    from .risk.verify import risk_section
 
     return risk_section(config.params, config.seed, _budget(config, Fig5Space()), out)
 
@@ -331,7 +331,7 @@ def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, A
     vacuous and derived rows cost no simulation, the others a short boundary search),
     journalled in ``folder`` and resumed from it (its time is in the timings, not here: a
     resumed run's section equals an uninterrupted one's)."""
-    from .robustness import JOURNAL, reproduce_robustness
+    from .robustness.study import JOURNAL, reproduce_robustness
 
     resuming = resume and (folder / JOURNAL).exists()
     r = reproduce_robustness(folder, budget_per_probe=config.robustness_budget,

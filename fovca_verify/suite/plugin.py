@@ -19,11 +19,11 @@ from typing import Any
 
 import pytest
 
+from ..engines.reference import ControllerError
 from ..findings.counterexample import CounterexampleError
 from ..findings.replay import REPLAY_TOLERANCE, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
-from ..loading import Consent, ControllerLoadError
-from ..simulate import ControllerError
+from ..model.loading import Consent, ControllerLoadError
 from .strength import CAP, DEFAULT_SECONDS, FLOOR
 
 

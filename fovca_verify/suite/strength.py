@@ -17,8 +17,8 @@ from typing import Any
 
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import budget_for_time, campaign_probe
-from ..controller import Controller
-from ..properties import PROPERTIES
+from ..engines.properties import PROPERTIES
+from ..model.law import Controller
 from ..search.spaces import SearchSpace
 
 DEFAULT_SECONDS = 240.0

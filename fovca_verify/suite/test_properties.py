@@ -19,16 +19,16 @@ from typing import Any
 
 import pytest
 
-from fovca_verify.campaigns.fuzz import FuzzConfig, fuzz
-from fovca_verify.campaigns.runner import Pool
-from fovca_verify.findings.counterexample import Counterexample, replay_command
-from fovca_verify.loading import BUILTIN_CONTROLLERS, controller_spec, load_controller
-from fovca_verify.properties import campaign_properties
-from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER
-from fovca_verify.search.spaces import make_space
-from fovca_verify.suite.plugin import RESULTS
-from fovca_verify.suite.strength import Strength, suite_strength
-from fovca_verify.world import IDEAL
+from ..campaigns.fuzz import FuzzConfig, fuzz
+from ..campaigns.runner import Pool
+from ..engines.properties import campaign_properties
+from ..findings.counterexample import Counterexample, replay_command
+from ..model.loading import BUILTIN_CONTROLLERS, controller_spec, load_controller
+from ..model.world import IDEAL
+from ..search.falsifiers import DEFAULT_FALSIFIER
+from ..search.spaces import make_space
+from .plugin import RESULTS
+from .strength import Strength, suite_strength
 
 
 @pytest.fixture(scope="session")

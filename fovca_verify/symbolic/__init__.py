@@ -12,7 +12,7 @@ runner, :mod:`.tools` the sympy helpers and the steps.
 
 from __future__ import annotations
 
-from ..params import Params
+from ..model.params import Params
 from . import errata, lemmas, prop1, prop2, tolerances
 from .certify import Enclosure, minimize
 from .obligation import (

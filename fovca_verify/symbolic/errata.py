@@ -15,8 +15,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from ..controller import PaperLaw
-from ..params import Params
+from ..model.law import PaperLaw
+from ..model.params import Params
 from .obligation import Evidence, Obligation, Status
 from .prop1 import recheck_state
 from .tools import numeric_step

@@ -8,8 +8,8 @@ from functools import cache
 import numpy as np
 import sympy as sp
 
-from ..geometry import angle_between, barrier, in_field_of_view
-from ..params import HALF_PI, Params
+from ..model.geometry import angle_between, barrier, in_field_of_view
+from ..model.params import HALF_PI, Params
 from . import symbols as sym
 from .obligation import Evidence, Obligation, Status
 from .tools import (

@@ -2,7 +2,7 @@
 
 An :class:`Obligation` restates one step of the paper: an id, the equations it restates, a
 sympy statement whose symbols carry their assumptions, the hypotheses of the paper it needs
-(names of :meth:`fovca_verify.params.Params.hypotheses_violated`), the obligations or steps it
+(names of :meth:`fovca_verify.model.params.Params.hypotheses_violated`), the obligations or steps it
 rests on, and a ``check()`` that *computes* its :class:`Evidence`: its own verdict and its
 sub-steps (:class:`Step`: a prose step is ``informal``, numeric evidence ``checked``, a sympy
 step ``proved``). The status a statement gets is never typed: :func:`weakest_link` computes it
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..libraries import LibraryFailure, calling
-from ..params import Params
+from ..model.params import Params
 
 
 class Status(enum.StrEnum):

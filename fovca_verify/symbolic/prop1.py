@@ -40,9 +40,9 @@ import numpy as np
 import sympy as sp
 from flint import arb, ctx
 
-from ..controller import PaperLaw
-from ..geometry import angle_between, in_field_of_view, sensing_weights, velocities
-from ..params import HALF_PI, Params, rho_boundary
+from ..model.geometry import angle_between, in_field_of_view, sensing_weights, velocities
+from ..model.law import PaperLaw
+from ..model.params import HALF_PI, Params, rho_boundary
 from . import symbols as sym
 from .certificate import Attempt, attempt, exact_params
 from .certify import ExactBox, certify_sign, lower_float, upper_float

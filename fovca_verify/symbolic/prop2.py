@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from ..controller import PaperLaw
-from ..geometry import sensing_weights
-from ..kernel import simulate_batch
-from ..params import Params
+from ..engines.kernel import simulate_batch
+from ..model.geometry import sensing_weights
+from ..model.law import PaperLaw
+from ..model.params import Params
 from . import symbols as sym
 from .obligation import Evidence, Obligation, Status
 from .tools import (

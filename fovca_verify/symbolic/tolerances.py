@@ -11,7 +11,7 @@ measures with the disturbance knobs is a separate question):
     ``m*(delta) = v sin(a - delta) - L cos(a - delta)`` (P1-reduction with the blind set
     widened; ``L = l_sat`` of eq. 12 does not depend on sensing). It is ``>= 0`` iff
     ``delta <= delta* = a - atan(L / v)``.
-    The property ``sensed-blind-approach`` (:mod:`fovca_verify.properties`) monitors this
+    The property ``sensed-blind-approach`` (:mod:`fovca_verify.engines.properties`) monitors this
     statement along a run.
 ``T-wind``
     A wind adds ``w(q, t)`` to every ground velocity (eq. 1). Uniform in space (any time
@@ -19,7 +19,7 @@ measures with the disturbance knobs is a separate question):
     whose values at the two aircraft differ by ``Delta w`` costs at most ``|Delta w|`` of the
     range rate, so Prop. 1 holds while ``|Delta w| < 2 m*``.
 ``T-wind-tight``
-    The toolkit's adversarial wind (:mod:`fovca_verify.disturbance`) keeps each horizontal
+    The toolkit's adversarial wind (:mod:`fovca_verify.model.disturbance`) keeps each horizontal
     component of each aircraft's wind within ``+-b``, so ``Delta w`` has components within
     ``+-2b`` and ``n . Delta w >= -2 b (|n_x| + |n_y|) >= -2 sqrt(2) b cos e`` (``e`` the
     elevation of ``n``). T-wind spends ``|Delta w| <= 2 sqrt(2) b`` against the infimum of
@@ -47,11 +47,11 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from ..geometry import wrap_angle
-from ..kernel import simulate_batch
-from ..params import HALF_PI, Params
-from ..scenarios import Scenario
-from ..world import IDEAL
+from ..engines.kernel import simulate_batch
+from ..model.geometry import wrap_angle
+from ..model.params import HALF_PI, Params
+from ..model.scenarios import Scenario
+from ..model.world import IDEAL
 from . import symbols as sym
 from .certificate import Attempt, attempt
 from .obligation import Evidence, Obligation, Status
@@ -66,7 +66,14 @@ from .prop1 import (
     reachable_climb,
     share_per_speed_expr,
 )
-from .tools import SignFact, cross_check, require_identity, require_sign, require_true, sympy_step
+from .tools import (
+    SignFact,
+    cross_check,
+    require_identity,
+    require_sign,
+    require_true,
+    sympy_step,
+)
 
 delta = sp.Symbol("delta", nonnegative=True)
 """A bound on the bearing error, radians."""

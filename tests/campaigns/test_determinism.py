@@ -8,9 +8,9 @@ import pytest
 
 from fovca_verify.campaigns.fuzz import TIMING_FIELDS, FuzzConfig, fuzz
 from fovca_verify.campaigns.runner import ExecutorChoice, Pool
-from fovca_verify.controller import PaperLaw
-from fovca_verify.loading import controller_spec
-from fovca_verify.mutants import MUTANTS
+from fovca_verify.model.law import PaperLaw
+from fovca_verify.model.loading import controller_spec
+from fovca_verify.model.mutants import MUTANTS
 from fovca_verify.search.spaces import PairSpace, mutant_space
 
 pytest.importorskip("distributed")
@@ -98,9 +98,9 @@ def test_cli_serial_and_dask_local_agree(cli, tmp_path):
 
 def test_envelope_cells_are_the_same_on_two_processes():
     from fovca_verify.campaigns.runner import ExecutorChoice, Pool
-    from fovca_verify.params import Params
-    from fovca_verify.studies.envelope import run_envelope
-    from fovca_verify.studies.envelope_axes import parse_axis
+    from fovca_verify.model.params import Params
+    from fovca_verify.studies.envelope.axes import parse_axis
+    from fovca_verify.studies.envelope.study import run_envelope
 
     x = parse_axis("dt=0.6:1.0", "--x", Params())
     y = parse_axis("min-gap=0.25:1.0", "--y", Params())
@@ -145,7 +145,7 @@ def test_hypothesis_points_do_not_depend_on_the_process():
     draws_floats()
     here = hypothesis_points(Evaluator(PairSpace(steps=50), PaperLaw(), "separation"), 120, 3, 0)
     code = (
-        "from fovca_verify.controller import PaperLaw;"
+        "from fovca_verify.model.law import PaperLaw;"
         "from fovca_verify.search.evaluate import Evaluator;"
         "from fovca_verify.search.hypothesis_run import hypothesis_points;"
         "from fovca_verify.search.spaces import PairSpace;"

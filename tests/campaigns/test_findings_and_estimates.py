@@ -6,19 +6,14 @@ import pytest
 
 from fovca_verify.campaigns import fuzz as fuzz_module
 from fovca_verify.campaigns import timebudget
-from fovca_verify.campaigns.fuzz import (
-    FuzzConfig,
-    findings_heading,
-    fuzz,
-    same_encounter,
-)
+from fovca_verify.campaigns.fuzz import FuzzConfig, findings_heading, fuzz, same_encounter
 from fovca_verify.campaigns.timebudget import Estimate, duration, estimate_time
 from fovca_verify.cli.common import say_estimate
+from fovca_verify.engines.properties import Margin
 from fovca_verify.findings.triage import fmt_best_margin
-from fovca_verify.loading import controller_spec
-from fovca_verify.mutants import MUTANTS
-from fovca_verify.properties import Margin
-from fovca_verify.scenarios import example
+from fovca_verify.model.loading import controller_spec
+from fovca_verify.model.mutants import MUTANTS
+from fovca_verify.model.scenarios import example
 
 
 def _run(scenario=None, value=-0.0127, time=3.65, where=(0, 1)):

@@ -12,7 +12,7 @@ from fovca_verify.campaigns.fuzz import TIMING_FIELDS
 from fovca_verify.campaigns.runner import Pool
 from fovca_verify.campaigns.timebudget import budget_for_time, check_seconds
 from fovca_verify.errors import InputError
-from fovca_verify.loading import controller_spec, load_controller
+from fovca_verify.model.loading import controller_spec, load_controller
 from fovca_verify.studies.verify import BUDGET_FILE, VerifyConfig, choose_budget
 
 HERE = Path(__file__).parent

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from fovca_verify.mutants import MUTANTS
+from fovca_verify.model.mutants import MUTANTS
 from fovca_verify.search.portfolio import Portfolio
 
 HERE = Path(__file__).parent

@@ -8,17 +8,17 @@ import json
 import pytest
 
 from fovca_verify import errors
-from fovca_verify.adapter import ControllerError, NonFiniteCommandError
 from fovca_verify.campaigns.checkpoint import CampaignDirError
 from fovca_verify.campaigns.runner import ExecutorError
 from fovca_verify.cli import build_parser
 from fovca_verify.cli.common import InputError
+from fovca_verify.engines.adapter import ControllerError, NonFiniteCommandError
 from fovca_verify.findings.counterexample import CounterexampleError
 from fovca_verify.findings.triage import StalledError
-from fovca_verify.loading import ConsentError, ControllerLoadError
-from fovca_verify.params import ParamError
-from fovca_verify.scenarios import ScenarioError
-from fovca_verify.studies.envelope import EnvelopeError
+from fovca_verify.model.loading import ConsentError, ControllerLoadError
+from fovca_verify.model.params import ParamError
+from fovca_verify.model.scenarios import ScenarioError
+from fovca_verify.studies.envelope.study import EnvelopeError
 from fovca_verify.symbolic.checker import CertificateError
 from fovca_verify.symbolic.tools import ProofError
 
@@ -190,7 +190,7 @@ def test_mutants_out_unwritable_is_one_line(cli, tmp_path, table_args):
 
 
 def test_selftest_seed_offsets_the_searches():
-    from fovca_verify.mutants import MUTANTS
+    from fovca_verify.model.mutants import MUTANTS
     from fovca_verify.studies.selftest import hunt, mutant_table
 
     (row,) = mutant_table(["random"], 2, 30, ["coarse-dt"], seed=5)

@@ -162,7 +162,7 @@ CATALOGUE = [
     (["fuzz", "--controller", "math:pi", "--out", "{out}"], "not callable"),
     (["fuzz", "--controller", "nonsense", "--out", "{out}"], "--controller 'nonsense'"),
     # a user controller that raises or returns the wrong shapes (a NaN/inf command is a
-    # finding of kind numerical-fault instead: tests/unit/test_numerical_faults.py)
+    # finding of kind numerical-fault instead: tests/engines/test_numerical_faults.py)
     (["fuzz", "--controller", "broken_controllers:raises", "--budget", "2", "--out", "{out}"],
      "sensor offline at q="),
     (["fuzz", "--controller", "broken_controllers:wrong_shape", "--budget", "2", "--out",

@@ -16,7 +16,7 @@ from pathlib import Path
 from fovca_verify.findings.counterexample import Counterexample, replay_command
 from fovca_verify.findings.fingerprint import fingerprint
 from fovca_verify.findings.replay import check_replay
-from fovca_verify.loading import Consent
+from fovca_verify.model.loading import Consent
 
 ROOT = Path(__file__).parents[2]
 CORPUS = ROOT / "fuzz" / "corpus"

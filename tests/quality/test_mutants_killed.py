@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from fovca_verify import PaperLaw
-from fovca_verify.controller import heading_error
-from fovca_verify.kernel import kernel_commands
-from fovca_verify.mutants import MUTANTS
-from fovca_verify.params import Params
+from fovca_verify.engines.kernel import kernel_commands
+from fovca_verify.model.law import heading_error
+from fovca_verify.model.mutants import MUTANTS
+from fovca_verify.model.params import Params
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from fovca_verify.search.spaces import PairSpace

@@ -13,7 +13,7 @@ from collections.abc import Iterable, Iterator
 import numpy as np
 import pytest
 
-from fovca_verify.controller import PaperLaw
+from fovca_verify.model.law import PaperLaw
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.spaces import PairSpace
 from fovca_verify.search.tasks import Task, TaskResult

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from fovca_verify.controller import PaperLaw
+from fovca_verify.model.law import PaperLaw
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.falsifiers import FALSIFIERS, run_falsifier
 from fovca_verify.search.outcome import SearchOutcome

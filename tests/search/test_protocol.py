@@ -11,8 +11,8 @@ import pytest
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, fuzz
 from fovca_verify.cli import build_parser
-from fovca_verify.controller import PaperLaw
-from fovca_verify.loading import controller_spec
+from fovca_verify.model.law import PaperLaw
+from fovca_verify.model.loading import controller_spec
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.outcome import SearchOutcome
 from fovca_verify.search.protocol import (

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fovca_verify.mutants import MUTANTS
-from fovca_verify.params import ParamError, Params
+from fovca_verify.model.mutants import MUTANTS
+from fovca_verify.model.params import ParamError, Params
 from fovca_verify.search.spaces import (
     SPACES,
     Fig5Space,
@@ -152,8 +152,8 @@ def test_squeeze_vertical_corner_flips_the_sign_of_eq_24():
     """Eq. (24) says l_i (z_i - z_j) >= 0 for two aircraft. With intruders above (closer) and
     below, aircraft 0's vertical command points towards the one below: the two-aircraft
     argument does not carry over (the squeeze space is built to reach such states)."""
-    from fovca_verify.controller import paper_law
-    from fovca_verify.geometry import sensing_weights
+    from fovca_verify.model.geometry import sensing_weights
+    from fovca_verify.model.law import paper_law
 
     space = SqueezeSpace(min_gap=0.5, max_gap=4.0, spread=0.0)
     x = np.full((1, space.dim), 0.5)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from fovca_verify.campaigns.runner import EvalSpec, Runner
-from fovca_verify.controller import PaperLaw
-from fovca_verify.scenarios import rng_for
+from fovca_verify.model.law import PaperLaw
+from fovca_verify.model.scenarios import rng_for
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.falsifiers import Normal
 from fovca_verify.search.hypothesis_run import HYPOTHESIS_RUN

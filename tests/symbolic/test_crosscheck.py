@@ -10,8 +10,8 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from fovca_verify import PaperLaw, Params
-from fovca_verify.geometry import barrier, bearing, in_field_of_view, sensing_weights
-from fovca_verify.params import HALF_PI
+from fovca_verify.model.geometry import barrier, bearing, in_field_of_view, sensing_weights
+from fovca_verify.model.params import HALF_PI
 from fovca_verify.symbolic import symbols as sym
 from fovca_verify.symbolic.lemmas import beta_expr, lsat_expr
 from fovca_verify.symbolic.prop1 import (

@@ -19,7 +19,7 @@ import pytest
 import sympy as sp
 
 from fovca_verify import Params
-from fovca_verify.controller import PaperLaw
+from fovca_verify.model.law import PaperLaw
 from fovca_verify.symbolic import (
     OBLIGATIONS,
     Status,
