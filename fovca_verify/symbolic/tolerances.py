@@ -56,10 +56,10 @@ from . import symbols as sym
 from .certificate import Attempt, attempt
 from .obligation import Evidence, Obligation, Status
 from .prop1 import (
-    _E,
     P1_HYPOTHESES,
-    _exact_params,
+    E,
     blind_domain_expr,
+    blind_exact_params,
     blind_root,
     blind_state,
     infimum_per_speed,
@@ -272,13 +272,13 @@ def wind_share_expr() -> sp.Expr:
     """``c + lam sigma sin e - sqrt(2) (b / v_plus) cos e``: i's share per unit speed, less
     its half of the worst per-component wind difference (the certificate's function)."""
     with sp.evaluate(False):
-        return share_per_speed_expr() - sp.sqrt(2) * _B * _VP**-1 * sp.cos(_E)
+        return share_per_speed_expr() - sp.sqrt(2) * _B * _VP**-1 * sp.cos(E)
 
 
 def certify_wind_component(params: Params, bound: Fraction, max_boxes: int = 20_000) -> Attempt:
     """Prove ``c + lam sigma sin e - sqrt(2) b cos e / v_plus > 0`` on the blind set's closure
     at the wind bound ``bound`` (exact), by arb bisection; the checker re-checks the tree."""
-    exact = {**_exact_params(params, 2), "b": bound,
+    exact = {**blind_exact_params(params, 2), "b": bound,
              "v_plus": Fraction(params.v_plus)}  # fmt: skip
     return attempt(
         "T-wind-tight", wind_share_expr(), ("c", "e", "lam"), blind_root(params), exact,
