@@ -32,6 +32,7 @@ from fovca_verify.symbolic import (
     tolerances,
     tools,
 )
+from fovca_verify.symbolic import symbols as sym
 from fovca_verify.symbolic.obligation import STRENGTH, Evidence, Step, weakest_link
 
 OWNED = (
@@ -121,53 +122,53 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
      lambda mp: mp.setattr(lemmas, "lsat_expr", lambda speed=lemmas.sym.v:
                            speed * sp.sin(lemmas.sym.a - lemmas.sym.rho_pos / 2))),
     ("P1-chain", "angle ranges become prose (rests on P1-angles/corrected)",
-     lambda mp: mp.setattr(prop1, "angle_range_steps", lambda: (_informal("corrected")(),))),
+     lambda mp: mp.setattr(prop1.chain, "angle_range_steps", lambda: (_informal("corrected")(),))),
     ("P1-chain", "saturation step missing (prose)",
-     lambda mp: mp.setattr(prop1, "clamp_steps", _informal("saturation"))),
+     lambda mp: mp.setattr(prop1.chain, "clamp_steps", _informal("saturation"))),
     ("P1-angles", "witness no longer on the edge",
-     lambda mp: mp.setattr(prop1, "blind_state", _shifted_blind_state)),
+     lambda mp: mp.setattr(prop1.chain, "blind_state", _shifted_blind_state)),
     ("P1-angles", "sampled ranges fail",
-     lambda mp: mp.setattr(prop1, "_chain_numbers", _bad_chain_numbers)),
+     lambda mp: mp.setattr(prop1.chain, "chain_numbers", _bad_chain_numbers)),
     ("P1-reduction", "perturbed controller (climb x1.5)",
-     lambda mp: mp.setattr(prop1, "PaperLaw", _law("l", 1.5))),
+     lambda mp: mp.setattr(prop1.reduction, "PaperLaw", _law("l", 1.5))),
     ("P1-reduction", "wrong share formula",
-     lambda mp: mp.setattr(prop1, "contribution_expr", _half_climb_share)),
+     lambda mp: mp.setattr(prop1.reduction, "contribution_expr", _half_climb_share)),
     ("P1-boundary", "wrong rho* expression",
-     lambda mp: mp.setattr(prop1, "rho_boundary_expr", _shifted_rho_star)),
+     lambda mp: mp.setattr(prop1.boundary, "rho_boundary_expr", _shifted_rho_star)),
     ("P1-boundary", "P1 no longer refuted below rho*",
-     lambda mp: mp.setattr(prop1, "p1_instance", _always_certified)),
+     lambda mp: mp.setattr(prop1.boundary, "p1_instance", _always_certified)),
     ("P1-alpha", "P1 no longer refuted below pi/2",
-     lambda mp: mp.setattr(prop1, "p1_instance", _always_certified)),
+     lambda mp: mp.setattr(prop1.boundary, "p1_instance", _always_certified)),
     ("P1-alpha", "wrong margin expression",
-     lambda mp: mp.setattr(prop1, "margin_expr", lambda: prop1.sym.v * sp.cos(prop1.sym.a))),
+     lambda mp: mp.setattr(prop1.boundary, "margin_expr", lambda: sym.v * sp.cos(sym.a))),
     ("P2-eq20", "perturbed controller (speed x1.1)",
-     lambda mp: mp.setattr(prop2, "PaperLaw", _law("v", 1.1))),
+     lambda mp: mp.setattr(prop2.turn, "PaperLaw", _law("v", 1.1))),
     ("P2-eq20", "saturation step missing (prose)",
-     lambda mp: mp.setattr(prop2, "clamp_steps", _informal("saturation"))),
+     lambda mp: mp.setattr(prop2.turn, "clamp_steps", _informal("saturation"))),
     ("P2-eq21", "other aircraft's term of the wrong sign",
-     lambda mp: mp.setattr(prop2, "EQ15_COEFFICIENT", -2 * sp.pi)),
+     lambda mp: mp.setattr(prop2.turn, "EQ15_COEFFICIENT", -2 * sp.pi)),
     ("P2-eq21", "perturbed controller (yaw x0.5)",
-     lambda mp: mp.setattr(prop2, "PaperLaw", _law("u", 0.5))),
+     lambda mp: mp.setattr(prop2.turn, "PaperLaw", _law("u", 0.5))),
     ("P2-integral", "wrong turn bound",
-     lambda mp: mp.setattr(prop2, "turn_bound_expr", _quarter_bound)),
+     lambda mp: mp.setattr(prop2.turn, "turn_bound_expr", _quarter_bound)),
     ("P2-gain", "wrong turn bound (rests on P2-integral/bound)",
-     lambda mp: mp.setattr(prop2, "turn_bound_expr", _quarter_bound)),
+     lambda mp: mp.setattr(prop2.turn, "turn_bound_expr", _quarter_bound)),
     ("P2-eq24", "perturbed controller (vertical sign flipped)",
-     lambda mp: mp.setattr(prop2, "PaperLaw", _law("l", -1.0))),
+     lambda mp: mp.setattr(prop2.vertical, "PaperLaw", _law("l", -1.0))),
     ("P2-eq24", "saturation no longer keeps the sign",
      lambda mp: mp.setattr(tools, "clamp_expr", _broken_clamp)),
     ("P2-eq24-N", "perturbed controller (vertical sign flipped)",
-     lambda mp: mp.setattr(prop2, "PaperLaw", _law("l", -1.0))),
+     lambda mp: mp.setattr(prop2.vertical, "PaperLaw", _law("l", -1.0))),
     ("P2-eq24-N", "saturation no longer keeps the sign",
      lambda mp: mp.setattr(tools, "clamp_expr", _broken_clamp)),
     ("P2-eq24-N", "the closer aircraft below instead of above",
-     lambda mp: mp.setattr(prop2, "stacked_target_expr", _swapped_stack)),
+     lambda mp: mp.setattr(prop2.vertical, "stacked_target_expr", _swapped_stack)),
     ("P2-limit", "a sympy step that does not go through",
-     lambda mp: mp.setattr(prop2, "require_true", _failing_true)),
+     lambda mp: mp.setattr(prop2.vertical, "require_true", _failing_true)),
     ("P2-turn-away", "a closed-loop run collides",
-     lambda mp: mp.setattr(prop2, "simulate_batch", _fake_batch(-0.1))),
+     lambda mp: mp.setattr(prop2.turn_away, "simulate_batch", _fake_batch(-0.1))),
     ("P2-turn-away", "a closed-loop run goes non-finite",
-     lambda mp: mp.setattr(prop2, "simulate_batch", _fake_batch(math.nan))),
+     lambda mp: mp.setattr(prop2.turn_away, "simulate_batch", _fake_batch(math.nan))),
     ("E-eq3", "printed reading's witness no longer blind",
      lambda mp: mp.setattr(errata, "recheck_state", _not_blind)),
     ("T-bearing", "wrong tolerance formula (atan halved)",
@@ -206,12 +207,11 @@ def _swapped_stack(g_k, g_j):
 
 
 def _half_climb_share():
-    sym = prop1.sym
     return sym.v * sp.cos(sym.e) * sp.cos(sym.az) + sym.lam * sym.L * sp.sin(sym.e) / 2
 
 
 def _shifted_rho_star():
-    return prop1.sym.a - sp.asin(sp.tan(prop1.sym.a)) + sp.Rational(1, 100)
+    return sym.a - sp.asin(sp.tan(sym.a)) + sp.Rational(1, 100)
 
 
 def _always_certified(params, *args, **kwargs):
@@ -226,9 +226,9 @@ def _failing_true(value, what):
     raise tools.ProofError(f"{what}: mutated")
 
 
-def _quarter_bound(coefficient=prop2.sym.k):
-    interval = (prop2.sym.t, prop2.sym.t_c - prop2.sym.R / prop2.sym.v_max, prop2.sym.t_c)
-    return sp.integrate(coefficient * sp.pi * prop2.sym.v_max / (4 * prop2.sym.R), interval)
+def _quarter_bound(coefficient=sym.k):
+    interval = (sym.t, sym.t_c - sym.R / sym.v_max, sym.t_c)
+    return sp.integrate(coefficient * sp.pi * sym.v_max / (4 * sym.R), interval)
 
 
 def _broken_clamp(arg, bound):
@@ -247,7 +247,7 @@ def _not_blind(q, theta, dest, params, law):
     return {**prop1.recheck_state(q, theta, dest, params, law), "both_blind": False}
 
 
-_REAL_CHAIN_NUMBERS = prop1._chain_numbers
+_REAL_CHAIN_NUMBERS = prop1.chain_numbers
 _REAL_BEARING = tolerances.bearing_tolerance
 _REAL_STACKED_TARGET = prop2.stacked_target_expr
 _REAL_BLIND_STATE = prop1.blind_state

@@ -18,6 +18,7 @@ from flint import arb
 
 from fovca_verify import PaperLaw, Params
 from fovca_verify.symbolic import Status, certificate, evaluate, obligation, prop1, tools
+from fovca_verify.symbolic import symbols as sym
 
 RHO_STAR = prop1.rho_boundary(Params().alpha_s)[0]
 BELOW = Params(rho=RHO_STAR - 1e-3)  # Prop. 1 false here
@@ -42,8 +43,9 @@ def status(identifier, params):
 @pytest.fixture
 def sign_says_positive(monkeypatch):
     """The closed-form sign forced to "Prop. 1 holds", wherever it is asked."""
-    monkeypatch.setattr(prop1, "margin_sign", lambda *args, **kwargs: 1)
-    monkeypatch.setattr(prop1, "margin_ball", lambda *args, **kwargs: arb(1))
+    for module in (prop1.numbers, prop1.boundary):  # numbers: margin_sign asks margin_ball
+        monkeypatch.setattr(module, "margin_sign", lambda *args, **kwargs: 1)
+    monkeypatch.setattr(prop1.numbers, "margin_ball", lambda *args, **kwargs: arb(1))
 
 
 @pytest.fixture
@@ -115,8 +117,8 @@ def test_closed_form_a_perturbed_controller_cannot_confirm_the_refutation():
 
 def test_closed_form_a_wrong_formula_is_refuted_where_p1_holds(monkeypatch):
     # the margin with the vertical term counted three times: negative at Sec. VI
-    wrong = prop1.closed_form_expr() - 2 * prop1._sigma_expr() * prop1.sp.sin(prop1._ALPHA)
-    monkeypatch.setattr(prop1, "closed_form_expr", lambda: wrong)
+    wrong = prop1.closed_form_expr() - 2 * prop1.sigma_expr() * sp.sin(prop1.ALPHA)
+    monkeypatch.setattr(prop1.blind_pair, "closed_form_expr", lambda: wrong)
     assert status("P1-closed-form", Params()) is not Status.CERTIFIED
 
 
@@ -136,7 +138,8 @@ def test_p1n_refuted_at_k_nav_0_by_three_aircraft():
 
 def test_p1n_reverting_to_the_two_aircraft_climb_rule_is_caught(monkeypatch):
     old = prop1.vertical_drive
-    monkeypatch.setattr(prop1, "vertical_drive", lambda p, aircraft=2: old(p, 2))
+    for module in (prop1.numbers, prop1.blind_set, prop1.law_model):  # everywhere it is asked
+        monkeypatch.setattr(module, "vertical_drive", lambda p, aircraft=2: old(p, 2))
     # the rule the brief calls wrong: its certificate alone would pass (reach = 0)...
     assert prop1.p1n_instance(NO_NAV).status is Status.CERTIFIED
     # ...but the controller, sampled at these values, commands l beyond reach * l_sat = 0
@@ -221,7 +224,7 @@ def test_a_model_step_turned_into_prose_drops_p1(fresh_model, monkeypatch, name)
         return tuple(tools.informal_step(s.name, "prose") if s.name == name else s
                      for s in real())  # fmt: skip
 
-    monkeypatch.setattr(prop1, "model_steps", prose)
+    monkeypatch.setattr(prop1.law_model, "model_steps", prose)
     assert evaluate(obligation("P1-model")).status is Status.INFORMAL
     assert_drops()
     assert evaluate(obligation("P1"), None).status is Status.INFORMAL  # the general run too
@@ -232,11 +235,11 @@ def _wrong_barrier(arg):
 
 
 def _wrong_speed(weight_max):
-    return prop1.sym.v_plus + weight_max * (prop1.sym.v_plus - prop1._V_MINUS)
+    return sym.v_plus + weight_max * (sym.v_plus - prop1.V_MINUS)
 
 
 def _wrong_lsat(speed):
-    return speed * sp.Max(sp.sin(prop1._ALPHA - sp.pi / 2 + prop1._RHO), 0)  # + rho
+    return speed * sp.Max(sp.sin(prop1.ALPHA - sp.pi / 2 + prop1.RHO), 0)  # + rho
 
 
 def _wrong_kinematics(speed, heading, climb):
@@ -245,22 +248,24 @@ def _wrong_kinematics(speed, heading, climb):
 
 def _wrong_domain():
     with sp.evaluate(False):
-        return sp.Min(sp.cos(prop1._E) - prop1._C, prop1._C + sp.cos(prop1._ALPHA) / 2)
+        return sp.Min(sp.cos(prop1.E) - prop1.C, prop1.C + sp.cos(prop1.ALPHA) / 2)
 
 
 WRONG = {
-    "blind-weights": ("beta_expr", _wrong_barrier),
-    "speed": ("speed_law_expr", _wrong_speed),
-    "climb": ("lsat_model_expr", _wrong_lsat),
-    "share": ("kinematics_expr", _wrong_kinematics),
-    "blind-set": ("blind_domain_expr", _wrong_domain),
+    "blind-weights": ("beta_expr", _wrong_barrier, (prop1.law_model,)),
+    "speed": ("speed_law_expr", _wrong_speed, (prop1.law_model,)),
+    "climb": ("lsat_model_expr", _wrong_lsat, (prop1.law_model,)),
+    "share": ("kinematics_expr", _wrong_kinematics, (prop1.law_model,)),
+    # the model step's domain and the certificate's: both where blind_domain_expr is asked
+    "blind-set": ("blind_domain_expr", _wrong_domain, (prop1.law_model, prop1.blind_set)),
 }
 
 
 @pytest.mark.parametrize("step", sorted(WRONG))
 def test_a_wrong_model_identity_drops_p1(fresh_model, monkeypatch, step):
-    attribute, wrong = WRONG[step]
-    monkeypatch.setattr(prop1, attribute, wrong)
+    attribute, wrong, modules = WRONG[step]
+    for module in modules:
+        monkeypatch.setattr(module, attribute, wrong)
     model = evaluate(obligation("P1-model"))
     assert model.step(step).status is Status.INCONCLUSIVE
     assert model.status is Status.INCONCLUSIVE
@@ -269,7 +274,7 @@ def test_a_wrong_model_identity_drops_p1(fresh_model, monkeypatch, step):
 
 def test_a_wrong_vertical_target_drops_p1(fresh_model, monkeypatch):
     real = prop1.vertical_target_expr
-    monkeypatch.setattr(prop1, "vertical_target_expr", lambda others: 1 + real(others))
+    monkeypatch.setattr(prop1.law_model, "vertical_target_expr", lambda others: 1 + real(others))
     assert evaluate(obligation("P1-model")).step("no-drive").status is Status.INCONCLUSIVE
     assert_drops()
 
@@ -285,7 +290,8 @@ class ClimbLaw(PaperLaw):
 
 
 def test_a_failing_controller_cross_check_drops_p1(fresh_model, monkeypatch):
-    monkeypatch.setattr(prop1, "PaperLaw", ClimbLaw)
+    for module in (prop1.law_model, prop1.reduction, prop1.chain):  # every PaperLaw() asked
+        monkeypatch.setattr(module, "PaperLaw", ClimbLaw)
     model = evaluate(obligation("P1-model"), Params())
     assert model.step("code").status is Status.REFUTED and not model.step("code").rests
     assert model.step("code-at-values").status is Status.REFUTED
