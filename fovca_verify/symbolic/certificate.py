@@ -24,6 +24,17 @@ from ..files import write_json
 from . import checker
 from .certify import ExactBox, Node, Proof, prove_positive
 
+__all__ = [
+    "FORMAT",
+    "Attempt",
+    "Certificate",
+    "attempt",
+    "box_text",
+    "exact_params",
+    "exact_text",
+    "write_certificate",
+]
+
 FORMAT = "fovca-certificate/1"
 
 
@@ -62,14 +73,14 @@ class Certificate:
             "function": sp.srepr(self.function),
             "variables": list(self.variables),
             "affine": list(self.affine),
-            "root": _box(self.root),
+            "root": box_text(self.root),
             "params": {k: exact_text(v) for k, v in self.params.items()},
             "domain": None if self.domain is None else sp.srepr(self.domain),
             "tree": self._node(self.tree),
         }
 
     def _node(self, node: Node) -> dict[str, Any]:
-        out: dict[str, Any] = {"box": _box(node.box)}
+        out: dict[str, Any] = {"box": box_text(node.box)}
         if node.split is not None:
             k, at = node.split
             out["split"] = {"variable": self.variables[k], "at": exact_text(at)}
@@ -84,7 +95,8 @@ class Certificate:
         return f"certificate {self.obligation} ({len(self.variables)} variables)"
 
 
-def _box(box: ExactBox) -> list[list[str]]:
+def box_text(box: ExactBox) -> list[list[str]]:
+    """A box's endpoints as exact text (``exact_text``), the form a certificate stores."""
     return [[exact_text(lo), exact_text(hi)] for lo, hi in box]
 
 

@@ -22,6 +22,25 @@ from flint import arb
 
 from .checker import exact_ball
 
+__all__ = [
+    "BallFunction",
+    "Box",
+    "Enclosure",
+    "ExactBox",
+    "Node",
+    "Proof",
+    "T",
+    "ball",
+    "certify_sign",
+    "end_boxes",
+    "exact_lower",
+    "lower_float",
+    "minimize",
+    "probe_points",
+    "prove_positive",
+    "upper_float",
+]
+
 T = TypeVar("T", float, Fraction)
 Box = tuple[tuple[float, float], ...]
 ExactBox = tuple[tuple[Fraction, Fraction], ...]

@@ -26,6 +26,24 @@ from flint import arb, ctx
 
 from ..errors import InputError
 
+__all__ = [
+    "PRECISION",
+    "Ball",
+    "Box",
+    "CertificateError",
+    "CheckResult",
+    "affine_in",
+    "box_balls",
+    "check",
+    "compile_ball",
+    "corner_values",
+    "exact",
+    "exact_ball",
+    "names",
+    "parse_srepr",
+    "working_precision",
+]
+
 PRECISION = 128
 """Working precision (bits) of every check; a producer that shares it gets the same balls."""
 

@@ -21,6 +21,8 @@ from .obligation import Evidence, Obligation, Status
 from .prop1 import recheck_state
 from .tools import numeric_step
 
+__all__ = ["OBLIGATIONS", "check_eq3", "eq3_instance", "eq3_statement", "head_on_state"]
+
 
 def eq3_statement() -> sp.Expr:
     """Eq. (3) printed vs faithful: ``lambda_printed = pi - lambda_faithful``."""

@@ -23,16 +23,42 @@ from .tools import (
     sympy_step,
 )
 
+__all__ = [
+    "LSAT_VERTICES",
+    "OBLIGATIONS",
+    "beta_expr",
+    "beta_statement",
+    "check_beta",
+    "check_cone",
+    "check_lsat",
+    "cone_instance",
+    "cone_statement",
+    "f_ramp",
+    "lsat_expr",
+    "lsat_instance",
+    "lsat_statement",
+]
+
 # -- L-beta ------------------------------------------------------------------------------------
 
 
 def f_ramp(arg: sp.Expr) -> sp.Expr:
-    """The ramp ``f(a) = 3 a^2 - 2 a^3`` (eq. 10)."""
+    r"""The ramp ``f(a) = 3 a^2 - 2 a^3`` (eq. 10).
+
+    .. math::
+
+        f(a) = 3 a^2 - 2 a^3
+    """
     return 3 * arg**2 - 2 * arg**3
 
 
 def beta_expr(arg: sp.Expr) -> sp.Piecewise:
-    """The barrier ``beta(a)`` (eq. 9): 0 below 0, ``f(a)`` on ``[0, 1)``, 1 above."""
+    r"""The barrier ``beta(a)`` (eq. 9): 0 below 0, ``f(a)`` on ``[0, 1)``, 1 above.
+
+    .. math::
+
+        \beta(a) = \begin{cases} 0 & a < 0 \\ f(a) & 0 \le a < 1 \\ 1 & a \ge 1 \end{cases}
+    """
     return sp.Piecewise((0, arg < 0), (f_ramp(arg), arg < 1), (1, True))
 
 
@@ -187,7 +213,12 @@ def cone_instance(params: Params) -> Evidence:
 
 
 def lsat_expr(speed: sp.Expr = sym.v) -> sp.Expr:
-    """``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), written with ``a = alpha_s - pi/2``."""
+    r"""``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), written with ``a = alpha_s - pi/2``.
+
+    .. math::
+
+        l_{sat} = v \sin(a - \rho), \qquad a = \alpha_s - \frac{\pi}{2}
+    """
     return speed * sp.sin(sym.a - sym.rho_pos)
 
 

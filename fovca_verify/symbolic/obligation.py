@@ -21,6 +21,24 @@ from typing import Any
 from ..libraries import LibraryFailure, calling
 from ..model.params import Params
 
+__all__ = [
+    "PROOF_LIBRARIES",
+    "STRENGTH",
+    "Evidence",
+    "LedgerEntry",
+    "Obligation",
+    "Resolver",
+    "Status",
+    "Step",
+    "any_refuted",
+    "checked",
+    "count_statuses",
+    "evaluate",
+    "resolver",
+    "run_ledger",
+    "weakest_link",
+]
+
 
 class Status(enum.StrEnum):
     """What a check established."""

@@ -9,6 +9,33 @@ from __future__ import annotations
 
 import sympy as sp
 
+__all__ = [
+    "K_avoid",
+    "K_z",
+    "L",
+    "R",
+    "a",
+    "alpha_s",
+    "az",
+    "c",
+    "d",
+    "dz",
+    "e",
+    "gap",
+    "k",
+    "lam",
+    "phi",
+    "r",
+    "rho",
+    "rho_pos",
+    "t",
+    "t_c",
+    "v",
+    "v_max",
+    "v_plus",
+    "x",
+]
+
 alpha_s = sp.Symbol("alpha_s", positive=True)
 rho = sp.Symbol("rho", real=True)
 rho_pos = sp.Symbol("rho", positive=True)

@@ -75,6 +75,37 @@ from .tools import (
     sympy_step,
 )
 
+__all__ = [
+    "OBLIGATIONS",
+    "WIND_SLACK",
+    "bearing_instance",
+    "bearing_margin_expr",
+    "bearing_statement",
+    "bearing_tolerance",
+    "bearing_tolerance_expr",
+    "certify_wind_component",
+    "check_bearing",
+    "check_turn_rate",
+    "check_wind",
+    "check_wind_component",
+    "delta",
+    "sigma",
+    "turn_rate_instance",
+    "turn_rate_needed",
+    "turn_rate_statement",
+    "u_max",
+    "wind_component_instance",
+    "wind_component_point",
+    "wind_component_statement",
+    "wind_component_tolerance",
+    "wind_instance",
+    "wind_share_expr",
+    "wind_statement",
+    "wind_tolerance",
+    "wind_witness",
+    "witness_margin",
+]
+
 delta = sp.Symbol("delta", nonnegative=True)
 """A bound on the bearing error, radians."""
 sigma = sp.Symbol("sigma", nonnegative=True)
@@ -311,7 +342,7 @@ def wind_witness(params: Params, bound: float, steps: int = 2) -> Scenario:
                     steps, params, "wind-witness", world)  # fmt: skip
 
 
-def _witness_margin(params: Params, bound: float) -> float:
+def witness_margin(params: Params, bound: float) -> float:
     """The witness's blind-approach margin on the kernel (as the search runs it)."""
     s = wind_witness(params, bound)
     result = simulate_batch(s.q0[None], s.theta0[None], s.dest[None], s.steps, s.params,
@@ -328,7 +359,7 @@ def wind_component_instance(params: Params) -> Evidence:
     safe = Fraction(star) * (1 - WIND_SLACK)
     beyond = star * (1.0 + float(WIND_SLACK))
     result = certify_wind_component(params, safe)
-    margin = _witness_margin(params, beyond)
+    margin = witness_margin(params, beyond)
     details: dict[str, Any] = {
         "wind_component_bound": star, "certified_at": float(safe), "witness_at": beyond,
         "witness_margin": margin,

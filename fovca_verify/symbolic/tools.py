@@ -22,6 +22,25 @@ import sympy as sp
 from ..libraries import LibraryFailure, calling
 from .obligation import Status, Step
 
+__all__ = [
+    "ProofError",
+    "SignFact",
+    "clamp_expr",
+    "clamp_steps",
+    "cross_check",
+    "exact",
+    "exact_sign",
+    "informal_step",
+    "is_identity",
+    "linear_range",
+    "numeric_step",
+    "open_interval_of",
+    "require_identity",
+    "require_sign",
+    "require_true",
+    "sympy_step",
+]
+
 
 class ProofError(AssertionError):
     """A step of a symbolic proof did not go through."""

@@ -181,7 +181,7 @@ MUTATIONS: list[tuple[str, str, Callable[[pytest.MonkeyPatch], None]]] = [
     ("T-wind", "the code's wind tolerance not positive",
      lambda mp: mp.setattr(tolerances, "wind_tolerance", lambda params: -1.0)),
     ("T-wind-tight", "the witness beyond b* no longer closes the range",
-     lambda mp: mp.setattr(tolerances, "_witness_margin", lambda params, bound: 1e-3)),
+     lambda mp: mp.setattr(tolerances, "witness_margin", lambda params, bound: 1e-3)),
     ("T-wind-tight", "b* overstated by 1%: the certificate at it fails",
      lambda mp: mp.setattr(tolerances, "wind_component_tolerance",
                            _scaled(tolerances.wind_component_tolerance, 1.01))),
@@ -247,10 +247,10 @@ def _not_blind(q, theta, dest, params, law):
     return {**prop1.recheck_state(q, theta, dest, params, law), "both_blind": False}
 
 
-_REAL_CHAIN_NUMBERS = prop1.chain_numbers
+_REAL_CHAIN_NUMBERS = prop1.chain.chain_numbers
 _REAL_BEARING = tolerances.bearing_tolerance
-_REAL_STACKED_TARGET = prop2.stacked_target_expr
-_REAL_BLIND_STATE = prop1.blind_state
+_REAL_STACKED_TARGET = prop2.vertical.stacked_target_expr
+_REAL_BLIND_STATE = prop1.witnesses.blind_state
 
 
 @pytest.mark.parametrize(

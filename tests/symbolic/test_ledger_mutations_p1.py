@@ -50,7 +50,7 @@ def sign_says_positive(monkeypatch):
 
 @pytest.fixture
 def float_endpoints(monkeypatch):
-    monkeypatch.setattr(certificate, "_box", lambda box: [[float(a), float(b)] for a, b in box])
+    monkeypatch.setattr(certificate, "box_text", lambda box: [[float(a), float(b)] for a, b in box])
 
 
 @pytest.fixture

@@ -14,6 +14,20 @@ from .blind_set import blind_exact_params, certify_blind_set, closed_form_expr
 from .numbers import infimum_per_speed, reachable_climb
 from .witnesses import find_witness, point_witness
 
+__all__ = [
+    "CHANGES_FROM_TWO",
+    "GRID_ALPHA_DEG",
+    "GRID_RHO_FRACTIONS",
+    "OLD_RULE_PROBE",
+    "blind_pair_instance",
+    "check_closed_form",
+    "check_p1",
+    "check_p1n",
+    "closed_form_instance",
+    "p1_instance",
+    "p1n_instance",
+]
+
 # -- P1 and P1-N: the statement, by its checked certificate ---------------------------------------
 
 

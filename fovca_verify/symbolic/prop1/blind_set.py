@@ -12,6 +12,23 @@ from ..certificate import Attempt, attempt, exact_params
 from ..certify import ExactBox, lower_float, upper_float
 from .numbers import vertical_drive
 
+__all__ = [
+    "ALPHA",
+    "BLIND_NOTE",
+    "LAM",
+    "REACH",
+    "RHO",
+    "C",
+    "E",
+    "blind_domain_expr",
+    "blind_exact_params",
+    "blind_root",
+    "certify_blind_set",
+    "closed_form_expr",
+    "share_per_speed_expr",
+    "sigma_expr",
+]
+
 # -- the certified statements: share per speed on the blind set, and the closed form -----------
 
 C, E, LAM = sp.Symbol("c"), sp.Symbol("e"), sp.Symbol("lam")
@@ -26,11 +43,23 @@ BLIND_NOTE = (
 
 
 def sigma_expr() -> sp.Expr:
+    r"""The climb per speed the model can command on the blind set (eq. 12), symbolic.
+
+    .. math::
+
+        \sigma = \mathrm{reach} \,
+            \max\left(\sin\left(\alpha_s - \frac{\pi}{2} - \rho\right), 0\right)
+    """
     return REACH * sp.Max(sp.sin(ALPHA - sp.pi / 2 - RHO), 0)
 
 
 def share_per_speed_expr() -> sp.Expr:
-    """``c + lam sigma sin e``: i's share of the range rate over ``v`` (eq. 16, Fig. 2)."""
+    r"""``c + lam sigma sin e``: i's share of the range rate over ``v`` (eq. 16, Fig. 2).
+
+    .. math::
+
+        \frac{n \cdot \dot q_i}{v} = c + \lambda \sigma \sin e
+    """
     with sp.evaluate(False):
         return C + LAM * sigma_expr() * sp.sin(E)
 
@@ -42,7 +71,12 @@ def blind_domain_expr() -> sp.Expr:
 
 
 def closed_form_expr() -> sp.Expr:
-    """``m*/v = sin a - sigma cos a = -cos alpha_s - sigma sin alpha_s`` (P1-reduction)."""
+    r"""``m*/v = sin a - sigma cos a = -cos alpha_s - sigma sin alpha_s`` (P1-reduction).
+
+    .. math::
+
+        \frac{m^*}{v} = \sin a - \sigma \cos a = -\cos\alpha_s - \sigma \sin\alpha_s
+    """
     with sp.evaluate(False):
         return -sp.cos(ALPHA) - sigma_expr() * sp.sin(ALPHA)
 

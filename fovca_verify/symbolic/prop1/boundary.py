@@ -24,6 +24,8 @@ from .blind_pair import p1_instance
 from .numbers import margin_sign
 from .statements import margin_expr, rho_boundary_expr
 
+__all__ = ["boundary_instance", "check_alpha", "check_boundary"]
+
 # -- P1-boundary: where Prop. 1 stops being true ---------------------------------------------------
 
 

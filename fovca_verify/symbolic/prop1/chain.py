@@ -28,6 +28,15 @@ from ..tools import (
 from .numbers import infimum_per_speed
 from .witnesses import blind_state, recheck_state
 
+__all__ = [
+    "CHAIN_VERTICES",
+    "angle_range_steps",
+    "chain_instance",
+    "chain_numbers",
+    "check_angles",
+    "check_chain",
+]
+
 # -- P1-chain: eqs. 16-19 as printed, for symbolic alpha_s, rho, v ---------------------------------
 
 

@@ -40,26 +40,67 @@ from .blind_set import (
 from .numbers import vertical_drive
 from .witnesses import blind_state, with_third_aircraft
 
+__all__ = [
+    "K_AVOID",
+    "K_NAV",
+    "MODEL_CASES",
+    "MODEL_REQUIRES",
+    "V_MINUS",
+    "W_MAX",
+    "Z_DEST",
+    "Cases",
+    "Z",
+    "check_model",
+    "kinematics_expr",
+    "lsat_model_expr",
+    "model_instance",
+    "model_statement",
+    "model_steps",
+    "sampled_model",
+    "speed_law_expr",
+    "vertical_target_expr",
+]
+
 # -- P1-model: from the law to the certificate's function, by sympy ---------------------------
 
 
 def kinematics_expr(speed: sp.Expr, heading: sp.Expr, climb: sp.Expr) -> sp.Matrix:
-    """``qdot = [v cos th, v sin th, l]`` (eq. 1, position part)."""
+    r"""``qdot = [v cos th, v sin th, l]`` (eq. 1, position part).
+
+    .. math::
+
+        \dot q = [v \cos\theta, v \sin\theta, l]^T
+    """
     return sp.Matrix([speed * sp.cos(heading), speed * sp.sin(heading), climb])
 
 
 def speed_law_expr(weight_max: sp.Expr) -> sp.Expr:
-    """``v = v_plus - max_j(beta_a beta_d) Delta v`` (eq. 11), ``Delta v = v_plus - v_minus``."""
+    r"""``v = v_plus - max_j(beta_a beta_d) Delta v`` (eq. 11), ``Delta v = v_plus - v_minus``.
+
+    .. math::
+
+        v = v_+ - \max_j(\beta_a \beta_d) (v_+ - v_-)
+    """
     return sym.v_plus - weight_max * (sym.v_plus - V_MINUS)
 
 
 def lsat_model_expr(speed: sp.Expr) -> sp.Expr:
-    """The model's ``l_sat = v max(sin(alpha_s - pi/2 - rho), 0)`` (eq. 12, ``climb_sine``)."""
+    r"""The model's ``l_sat = v max(sin(alpha_s - pi/2 - rho), 0)`` (eq. 12, ``climb_sine``).
+
+    .. math::
+
+        l_{sat} = v \max\left(\sin\left(\alpha_s - \frac{\pi}{2} - \rho\right), 0\right)
+    """
     return speed * sp.Max(sp.sin(ALPHA - sp.pi / 2 - RHO), 0)
 
 
 def vertical_target_expr(others: sp.Expr) -> sp.Expr:
-    """``z_t`` of eq. (6) for aircraft i: navigation weighted by ``1 - max w`` plus avoidance.
+    r"""``z_t`` of eq. (6) for aircraft i: navigation weighted by ``1 - max w`` plus avoidance.
+
+    .. math::
+
+        z_t = -(1 - w_{max}) \, 2 K_{nav} (z - z_d)
+            + \sum_{k=1}^{N} w_k \frac{K_{avoid} (z - z_k)}{g_k^2 D_k}
 
     ``z_t = -(1 - w_max) 2 K_nav (z - z_d) + sum_k w_k K_avoid (z - z_k) / (g_k^2 D_k)``, the
     sum over the ``others`` aircraft i senses (``k = 1..others``); the blind partner j adds

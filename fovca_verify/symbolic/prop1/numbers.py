@@ -9,6 +9,16 @@ from flint import arb
 from ...model.params import Params
 from ..certify import certify_sign
 
+__all__ = [
+    "infimum_per_speed",
+    "margin_angle_ball",
+    "margin_ball",
+    "margin_sign",
+    "reachable_climb",
+    "sine_ball",
+    "vertical_drive",
+]
+
 # -- numbers: the model's vertical bound and the exact margin in arb -------------------------
 
 
@@ -50,7 +60,12 @@ def _sigma_ball(params: Params, aircraft: int = 2) -> arb:
 
 
 def margin_ball(params: Params, aircraft: int = 2) -> arb:
-    """``m*/v = -(cos alpha_s + sigma sin alpha_s)``: its sign is the sign of Prop. 1."""
+    r"""``m*/v = -(cos alpha_s + sigma sin alpha_s)``: its sign is the sign of Prop. 1.
+
+    .. math::
+
+        \frac{m^*}{v} = -(\cos\alpha_s + \sigma \sin\alpha_s)
+    """
     alpha = arb(params.alpha_s)
     return -(alpha.cos() + _sigma_ball(params, aircraft) * alpha.sin())
 
@@ -61,7 +76,14 @@ def margin_sign(params: Params, aircraft: int = 2) -> int:
 
 
 def infimum_per_speed(params: Params, aircraft: int = 2, widen: float = 0.0) -> float:
-    """The exact infimum of i's share over the blind set, divided by ``v`` (float).
+    r"""The exact infimum of i's share over the blind set, divided by ``v`` (float).
+
+    .. math::
+
+        \inf_{c \in (s, 1]} \frac{\phi(c)}{v} = \begin{cases}
+            s - \sigma \sqrt{1 - s^2} & s \ge -1/\sqrt{1 + \sigma^2} \\
+            -\sqrt{1 + \sigma^2} & \text{else}
+        \end{cases}, \qquad s = -\cos(\alpha_s - \delta)
 
     ``phi`` is convex with its minimum ``-sqrt(1 + sigma^2)`` at ``c = -1/sqrt(1 + sigma^2)``;
     over ``c in (s, 1]`` the infimum is ``phi(s)`` if ``s`` lies right of that point. With

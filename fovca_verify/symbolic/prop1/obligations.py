@@ -24,6 +24,8 @@ from .statements import (
     rho_boundary_expr,
 )
 
+__all__ = ["OBLIGATIONS", "P1_HYPOTHESES"]
+
 P1_HYPOTHESES = ("fov-wider-than-hemisphere", "margin-angle-positive", "margin-angle-below-fov")
 
 OBLIGATIONS = (

@@ -24,6 +24,8 @@ from ..tools import (
 from .numbers import infimum_per_speed
 from .statements import contribution_expr, margin_expr, phi_expr
 
+__all__ = ["check_reduction"]
+
 # -- P1-reduction: the exact infimum, proved symbolically ----------------------------------------
 
 

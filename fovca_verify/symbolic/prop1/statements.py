@@ -6,11 +6,26 @@ import sympy as sp
 
 from .. import symbols as sym
 
+__all__ = [
+    "chain_statement",
+    "contribution_expr",
+    "margin_expr",
+    "p1_statement",
+    "p1n_statement",
+    "phi_expr",
+    "reduction_statement",
+    "rho_boundary_expr",
+]
+
 # -- the statements ------------------------------------------------------------------------
 
 
 def contribution_expr() -> sp.Expr:
-    """i's share of the range rate on the blind set, ``v cos e cos az + lam L sin e``.
+    r"""i's share of the range rate on the blind set, ``v cos e cos az + lam L sin e``.
+
+    .. math::
+
+        v_n = v \cos e \cos az + \lambda L \sin e, \qquad L = l_{sat}
 
     Eq. (16) compares its two parts: ``v_{h,n} = v c`` and ``v_{z,n} = l n_z``, ``l = lam L``.
     """
@@ -18,17 +33,32 @@ def contribution_expr() -> sp.Expr:
 
 
 def phi_expr(arg: sp.Expr = sym.c) -> sp.Expr:
-    """The worst case over the vertical command at fixed ``c``: ``v c - L sqrt(1 - c^2)``."""
+    r"""The worst case over the vertical command at fixed ``c``: ``v c - L sqrt(1 - c^2)``.
+
+    .. math::
+
+        \phi(c) = v c - L \sqrt{1 - c^2}
+    """
     return sym.v * arg - sym.L * sp.sqrt(1 - arg**2)
 
 
 def margin_expr() -> sp.Expr:
-    """The exact infimum ``m* = v sin a - L cos a`` (``a = alpha_s - pi/2``), Prop. 1."""
+    r"""The exact infimum ``m* = v sin a - L cos a`` (``a = alpha_s - pi/2``), Prop. 1.
+
+    .. math::
+
+        m^* = v \sin a - l_{sat} \cos a, \qquad a = \alpha_s - \frac{\pi}{2}
+    """
     return sym.v * sp.sin(sym.a) - sym.L * sp.cos(sym.a)
 
 
 def rho_boundary_expr() -> sp.Expr:
-    """``rho* = a - asin(tan a)``: below it (and for ``tan a < 1``) Prop. 1 fails."""
+    r"""``rho* = a - asin(tan a)``: below it (and for ``tan a < 1``) Prop. 1 fails.
+
+    .. math::
+
+        \rho^* = a - \arcsin(\tan a)
+    """
     return sym.a - sp.asin(sp.tan(sym.a))
 
 
@@ -48,7 +78,12 @@ def reduction_statement() -> sp.Expr:
 
 
 def chain_statement() -> sp.Expr:
-    """Eq. (19): ``v sin mu >= v sin a > v sin(a - rho) = l_sat >= |l| cos gamma``."""
+    r"""Eq. (19): ``v sin mu >= v sin a > v sin(a - rho) = l_sat >= |l| cos gamma``.
+
+    .. math::
+
+        v \sin\mu \ge v \sin a > v \sin(a - \rho) = l_{sat} \ge |l| \cos\gamma
+    """
     mu, gamma = sp.symbols("mu gamma", positive=True)
     return sp.And(
         sym.v * sp.sin(mu) >= sym.v * sp.sin(sym.a),

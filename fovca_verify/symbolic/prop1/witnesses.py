@@ -13,6 +13,8 @@ from ...model.law import PaperLaw
 from ...model.params import Params
 from .numbers import reachable_climb
 
+__all__ = ["blind_state", "find_witness", "point_witness", "recheck_state", "with_third_aircraft"]
+
 # -- witnesses, re-checked with the package's controller ---------------------------------------
 
 

@@ -25,6 +25,8 @@ from .vertical import (
     limit_statement,
 )
 
+__all__ = ["ALL_HYPOTHESES", "OBLIGATIONS"]
+
 ALL_HYPOTHESES = (
     "fov-wider-than-hemisphere", "margin-angle-positive", "margin-angle-below-fov",
     "vertical-gain-positive", "yaw-coefficient-2pi",

@@ -26,11 +26,33 @@ from ..tools import (
     sympy_step,
 )
 
+__all__ = [
+    "EQ15_COEFFICIENT",
+    "EQ21_COEFFICIENT",
+    "check_eq20",
+    "check_eq21",
+    "check_gain",
+    "check_integral",
+    "eq15_yaw",
+    "eq20_statement",
+    "eq21_statement",
+    "gain_instance",
+    "gain_statement",
+    "integral_instance",
+    "integral_statement",
+    "turn_bound_expr",
+]
+
 # -- P2-eq20 -------------------------------------------------------------------------------
 
 
 def eq20_statement() -> sp.Expr:
-    """Eq. (20): ``Delta t = R / v_max`` bounds the time for a gap of ``2R`` to close."""
+    r"""Eq. (20): ``Delta t = R / v_max`` bounds the time for a gap of ``2R`` to close.
+
+    .. math::
+
+        \Delta t = \frac{R}{v_{max}}
+    """
     return sp.Eq(sp.Symbol("Delta_t", positive=True), sym.R / sym.v_max)
 
 
@@ -99,7 +121,12 @@ EQ21_COEFFICIENT = sp.pi
 
 
 def eq21_statement() -> sp.Expr:
-    """Eq. (21) corrected: ``u_i <= -2 pi v_max / d_ij < 0`` when ``beta_a beta_d = 1``."""
+    r"""Eq. (21) corrected: ``u_i <= -2 pi v_max / d_ij < 0`` when ``beta_a beta_d = 1``.
+
+    .. math::
+
+        u_i \le -\frac{2 \pi v_{max}}{d_{ij}} < 0
+    """
     return sp.Le(sp.Symbol("u_i", real=True), -EQ15_COEFFICIENT * sym.v_max / sym.d)
 
 
@@ -123,7 +150,13 @@ def _two_aircraft_seen(params: Params, samples: int = 200) -> dict[str, Any]:
 
 
 def eq15_yaw(w_j: sp.Expr, w_k: sp.Expr, u_nav: sp.Expr, d_k: sp.Expr) -> sp.Expr:
-    """Eq. (15) for i with two others j, k: ``(1 - max w) u_nav + sum w (-2 pi v_max / d)``."""
+    r"""Eq. (15) for i with two others j, k: ``(1 - max w) u_nav + sum w (-2 pi v_max / d)``.
+
+    .. math::
+
+        u_i = (1 - \max(w_j, w_k)) u_{nav}
+            - w_j \frac{2 \pi v_{max}}{d_{ij}} - w_k \frac{2 \pi v_{max}}{d_{ik}}
+    """
     avoid = -EQ15_COEFFICIENT * sym.v_max
     return (1 - sp.Max(w_j, w_k)) * u_nav + w_j * avoid / sym.d + w_k * avoid / d_k
 
@@ -175,7 +208,13 @@ def check_eq21() -> Evidence:
 
 
 def turn_bound_expr(coefficient: sp.Expr = sym.k) -> sp.Expr:
-    """Eqs. (22)–(23): ``int_{t_c - R/v_max}^{t_c} k pi v_max / (2R) dt`` (with ``d <= 2R``)."""
+    r"""Eqs. (22)–(23): ``int_{t_c - R/v_max}^{t_c} k pi v_max / (2R) dt`` (with ``d <= 2R``).
+
+    .. math::
+
+        |\Delta\theta| \ge \int_{t_c - R/v_{max}}^{t_c} \frac{k \pi v_{max}}{2R} \, dt
+            = \frac{k \pi}{2}
+    """
     interval = (sym.t, sym.t_c - sym.R / sym.v_max, sym.t_c)
     return sp.integrate(coefficient * sp.pi * sym.v_max / (2 * sym.R), interval)
 

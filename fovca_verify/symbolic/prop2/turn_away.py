@@ -19,6 +19,8 @@ from ..tools import (
     numeric_step,
 )
 
+__all__ = ["check_turn_away", "turn_away_instance", "turn_away_statement", "worst_case_encounters"]
+
 # -- P2-turn-away: numerical evidence ---------------------------------------------------------
 
 

@@ -24,11 +24,28 @@ from ..tools import (
     sympy_step,
 )
 
+__all__ = [
+    "check_eq24",
+    "check_eq24_third",
+    "check_limit",
+    "eq24_statement",
+    "eq24_third_statement",
+    "limit_statement",
+    "stacked_state",
+    "stacked_target_expr",
+    "vertical_target_expr",
+]
+
 # -- P2-eq24 -------------------------------------------------------------------------------------
 
 
 def vertical_target_expr() -> sp.Expr:
-    """``z_t = -d/dz_i V_avoid_ij`` (eqs. 5–6 with ``beta_a beta_d = 1``)."""
+    r"""``z_t = -d/dz_i V_avoid_ij`` (eqs. 5–6 with ``beta_a beta_d = 1``).
+
+    .. math::
+
+        z_t = -\frac{\partial}{\partial z_i} \frac{K_{avoid}}{\|q_i - q_j\| - 2r}
+    """
     xi, yi, zi, xj, yj, zj = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
     dist = sp.sqrt((xi - xj) ** 2 + (yi - yj) ** 2 + (zi - zj) ** 2)
     potential = sym.K_avoid / (dist - 2 * sym.r)
@@ -36,7 +53,12 @@ def vertical_target_expr() -> sp.Expr:
 
 
 def eq24_statement() -> sp.Expr:
-    """Eq. (24): ``sign(l_i (z_i - z_j)) >= 0`` when ``beta_a beta_d = 1``."""
+    r"""Eq. (24): ``sign(l_i (z_i - z_j)) >= 0`` when ``beta_a beta_d = 1``.
+
+    .. math::
+
+        \operatorname{sign}\left(l_i (z_i - z_j)\right) \ge 0
+    """
     zi, zj = sp.symbols("z_i z_j", real=True)
     return sp.Ge(sym.K_z * vertical_target_expr() * (zi - zj), 0)
 
@@ -196,7 +218,12 @@ def check_eq24_third() -> Evidence:
 
 
 def limit_statement() -> sp.Expr:
-    """Eq. (28): ``lim_{phi -> pi/2} K_avoid K_z sin(pi/2 - phi) / (pi/2 - phi)^2 = oo``."""
+    r"""Eq. (28): ``lim_{phi -> pi/2} K_avoid K_z sin(pi/2 - phi) / (pi/2 - phi)^2 = oo``.
+
+    .. math::
+
+        \lim_{\phi \to \pi/2^-} \frac{K_{avoid} K_z \sin(\pi/2 - \phi)}{(\pi/2 - \phi)^2} = \infty
+    """
     expr = sym.K_avoid * sym.K_z * sp.sin(sp.pi / 2 - sym.phi) / (sp.pi / 2 - sym.phi) ** 2
     return sp.Eq(sp.Limit(expr, sym.phi, sp.pi / 2, "-"), sp.oo)
 
