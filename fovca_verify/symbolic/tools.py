@@ -130,20 +130,20 @@ def sympy_step(name: str, *checks: Callable[[], str], hence: str = "") -> Step:
 
 
 def numeric_step(
-    name: str, text: str, ok: bool, details: dict[str, Any] | None = None, rests: bool = True
+    name: str, text: str, ok: bool, details: Mapping[str, Any] | None = None, rests: bool = True
 ) -> Step:
     """Numeric evidence (sampling, float comparisons, runs): ``checked``, or ``refuted``."""
-    return Step(name, Status.CHECKED if ok else Status.REFUTED, text, details or {}, rests)
+    return Step(name, Status.CHECKED if ok else Status.REFUTED, text, dict(details or {}), rests)
 
 
-def cross_check(name: str, text: str, ok: bool, details: dict[str, Any] | None = None) -> Step:
+def cross_check(name: str, text: str, ok: bool, details: Mapping[str, Any] | None = None) -> Step:
     """Code against a formula: shown, not rested on; drops the statement if it fails."""
     return numeric_step(name, text, ok, details, rests=False)
 
 
-def informal_step(name: str, text: str, details: dict[str, Any] | None = None) -> Step:
+def informal_step(name: str, text: str, details: Mapping[str, Any] | None = None) -> Step:
     """A step that is prose, not a formal consequence."""
-    return Step(name, Status.INFORMAL, text, details or {})
+    return Step(name, Status.INFORMAL, text, dict(details or {}))
 
 
 def require_true(value: Any, what: str) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import sympy as sp
@@ -30,6 +30,7 @@ from .witnesses import blind_state, recheck_state
 
 __all__ = [
     "CHAIN_VERTICES",
+    "ChainNumbers",
     "angle_range_steps",
     "chain_instance",
     "chain_numbers",
@@ -90,7 +91,19 @@ def check_chain() -> Evidence:
     )
 
 
-def chain_numbers(params: Params, samples: int = 2000) -> dict[str, Any]:
+class ChainNumbers(TypedDict):
+    """mu and gamma sampled on blind directions, and the chain's and the exact slack."""
+
+    blind_samples: int
+    mu_below_a: int
+    gamma_below_a: int
+    max_mu_deg: float
+    max_gamma_deg: float
+    chain_slack: float
+    exact_slack: float
+
+
+def chain_numbers(params: Params, samples: int = 2000) -> ChainNumbers:
     """mu and gamma on random blind states, and the two slacks at ``params``."""
     rng = np.random.default_rng(4)
     n = rng.normal(size=(samples, 3))
@@ -121,7 +134,7 @@ def chain_instance(params: Params) -> Evidence:
     return Evidence(
         status,
         f"chain slack {numbers['chain_slack']:.4g}, exact {numbers['exact_slack']:.4g}",
-        numbers,
+        dict(numbers),
     )
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 import sympy as sp
@@ -49,6 +49,7 @@ __all__ = [
     "W_MAX",
     "Z_DEST",
     "Cases",
+    "SampledModel",
     "Z",
     "check_model",
     "kinematics_expr",
@@ -247,9 +248,20 @@ MODEL_CASES: Cases = ((2, {}), (3, {}), (2, {"K_nav": 0.0}), (3, {"K_nav": 0.0})
 """(aircraft, changes to the Sec. VI values) sampled by :func:`sampled_model`."""
 
 
+class SampledModel(TypedDict):
+    """The model's facts measured on blind states: how far each is off, at worst."""
+
+    samples: int
+    third_sensed: int
+    max_pair_weight: float
+    max_speed: float
+    max_climb: float
+    max_share: float
+
+
 def sampled_model(
     law: PaperLaw, base: Params | None = None, cases: Cases = MODEL_CASES, samples: int = 60
-) -> dict[str, Any]:
+) -> SampledModel:
     """Mutual-blind states run through ``law``: the model's facts, measured in floats.
 
     Pairs from :func:`blind_state` (two aircraft) and with a near third aircraft that i senses
@@ -292,11 +304,14 @@ def sampled_model(
             worst["share"] = max(worst["share"], abs(share / v - formula))
             count += 1
             sensed += aircraft == 3 and bool(weights[0, 2] > 0)
-    return {"samples": count, "third_sensed": sensed, **{f"max_{k}": float(w) for k, w in
-                                                          worst.items()}}  # fmt: skip
+    return SampledModel(
+        samples=count, third_sensed=sensed, max_pair_weight=float(worst["pair_weight"]),
+        max_speed=float(worst["speed"]), max_climb=float(worst["climb"]),
+        max_share=float(worst["share"]),
+    )  # fmt: skip
 
 
-def _model_code_step(name: str, sampled: dict[str, Any], minimum: int, where: str) -> Step:
+def _model_code_step(name: str, sampled: SampledModel, minimum: int, where: str) -> Step:
     """The cross-check of :func:`sampled_model`: every fact within 1e-12, enough samples."""
     worst = max(sampled["max_speed"], sampled["max_climb"], sampled["max_share"])
     ok = sampled["samples"] >= minimum and sampled["max_pair_weight"] == 0.0 and worst <= 1e-12

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 import sympy as sp
@@ -24,7 +24,7 @@ from ..tools import (
 from .numbers import infimum_per_speed
 from .statements import contribution_expr, margin_expr, phi_expr
 
-__all__ = ["check_reduction"]
+__all__ = ["ShareGap", "check_reduction"]
 
 # -- P1-reduction: the exact infimum, proved symbolically ----------------------------------------
 
@@ -117,7 +117,17 @@ def check_reduction() -> Evidence:
     )
 
 
-def _sampled_share_gap(params: Params, samples: int = 400) -> dict[str, Any]:
+class ShareGap(TypedDict):
+    """Blind states run through the law: i's least share per speed against ``m*/v``."""
+
+    samples: int
+    min_share: float
+    margin: float
+    below_margin: int
+    max_model_mismatch: float
+
+
+def _sampled_share_gap(params: Params, samples: int = 400) -> ShareGap:
     """Random blind states run through ``PaperLaw``: i's share vs ``m*`` and vs the formula."""
     rng = np.random.default_rng(3)
     numeric = sp.lambdify((sym.v, sym.L, sym.e, sym.az, sym.lam), contribution_expr(), "math")

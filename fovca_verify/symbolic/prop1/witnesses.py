@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 
@@ -13,14 +13,34 @@ from ...model.law import PaperLaw
 from ...model.params import Params
 from .numbers import reachable_climb
 
-__all__ = ["blind_state", "find_witness", "point_witness", "recheck_state", "with_third_aircraft"]
+__all__ = [
+    "RecheckedState",
+    "blind_state",
+    "find_witness",
+    "point_witness",
+    "recheck_state",
+    "with_third_aircraft",
+]
 
 # -- witnesses, re-checked with the package's controller ---------------------------------------
 
 
+class RecheckedState(TypedDict):
+    """A state run through the law: is the pair blind, and its shares and range rate."""
+
+    both_blind: bool
+    range_rate: float
+    share_i: float
+    share_j: float
+    gap: float
+    bearings_deg: list[float]
+    i_senses: list[float]
+    commands: dict[str, list[float]]
+
+
 def recheck_state(
     q: np.ndarray, theta: np.ndarray, dest: np.ndarray, params: Params, law: PaperLaw
-) -> dict[str, Any]:
+) -> RecheckedState:
     """Aircraft 0 and 1 blind to each other? Their shares and range rate under the law."""
     weights, lam, gaps = sensing_weights(q, theta, params, law.bearing)
     cmd = law(q, theta, dest, params)

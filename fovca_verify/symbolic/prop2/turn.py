@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 import sympy as sp
@@ -29,6 +29,7 @@ from ..tools import (
 __all__ = [
     "EQ15_COEFFICIENT",
     "EQ21_COEFFICIENT",
+    "YawSamples",
     "check_eq20",
     "check_eq21",
     "check_gain",
@@ -130,7 +131,14 @@ def eq21_statement() -> sp.Expr:
     return sp.Le(sp.Symbol("u_i", real=True), -EQ15_COEFFICIENT * sym.v_max / sym.d)
 
 
-def _two_aircraft_seen(params: Params, samples: int = 200) -> dict[str, Any]:
+class YawSamples(TypedDict):
+    """Face-to-face pairs run through the law: ``u`` against eq. (15), relative."""
+
+    samples: int
+    max_rel_diff: float
+
+
+def _two_aircraft_seen(params: Params, samples: int = 200) -> YawSamples:
     """Pairs face to face inside ``R_a``: PaperLaw's ``u`` vs ``-k pi v_max / d`` (seeded)."""
     rng = np.random.default_rng(6)
     worst, count = 0.0, 0
@@ -192,7 +200,7 @@ def check_eq21() -> Evidence:
         ),
     )  # fmt: skip
     if not printed_differs:
-        return Evidence(Status.PROVED, "eq. (21) agrees with eq. (15)", code, steps)
+        return Evidence(Status.PROVED, "eq. (21) agrees with eq. (15)", dict(code), steps)
     return Evidence(
         Status.ERRATUM,
         "eq. 21 prints -pi v_max/d where eq. 15 has -2 pi v_max/d (a factor 2); and '<' is "

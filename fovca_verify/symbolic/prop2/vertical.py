@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from functools import cache
-from typing import Any
+from typing import Any, TypedDict
 
 import numpy as np
 import sympy as sp
@@ -25,6 +25,8 @@ from ..tools import (
 )
 
 __all__ = [
+    "StackedCommand",
+    "VerticalSamples",
     "check_eq24",
     "check_eq24_third",
     "check_limit",
@@ -63,7 +65,15 @@ def eq24_statement() -> sp.Expr:
     return sp.Ge(sym.K_z * vertical_target_expr() * (zi - zj), 0)
 
 
-def _eq24_code(params: Params, samples: int = 300) -> dict[str, Any]:
+class VerticalSamples(TypedDict):
+    """Sensed pairs run through the law: ``l_i`` against eq. (24)."""
+
+    samples: int
+    wrong_sign: int
+    max_mismatch: float
+
+
+def _eq24_code(params: Params, samples: int = 300) -> VerticalSamples:
     rng = np.random.default_rng(7)
     law = PaperLaw()
     symbols = sp.symbols("x_i y_i z_i x_j y_j z_j", real=True)
@@ -165,7 +175,16 @@ def stacked_state(params: Params, g_k: float = 0.5, g_j: float = 1.5) -> tuple[A
     return q, theta, dest
 
 
-def _eq24_third_code(params: Params) -> dict[str, Any]:
+class StackedCommand(TypedDict):
+    """i between k above and j below: the weights and i's vertical command."""
+
+    w_ij: float
+    w_ik: float
+    l_i: float
+    sign: float
+
+
+def _eq24_third_code(params: Params) -> StackedCommand:
     q, theta, dest = stacked_state(params)
     weights, _, _ = sensing_weights(q, theta, params)
     l_i = float(PaperLaw()(q, theta, dest, params).l[0])
