@@ -328,14 +328,14 @@ def test_gain_refuted_at_weak_yaw_gain():
 
 
 def test_instance_refutation_wins_over_the_general_proof(monkeypatch):
-    monkeypatch.setattr(prop1, "exact_sign", lambda expr: -1)
+    monkeypatch.setattr(prop1.chain, "exact_sign", lambda expr: -1)
     assert status("P1-chain", Params(rho=0.1)) is Status.REFUTED
 
 
 @pytest.mark.parametrize(
     "identifier, module",
-    [("L-cone", lemmas), ("L-lsat", lemmas), ("P1-chain", prop1), ("P1-boundary", prop1),
-     ("P2-integral", prop2), ("P2-gain", prop2)],
+    [("L-cone", lemmas), ("L-lsat", lemmas), ("P1-chain", prop1.chain),
+     ("P1-boundary", prop1.boundary), ("P2-integral", prop2.turn), ("P2-gain", prop2.turn)],
 )  # fmt: skip
 def test_instance_sign_wrong_refutes_at_values(monkeypatch, identifier, module):
     """Every exact instance check decides the entry with --param (hypotheses holding)."""
@@ -364,7 +364,7 @@ def test_boundary_outside_says_so_without_certifying():
 def test_boundary_instance_refuted_when_the_sign_disagrees(monkeypatch):
     rho = prop1.rho_boundary(Params().alpha_s)[0] + 1e-3
     # every sign negative: m* < 0, yet rho* places rho inside the region where P1 holds
-    monkeypatch.setattr(prop1, "exact_sign", lambda expr: -1)
+    monkeypatch.setattr(prop1.boundary, "exact_sign", lambda expr: -1)
     assert prop1.boundary_instance(Params(rho=rho)).status is Status.REFUTED
 
 
