@@ -24,7 +24,7 @@ wholly below zero. A search that found nothing counts as ``budget + 1`` (shown `
 Usage::
 
     nice -n 10 python benchmarks/falsification.py --seeds 10 --out bench-falsification.json \
-        --write-docs docs/search.md
+        --write-docs docs/fuzzing.md
     nice -n 10 python benchmarks/falsification.py --out bench-falsification.json --wall 3
     python benchmarks/falsification.py --out bench-falsification.json --table-from  # re-render
 """

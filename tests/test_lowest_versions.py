@@ -31,7 +31,8 @@ def test_every_direct_dependency_is_pinned_to_its_lower_bound():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     pins = lowest.constraints(ROOT / "pyproject.toml", ["risk"])
     names = [line.split("==")[0] for line in pins]
-    wanted = [r.split(">=")[0].split("[")[0] for r in project["dependencies"]] + ["openturns"]
+    wanted = [r.split(">=")[0].split("[")[0] for r in project["dependencies"]]
+    assert "openturns" in wanted  # a core dependency; the `risk` extra is an empty alias
     assert names == wanted
     assert "numpy==1.26" in pins and "openturns==1.27" in pins
 

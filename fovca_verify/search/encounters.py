@@ -2,8 +2,8 @@
 
 A search space maps ``[0, 1]^D`` onto encounters (:mod:`fovca_verify.search.spaces`); an
 encounter model says how likely each point is, so that ``P(event)`` per encounter means
-something (``fovca risk``). The distribution is an OpenTURNS one (the optional extra
-``fovca-verify[risk]``), built from marginals on the unit coordinates and a copula:
+something (``fovca risk``). The distribution is an OpenTURNS one (a core dependency), built
+from marginals on the unit coordinates and a copula:
 
 * ``fig5`` — Sec. VI of the paper: ``e ~ 12(U - 0.5)``, ``psi ~ 1.6 pi (U - 0.5)``,
   ``h ~ 8 r (U - 0.5)``, independent. The ``fig5`` space maps its unit coordinates linearly
@@ -42,7 +42,8 @@ from .spaces import SearchSpace
 from .tasks import Task, margins_of
 
 MISSING_OPENTURNS = (
-    "openturns is not installed: the risk estimators need it (pip install 'fovca-verify[risk]')"
+    "openturns is not installed: it is a dependency of fovca-verify, so the install is broken"
+    " (pip install 'openturns>=1.27')"
 )
 
 MODEL = Ref("model")

@@ -7,7 +7,7 @@
    (mean 0.5, spread :attr:`Portfolio.spread`), clipped to the cube, so the design is
    low-discrepancy in that measure and puts some of its points on the cube's faces (the
    smallest gap, coplanar encounters: where the faults of the pair space live, see
-   docs/search.md).
+   docs/fuzzing.md).
 2. **Rounds of one member each**, chosen by a bandit on how fast each member has been improving
    the best margin per simulation (an exponentially smoothed gain, plus an exploration bonus for
    the members tried least): ``cem`` (its Gaussian, refitted as :class:`CrossEntropy` refits
@@ -20,7 +20,7 @@
 
 The ``hypothesis`` falsifier is not a member: its engine alone makes about a fourteenth of the
 points per CPU second that the kernel evaluates in one batch (``benchmarks/hypothesis_speed.py``;
-docs/search.md has the figures), so any share of the budget given to it would cost more time
+docs/fuzzing.md has the figures), so any share of the budget given to it would cost more time
 than the rest of the search.
 
 Every point is a pure function of ``(seed, index)`` and of the folds before it, folded in

@@ -3,7 +3,8 @@
 Crude Monte Carlo of ``separation<0`` for the paper's law under Sec. VI's encounter model,
 with the risk ratio against the 2D baseline of [12] and against no avoidance at all, all on
 the same ``(seed, k)`` encounters. With no collision seen the section gives the 95% bound
-``3/n`` and the ratio's bound, never a zero. Skipped (and said so) without openturns.
+``3/n`` and the ratio's bound, never a zero. OpenTURNS is a dependency of the package, so the
+section always runs: an install without it fails here with one line, never skips.
 """
 
 from __future__ import annotations
@@ -11,7 +12,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from ...errors import InputError
 from ...model.law import PaperLaw
 from ...model.loading import controller_spec
 from ...model.params import Params
@@ -35,10 +35,7 @@ def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str,
     out : Path
         The report's directory.
     """
-    try:
-        openturns()
-    except InputError as exc:
-        return {"skipped": str(exc)}
+    openturns()  # a broken install (no openturns) stops here with one line
     law = PaperLaw()
     config = risk.RiskConfig(
         default_model(Fig5Space(base=params)), law, controller_spec(law),

@@ -50,7 +50,7 @@ def test_a_bad_model_file_names_the_field(cli, tmp_path):
 def test_without_openturns_one_clear_line_and_exit_2(cli, monkeypatch):
     monkeypatch.setitem(sys.modules, "openturns", None)  # import openturns raises ImportError
     code, _, err = cli("risk", "--budget", 10)
-    assert code == 2 and "pip install 'fovca-verify[risk]'" in err and err.count("\n") == 1
+    assert code == 2 and "pip install 'openturns>=1.27'" in err and err.count("\n") == 1
 
 
 def test_sobol_indices_are_recorded_and_printed(cli):

@@ -1,9 +1,14 @@
-"""The risk section of ``fovca verify``: the bound and the ratios, or why it was skipped."""
+"""The risk section of ``fovca verify``: the bound and the ratios; it never skips (openturns is core)."""
 
 from __future__ import annotations
 
 import sys
+import tomllib
+from pathlib import Path
 
+import pytest
+
+from fovca_verify.errors import InputError
 from fovca_verify.findings.verify_report import _risk_html, _risk_lines
 from fovca_verify.model.params import Params
 from fovca_verify.studies.risk.verify import risk_section
@@ -21,10 +26,16 @@ def test_the_section_gives_the_bound_and_both_ratios(tmp_path):
     assert "<li>" in _risk_html({"figures": {"risk": section}}, tmp_path)
 
 
-def test_without_openturns_the_section_says_it_was_skipped(tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "openturns", None)
-    section = risk_section(Params(), seed=0, budget=10, out=tmp_path)
-    assert "fovca-verify[risk]" in section["skipped"]
-    assert "Skipped: openturns is not installed" in "\n".join(
-        _risk_lines({"figures": {"risk": section}})
-    )
+def test_the_section_never_skips_without_openturns_it_fails_in_one_line(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "openturns", None)  # import openturns raises ImportError
+    with pytest.raises(InputError, match=r"dependency of fovca-verify") as caught:
+        risk_section(Params(), seed=0, budget=10, out=tmp_path)
+    assert "openturns>=1.27" in str(caught.value) and "\n" not in str(caught.value)
+    assert not (tmp_path / "risk").exists()
+
+
+def test_openturns_is_a_core_dependency_so_a_plain_install_runs_the_section():
+    pyproject = Path(__file__).resolve().parents[3] / "pyproject.toml"
+    project = tomllib.loads(pyproject.read_text())["project"]
+    assert "openturns>=1.27" in project["dependencies"]
+    assert project["optional-dependencies"]["risk"] == []  # an alias kept for old commands
