@@ -107,24 +107,49 @@ class ParamsBatch:
 
     @property
     def dv(self) -> Array:
-        """``Delta v = v_plus - v_minus`` (eq. 2)."""
+        r"""``Delta v = v_plus - v_minus`` (eq. 2), per row.
+
+        .. math::
+
+            \Delta v = v_+ - v_-
+        """
         return self.v_plus - self.v_minus
 
     @property
     def climb_sine(self) -> Array:
-        """``max(sin(alpha_s - pi/2 - rho), 0)`` (eqs. 12–13; see ``Params.climb_sine``)."""
+        r"""``max(sin(alpha_s - pi/2 - rho), 0)`` (eqs. 12–13; see ``Params.climb_sine``).
+
+        .. math::
+
+            s = \max\left(\sin\left(\alpha_s - \frac{\pi}{2} - \rho\right), 0\right)
+        """
         return np.maximum(np.sin(self.alpha_s - HALF_PI - self.rho), 0.0)
 
     @property
     def l_max(self) -> Array:
-        """``l_max = v_plus sin(alpha_s - pi/2 - rho)`` (eq. 13)."""
+        r"""``l_max = v_plus sin(alpha_s - pi/2 - rho)`` (eq. 13), per row.
+
+        .. math::
+
+            l_{max} = v_+ \sin\left(\alpha_s - \frac{\pi}{2} - \rho\right)
+        """
         return self.v_plus * self.climb_sine
 
     @property
     def v_max(self) -> Array:
-        """``v_max = sqrt(v_plus^2 + l_max^2)`` (Sec. IV-B)."""
+        r"""``v_max = sqrt(v_plus^2 + l_max^2)`` (Sec. IV-B), per row.
+
+        .. math::
+
+            v_{max} = \sqrt{v_+^2 + l_{max}^2}
+        """
         return np.hypot(self.v_plus, self.l_max)
 
     def l_sat(self, v: Array) -> Array:
-        """``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), broadcast against ``v``."""
+        r"""``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12), broadcast against ``v``.
+
+        .. math::
+
+            l_{sat} = v_i \sin\left(\alpha_s - \frac{\pi}{2} - \rho\right)
+        """
         return np.asarray(v, dtype=np.float64) * self.climb_sine

@@ -46,15 +46,39 @@ class Controller(Protocol):
 
 
 def navigation_gradient(q: ArrayLike, dest: ArrayLike, params: Params) -> Array:
-    """Gradient of ``V_nav = K_nav ||q_i - q_d_i||^2`` (eq. 4): ``2 K_nav (q_i - q_d_i)``."""
+    r"""Gradient of ``V_nav = K_nav ||q_i - q_d_i||^2`` (eq. 4): ``2 K_nav (q_i - q_d_i)``.
+
+    .. math::
+
+        V_i^{nav} = K_{nav} \lVert q_i - q_{d_i} \rVert^2, \qquad
+        \nabla V_i^{nav} = 2 K_{nav} (q_i - q_{d_i})
+
+    Examples
+    --------
+    >>> navigation_gradient([[0.0, 0.0, 0.0]], [[10.0, 0.0, 5.0]], Params()).tolist()
+    [[-4.0, 0.0, -2.0]]
+    """
     return 2.0 * params.K_nav * (np.asarray(q, float) - np.asarray(dest, float))
 
 
 def avoidance_gradients(q: ArrayLike, params: Params) -> Array:
-    """Gradients w.r.t. ``q_i`` of ``V_avoid_ij = K_avoid / (||q_i - q_j|| - 2r)`` (eq. 5).
+    r"""Gradients w.r.t. ``q_i`` of ``V_avoid_ij = K_avoid / (||q_i - q_j|| - 2r)`` (eq. 5).
 
-    ``grad_i V_ij = -K_avoid / (||q_i - q_j|| - 2r)^2 * (q_i - q_j) / ||q_i - q_j||``,
-    returned as shape ``(N, N, 3)``; the diagonal is zero.
+    .. math::
+
+        V_{ij}^{avoid} = \frac{K_{avoid}}{\lVert q_i - q_j \rVert - 2r}, \qquad
+        \nabla_{q_i} V_{ij}^{avoid} = -\frac{K_{avoid}}{(\lVert q_i - q_j \rVert - 2r)^2}
+            \frac{q_i - q_j}{\lVert q_i - q_j \rVert}
+
+    Returned as shape ``(N, N, 3)``; the diagonal is zero. The gradient points *towards* j,
+    so ``-grad V_tot`` pushes i away.
+
+    Examples
+    --------
+    Two aircraft 10 apart on the x axis (gap 8, ``K_avoid = 80``): ``80 / 64 = 1.25``.
+
+    >>> avoidance_gradients([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]], Params())[0].tolist()
+    [[0.0, 0.0, 0.0], [1.25, 0.0, 0.0]]
     """
     offsets, distance = pair_offsets(q)  # offsets[i, j] = q_j - q_i
     n = distance.shape[0]
@@ -69,7 +93,15 @@ def avoidance_gradients(q: ArrayLike, params: Params) -> Array:
 def total_gradient(
     nav_gradient: Array, avoid_gradients: Array, weights: Array, include_avoidance: bool = True
 ) -> Array:
-    """``grad V_tot = (1 - max_j w_ij) grad V_nav + sum_j w_ij grad V_avoid_ij`` (eq. 6).
+    r"""``grad V_tot = (1 - max_j w_ij) grad V_nav + sum_j w_ij grad V_avoid_ij`` (eq. 6).
+
+    .. math::
+
+        \nabla V_i^{tot} = \Big(1 - \max_j \beta_{a_j}\beta_{d_j}\Big) \nabla V_i^{nav}
+            + \sum_j \beta_{a_j}\beta_{d_j} \nabla V_{ij}^{avoid}
+
+    The law's target direction is ``-grad V_tot = (x_t, y_t, z_t)`` (the paper writes
+    ``-V_tot``, a typo for the gradient).
 
     ``w_ij = beta_a_j * beta_d_j``. ``include_avoidance=False`` drops the sum, as in the
     2D baseline of [12], whose potential field has no avoidance term.
@@ -81,15 +113,39 @@ def total_gradient(
 
 
 def speed_command(weights: Array, params: Params) -> Array:
-    """``v_i = v_plus - max_j(beta_a_j beta_d_j) Delta v`` (eq. 11)."""
+    r"""``v_i = v_plus - max_j(beta_a_j beta_d_j) Delta v`` (eq. 11).
+
+    .. math::
+
+        v_i = v_+ - \max_j \big(\beta_{a_j}\beta_{d_j}\big)\, \Delta v
+
+    Examples
+    --------
+    >>> speed_command(np.array([[0.0, 0.5], [0.0, 0.0]]), Params()).round(12).tolist()
+    [0.45, 0.5]
+    """
     return params.v_plus - weights.max(axis=1) * params.dv
 
 
 def vertical_command(target: Array, speed: Array, params: Params, saturate: bool = True) -> Array:
-    """``l_i = min(max(K_z z_t_i, -l_sat), l_sat)`` with ``l_sat = v_i sin(alpha_s-pi/2-rho)``.
+    r"""``l_i = min(max(K_z z_t_i, -l_sat), l_sat)`` with ``l_sat = v_i sin(alpha_s-pi/2-rho)``.
 
-    Eqs. (12) and (14). ``z_t_i`` is the vertical component of ``-grad V_tot`` (eq. 6).
+    Eqs. (12) and (14):
+
+    .. math::
+
+        l_i = \min\big(\max(K_z z_{t,i}, -l_{sat}), l_{sat}\big), \qquad
+        l_{sat} = v_i \sin\left(\alpha_s - \frac{\pi}{2} - \rho\right)
+
+    ``z_t_i`` is the vertical component of ``-grad V_tot`` (eq. 6). Outside the paper's
+    hypothesis on ``rho`` the sine is clipped at 0 (:attr:`Params.climb_sine`).
     ``saturate=False`` drops the saturation (a planted fault, not the paper's law).
+
+    Examples
+    --------
+    >>> target = np.array([[0.0, 0.0, 5.0], [0.0, 0.0, 0.01]])
+    >>> vertical_command(target, np.array([0.5, 0.5]), Params()).round(4).tolist()
+    [0.1294, 0.01]
     """
     raw = params.K_z * target[:, 2]
     if not saturate:
@@ -99,7 +155,12 @@ def vertical_command(target: Array, speed: Array, params: Params, saturate: bool
 
 
 def heading_error(target: Array, theta: Array, wrap: bool = True) -> Array:
-    """``theta_t - theta_i`` with ``theta_t = atan2(y_t_i, x_t_i)`` (Sec. IV-C), wrapped.
+    r"""``theta_t - theta_i`` with ``theta_t = atan2(y_t_i, x_t_i)`` (Sec. IV-C), wrapped.
+
+    .. math::
+
+        e_i = \operatorname{wrap}\big(\theta_t - \theta_i\big), \qquad
+        \theta_t = \operatorname{atan2}(y_{t,i}, x_{t,i})
 
     Wrapped to ``(-pi, pi]`` by :func:`~fovca_verify.model.geometry.wrap_angle` (the paper keeps
     every angle in ``[-pi, pi]``); ``wrap=False`` leaves the raw difference (a planted fault).
@@ -107,6 +168,12 @@ def heading_error(target: Array, theta: Array, wrap: bool = True) -> Array:
     target heading is undefined (``atan2(+-0, +-0)`` depends on the signs of zeros); the
     aircraft then holds its heading: error 0. For the same reason ``y_t = -0.0`` is read as
     ``+0.0``: a target exactly behind has ``theta_t = +pi``.
+
+    Examples
+    --------
+    >>> target = np.array([[0.0, 1.0, 0.0], [-1.0, -0.0, 0.0], [0.0, 0.0, 1.0]])
+    >>> heading_error(target, np.zeros(3)).round(4).tolist()
+    [1.5708, 3.1416, 0.0]
     """
     theta = np.asarray(theta, float)
     x, y = target[:, 0], target[:, 1] + 0.0  # + 0.0 turns -0.0 into +0.0
@@ -118,9 +185,28 @@ def heading_error(target: Array, theta: Array, wrap: bool = True) -> Array:
 def yaw_command(
     error: Array, weights: Array, gap: Array, params: Params, coefficient: float, v_max: float
 ) -> Array:
-    """``u_i = K_a (1 - max_j w_ij)(theta_t - theta_i) + sum_j w_ij (-k pi v_max / d_ij)``.
+    r"""``u_i = K_a (1 - max_j w_ij)(theta_t - theta_i) + sum_j w_ij (-k pi v_max / d_ij)``.
 
-    Eq. (15) with ``k = coefficient`` (the paper prints ``2 pi``, i.e. ``k = 2``).
+    Eq. (15) with ``k = coefficient`` (the paper prints ``2 pi``, i.e. ``k = 2``):
+
+    .. math::
+
+        u_i = K_a \Big(1 - \max_j \beta_{a_j}\beta_{d_j}\Big)(\theta_t - \theta_i)
+            + \sum_j \beta_{a_j}\beta_{d_j} \frac{-k\pi v_{max}}{d_{ij}}
+
+    The paper's law passes ``k = Params.k_yaw`` (default 2) and ``v_max = Params.v_max``; the
+    2D baseline ``k = 1`` and ``v_plus``. Eq. (21) of the paper prints ``-pi v_max / d``, half
+    of this (erratum ``P2-eq21``).
+
+    Examples
+    --------
+    One aircraft fully weighted on a neighbour at gap 2: the turn is all avoidance.
+
+    >>> weights, gap = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0, 2.0], [2.0, 0.0]])
+    >>> p = Params()
+    >>> u = yaw_command(np.array([0.3, 0.3]), weights, gap, p, 2.0, p.v_max)
+    >>> u.round(4).tolist()
+    [-1.6226, 0.3]
     """
     n = gap.shape[0]
     off_diag = ~np.eye(n, dtype=bool)
@@ -132,17 +218,34 @@ def yaw_command(
 
 @dataclass(frozen=True, slots=True)
 class PaperLaw:
-    """The control law as a controller callable, with the paper's law as the default.
+    r"""The control law as a controller callable, with the paper's law as the default.
 
     ``kind="paper"`` is the 3D law of eqs. (4)–(15). ``kind="baseline2d"`` is the earlier
     work [12] as this paper describes it: the navigation field alone steers (eq. 6 without the
     avoidance sum), the yaw-avoidance term is ``-pi v_plus / d_ij`` (``k = 1``, "as published";
     the aircraft is planar so its top speed is ``v_plus``), the speed law is eq. (11) and the
-    height is held (``l = 0``). Sensing is the same 3D camera model (eqs. 3, 7–8).
+    height is held (``l = 0``). Sensing is the same 3D camera model (eqs. 3, 7–8). The
+    baseline's commands:
+
+    .. math::
+
+        u_i = K_a \Big(1 - \max_j w_{ij}\Big)(\theta_t - \theta_i)
+            + \sum_j w_{ij} \frac{-\pi v_+}{d_{ij}}, \qquad
+        \theta_t = \operatorname{atan2}\big(-\partial_y V_i^{nav}, -\partial_x V_i^{nav}\big),
+        \qquad l_i = 0, \qquad v_i = v_+ - \max_j w_{ij}\, \Delta v
 
     The other fields select the faithful reading (default) or a planted fault:
     ``bearing="printed"`` uses eq. (3) as printed; ``saturate_vertical=False`` drops eq. (14)'s
     saturation; ``wrap_heading_error=False`` leaves ``theta_t - theta_i`` unwrapped.
+
+    Examples
+    --------
+    >>> PaperLaw().name, PaperLaw(bearing="printed").name, baseline_2d.name
+    ('paper', 'paper[bearing=printed]', 'baseline2d')
+    >>> q = np.array([[0.0, 0.0, 0.0], [10.0, 0.0, 0.0]])
+    >>> commands = paper_law(q, np.array([0.0, math.pi]), q[::-1], Params())
+    >>> commands.u.round(4).tolist(), commands.v.round(4).tolist()
+    ([0.1486, 0.1486], [0.4156, 0.4156])
     """
 
     kind: LawKind = "paper"

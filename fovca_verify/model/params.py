@@ -25,7 +25,13 @@ HALF_PI = math.pi / 2
 
 
 def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
-    """``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
+    r"""``(low, high)``: Prop. 1 fails exactly for ``high < rho < low`` (radians).
+
+    .. math::
+
+        a = \alpha_s - \frac{\pi}{2}, \qquad
+        \rho^* = a - \arcsin(\tan a), \qquad
+        \rho_{high} = a - \pi + \arcsin(\tan a)
 
     With ``a = alpha_s - pi/2``: ``low = rho* = a - asin(tan a)``, ``high = a - pi + asin(tan
     a)``, the roots of ``l_sat = v tan a`` (eq. 12 against the blind set's closing rate);
@@ -36,6 +42,13 @@ def rho_boundary(alpha_s: float) -> tuple[float, float] | None:
     ----------
     alpha_s : float
         The field-of-view half-angle (radians).
+
+    Examples
+    --------
+    >>> [round(math.degrees(x), 3) for x in rho_boundary(math.radians(110.0))]
+    [-1.344, -138.656]
+    >>> rho_boundary(math.radians(140.0)) is None
+    True
     """
     a = alpha_s - HALF_PI
     if a <= 0 or math.tan(a) >= 1.0:
@@ -77,6 +90,14 @@ class Params:
     kernel's parameter matrix (:func:`fovca_verify.engines.kernel.param_matrix`) and the ``p`` of a
     compiled controller (:mod:`fovca_verify.engines.compiled`) hold ``p[k] = getattr(params,
     FIELDS[k])``.
+
+    Examples
+    --------
+    >>> p = Params()
+    >>> round(math.degrees(p.alpha_s), 6), p.R_a, p.R_s, p.K_avoid
+    (110.0, 4.0, 20.0, 80.0)
+    >>> Params(alpha_s=1.5).hypotheses_violated()[0].name
+    'fov-wider-than-hemisphere'
     """
 
     FIELDS: ClassVar[tuple[str, ...]] = (
@@ -144,32 +165,85 @@ class Params:
 
     @property
     def dv(self) -> float:
-        """Speed range ``Delta v = v_plus - v_minus`` (eq. 2)."""
+        r"""Speed range ``Delta v = v_plus - v_minus`` (eq. 2).
+
+        .. math::
+
+            \Delta v = v_+ - v_-, \qquad 0 < v_- \le v_i \le v_+
+
+        Examples
+        --------
+        >>> round(Params().dv, 12)
+        0.1
+        """
         return self.v_plus - self.v_minus
 
     @property
     def climb_sine(self) -> float:
-        """``max(sin(alpha_s - pi/2 - rho), 0)``, the factor of eqs. (12)–(13).
+        r"""``max(sin(alpha_s - pi/2 - rho), 0)``, the factor of eqs. (12)–(13).
+
+        .. math::
+
+            s = \max\left(\sin\left(\alpha_s - \frac{\pi}{2} - \rho\right), 0\right)
 
         The paper assumes ``0 < rho < alpha_s - pi/2`` so the sine is positive. Beyond that
         hypothesis the printed value is ``<= 0``; a speed bound cannot be negative, so the
         model then holds height (bound 0). Literally, eq. (14) with a negative ``l_sat`` would
         command ``l = l_sat`` at every step.
+
+        Examples
+        --------
+        >>> round(Params().climb_sine, 6), Params(rho=0.5).climb_sine
+        (0.258819, 0.0)
         """
         return max(math.sin(self.alpha_s - HALF_PI - self.rho), 0.0)
 
     @property
     def l_max(self) -> float:
-        """Maximum vertical speed ``l_max = v_plus sin(alpha_s - pi/2 - rho)`` (eq. 13)."""
+        r"""Maximum vertical speed ``l_max = v_plus sin(alpha_s - pi/2 - rho)`` (eq. 13).
+
+        .. math::
+
+            l_{max} = v_+ \sin\left(\alpha_s - \frac{\pi}{2} - \rho\right)
+
+        Examples
+        --------
+        >>> round(Params().l_max, 6)
+        0.12941
+        """
         return self.v_plus * self.climb_sine
 
     @property
     def v_max(self) -> float:
-        """Absolute maximum speed ``v_max = sqrt(v_plus^2 + l_max^2)`` (Sec. IV-B)."""
+        r"""Absolute maximum speed ``v_max = sqrt(v_plus^2 + l_max^2)`` (Sec. IV-B).
+
+        .. math::
+
+            v_{max} = \sqrt{v_+^2 + l_{max}^2}
+
+        Examples
+        --------
+        >>> round(Params().v_max, 6)
+        0.516475
+        """
         return math.hypot(self.v_plus, self.l_max)
 
     def l_sat(self, v: float) -> float:
-        """Vertical-speed saturation ``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12)."""
+        r"""Vertical-speed saturation ``l_sat = v sin(alpha_s - pi/2 - rho)`` (eq. 12).
+
+        .. math::
+
+            l_{sat} = v_i \sin\left(\alpha_s - \frac{\pi}{2} - \rho\right)
+
+        Eq. (12) also states ``0 < l_sat < v_i sin(alpha_s - pi/2)``, i.e. the hypothesis
+        ``0 < rho < alpha_s - pi/2`` (see :meth:`hypotheses_violated`); outside it the sine is
+        clipped at 0 (:attr:`climb_sine`).
+
+        Examples
+        --------
+        >>> round(Params().l_sat(0.4), 6)
+        0.103528
+        """
         return v * self.climb_sine
 
     # -- the paper's hypotheses -----------------------------------------------------------

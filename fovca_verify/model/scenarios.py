@@ -182,6 +182,12 @@ def fig5_encounter(
     apart. "The aircraft aim to stay at their initial height and to follow their track": each
     destination lies ``half_length`` beyond the reference point on its own track, at its own
     height. 3600 steps of 0.05 s (180 s at 0.5) cover the 90 units of track.
+
+    Examples
+    --------
+    >>> s = fig5_encounter(e=2.0, psi=0.0, h=1.0)
+    >>> s.q0.round(9).tolist(), s.theta0.round(4).tolist(), s.steps
+    ([[-45.0, 0.0, 0.0], [45.0, 2.0, 1.0]], [0.0, 3.1416], 3600)
     """
     heading1 = math.pi + psi
     ref1 = np.array([0.0, e, h])
@@ -194,8 +200,21 @@ def fig5_encounter(
 
 
 def fig5_draw(seed: int, index: int, params: Params = Params()) -> tuple[float, float, float]:
-    """Draw ``(e, psi, h)`` as in Sec. VI: ``e ~ 12(U-0.5)``, ``psi ~ 1.6 pi (U-0.5)``,
-    ``h ~ 8 r (U-0.5)``."""
+    r"""Draw ``(e, psi, h)`` as in Sec. VI: ``e ~ 12(U-0.5)``, ``psi ~ 1.6 pi (U-0.5)``,
+    ``h ~ 8 r (U-0.5)``.
+
+    .. math::
+
+        e = 12 (U_1 - \tfrac12), \qquad \psi = 1.6\pi (U_2 - \tfrac12), \qquad
+        h = 8r (U_3 - \tfrac12), \qquad U_k \sim \mathcal{U}(0, 1)
+
+    The uniforms are the first three draws of :func:`rng_for` ``(seed, index)``.
+
+    Examples
+    --------
+    >>> [round(float(x), 4) for x in fig5_draw(0, 0)]
+    [1.6435, -1.1572, -3.6722]
+    """
     u = rng_for(seed, index).random(3)
     return 12.0 * (u[0] - 0.5), 1.6 * math.pi * (u[1] - 0.5), 8.0 * params.r * (u[2] - 0.5)
 
@@ -226,7 +245,14 @@ def _pair(
 
 
 def head_on(params: Params = Params(), distance: float = 60.0, steps: int = 2400) -> Scenario:
-    """Two aircraft on one line, flying at each other; they meet halfway after ~60 s."""
+    """Two aircraft on one line, flying at each other; they meet halfway after ~60 s.
+
+    Examples
+    --------
+    >>> s = head_on()
+    >>> s.q0.tolist(), s.dest.round(9).tolist(), s.theta0.round(4).tolist()
+    ([[-30.0, 0.0, 0.0], [30.0, 0.0, 0.0]], [[90.0, 0.0, 0.0], [-90.0, 0.0, 0.0]], [0.0, 3.1416])
+    """
     d = distance / 2.0
     return _pair(((-d, 0, 0), (d, 0, 0)), (0.0, math.pi), "head-on", params, 2 * distance, steps)
 
@@ -253,7 +279,18 @@ def above(params: Params = Params(), distance: float = 60.0, offset: float = 1.0
 
 
 def ring(n: int, params: Params = Params(), radius: float = 30.0, steps: int = 2400) -> Scenario:
-    """``n`` aircraft on a circle, each bound for the opposite point (all meet in the centre)."""
+    """``n`` aircraft on a circle, each bound for the opposite point (all meet in the centre).
+
+    Examples
+    --------
+    >>> s = ring(4)
+    >>> s.n_aircraft, s.q0.round(6).tolist()[1], s.theta0.round(4).tolist()
+    (4, [0.0, 30.0, 0.0], [-3.1416, -1.5708, -0.0, 1.5708])
+    >>> ring(1)
+    Traceback (most recent call last):
+    ...
+    fovca_verify.model.scenarios.ScenarioError: ring: n=1 must be >= 2
+    """
     if n < 2:
         raise ScenarioError(f"ring: n={n} must be >= 2")
     angles = 2.0 * math.pi * np.arange(n) / n
@@ -313,7 +350,14 @@ EXAMPLES: dict[str, Callable[[Params], Scenario]] = {
 
 
 def example(name: str, params: Params = Params()) -> Scenario:
-    """The built-in scenario ``name`` with ``params``."""
+    """The built-in scenario ``name`` with ``params``.
+
+    Examples
+    --------
+    >>> s = example("crossing", Params(dt=0.1))
+    >>> s.name, s.n_aircraft, s.steps, s.params.dt
+    ('crossing', 2, 2400, 0.1)
+    """
     if name not in EXAMPLES:
         raise ScenarioError(f"example {name!r}: unknown; choose from {', '.join(EXAMPLES)}")
     return EXAMPLES[name](params)

@@ -101,7 +101,15 @@ def _plain(value: Any) -> Any:
 
 @dataclass(frozen=True, kw_only=True, slots=True)
 class World:
-    """Disturbance and imperfection knobs; every default is the paper's ideal world."""
+    """Disturbance and imperfection knobs; every default is the paper's ideal world.
+
+    Examples
+    --------
+    >>> World().is_ideal, World(latency=0.1).is_ideal, World(latency=0.1).perceives
+    (True, False, True)
+    >>> World(wind=(0.05, 0.0, 0.0)).has_wind, World(latency=0.12).delay_steps(0.05)
+    (True, 2)
+    """
 
     latency: float = 0.0
     bearing_noise: float = 0.0
@@ -318,6 +326,14 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
     ``bearing_noise=2deg``), ``seed`` a whole number, ``wind=wx,wy,wz``,
     ``aircraft_wind=wx,wy,wz/wx,wy,wz/...`` (one triple per aircraft) and
     ``modes=avoid,straight``. A :class:`WorldError` names ``argument``.
+
+    Examples
+    --------
+    >>> parse_knob("latency=0.1"), parse_knob("wind=0.1,0,0")
+    (('latency', 0.1), ('wind', (0.1, 0.0, 0.0)))
+    >>> name, value = parse_knob("bearing_noise=2deg")
+    >>> name, round(value, 6)
+    ('bearing_noise', 0.034907)
     """
     name, raw = split_assignment(text, argument, knob_names(), "knob", "latency=0.1", WorldError)
 
@@ -344,7 +360,16 @@ def parse_knob(text: str, argument: str = "world") -> tuple[str, Any]:
 
 
 def world_with(base: World, assignments: list[str], argument: str = "world") -> World:
-    """``base`` with ``--world NAME=VALUE`` assignments applied and validated."""
+    """``base`` with ``--world NAME=VALUE`` assignments applied and validated.
+
+    Examples
+    --------
+    >>> w = world_with(IDEAL, ["p_miss=0.2", "u_max=1.5"])
+    >>> w.p_miss, w.u_max, w.is_ideal
+    (0.2, 1.5, False)
+    >>> world_with(IDEAL, []) is IDEAL
+    True
+    """
     changes = dict(parse_knob(a, argument) for a in assignments)
     if not changes:
         return base
