@@ -82,7 +82,15 @@ def segment_gap(p0x, p0y, p0z, p1x, p1y, p1z, two_r):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def wrap_angle(a: float) -> float:
-    # Same convention as geometry.wrap_angle: (-pi, pi], +-pi -> +pi, inside left unchanged.
+    r"""The kernel's copy of :func:`fovca_verify.model.geometry.wrap_angle`, on one float.
+
+    Same convention: ``(-pi, pi]``, ``+-pi -> +pi``, inside left unchanged.
+
+    .. math::
+
+        \operatorname{wrap}(a) = \begin{cases} a & -\pi < a \le \pi \\
+            \pi - \big((\pi - a) \bmod 2\pi\big) & \text{otherwise} \end{cases}
+    """
     if -math.pi < a <= math.pi:
         return a
     m = (math.pi - a) % TWO_PI
@@ -93,6 +101,15 @@ def wrap_angle(a: float) -> float:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def barrier(a: float) -> float:
+    r"""The barrier of eqs. (9)–(10) on one float (:func:`fovca_verify.model.geometry.barrier`).
+
+    .. math::
+
+        \beta(a) = \begin{cases} 0 & a < 0 \\ 3a^2 - 2a^3 & 0 \le a < 1 \\
+            1 & \text{otherwise} \end{cases}
+
+    NaN stays NaN (it fails every comparison and falls through).
+    """
     if a < 0.0:
         return 0.0
     if a < 1.0:
@@ -104,7 +121,21 @@ def barrier(a: float) -> float:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def pair_weight(dx, dy, dz, gap, c, s, sign, p):
-    """``beta_a * beta_d`` of j seen from i (eqs. 7–8); (dx, dy, dz) = q_j - q_i."""
+    r"""``beta_a * beta_d`` of j seen from i (eqs. 7–8); (dx, dy, dz) = q_j - q_i.
+
+    .. math::
+
+        w_{ij} = \beta\left(\frac{\alpha_s - \lambda_{ij}}{\alpha_s - \frac{\pi}{2}}\right)
+            \beta\left(\frac{R_s - d_{ij}}{R_s - R_a}\right), \qquad
+        \lambda_{ij} = \operatorname{atan2}\big(\lVert h_i \times \sigma o \rVert,\;
+            h_i \cdot \sigma o\big), \quad o = q_j - q_i
+
+    ``sign`` is ``sigma``: ``+1`` the faithful bearing, ``-1`` eq. (3) as printed (the offset
+    reversed). Two short cuts, exact: ``beta_d = 0`` skips the bearing, and
+    ``h_i . o >= 0`` (``lambda <= pi/2``, so eq. 8's argument is ``>= 1``) gives ``beta_a = 1``.
+    With ``alpha_s <= pi/2`` eq. (8) becomes a step (see
+    :func:`~fovca_verify.model.geometry.angle_weight`).
+    """
     beta_d = barrier((p[COL_RS] - gap) / (p[COL_RS] - p[COL_RA]))  # eq. 7
     if beta_d == 0.0:
         return 0.0
@@ -122,7 +153,13 @@ def pair_weight(dx, dy, dz, gap, c, s, sign, p):
 
 @njit(cache=True, error_model="numpy")
 def sense(q, cos_th, sin_th, p, sign, weights, gaps):
-    """Fill the pairwise weights (eqs. 7–8) and surface gaps ``d_ij`` of one state."""
+    r"""Fill the pairwise weights (eqs. 7–8) and surface gaps ``d_ij`` of one state.
+
+    .. math::
+
+        d_{ij} = \lVert q_j - q_i \rVert - 2r, \qquad w_{ij} = \beta_{a_j}\beta_{d_j},
+        \qquad w_{ii} = d_{ii} = 0
+    """
     n = q.shape[0]
     two_r = 2.0 * p[COL_R]
     for i in range(n):
@@ -140,9 +177,24 @@ def sense(q, cos_th, sin_th, p, sign, weights, gaps):
 
 @njit(cache=True, error_model="numpy")
 def law_commands(q, theta, dest, p, flags, cos_th, sin_th, weights, gaps, u, l, v):
-    """Write the commands of every aircraft into u, l, v (eqs. 3–15).
+    r"""Write the commands of every aircraft into u, l, v (eqs. 3–15).
 
-    Also leaves the law's own weights and the gaps in ``weights`` and ``gaps``.
+    The paper's law (``flags[FLAG_KIND] == 0``), with ``w_ij`` from :func:`sense`:
+
+    .. math::
+
+        (x_t, y_t, z_t) &= -\Big(2K_{nav}\big(1 - \max_j w_{ij}\big)(q_i - q_{d_i})
+            + \sum_j w_{ij} K_{avoid} \frac{q_j - q_i}{d_{ij}^2 \lVert q_j - q_i \rVert}\Big) \\
+        v_i &= v_+ - \max_j w_{ij}\, (v_+ - v_-) \\
+        l_i &= \min\big(\max(K_z z_t, -v_i s), v_i s\big), \quad
+            s = \max\big(\sin(\alpha_s - \tfrac{\pi}{2} - \rho), 0\big) \\
+        u_i &= K_a\big(1 - \max_j w_{ij}\big)\operatorname{wrap}\big(\operatorname{atan2}(y_t, x_t)
+            - \theta_i\big) - k\pi v_{max} \sum_j \frac{w_{ij}}{d_{ij}}
+
+    (eqs. 4–6, 11, 12 and 14, 15; ``k = k_yaw``, ``v_max = sqrt(v_+^2 + (v_+ s)^2)``). The 2D
+    baseline drops the avoidance sum of the target, holds ``l_i = 0`` and uses ``k pi v_max =
+    pi v_+``. With no horizontal target the heading error is 0. Also leaves the law's own
+    weights and the gaps in ``weights`` and ``gaps``.
     """
     n = theta.shape[0]
     paper = flags[FLAG_KIND] == 0
@@ -205,7 +257,16 @@ def fold_worse(margins, times, where, prop, value, t, i, j):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def range_rate(dx, dy, dz, dist, i, j, cos_th, sin_th, l, v, wind=None):
-    """``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / dist``; (dx, dy, dz) = q_j - q_i."""
+    r"""``n . (qdot_i - qdot_j)``, ``n = (q_i - q_j) / dist``; (dx, dy, dz) = q_j - q_i.
+
+    The range rate of Prop. 1, with eq. (1)'s velocities (plus each aircraft's wind ``w``
+    when given):
+
+    .. math::
+
+        \dot D_{ij} = \frac{(q_i - q_j) \cdot (\dot q_i - \dot q_j)}{\lVert q_i - q_j \rVert},
+        \qquad \dot q_i = (v_i \cos\theta_i,\; v_i \sin\theta_i,\; l_i) + w_i
+    """
     if wind is None:  # pruned at compile time: one specialisation each
         return (
             -(
@@ -259,7 +320,14 @@ def check_state(
     t, q, theta, cos_th, sin_th, u, l, v, weights, gaps, p, consts, margins, times, where,
     sensed, perceived, wind=None,
 ):  # fmt: skip
-    """Fold the property margins of one sampled state and its commands into run b.
+    r"""Fold the property margins of one sampled state and its commands into run b.
+
+    .. math::
+
+        m_{blind} &= \min_{\lambda_{ij} > \alpha_s,\ \lambda_{ji} > \alpha_s} \dot D_{ij}
+            \qquad m_{turn} = \min_{w_{ij} = 1} \left(-\frac{u_i d_{ij}}{2\pi v_{max}} - 1\right) \\
+        m_{input} &= \min_i \min\big(v_i - v_-,\; v_+ - v_i,\; l_{sat}(v_i) - |l_i|,\;
+            \pi - |\theta_i|\big)
 
     blind-approach: for each pair where neither field of view holds the other
     (``lambda > alpha_s`` both ways, faithful eq. 3), the range rate

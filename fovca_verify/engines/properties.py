@@ -104,7 +104,15 @@ def _argmin_margin(name: str, values: np.ndarray, times: np.ndarray, where: np.n
 
 
 def separation_margin(trace: Trace) -> Margin:
-    """``min_t min_ij ||q_i - q_j|| - 2r`` along each step's segment."""
+    r"""``min_t min_ij ||q_i - q_j|| - 2r`` along each step's segment.
+
+    .. math::
+
+        m_{sep} = \min_t \min_{i < j} \big(\lVert q_i(t) - q_j(t) \rVert - 2r\big)
+
+    ``t`` runs over each Euler step's segment, not only its ends
+    (:func:`~fovca_verify.engines.reference.closest_approach`).
+    """
     s = trace.summary()
     return Margin("separation", s.min_gap, s.min_separation_time, s.pair, 0.0)
 
@@ -115,8 +123,16 @@ def _velocities(trace: Trace) -> np.ndarray:
 
 
 def _closing_margin(name: str, trace: Trace, blind: np.ndarray) -> Margin:
-    """Worst range rate ``n . (qdot_i - qdot_j)`` over the (step, pair) cells of ``blind``
-    (``(T, P)``, pairs in ``np.triu_indices`` order)."""
+    r"""Worst range rate ``n . (qdot_i - qdot_j)`` over the (step, pair) cells of ``blind``
+    (``(T, P)``, pairs in ``np.triu_indices`` order).
+
+    .. math::
+
+        \min_{(t, ij) \in \text{blind}} \frac{(q_i - q_j) \cdot (\dot q_i - \dot q_j)}
+            {\lVert q_i - q_j \rVert}
+
+    with ``qdot`` the velocities of eq. (1), plus the world's wind when there is one.
+    """
     steps = trace.steps_done
     i, j = np.triu_indices(trace.q.shape[1], k=1)
     rel = trace.q[:steps, i] - trace.q[:steps, j]  # (T, P, 3), q_i - q_j
@@ -134,7 +150,17 @@ def _truly_blind(trace: Trace) -> np.ndarray:
 
 
 def blind_approach_margin(trace: Trace) -> Margin:
-    """Worst range rate while neither aircraft's field of view holds the other (Prop. 1)."""
+    r"""Worst range rate while neither aircraft's field of view holds the other (Prop. 1).
+
+    Prop. 1: mutually blind aircraft never close in,
+
+    .. math::
+
+        \lambda_{ij} > \alpha_s \;\wedge\; \lambda_{ji} > \alpha_s \implies
+        \frac{d}{dt} \lVert q_i - q_j \rVert \ge 0
+
+    with the faithful bearings of eq. (3) (the ones the paper's Fig. 1 draws).
+    """
     return _closing_margin("blind-approach", trace, _truly_blind(trace))
 
 
@@ -153,7 +179,15 @@ def sensed_blind_approach_margin(trace: Trace) -> Margin:
 
 
 def input_bounds_margin(trace: Trace) -> Margin:
-    """Smallest slack of ``v_minus <= v <= v_plus``, ``|l| <= l_sat(v)``, ``|theta| <= pi``."""
+    r"""Smallest slack of ``v_minus <= v <= v_plus``, ``|l| <= l_sat(v)``, ``|theta| <= pi``.
+
+    The input bounds of eqs. (2) and (12) and Sec. II's heading range:
+
+    .. math::
+
+        \min\big(v_i - v_-,\; v_+ - v_i,\; v_i \sin(\alpha_s - \tfrac{\pi}{2} - \rho) - |l_i|,
+            \; \pi - |\theta_i|\big)
+    """
     p = trace.params
     theta = trace.theta[: trace.steps_done]
     slack = np.minimum.reduce(
@@ -169,7 +203,16 @@ def input_bounds_margin(trace: Trace) -> Margin:
 
 
 def turn_bound_margin(trace: Trace) -> Margin:
-    """Relative slack of ``u_i <= -2 pi v_max / d_ij`` where ``beta_a beta_d = 1`` (eq. 21)."""
+    r"""Relative slack of ``u_i <= -2 pi v_max / d_ij`` where ``beta_a beta_d = 1`` (eq. 21).
+
+    .. math::
+
+        \beta_{a_j}\beta_{d_j} = 1 \implies u_i \le -\frac{2\pi v_{max}}{d_{ij}},
+        \qquad m = -\frac{u_i d_{ij}}{2\pi v_{max}} - 1
+
+    The bound of eq. (15) with its ``2 pi``; eq. (21) as printed has ``-pi v_max / d`` (half),
+    erratum ``P2-eq21``.
+    """
     p = trace.params
     k, i, j = np.nonzero(trace.weights == 1.0)
     gap = np.linalg.norm(trace.q[k, j] - trace.q[k, i], axis=-1) - 2.0 * p.r

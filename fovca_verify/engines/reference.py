@@ -81,12 +81,26 @@ class RunSummary:
 
 
 def closest_approach(q: Array) -> tuple[Array, Array]:
-    """Closest centre distance of each pair along each step's segment.
+    r"""Closest centre distance of each pair along each step's segment.
+
+    .. math::
+
+        s^* = \operatorname{clip}\left(-\frac{p_0 \cdot e}{e \cdot e}, 0, 1\right), \quad
+        e = p_1 - p_0, \qquad D = \lVert p_0 + s^* e \rVert
 
     ``q`` has shape ``(T+1, N, 3)``. Returns ``(distance, fraction)`` of shape ``(T, P)`` for
     the ``P = N(N-1)/2`` pairs ``i < j`` in ``np.triu_indices`` order; ``fraction`` in
     ``[0, 1]`` places the minimum inside the step. The relative motion within a step is linear,
     so the minimum of ``|p0 + s (p1 - p0)|`` over ``s in [0, 1]`` is exact.
+
+    Examples
+    --------
+    Two aircraft passing 2 apart: the ends of the step are 2.83 apart, the middle 2.
+
+    >>> q = np.array([[[0.0, 0.0, 0.0], [-2.0, 2.0, 0.0]], [[0.0, 0.0, 0.0], [2.0, 2.0, 0.0]]])
+    >>> distance, fraction = closest_approach(q)
+    >>> distance.tolist(), fraction.tolist()
+    ([[2.0]], [[0.5]])
     """
     i, j = np.triu_indices(q.shape[1], k=1)
     rel = q[:, j, :] - q[:, i, :]  # (T+1, P, 3)
@@ -227,7 +241,14 @@ def build_trace(
 
 
 def simulate(scenario: Scenario, controller: Controller = PaperLaw()) -> Trace:
-    """Roll out ``scenario`` with any controller on the generic engine (forward Euler).
+    r"""Roll out ``scenario`` with any controller on the generic engine (forward Euler).
+
+    Eq. (1) stepped by ``dt`` with the commands held over the step:
+
+    .. math::
+
+        q_i^{k+1} = q_i^k + \Delta t\, (v_i \cos\theta_i^k,\; v_i \sin\theta_i^k,\; l_i),
+        \qquad \theta_i^{k+1} = \operatorname{wrap}\big(\theta_i^k + \Delta t\, u_i\big)
 
     In a non-ideal :attr:`Scenario.world` the commands come from
     :func:`~fovca_verify.engines.perception.world_commands` (perception, mixed fleets), the turn

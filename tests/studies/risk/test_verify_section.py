@@ -1,4 +1,4 @@
-"""The risk section of ``fovca verify``: the bound and the ratios; it never skips (openturns is core)."""
+"""The risk section of ``fovca verify``: the bound and the ratios; it never skips (core dep)."""
 
 from __future__ import annotations
 
