@@ -6,7 +6,11 @@ pages promise true without building them.
 
 from __future__ import annotations
 
+import ast
 import doctest
+import importlib
+import re
+import tomllib
 from pathlib import Path
 
 import fovca_verify
@@ -14,6 +18,8 @@ from fovca_verify.cli import build_parser
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
+PACKAGE = ROOT / "fovca_verify"
+DOCTESTED = ("params", "geometry", "law", "scenarios", "world")
 
 COMMANDS = (
     "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/fovca verify",
@@ -71,3 +77,68 @@ def test_docs_link_every_page_from_the_index() -> None:
 
 def test_py_typed_ships_with_the_package() -> None:
     assert (Path(fovca_verify.__file__).parent / "py.typed").is_file()
+
+
+def test_model_and_engine_doctests_run_in_the_default_pytest_run() -> None:
+    options = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]
+    assert "--doctest-modules" in options["addopts"].split()
+    assert {"tests", "fovca_verify/model", "fovca_verify/engines"} <= set(options["testpaths"])
+    finder = doctest.DocTestFinder()
+    for name in DOCTESTED:
+        module = importlib.import_module(f"fovca_verify.model.{name}")
+        examples = sum(len(t.examples) for t in finder.find(module) if t.examples)
+        assert examples >= 3, name
+
+
+def _math_docstrings(folder: Path) -> dict[str, str]:
+    found = {}
+    for path in sorted(folder.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.FunctionDef | ast.ClassDef):
+                doc = ast.get_docstring(node) or ""
+                if ".. math::" in doc:
+                    found[f"{path.stem}.{node.name}"] = doc
+    return found
+
+
+def test_the_equations_are_written_as_maths_in_the_model_and_engines() -> None:
+    found = _math_docstrings(PACKAGE / "model") | _math_docstrings(PACKAGE / "engines")
+    assert len(found) >= 30
+    expected = [
+        "geometry.velocities", "geometry.bearing", "geometry.barrier", "geometry.range_weight",
+        "geometry.angle_weight", "law.navigation_gradient", "law.avoidance_gradients",
+        "law.total_gradient", "law.speed_command", "law.vertical_command", "law.yaw_command",
+        "law.PaperLaw", "params.l_sat", "params.l_max", "kernel_steps.law_commands",
+        "kernel_steps.pair_weight",
+    ]  # fmt: skip
+    assert [name for name in expected if name not in found] == []
+    assert "printed" in found["geometry.bearing"]  # eq. (3) as printed, beside the faithful one
+
+
+def test_every_test_file_the_tests_page_names_exists() -> None:
+    page = (DOCS / "tests.md").read_text()
+    named = set(re.findall(r"`((?:tests/)?[\w/]*test_\w+\.py)`", page))
+    folders = set(re.findall(r"`(tests/[\w/]+)`", page)) - named
+    present = {p.name for p in (ROOT / "tests").rglob("test_*.py")}
+    assert len(named) > 20
+    assert [n for n in named if Path(n).name not in present and not (ROOT / n).is_file()] == []
+    assert [f for f in folders if not (ROOT / f).exists()] == []
+    layers = {p.name for p in (ROOT / "tests").iterdir() if p.is_dir() and p.name != "__pycache__"}
+    assert all(f"`tests/{layer}`" in page for layer in layers)
+
+
+def test_the_gallery_runs_every_worked_example() -> None:
+    gallery = " ".join(p.read_text() for p in (DOCS / "gallery").glob("*.md"))
+    examples = [p.stem for p in (ROOT / "examples").glob("*.py") if p.stem != "__init__"]
+    assert examples and [e for e in examples if not re.search(rf"\b{e}\b", gallery)] == []
+
+
+def test_links_to_the_docs_pages_resolve() -> None:
+    links = [
+        (ROOT, link) for link in re.findall(r"\]\((docs/[^)#]+)", (ROOT / "README.md").read_text())
+    ]
+    for page in DOCS.glob("*.md"):
+        links += [
+            (DOCS, link) for link in re.findall(r"\]\(([\w-]+\.(?:md|rst))", page.read_text())
+        ]
+    assert links and [link for base, link in links if not (base / link).is_file()] == []
