@@ -21,6 +21,9 @@ from .errors import EnvironmentFault
 
 T = TypeVar("T")
 
+JSONObject = dict[str, Any]
+"""A JSON object as read or written: the one loose record, kept at the JSON boundary."""
+
 ENVIRONMENT_ERRNOS = {
     errno.ENOSPC: "disk full",
     errno.EDQUOT: "disk quota exceeded",

@@ -262,7 +262,9 @@ def make_counterexample(
     """Cut, re-measure and triage one (shrunk) finding (``measured``: its
     :func:`finding_run`, if already run)."""
     scenario, margin = measured or finding_run(config, x)
-    verdict = triage(scenario, config.controller, config.property) if config.triage else None
+    verdict = None
+    if config.triage:
+        verdict = triage(scenario, config.controller, config.property).to_dict()
     return Counterexample(
         property_name=config.property,
         margin=margin.value,

@@ -27,6 +27,7 @@ time; a knob defined only at sample instants leaves it ``inconclusive``, the rea
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import replace
 from typing import Any
 
@@ -43,6 +44,15 @@ from ..model.law import Controller
 from ..model.params import Params
 from ..model.scenarios import Scenario
 from ..search.evaluate import finite, scenario_margins
+from .triage_record import (
+    REAL_TIERS,
+    FinerStep,
+    TierStatus,
+    Triage,
+    TriageTier,
+)
+from .triage_record import TIERS as TIERS  # the tiers and the verdict, where they always were
+from .triage_record import verdict as verdict
 from .triage_world import (
     SAMPLED_METHOD_QUADRATURE,
     SAMPLED_METHOD_SMOOTH,
@@ -56,9 +66,6 @@ from .triage_world import (
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64
 """Samples per held step in the sampled-data tier (the plant itself is integrated exactly)."""
-TIERS = ("as_simulated", "sampled_data", "continuous")
-REAL_TIERS = ("sampled_data", "continuous")
-"""A finding violated in one of these is real; violated only as simulated, an artefact."""
 
 
 class StalledError(RuntimeError):
@@ -219,30 +226,27 @@ def refined(scenario: Scenario, factor: int) -> Scenario:
     )
 
 
-def _status(margin: Margin, complete: bool) -> str:
+def _status(margin: Margin, complete: bool) -> TierStatus:
     """A tier's status: a violation seen is one; no violation over a partial run proves none."""
     if math.isnan(margin.value):
-        return "inconclusive"  # a non-finite run: no margin is defined past it
+        return TierStatus.INCONCLUSIVE  # a non-finite run: no margin is defined past it
     if margin.violated:
-        return "violated"
-    return "not violated" if complete else "inconclusive"
+        return TierStatus.VIOLATED
+    return TierStatus.NOT_VIOLATED if complete else TierStatus.INCONCLUSIVE
 
 
-def as_simulated_tier(margin: Margin, dt: float) -> dict[str, Any]:
+def as_simulated_tier(margin: Margin, dt: float) -> TriageTier:
     """The search's own model: forward Euler at ``dt`` (``margin`` measured on it)."""
-    tier = {
-        "status": _status(margin, True),
-        "margin": finite(margin.value),
-        "dt": dt,
-        "method": "forward Euler at dt, closest approach along each step's segment",
-    }
-    if math.isnan(margin.value):
-        tier["horizon_covered"] = margin.time
-        tier["reason"] = "the run went non-finite"
-    return tier
+    nonfinite = math.isnan(margin.value)
+    return TriageTier(
+        "as_simulated", _status(margin, True), finite(margin.value), dt=dt,
+        method="forward Euler at dt, closest approach along each step's segment",
+        horizon_covered=margin.time if nonfinite else None,
+        reason="the run went non-finite" if nonfinite else None,
+    )  # fmt: skip
 
 
-def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> dict[str, Any]:
+def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> TriageTier:
     """Commands held for ``dt``, the plant integrated exactly (:func:`sampled_data_trace`)."""
     trace = sampled_data_trace(scenario, controller)
     m = trace_margin(trace, prop)
@@ -254,98 +258,77 @@ def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> 
         method = f"world commands at k dt, {SAMPLED_METHOD_SMOOTH}, sampled at dt/{SUBSTEPS}"
     else:
         method = "world commands at k dt, " + SAMPLED_METHOD_QUADRATURE.format(substeps=SUBSTEPS)
-    tier = {
-        "status": "violated" if hit else _status(m, True),
-        "margin": finite(m.value),
-        "method": method,
-        "closest_approach": "along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
-        "horizon_covered": trace.steps_done * trace.params.dt,
-    }
-    if trace.fault:
-        tier["reason"] = trace.fault
-    return tier
+    return TriageTier(
+        "sampled_data", TierStatus.VIOLATED if hit else _status(m, True), finite(m.value),
+        method=method,
+        closest_approach="along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
+        horizon_covered=trace.steps_done * trace.params.dt, reason=trace.fault or None,
+    )  # fmt: skip
 
 
-def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> dict[str, Any]:
+def _open_continuous(method: str | None, covered: float | None, reason: str) -> TriageTier:
+    """An inconclusive continuous tier: no margin, ``reason`` why."""
+    return TriageTier("continuous", TierStatus.INCONCLUSIVE, None, method=method,
+                      horizon_covered=covered, reason=reason)  # fmt: skip
+
+
+def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> TriageTier:
     """The commands re-evaluated along the trajectory (:func:`continuous_trace`)."""
     method = "scipy solve_ivp RK45, rtol 1e-8, contact event"
     if not scenario.world.is_ideal:
         method += ", world knobs in continuous time (u_max, lag state, w(t), modes, range test)"
         gaps = sample_only_knobs(scenario.world)
         if gaps:
-            return {"status": "inconclusive", "margin": None, "method": None,
-                    "horizon_covered": None, "reason": "; ".join(gaps)}  # fmt: skip
+            return _open_continuous(None, None, "; ".join(gaps))
     try:
         trace = continuous_trace(scenario, controller)
     except StalledError as exc:
-        return {"status": "inconclusive", "margin": None, "method": method,
-                "horizon_covered": float(exc.t), "reason": str(exc)}  # fmt: skip
+        return _open_continuous(method, float(exc.t), str(exc))
     except NonFiniteCommandError as exc:  # at a dense sample the integrator stepped over
-        return {"status": "inconclusive", "margin": None, "method": method,
-                "horizon_covered": None, "reason": str(exc)}  # fmt: skip
+        return _open_continuous(method, None, str(exc))
     except LibraryFailure as failure:  # the integrator itself failed
-        return {"status": "inconclusive", "margin": None, "method": method,
-                "horizon_covered": None, "reason": failure.line}  # fmt: skip
+        return _open_continuous(method, None, failure.line)
     m = trace_margin(trace, prop)
     # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
     hit = prop == "separation" and trace.status == "contact"
     covered = trace.steps_done * trace.params.dt
-    tier = {
-        "status": "violated" if hit else _status(m, trace.status != "failed"),
-        "margin": finite(m.value),
-        "method": method,
-        "horizon_covered": covered,
-        "contact": trace.status == "contact",
-    }
+    reason = None
     if trace.status == "failed":
         horizon = scenario.steps * scenario.params.dt
-        tier["reason"] = f"the integration failed at t = {covered:.6g} of {horizon:.6g} s"
-    return tier
+        reason = f"the integration failed at t = {covered:.6g} of {horizon:.6g} s"
+    return TriageTier(
+        "continuous", TierStatus.VIOLATED if hit else _status(m, trace.status != "failed"),
+        finite(m.value), method=method, horizon_covered=covered,
+        contact=trace.status == "contact", reason=reason,
+    )  # fmt: skip
+
+
+NOT_RUN = TriageTier("continuous", TierStatus.INCONCLUSIVE, None, reason="not run", ran=False)
+"""The continuous tier of a triage run with ``continuous=False``."""
 
 
 def triage(
     scenario: Scenario, controller: Controller, property_name: str, continuous: bool = True
-) -> dict[str, Any]:
+) -> Triage:
     """The finding's three tiers (module doc), finer steps and hypotheses, and a verdict.
 
     With ``continuous=False`` the continuous tier is skipped (status ``inconclusive``,
-    reason ``not run``).
+    reason ``not run``). :meth:`~.triage_record.Triage.to_dict` is the stored record.
     """
     tolerance = PROPERTIES[property_name].tolerance
     base = scenario_margins(scenario, controller)[property_name]
-    tiers: dict[str, dict[str, Any]] = {
-        "as_simulated": as_simulated_tier(base, scenario.params.dt),
-        "sampled_data": sampled_data_tier(scenario, controller, property_name),
-        "continuous": (
-            continuous_tier(scenario, controller, property_name) if continuous
-            else {"status": "inconclusive", "margin": None, "reason": "not run"}
-        ),
-    }  # fmt: skip
+    as_simulated = as_simulated_tier(base, scenario.params.dt)
+    sampled = sampled_data_tier(scenario, controller, property_name)
+    timed = continuous_tier(scenario, controller, property_name) if continuous else NOT_RUN
     finer = []
     for factor in DT_FACTORS:
         m = scenario_margins(refined(scenario, factor), controller)[property_name].value
-        finer.append({"dt": scenario.params.dt / factor, "margin": finite(m),
-                      "violated": is_violated(m, tolerance)})  # fmt: skip
-    result: dict[str, Any] = {
-        "kind": base.kind,
-        "tiers": tiers,
-        "real_in": [name for name in TIERS if tiers[name]["status"] == "violated"],
-        "dt": scenario.params.dt,
-        "margin": finite(base.value),
-        "finer_steps": finer,
-        "persists_at_finer_steps": all(f["violated"] for f in finer),
-    }
-    if continuous:  # the record's older shape, kept for readers of old files
-        c = tiers["continuous"]
-        said = {"violated": True, "not violated": False}  # inconclusive: None
-        result["continuous"] = {"method": c["method"], "margin": c["margin"],
-                                "contact": c.get("contact", False),
-                                "violated": said.get(str(c["status"]))}  # fmt: skip
-    violated = [h.name for h in scenario.params.hypotheses_violated()]
-    result["hypotheses_violated"] = violated
-    result["inside_hypotheses"] = not violated
-    result["verdict"] = verdict(result)
-    return result
+        finer.append(FinerStep(scenario.params.dt / factor, finite(m), is_violated(m, tolerance)))
+    return Triage(
+        kind=base.kind, as_simulated=as_simulated, sampled_data=sampled, continuous=timed,
+        dt=scenario.params.dt, margin=finite(base.value), finer_steps=tuple(finer),
+        hypotheses_violated=tuple(h.name for h in scenario.params.hypotheses_violated()),
+    )  # fmt: skip
 
 
 def confirm(scenario: Scenario, controller: Controller, property_name: str) -> str | None:
@@ -353,45 +336,21 @@ def confirm(scenario: Scenario, controller: Controller, property_name: str) -> s
 
     Cheaper than :func:`triage` (it stops at the first confirmation): for counting kills.
     """
-    if sampled_data_tier(scenario, controller, property_name)["status"] == "violated":
+    if sampled_data_tier(scenario, controller, property_name).status is TierStatus.VIOLATED:
         return "sampled_data"
-    if continuous_tier(scenario, controller, property_name)["status"] == "violated":
+    if continuous_tier(scenario, controller, property_name).status is TierStatus.VIOLATED:
         return "continuous"
     return None
 
 
-def is_real(triage_record: dict[str, Any] | None) -> bool | None:
-    """Whether a triage record shows the finding real (None: an old record without tiers)."""
+def is_real(triage_record: Triage | Mapping[str, Any] | None) -> bool | None:
+    """Whether a triage (or its stored record) shows the finding real (None: an old record
+    without tiers)."""
+    if isinstance(triage_record, Triage):
+        return triage_record.is_real
     if not triage_record or "tiers" not in triage_record:
         return None
     return any(t in triage_record["real_in"] for t in REAL_TIERS)
-
-
-def verdict(result: dict[str, Any]) -> str:
-    """One line in words: which tiers show the finding, and what that makes it."""
-    tiers = result["tiers"]
-    said = {name: tiers[name]["status"] for name in TIERS}
-    words = {"as_simulated": "as simulated", "sampled_data": "in sampled data",
-             "continuous": "in continuous time"}  # fmt: skip
-    if result["kind"] == "numerical-fault":
-        t = tiers["as_simulated"].get("horizon_covered")
-        return f"numerical fault: the run went non-finite at t = {t:.4g} s{_also(said, words)}"
-    real = [words[t] for t in REAL_TIERS if said[t] == "violated"]
-    if real:
-        return f"real: violated {' and '.join(real)}"
-    if all(said[t] == "not violated" for t in REAL_TIERS):
-        return (
-            "time-step artefact: violated only as simulated, not in sampled data nor in "
-            "continuous time"
-        )
-    open_ = [f"{words[t]} {said[t]}" + (f" ({tiers[t]['reason']})" if "reason" in tiers[t]
-             else "") for t in REAL_TIERS]  # fmt: skip
-    return "inconclusive: violated as simulated; " + "; ".join(open_)
-
-
-def _also(said: dict[str, str], words: dict[str, str]) -> str:
-    real = [words[t] for t in REAL_TIERS if said[t] == "violated"]
-    return f"; violated {' and '.join(real)}" if real else ""
 
 
 def fmt_margin(value: float | None) -> str:

@@ -139,9 +139,9 @@ def test_every_engine_reaches_the_controller_through_the_adapter(module):
 
 def test_triage_runs_a_tuple_controller_in_every_tier():
     result = triage(replace(example("head-on"), steps=300), user_laws.tuple_law, "separation")
-    assert set(result["tiers"]) == {"as_simulated", "sampled_data", "continuous"}
-    assert all(t["status"] == "not violated" for t in result["tiers"].values()), result
-    assert result["real_in"] == []
+    assert set(result.tiers) == {"as_simulated", "sampled_data", "continuous"}
+    assert all(t.status == "not violated" for t in result.tiers.values()), result
+    assert result.real_in == []
 
 
 def _fovca(*argv: object, cwd: Path = HERE) -> subprocess.CompletedProcess[str]:

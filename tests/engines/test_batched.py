@@ -229,7 +229,7 @@ def test_one_encounter_of_a_batched_controller_runs_with_b_equal_1_everywhere():
     kernel_margins = Evaluator(space, PaperLaw(), "separation")(x)
     np.testing.assert_allclose(Evaluator(space, law, "separation")(x), kernel_margins, atol=1e-9)
     result = triage(replace(scenario, steps=300), law, "separation")
-    assert set(result["tiers"]) == {"as_simulated", "sampled_data", "continuous"}
+    assert set(result.tiers) == {"as_simulated", "sampled_data", "continuous"}
 
 
 def test_a_batched_controller_going_nan_on_one_encounter_is_a_nonfinite_error():

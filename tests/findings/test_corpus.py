@@ -40,14 +40,14 @@ def test_corpus_replays_exactly(path):
 def test_corpus_triage_is_recomputed(path):
     cx = Counterexample.load(path)
     result = triage(cx.scenario, controller_from_spec(cx.controller), cx.property_name)
-    assert result["kind"] == cx.kind
-    assert result["tiers"]["as_simulated"]["status"] == "violated"
-    assert result["tiers"]["as_simulated"]["margin"] == cx.margin
+    assert result.kind == cx.kind
+    assert result.as_simulated.status == "violated"
+    assert result.as_simulated.margin == cx.margin
     if is_real(cx.triage) is None:  # an older file: check the kind of result
-        assert is_real(result) is EXPECTED_REAL[path.stem], result["verdict"]
+        assert is_real(result) is EXPECTED_REAL[path.stem], result.verdict
         return
     for name in TIERS:  # a file with tiers: what it stores is what the code says now
-        stored, now = cx.triage["tiers"][name], result["tiers"][name]
+        stored, now = cx.triage["tiers"][name], result.to_dict()["tiers"][name]
         assert now["status"] == stored["status"], (name, now, stored)
         if stored["margin"] is None:
             assert now["margin"] is None, name
@@ -55,5 +55,5 @@ def test_corpus_triage_is_recomputed(path):
             # the refined tiers come from scipy's adaptive RK45 at rtol 1e-8: another scipy
             # (the lowest allowed, 1.11) steps differently, within the integrator's tolerance
             assert now["margin"] == pytest.approx(stored["margin"], rel=1e-6, abs=1e-10), name
-    assert result["real_in"] == cx.triage["real_in"]
-    assert result["verdict"] == cx.triage["verdict"]
+    assert result.real_in == cx.triage["real_in"]
+    assert result.verdict == cx.triage["verdict"]

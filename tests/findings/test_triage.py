@@ -17,6 +17,7 @@ from fovca_verify.findings.triage import (
     triage,
     verdict,
 )
+from fovca_verify.findings.triage_record import TierStatus, Triage, TriageTier
 from fovca_verify.model.law import Commands
 from fovca_verify.model.scenarios import Scenario
 
@@ -66,10 +67,11 @@ def test_sampled_data_holds_each_command_for_a_whole_step():
 
 def test_a_real_collision_is_real_in_every_tier():
     result = triage(HEAD_ON, straight, "separation")
-    assert result["real_in"] == ["as_simulated", "sampled_data", "continuous"]
-    assert result["verdict"] == "real: violated in sampled data and in continuous time"
-    assert is_real(result) is True and result["kind"] == "violation"
-    assert result["continuous"]["violated"] is True  # the older shape, still there
+    assert result.real_in == ["as_simulated", "sampled_data", "continuous"]
+    assert result.verdict == "real: violated in sampled data and in continuous time"
+    assert is_real(result) is True and result.kind == "violation"
+    assert result.to_dict()["continuous"]["violated"] is True  # the older shape, still there
+    assert Triage.from_dict(result.to_dict()) == result
 
 
 def _truncating(monkeypatch, fraction, events=True):
@@ -91,38 +93,38 @@ def _truncating(monkeypatch, fraction, events=True):
 def test_a_truncated_integration_is_inconclusive_with_the_horizon_it_covered(monkeypatch):
     _truncating(monkeypatch, 0.3)  # stops at 6 s; the pair collides at 18 s
     tier = continuous_tier(HEAD_ON, straight, "separation")
-    assert tier["status"] == "inconclusive", tier  # before: "not violated"
-    assert tier["horizon_covered"] == pytest.approx(6.0)
-    assert "failed at t = 6 of 20 s" in tier["reason"]
+    assert tier.status == "inconclusive", tier  # before: "not violated"
+    assert tier.horizon_covered == pytest.approx(6.0)
+    assert "failed at t = 6 of 20 s" in str(tier.reason)
 
 
 def test_a_violation_before_the_integration_failed_is_still_violated(monkeypatch):
     _truncating(monkeypatch, 0.95, events=False)  # overlapping from 18 s, failed at 19 s
     tier = continuous_tier(HEAD_ON, straight, "separation")
-    assert tier["status"] == "violated" and tier["margin"] < 0 and not tier["contact"]
+    assert tier.status == "violated" and tier.margin is not None and tier.margin < 0
+    assert not tier.contact
 
 
 def test_a_controller_going_nan_leaves_the_continuous_tier_inconclusive():
     tier = continuous_tier(HEAD_ON, straight_then_nan, "separation")
-    assert tier["status"] == "inconclusive" and "non-finite command" in tier["reason"]
-    assert tier["horizon_covered"] == pytest.approx(14.0, abs=0.1)  # distance 6 at t = 14 s
+    assert tier.status == "inconclusive" and "non-finite command" in str(tier.reason)
+    assert tier.horizon_covered == pytest.approx(14.0, abs=0.1)  # distance 6 at t = 14 s
 
 
-def _record(**statuses: str) -> dict:
-    tiers = {name: {"status": s, "margin": None} for name, s in statuses.items()}
-    return {"kind": "violation", "tiers": tiers}
+def _record(reason: str | None = None, **statuses: str) -> dict[str, TriageTier]:
+    return {name: TriageTier(name, TierStatus(s), None, reason=reason if name == "continuous"
+                             else None) for name, s in statuses.items()}  # fmt: skip
 
 
 def test_the_verdict_says_which_tiers_show_the_finding():
     artefact = _record(as_simulated="violated", sampled_data="not violated",
                        continuous="not violated")  # fmt: skip
-    assert verdict(artefact).startswith("time-step artefact: violated only as simulated")
+    assert verdict("violation", artefact).startswith("time-step artefact: violated only as simulated")
     held = _record(as_simulated="violated", sampled_data="violated", continuous="inconclusive")
-    assert verdict(held) == "real: violated in sampled data"
+    assert verdict("violation", held) == "real: violated in sampled data"
     open_ = _record(as_simulated="violated", sampled_data="not violated",
-                    continuous="inconclusive")  # fmt: skip
-    open_["tiers"]["continuous"]["reason"] = "stalled"
-    assert verdict(open_) == (
+                    continuous="inconclusive", reason="stalled")  # fmt: skip
+    assert verdict("violation", open_) == (
         "inconclusive: violated as simulated; in sampled data not violated; "
         "in continuous time inconclusive (stalled)"
     )

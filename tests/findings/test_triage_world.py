@@ -33,18 +33,18 @@ def in_world(**knobs: object) -> Scenario:
 def test_a_straight_fleet_collides_at_the_known_time_in_both_tiers():
     scenario = in_world(modes=STRAIGHT, u_max=0.2)
     result = triage(scenario, PaperLaw(), "separation")
-    assert result["real_in"] == ["as_simulated", "sampled_data", "continuous"]
-    assert result["verdict"] == "real: violated in sampled data and in continuous time"
+    assert result.real_in == ["as_simulated", "sampled_data", "continuous"]
+    assert result.verdict == "real: violated in sampled data and in continuous time"
     for tier in ("sampled_data", "continuous"):
-        assert result["tiers"][tier]["horizon_covered"] == pytest.approx(18.0, abs=0.0126)
+        assert result.tiers[tier].horizon_covered == pytest.approx(18.0, abs=0.0126)
 
 
 def test_blind_aircraft_are_real_in_sampled_data_and_continuous_names_p_miss():
     result = triage(in_world(p_miss=1.0), PaperLaw(), "separation")
-    assert result["tiers"]["sampled_data"]["status"] == "violated"
-    continuous = result["tiers"]["continuous"]
-    assert continuous["status"] == "inconclusive" and "p_miss" in continuous["reason"]
-    assert result["verdict"].startswith("real: violated in sampled data")
+    assert result.sampled_data.status == "violated"
+    continuous = result.continuous
+    assert continuous.status == "inconclusive" and "p_miss" in str(continuous.reason)
+    assert result.verdict.startswith("real: violated in sampled data")
 
 
 @pytest.mark.parametrize(
@@ -55,7 +55,7 @@ def test_blind_aircraft_are_real_in_sampled_data_and_continuous_names_p_miss():
 )  # fmt: skip
 def test_knobs_defined_only_at_samples_leave_continuous_inconclusive(knobs, word):
     tier = continuous_tier(in_world(**knobs), PaperLaw(), "separation")
-    assert tier["status"] == "inconclusive" and word in tier["reason"]
+    assert tier.status == "inconclusive" and word in str(tier.reason)
 
 
 @pytest.mark.parametrize(
@@ -67,8 +67,8 @@ def test_the_wind_moves_the_closest_approach_to_its_known_value(knobs):
     scenario = in_world(modes=STRAIGHT, **knobs)
     for tier in (sampled_data_tier, continuous_tier):
         record = tier(scenario, PaperLaw(), "separation")
-        assert record["status"] == "not violated"
-        assert record["margin"] == pytest.approx(DRIFT_GAP, abs=1e-6)
+        assert record.status == "not violated"
+        assert record.margin == pytest.approx(DRIFT_GAP, abs=1e-6)
 
 
 def test_a_tier_that_ignores_the_wind_fails_the_known_value(monkeypatch):
@@ -76,7 +76,7 @@ def test_a_tier_that_ignores_the_wind_fails_the_known_value(monkeypatch):
     scenario = in_world(modes=STRAIGHT, wind_points=(((0, 0, 0), (0, W, 0)),), signal_horizon=5.0)
     monkeypatch.setattr(triage_world, "_wind", lambda world, times, n: np.zeros((len(times), n, 3)))
     record = sampled_data_tier(scenario, PaperLaw(), "separation")
-    assert record["status"] == "violated" and record["margin"] != pytest.approx(DRIFT_GAP)
+    assert record.status == "violated" and record.margin != pytest.approx(DRIFT_GAP)
 
 
 def test_the_lag_worlds_sampled_data_tier_converges_to_the_simulated_margin():
@@ -86,7 +86,7 @@ def test_the_lag_worlds_sampled_data_tier_converges_to_the_simulated_margin():
     for factor in (1, 2, 4, 8):
         s = refined(scenario, factor) if factor > 1 else scenario
         simulated = scenario_margins(s, PaperLaw())["separation"].value
-        gaps.append(abs(sampled_data_tier(s, PaperLaw(), "separation")["margin"] - simulated))
+        gaps.append(abs(sampled_data_tier(s, PaperLaw(), "separation").margin - simulated))
     assert all(0.4 < b / a < 0.6 for a, b in itertools.pairwise(gaps)), gaps
     assert gaps[-1] < 5e-4
 
@@ -94,11 +94,11 @@ def test_the_lag_worlds_sampled_data_tier_converges_to_the_simulated_margin():
 def test_the_lag_is_state_in_the_continuous_tier_and_changes_the_margin():
     lagged = continuous_tier(in_world(actuator_lag=2.0), PaperLaw(), "separation")
     free = continuous_tier(in_world(u_max=100.0), PaperLaw(), "separation")
-    assert lagged["status"] == free["status"] == "not violated"
-    assert lagged["margin"] < free["margin"] - 0.1
-    assert "lag state" in lagged["method"]
+    assert lagged.status == free.status == "not violated"
+    assert lagged.margin < free.margin - 0.1
+    assert "lag state" in lagged.method
 
 
 def test_the_sampled_method_names_the_quadrature_and_its_error():
     record = sampled_data_tier(in_world(actuator_lag=0.5), PaperLaw(), "separation")
-    assert "Simpson" in record["method"] and "h^5/2880" in record["method"]
+    assert "Simpson" in record.method and "h^5/2880" in record.method

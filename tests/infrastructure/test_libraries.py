@@ -116,7 +116,7 @@ def test_solve_ivp_failing_leaves_the_continuous_tier_inconclusive(monkeypatch, 
     monkeypatch.setattr(scipy.integrate, "solve_ivp", failing)
     head_on = Scenario([[-10, 0, 0], [10, 0, 0]], [0.0, np.pi], [[100, 0, 0], [-100, 0, 0]], 40)
     tier = continuous_tier(head_on, PaperLaw(), "separation")
-    assert tier["status"] == "inconclusive" and "scipy solve_ivp failed" in tier["reason"]
+    assert tier.status == "inconclusive" and "scipy solve_ivp failed" in str(tier.reason)
 
 
 # --- sympy and python-flint: the ledger ----------------------------------------------------

@@ -226,7 +226,7 @@ def _triage(
     for x, worst in found[: search.triage_k]:
         full = evaluator.evaluate(x)  # cut just after its worst moment: a shorter triage
         cut.append(truncated(full.scenario, full.margins[search.property_name].time))
-        record = triage(cut[-1], law, search.property_name)
+        record = triage(cut[-1], law, search.property_name).to_dict()
         records.append({"margin": worst, "tier": tier_words(record["real_in"]),
                         "verdict": record["verdict"], "real_in": record["real_in"],
                         "record": record})  # fmt: skip

@@ -295,7 +295,7 @@ def run_row(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
         if derived.status is Status.CERTIFIED:
             d = derived.details
             scenario = wind_witness(params, d["witness_at"])
-            record = triage(scenario, PaperLaw(), row.property_name)
+            record = triage(scenario, PaperLaw(), row.property_name).to_dict()
             witnesses["derived-witness"] = _derived_counterexample(scenario, record, d)
             searched_clean = out["last_clean"]
             out.update(
