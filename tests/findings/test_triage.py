@@ -119,7 +119,8 @@ def _record(reason: str | None = None, **statuses: str) -> dict[str, TriageTier]
 def test_the_verdict_says_which_tiers_show_the_finding():
     artefact = _record(as_simulated="violated", sampled_data="not violated",
                        continuous="not violated")  # fmt: skip
-    assert verdict("violation", artefact).startswith("time-step artefact: violated only as simulated")
+    said = verdict("violation", artefact)
+    assert said.startswith("time-step artefact: violated only as simulated")
     held = _record(as_simulated="violated", sampled_data="violated", continuous="inconclusive")
     assert verdict("violation", held) == "real: violated in sampled data"
     open_ = _record(as_simulated="violated", sampled_data="not violated",
