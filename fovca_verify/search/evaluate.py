@@ -17,6 +17,7 @@ from ..engines.properties import (
     trace_margins,
 )
 from ..engines.reference import batch_run, runs_batched, simulate
+from ..errors import InputError
 from ..model.geometry import Array
 from ..model.law import Controller
 from ..model.scenarios import Scenario
@@ -59,7 +60,7 @@ class Evaluator:
 
     def __init__(self, space: SearchSpace, controller: Controller, property_name: str) -> None:
         if property_name not in PROPERTIES:
-            raise ValueError(f"property {property_name!r}: choose from {', '.join(PROPERTIES)}")
+            raise InputError(f"property {property_name!r}: choose from {', '.join(PROPERTIES)}")
         self.space = space
         self.controller = controller
         self.property = property_name

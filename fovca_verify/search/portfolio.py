@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import InputError
 from ..model.geometry import Array
 from ..model.scenarios import rng_for
 from .evaluate import Evaluator, ranked
@@ -197,7 +198,7 @@ class Portfolio:
         ]
         for name, holds, rule in rules:
             if not holds:
-                raise ValueError(f"Portfolio field {name}={getattr(self, name)!r}: {rule}")
+                raise InputError(f"Portfolio field {name}={getattr(self, name)!r}: {rule}")
 
     def sizes(self, budget: int, batch: int | None) -> tuple[int, int]:
         """The first batch's and a round's points for ``budget`` (``batch`` overrides)."""

@@ -91,7 +91,7 @@ FALSIFIERS: dict[str, Falsifier] = {}
 def register(falsifier: Falsifier) -> Falsifier:
     """Add ``falsifier`` to :data:`FALSIFIERS` (a name may be registered once)."""
     if falsifier.name in FALSIFIERS:
-        raise ValueError(f"falsifier {falsifier.name!r}: already registered")
+        raise InputError(f"falsifier {falsifier.name!r}: already registered (once per name)")
     FALSIFIERS[falsifier.name] = falsifier
     return falsifier
 

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from ..errors import InputError
 from ..model.geometry import Array
 from .evaluate import Evaluator
 
@@ -31,7 +32,7 @@ def shrink(evaluator: Evaluator, x: Array, max_passes: int = 3, keep: float = 0.
     best = np.asarray(x, dtype=np.float64).copy()
     margin = float(evaluator(best[None])[0])
     if not evaluator.violated(margin):
-        raise ValueError(f"shrink: the point does not fail (margin {margin})")
+        raise InputError(f"shrink: the point does not fail (margin {margin}); x must violate")
     fault = math.isnan(margin)  # a numerical fault shrinks to points that also go non-finite
     threshold = -evaluator.tolerance if fault else min(-evaluator.tolerance, keep * margin)
     for _ in range(max_passes):

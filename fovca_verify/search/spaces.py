@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import Ref
+from ..errors import InputError, Ref
 from ..model.disturbance import Disturbance, DisturbancePoints
 from ..model.geometry import Array
 from ..model.mutants import Mutant
@@ -177,7 +177,7 @@ class SearchSpace(ABC):
     def decode(self, x: Array) -> Encounters:
         x = np.clip(np.atleast_2d(np.asarray(x, dtype=np.float64)), 0.0, 1.0)
         if x.shape[1] != self.dim:
-            raise ValueError(
+            raise InputError(
                 f"space {self.name}: points have {x.shape[1]} coordinates, need {self.dim}"
             )
         params = self.params_for(x)
