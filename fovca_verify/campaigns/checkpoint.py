@@ -27,7 +27,7 @@ from typing import Any, Self
 import numpy as np
 
 from ..errors import CampaignStateError, EnvironmentFault, Ref
-from ..files import ENVIRONMENT_ERRNOS, fault, make_dir, write_json, writing
+from ..files import ENVIRONMENT_ERRNOS, JSONObject, fault, make_dir, write_json, writing
 from ..search.outcome import Resume, SearchOutcome
 from .runner import TaskResult
 
@@ -137,7 +137,7 @@ class DirLock:
         self.release()
 
 
-def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> dict[str, Any] | None:
+def _read_checkpoint(path: Path, schema: str, keys: tuple[str, ...]) -> JSONObject | None:
     """A stored checkpoint of ``schema`` holding ``keys``, or None if there is none."""
     if not path.exists():
         return None
@@ -165,7 +165,7 @@ def stored_controller(files: Sequence[Path]) -> tuple[Path, Any] | None:
     return None
 
 
-def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, Any],
+def _check_start(folder: Path, data: JSONObject | None, config: JSONObject,
                  resume: bool, name: str, what: str = "campaign") -> None:  # fmt: skip
     """Refuse a fresh run over an interrupted one, a resume of nothing or of another job."""
     if not resume:
@@ -194,7 +194,7 @@ def _check_start(folder: Path, data: dict[str, Any] | None, config: dict[str, An
 class CampaignDir(DirLock):
     """The lock, checkpoint and findings of one campaign in ``path`` (a context manager)."""
 
-    def __init__(self, path: Path, config: dict[str, Any], tolerance: float) -> None:
+    def __init__(self, path: Path, config: JSONObject, tolerance: float) -> None:
         super().__init__(path)
         self.config = config
         self.tolerance = tolerance
@@ -234,7 +234,7 @@ class CampaignDir(DirLock):
             (self.path / CHECKPOINT).unlink(missing_ok=True)
 
     # -- the checkpoint ---------------------------------------------------------------------
-    def read(self) -> dict[str, Any] | None:
+    def read(self) -> JSONObject | None:
         """The stored checkpoint, or None if there is none."""
         return _read_checkpoint(self.path / CHECKPOINT, CHECKPOINT_SCHEMA, ("config", "outcome"))
 
@@ -258,7 +258,7 @@ class CampaignDir(DirLock):
     def save(
         self,
         outcome: SearchOutcome,
-        state: dict[str, Any],
+        state: JSONObject,
         complete: bool = False,
         every: float = 1.0,
     ) -> None:
@@ -312,12 +312,12 @@ class CellJournal:
         self.path = Path(path)
         self.file = self.path / f"{name}.cells.json"
         self.resume = resume
-        self.config: dict[str, Any] = {}
+        self.config: JSONObject = {}
         self.cells: dict[int, list[Any]] = {}
         self.total = 0
         self._last_save = 0.0
 
-    def start(self, config: dict[str, Any], total: int) -> dict[int, list[Any]]:
+    def start(self, config: JSONObject, total: int) -> dict[int, list[Any]]:
         """Check the directory against this job of ``total`` cells; the finished cells (none
         unless resuming). Resuming a job whose journal was never written starts it afresh (a
         multi-map job interrupted before this map)."""

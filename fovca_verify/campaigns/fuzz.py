@@ -21,7 +21,8 @@ import json
 import math
 import sys
 import time
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -30,7 +31,7 @@ import numpy as np
 from ..engines.compiled import runs_on_kernel
 from ..engines.properties import PROPERTIES, Margin
 from ..errors import EnvironmentFault, InputError
-from ..files import atomic_write_text, make_dir, write_json
+from ..files import JSONObject, atomic_write_text, make_dir, write_json
 from ..findings.counterexample import Counterexample, replay_command
 from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_best_margin, fmt_margin, is_real, triage
@@ -91,7 +92,7 @@ class FuzzConfig:
 
     space: SearchSpace
     controller: Controller
-    controller_spec: dict[str, Any]
+    controller_spec: JSONObject
     property: str = "separation"
     method: str = DEFAULT_FALSIFIER
     budget: int = 10_000
@@ -99,7 +100,7 @@ class FuzzConfig:
     mutant: str | None = None
     max_reports: int = 3
     triage: bool = True
-    time_budget: dict[str, Any] | None = None
+    time_budget: JSONObject | None = None
     """How ``--time`` chose ``budget`` (:class:`~fovca_verify.campaigns.timebudget.TimedBudget`
     as a dict), or None; a record only: the result depends on ``budget`` alone."""
 
@@ -118,6 +119,49 @@ class FuzzConfig:
         ])  # fmt: skip
 
 
+@dataclass(frozen=True)
+class FindingRecord:
+    """A written finding as the summary lists it (:func:`finding_record`).
+
+    Parameters
+    ----------
+    file : str
+        The counterexample file's name.
+    kind : str
+        ``violation`` or ``numerical-fault``.
+    margin : float or None
+        Its margin (None: not finite).
+    real_in : tuple of str or None
+        The tiers its triage shows it violated in (None: not triaged).
+    real : bool or None
+        Whether its triage shows it real (None: not triaged).
+    verdict : str
+        The triage's verdict, or ``not triaged``.
+    duplicates : int
+        How many more times the search found the same encounter.
+    """
+
+    file: str
+    kind: str
+    margin: float | None
+    real_in: tuple[str, ...] | None
+    real: bool | None
+    verdict: str
+    duplicates: int = 0
+
+    def to_dict(self) -> JSONObject:
+        """The record in ``summary.json`` (key order fixed)."""
+        return {
+            "file": self.file,
+            "kind": self.kind,
+            "margin": self.margin,
+            "real_in": None if self.real_in is None else list(self.real_in),
+            "real": self.real,
+            "verdict": self.verdict,
+            "duplicates": self.duplicates,
+        }
+
+
 @dataclass(frozen=True, kw_only=True)
 class CampaignSummary:
     """What a campaign came to; :meth:`to_dict` is ``summary.json``.
@@ -131,11 +175,11 @@ class CampaignSummary:
     method: str
     seed: int
     budget: int
-    space: dict[str, Any]
+    space: JSONObject
     """The search space's description (``SearchSpace.describe()``)."""
-    controller: dict[str, Any]
+    controller: JSONObject
     mutant: str | None
-    params: dict[str, Any]
+    params: JSONObject
     hypotheses_violated: tuple[str, ...]
     simulations: int
     best_margin: float | None
@@ -147,7 +191,7 @@ class CampaignSummary:
     ``sobol`` for its first batch; None: nothing found)."""
     counterexamples: tuple[str, ...]
     """The counterexample files written, by name."""
-    findings: tuple[dict[str, Any], ...]
+    findings: tuple[FindingRecord, ...]
     """Per file, :func:`finding_record`."""
     violations: int
     numerical_faults: int
@@ -157,7 +201,7 @@ class CampaignSummary:
     executor: str
     tasks: int
     resumed_at: int | None
-    time_budget: dict[str, Any] | None = None
+    time_budget: JSONObject | None = None
     """How ``--time`` chose the budget (None: the budget was a count)."""
     retried: int = 0
     """Tasks a cluster ran again after their worker died (the results are the same)."""
@@ -168,7 +212,7 @@ class CampaignSummary:
         """The best margin in words (:func:`~fovca_verify.findings.triage.fmt_best_margin`)."""
         return fmt_best_margin(self.best_margin, self.property_name, self.numerical_faults)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``summary.json`` (key order fixed)."""
         return {
             "property": self.property_name,
@@ -186,7 +230,7 @@ class CampaignSummary:
             "first_counterexample_at": self.first_counterexample_at,
             "found_by": self.found_by,
             "counterexamples": list(self.counterexamples),
-            "findings": list(self.findings),
+            "findings": [f.to_dict() for f in self.findings],
             "violations": self.violations,
             "numerical_faults": self.numerical_faults,
             "search_seconds": self.search_seconds,
@@ -294,7 +338,7 @@ def _progress_bar(budget: int) -> Any:
     return tqdm(total=budget, unit="sim", file=sys.stderr, leave=False)
 
 
-def fingerprint(config: FuzzConfig) -> dict[str, Any]:
+def fingerprint(config: FuzzConfig) -> JSONObject:
     """The JSON form of everything that decides a campaign's result (for ``--resume``)."""
     data = {
         "property": config.property,
@@ -308,7 +352,7 @@ def fingerprint(config: FuzzConfig) -> dict[str, Any]:
         "max_reports": config.max_reports,
         "triage": config.triage,
     }
-    normal: dict[str, Any] = json.loads(json.dumps(data, default=str))
+    normal: JSONObject = json.loads(json.dumps(data, default=str))
     return normal
 
 
@@ -399,7 +443,7 @@ def _fuzz(
     search_seconds = time.perf_counter() - start
     chosen = sorted(outcome.counterexamples, key=lambda c: c[2])[: config.max_reports]
     files: list[str] = []
-    findings: list[dict[str, Any]] = []
+    findings: list[FindingRecord] = []
     seen: list[tuple[Scenario, Margin]] = []
     on_kernel = runs_on_kernel(config.controller)
     for index, x, _ in chosen:
@@ -407,7 +451,7 @@ def _fuzz(
         run = finding_run(config, x)
         twin = next((k for k, other in enumerate(seen) if same_encounter(run, other)), None)
         if twin is not None:  # the same encounter again: written once, counted
-            findings[twin]["duplicates"] += 1
+            findings[twin] = replace(findings[twin], duplicates=findings[twin].duplicates + 1)
             continue
         seen.append(run)
         cx = make_counterexample(config, index, x, run)
@@ -451,23 +495,23 @@ def _fuzz(
     return summary
 
 
-def finding_record(name: str, cx: Counterexample) -> dict[str, Any]:
+def finding_record(name: str, cx: Counterexample) -> FindingRecord:
     """A written finding as the summary lists it: its file, kind and the tiers it is real in."""
-    return {
-        "file": name,
-        "kind": cx.kind,
-        "margin": finite(cx.margin),
-        "real_in": (cx.triage or {}).get("real_in"),
-        "real": is_real(cx.triage),
-        "verdict": (cx.triage or {}).get("verdict", "not triaged"),
-        "duplicates": 0,
-    }
+    real_in = (cx.triage or {}).get("real_in")
+    return FindingRecord(
+        file=name,
+        kind=cx.kind,
+        margin=finite(cx.margin),
+        real_in=None if real_in is None else tuple(real_in),
+        real=is_real(cx.triage),
+        verdict=(cx.triage or {}).get("verdict", "not triaged"),
+    )
 
 
-def findings_heading(findings: list[dict[str, Any]] | tuple[dict[str, Any], ...]) -> str:
+def findings_heading(findings: Iterable[FindingRecord]) -> str:
     """The heading of a campaign's findings, by their kinds: counterexamples (violations),
     numerical faults (runs that went non-finite), both, or nothing found."""
-    kinds = {f.get("kind", "violation") for f in findings}
+    kinds = {f.kind for f in findings}
     if not kinds:
         return "nothing found"
     if kinds == {"numerical-fault"}:
@@ -505,7 +549,7 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
     for name, record in zip(found, summary.findings, strict=True):
         cx = Counterexample.load(out / name)
         verdict = (cx.triage or {}).get("verdict", "not triaged")
-        again = int(record.get("duplicates") or 0)
+        again = record.duplicates
         lines += [
             f"## {name}",
             "",

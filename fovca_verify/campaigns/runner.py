@@ -43,6 +43,7 @@ from typing import Any, TypeVar
 
 from .. import interrupts as signals
 from ..errors import EnvironmentFault, ExecutorError, Ref
+from ..files import JSONObject
 from ..libraries import LibraryFailure, errors_of
 from ..model.law import Controller, PaperLaw
 from ..search import tasks as search_tasks
@@ -99,7 +100,7 @@ class EvalSpec:
     space: SearchSpace
     controller: Controller
     property: str
-    controller_spec: dict[str, Any] | None = None
+    controller_spec: JSONObject | None = None
 
     def __reduce__(self) -> tuple[Any, ...]:
         if isinstance(self.controller, PaperLaw) or self.controller_spec is None:
@@ -110,7 +111,7 @@ class EvalSpec:
 _CONTROLLERS: dict[str, Controller] = {}
 
 
-def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) -> EvalSpec:
+def _rebuild_spec(space: SearchSpace, property_name: str, spec: JSONObject) -> EvalSpec:
     from ..model.loading import Consent, controller_from_spec
 
     key = json.dumps(spec, sort_keys=True)

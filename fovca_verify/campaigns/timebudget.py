@@ -16,9 +16,9 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 from ..errors import InputError
+from ..files import JSONObject
 from ..model.law import Controller
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
@@ -53,7 +53,7 @@ class TimedBudget:
     probe_simulations: int
     probe_seconds: float
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "seconds": self.seconds,
             "budget": self.budget,
@@ -193,7 +193,7 @@ def duration(seconds: float) -> str:
 def campaign_probe(
     space: SearchSpace,
     controller: Controller,
-    controller_spec: dict[str, Any] | None,
+    controller_spec: JSONObject | None,
     property_name: str,
     method: str,
     seed: int,

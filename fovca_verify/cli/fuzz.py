@@ -299,7 +299,7 @@ def run(args: argparse.Namespace) -> int:
                 f"measured, budget {budget} (--budget {budget} replays this run)"
             )
         if found:
-            again = sum(int(f.get("duplicates") or 0) for f in summary.findings)
+            again = sum(f.duplicates for f in summary.findings)
             print(
                 f"{findings_heading(summary.findings)}: first at simulation "
                 f"{summary.first_counterexample_at}; {len(found)} written to {out}/"

@@ -200,7 +200,7 @@ def _print_one(check: ReplayCheck, cx: Counterexample, dt: float | None) -> None
 def _print_against(check: ReplayCheck) -> None:
     """One file replayed under ``--against``: the stored margin, the new one, the move."""
     moved = f"moved by {check.difference:+.6g}" if math.isfinite(check.difference) else "moved"
-    print(f"against    {check.against} (the file's controller: {check.changed[0]['stored']}), "
+    print(f"against    {check.against} (the file's controller: {check.changed[0].stored}), "
           f"{check.steps} steps: the search's horizon")  # fmt: skip
     if check.verdict is None:
         print(f"at dt = {check.dt:g}, or in another world (--world): margins not compared")

@@ -25,7 +25,7 @@ from typing import Any
 from .. import __version__
 from ..engines.properties import PROPERTIES, Margin, finding_kind
 from ..errors import InputError
-from ..files import load_json_file, write_json
+from ..files import JSONObject, load_json_file, write_json
 from ..model.law import Controller
 from ..model.loading import Consent, controller_from_spec
 from ..model.scenarios import Scenario, ScenarioError
@@ -47,14 +47,14 @@ class Counterexample:
     property_name: str
     margin: float
     scenario: Scenario
-    controller: dict[str, Any]
+    controller: JSONObject
     worst_time: float | None = None
     worst_where: tuple[int, int] | None = None
     mutant: str | None = None
-    search: dict[str, Any] = field(default_factory=dict)
-    triage: dict[str, Any] | None = None
+    search: JSONObject = field(default_factory=dict)
+    triage: JSONObject | None = None
     tool_version: str = __version__
-    fingerprint: dict[str, Any] | None = None
+    fingerprint: JSONObject | None = None
     """What produced the finding (:func:`fovca_verify.findings.fingerprint.fingerprint`); None
     if the file records none."""
 
@@ -67,7 +67,7 @@ class Counterexample:
         """``"violation"``, or ``"numerical-fault"`` for a run that went non-finite (margin NaN)."""
         return finding_kind(self.margin)
 
-    def to_dict(self, path: str | None = None) -> dict[str, Any]:
+    def to_dict(self, path: str | None = None) -> JSONObject:
         scenario = self.scenario.to_dict()
         return {
             "schema": SCHEMA,
@@ -196,7 +196,7 @@ def json_kind(path: str | Path) -> str:
     return "other"
 
 
-def _fingerprint(data: Any) -> dict[str, Any] | None:
+def _fingerprint(data: Any) -> JSONObject | None:
     """A stored fingerprint (None if the file has none), its three parts checked to be objects
     (any may be missing: only what a file records is compared)."""
     if data is None:
@@ -256,5 +256,5 @@ def replay_command(path: str | Path, controller: Mapping[str, Any] | None = None
     return f"fovca replay {path}" + (f" --controller {named}" if isinstance(named, str) else "")
 
 
-def margin_json(margin: Margin) -> dict[str, Any]:
+def margin_json(margin: Margin) -> JSONObject:
     return {**margin.to_dict(), "margin": finite(margin.value)}

@@ -22,14 +22,16 @@ import hashlib
 import importlib
 import platform
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..files import JSONObject
 from ..libraries import versions as library_versions
 
 
-def controller_identity(spec: Mapping[str, Any]) -> dict[str, Any]:
+def controller_identity(spec: Mapping[str, Any]) -> JSONObject:
     """The identity of the controller of ``spec`` (a spec of :mod:`fovca_verify.model.loading`).
 
     A built-in law is its spec (its fields). An import path adds ``module``, ``path`` (the
@@ -59,7 +61,7 @@ def versions() -> dict[str, str]:
     return dict(library_versions())
 
 
-def cpu() -> dict[str, Any]:
+def cpu() -> JSONObject:
     """The machine, numpy's baseline and dispatched CPU features, and numba's target CPU."""
     # numpy's private module, which np.show_runtime() reads too (numpy.core before numpy 2)
     try:
@@ -80,13 +82,13 @@ def cpu() -> dict[str, Any]:
     }
 
 
-def fingerprint(spec: Mapping[str, Any]) -> dict[str, Any]:
+def fingerprint(spec: Mapping[str, Any]) -> JSONObject:
     """The fingerprint of a finding made now by the controller of ``spec``."""
     return {"controller": controller_identity(spec), "versions": versions(), "cpu": cpu()}
 
 
-def _flat(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
+def _flat(data: Mapping[str, Any], prefix: str = "") -> JSONObject:
+    flat: JSONObject = {}
     for key, value in data.items():
         name = f"{prefix}{key}"
         if isinstance(value, Mapping) and key != "law":  # a law's fields are one item
@@ -96,8 +98,21 @@ def _flat(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return flat
 
 
-def changes(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """The items of two fingerprints that differ: ``[{"item", "stored", "now"}, ...]``.
+@dataclass(frozen=True)
+class Change:
+    """One item of a fingerprint that differs: its dotted name, its stored and its new value."""
+
+    item: str
+    stored: Any
+    now: Any
+
+    def to_dict(self) -> JSONObject:
+        """The item as a replay's JSON lists it: ``{"item", "stored", "now"}``."""
+        return {"item": self.item, "stored": self.stored, "now": self.now}
+
+
+def changes(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[Change]:
+    """The items of two fingerprints that differ, as :class:`Change` records.
 
     Items are dotted names (``controller.sha256``, ``versions.numpy``, ``cpu.numpy_dispatch``).
     An item the stored fingerprint does not have (a file written by an older version, which
@@ -105,19 +120,19 @@ def changes(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[dict[str,
     """
     old, new = _flat(stored), _flat(now)
     return [
-        {"item": key, "stored": old.get(key), "now": new.get(key)}
+        Change(key, old.get(key), new.get(key))
         for key in sorted(old)
         if old.get(key) != new.get(key)
     ]
 
 
-def controller_changed(stored: Mapping[str, Any], items: list[dict[str, Any]]) -> bool:
+def controller_changed(stored: Mapping[str, Any], items: Sequence[Change]) -> bool:
     """Whether the controller's code changed among ``items`` (:func:`changes` of ``stored``).
 
     A user's controller is its source file; a built-in law's code is fovca-verify's own, so
     for a law a new fovca-verify version counts too.
     """
-    names = {item["item"] for item in items}
+    names = {item.item for item in items}
     law = "law" in (stored.get("controller") or {})
     return any(n.startswith("controller.") for n in names) or (
         law and "versions.fovca-verify" in names

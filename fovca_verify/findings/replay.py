@@ -27,13 +27,14 @@ from typing import Any
 
 from .. import __version__
 from ..engines.properties import Margin
+from ..files import JSONObject
 from ..model.law import Controller
 from ..model.loading import Consent, check_consent, controller_from_spec
 from ..model.scenarios import Scenario
 from ..model.world import World
 from ..search.evaluate import finite
 from .counterexample import Counterexample, margin_json, replay
-from .fingerprint import changes, controller_changed, fingerprint
+from .fingerprint import Change, changes, controller_changed, fingerprint
 
 REPLAY_TOLERANCE = 1e-9
 """Default relative tolerance of ``equal within tolerance`` (a few ulps amplified by the loop
@@ -51,7 +52,7 @@ class ReplayCheck:
     dt: float
     verdict: str | None
     """None when replayed at another ``dt`` than the stored one (nothing to compare)."""
-    changed: tuple[dict[str, Any], ...]
+    changed: tuple[Change, ...]
     fingerprinted: bool
     outcome: str
     against: str | None = None
@@ -76,7 +77,7 @@ class ReplayCheck:
             return "nothing the fingerprint records"
         return "; ".join(_item_text(c) for c in self.changed)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             **margin_json(self.margin),
             "file": self.file,
@@ -87,7 +88,7 @@ class ReplayCheck:
             "reproduced": self.verdict == "identical",
             "outcome": self.outcome,
             "fingerprinted": self.fingerprinted,
-            "changed": list(self.changed),
+            "changed": [c.to_dict() for c in self.changed],
             "against": self.against,
             "steps": self.steps,
         }
@@ -98,8 +99,8 @@ def _short(value: Any) -> str:
     return text[:12] if isinstance(value, str) and len(text) == 64 else text[:60]
 
 
-def _item_text(item: dict[str, Any]) -> str:
-    return f"{item['item']} {_short(item['stored'])} -> {_short(item['now'])}"
+def _item_text(item: Change) -> str:
+    return f"{item.item} {_short(item.stored)} -> {_short(item.now)}"
 
 
 def load_for_replay(path: Path, consent: Consent) -> Counterexample:
@@ -145,9 +146,7 @@ def check_replay(
         items = changes(cx.fingerprint, now)
     else:  # an old file knows its tool version only
         old = cx.tool_version or None
-        items = [] if old == __version__ else [
-            {"item": "versions.fovca-verify", "stored": old, "now": __version__}
-        ]  # fmt: skip
+        items = [] if old == __version__ else [Change("versions.fovca-verify", old, __version__)]
     same_dt = dt is None or dt == stored_dt
     same_world = world is None or world == cx.scenario.world
     verdict = _verdict(margin.value, cx.margin, tolerance) if same_dt and same_world else None
@@ -167,7 +166,7 @@ def _check(
     margin: Margin,
     dt: float | None,
     verdict: str | None,
-    changed: tuple[dict[str, Any], ...],
+    changed: tuple[Change, ...],
     outcome: str,
     **more: Any,
 ) -> ReplayCheck:
@@ -210,7 +209,7 @@ def check_against(
     verdict = None if not same else (
         "identical" if margin.value.hex() == cx.margin.hex() else "moved"
     )  # fmt: skip
-    changed = ({"item": "controller", "stored": _spec_text(cx.controller), "now": against},)
+    changed = (Change("controller", _spec_text(cx.controller), against),)
     outcome = "still violating" if margin.violated else "fixed"
     return _check(cx, file, margin, dt, verdict, changed, outcome, against=against, steps=steps)
 

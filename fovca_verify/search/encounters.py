@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, Ref
+from ..files import JSONObject
 from ..model.geometry import Array
 from ..model.scenarios import rng_for
 from .evaluate import Evaluator
@@ -81,7 +82,7 @@ class EncounterModel:
     name: str
     space: SearchSpace
     distribution: Any
-    spec: dict[str, Any] = field(default_factory=dict)
+    spec: JSONObject = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         dim = int(self.distribution.getDimension())
@@ -97,7 +98,7 @@ class EncounterModel:
                 f"encounter model {self.name!r}: support {low}..{high} leaves the unit cube"
             )
 
-    def describe(self) -> dict[str, Any]:
+    def describe(self) -> JSONObject:
         """The model as recorded in results: name, space, marginals and copula."""
         return {"name": self.name, "space": self.space.describe(), **self.spec}
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
+from ..files import JSONObject
 from ..model.geometry import Array
 from .evaluate import Evaluator, ranked
 
@@ -69,7 +69,7 @@ class SearchOutcome:
     def found(self) -> bool:
         return self.first_counterexample_at is not None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """Everything needed to continue the fold (a checkpoint; floats round-trip exactly)."""
         return {
             "method": self.method,
@@ -88,7 +88,7 @@ class SearchOutcome:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> SearchOutcome:
+    def from_dict(cls, data: JSONObject) -> SearchOutcome:
         best_x = data["best_x"]
         return cls(
             method=data["method"],
@@ -113,6 +113,6 @@ class SearchOutcome:
 
 
 Progress = Callable[[SearchOutcome, int], None]
-Checkpoint = Callable[[SearchOutcome, dict[str, Any]], None]
+Checkpoint = Callable[[SearchOutcome, JSONObject], None]
 """Called after each fold with the outcome and the falsifier state to resume from."""
-Resume = tuple[SearchOutcome, dict[str, Any]]
+Resume = tuple[SearchOutcome, JSONObject]

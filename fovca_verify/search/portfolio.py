@@ -33,11 +33,11 @@ held the first counterexample.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from ..files import JSONObject
 from ..model.geometry import Array
 from ..model.scenarios import rng_for
 from .evaluate import Evaluator, ranked
@@ -124,7 +124,7 @@ class _State:
     stalled: int = 0
     restarts: int = 0
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "mean": self.mean.tolist(),
             "sigma": self.sigma.tolist(),
@@ -138,7 +138,7 @@ class _State:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any], dim: int) -> _State:
+    def from_dict(cls, data: JSONObject, dim: int) -> _State:
         return cls(
             mean=np.array(data["mean"], dtype=np.float64),
             sigma=np.array(data["sigma"], dtype=np.float64),

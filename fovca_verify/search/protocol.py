@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 from ..errors import InputError, Ref
+from ..files import JSONObject
 from .evaluate import Evaluator
 from .outcome import Checkpoint, Progress, Resume, SearchOutcome
 from .tasks import InProcessRunner, TaskRunner
@@ -23,7 +24,7 @@ def _no_progress(outcome: SearchOutcome, budget: int) -> None:
     pass
 
 
-def _no_checkpoint(outcome: SearchOutcome, state: dict[str, Any]) -> None:
+def _no_checkpoint(outcome: SearchOutcome, state: JSONObject) -> None:
     pass
 
 

@@ -6,7 +6,13 @@ import pytest
 
 from fovca_verify.campaigns import fuzz as fuzz_module
 from fovca_verify.campaigns import timebudget
-from fovca_verify.campaigns.fuzz import FuzzConfig, findings_heading, fuzz, same_encounter
+from fovca_verify.campaigns.fuzz import (
+    FindingRecord,
+    FuzzConfig,
+    findings_heading,
+    fuzz,
+    same_encounter,
+)
 from fovca_verify.campaigns.timebudget import Estimate, duration, estimate_time
 from fovca_verify.cli.common import say_estimate
 from fovca_verify.engines.properties import Margin
@@ -50,18 +56,22 @@ def test_findings_that_shrink_to_one_encounter_are_written_once_and_counted(tmp_
         tmp_path / "straight" / straight.counterexamples[0]).search["x"])  # fmt: skip
     monkeypatch.setattr(fuzz_module, "shrink", lambda evaluator, x, max_simulations: (one, 0.0))
     twice = fuzz(config, tmp_path / "twice")
-    assert len(twice.counterexamples) == 1 and twice.findings[0]["duplicates"] == 2
+    assert len(twice.counterexamples) == 1 and twice.findings[0].duplicates == 2
     md = (tmp_path / "twice" / "summary.md").read_text()
     assert "found 2 more times (the same encounter)" in md
-    assert all(f["duplicates"] == 0 for f in straight.findings)
+    assert all(f.duplicates == 0 for f in straight.findings)
+
+
+def _found(kind: str) -> FindingRecord:
+    return FindingRecord("cx.json", kind, None, None, None, "not triaged")
 
 
 def test_headings_match_the_findings():
     assert findings_heading([]) == "nothing found"
-    assert findings_heading([{"kind": "violation"}]) == "COUNTEREXAMPLES"
-    faults = findings_heading([{"kind": "numerical-fault"}])
+    assert findings_heading([_found("violation")]) == "COUNTEREXAMPLES"
+    faults = findings_heading([_found("numerical-fault")])
     assert faults.startswith("NUMERICAL FAULTS") and "COUNTEREXAMPLE" not in faults
-    both = findings_heading([{"kind": "violation"}, {"kind": "numerical-fault"}])
+    both = findings_heading([_found("violation"), _found("numerical-fault")])
     assert both == "COUNTEREXAMPLES AND NUMERICAL FAULTS"
 
 

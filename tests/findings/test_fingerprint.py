@@ -62,7 +62,7 @@ def test_changes_name_each_item_and_whether_the_controller_changed():
     law = {**now["controller"]["law"], "bearing": "faithful"}
     stored = {**now, "controller": {"law": law}, "cpu": {**now["cpu"], "numba_cpu": "old"}}
     items = changes(stored, now)
-    assert [c["item"] for c in items] == ["controller.law", "cpu.numba_cpu"]
+    assert [c.item for c in items] == ["controller.law", "cpu.numba_cpu"]
     assert controller_changed(stored, items)
     assert not controller_changed(stored, items[1:])
 
