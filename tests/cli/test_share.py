@@ -153,7 +153,7 @@ def test_verdicts_and_outcomes_of_a_built_in_law(tmp_path):
     numpy = {**cx.fingerprint, "versions": {**cx.fingerprint["versions"], "numpy": "0.0"}}
     moved = _check(dataclasses.replace(cx, margin=cx.margin + 0.01, fingerprint=numpy), file)
     assert moved.verdict == "differs" and moved.outcome == "still violating"
-    assert [c["item"] for c in moved.changed] == ["versions.numpy"]
+    assert [c.item for c in moved.changed] == ["versions.numpy"]
     assert "versions.numpy 0.0 -> " in moved.changed_text()
     cpu = {**cx.fingerprint, "cpu": {**cx.fingerprint["cpu"], "numpy_dispatch": []}}
     drifted = _check(_far_apart(dataclasses.replace(cx, fingerprint=cpu)), file)
