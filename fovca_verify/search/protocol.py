@@ -14,6 +14,7 @@ from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 from ..errors import InputError, Ref
+from ..files import JSONObject
 from .evaluate import Evaluator
 from .outcome import Checkpoint, Progress, Resume, SearchOutcome
 from .tasks import InProcessRunner, TaskRunner
@@ -23,7 +24,7 @@ def _no_progress(outcome: SearchOutcome, budget: int) -> None:
     pass
 
 
-def _no_checkpoint(outcome: SearchOutcome, state: dict[str, Any]) -> None:
+def _no_checkpoint(outcome: SearchOutcome, state: JSONObject) -> None:
     pass
 
 
@@ -91,7 +92,7 @@ FALSIFIERS: dict[str, Falsifier] = {}
 def register(falsifier: Falsifier) -> Falsifier:
     """Add ``falsifier`` to :data:`FALSIFIERS` (a name may be registered once)."""
     if falsifier.name in FALSIFIERS:
-        raise ValueError(f"falsifier {falsifier.name!r}: already registered")
+        raise InputError(f"falsifier {falsifier.name!r}: already registered (once per name)")
     FALSIFIERS[falsifier.name] = falsifier
     return falsifier
 
