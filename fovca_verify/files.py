@@ -21,6 +21,10 @@ from .errors import EnvironmentFault
 
 T = TypeVar("T")
 
+JSONObject = dict[str, Any]
+"""A JSON object as read from or written to a file: the one loose record of the toolkit, kept
+only at the JSON boundary (the typed records convert with ``to_dict``/``from_dict``)."""
+
 ENVIRONMENT_ERRNOS = {
     errno.ENOSPC: "disk full",
     errno.EDQUOT: "disk quota exceeded",

@@ -171,7 +171,7 @@ def _robustness(args: argparse.Namespace) -> int:
                                  control_points=args.control_points, only=args.knob, pool=pool,
                                  resume=args.resume is not None,
                                  triage_k=args.triage)  # fmt: skip
-    lines = [f"  {row['knob']:15s} {row['property']:14s} {row['verdict']:18s} {row['found']}"
+    lines = [f"  {row.knob:15s} {row.property_name:14s} {row.verdict:18s} {row.found}"
              for row in r.rows]  # fmt: skip
     lines.append(f"  in {r.seconds:.1f} s")
     if args.json:

@@ -142,6 +142,18 @@ class Fig6Result:
             "files": dict(self.files),
         }
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Fig6Result:
+        """The result of its JSON form (:meth:`to_dict`; the keys it does not name are the
+        measured numbers)."""
+        named = ("figure", "runs", "seed", "readings", "claims", "notes", "seconds", "files")
+        return cls(
+            runs=data["runs"], seed=data["seed"],
+            numbers={k: v for k, v in data.items() if k not in named},
+            readings=data["readings"], claims=[Claim(**c) for c in data["claims"]],
+            notes=list(data["notes"]), seconds=data["seconds"], files=dict(data["files"]),
+        )  # fmt: skip
+
 
 def _fig6_figure(study: StudyRun, two_r: float, runs: int) -> Any:
     import matplotlib.pyplot as plt

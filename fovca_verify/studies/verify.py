@@ -23,13 +23,13 @@ from pathlib import Path
 from typing import Any
 
 from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
-from ..campaigns.fuzz import FuzzConfig, check_rules, fuzz, whole
+from ..campaigns.fuzz import CampaignSummary, FuzzConfig, check_rules, fuzz, whole
 from ..campaigns.runner import Pool
 from ..campaigns.timebudget import Estimate, budget_for_time, campaign_probe, estimate_time
 from ..engines.compiled import runs_on_kernel
 from ..engines.properties import PROPERTIES
 from ..engines.reference import controller_name
-from ..files import write_json
+from ..files import JSONObject, write_json
 from ..model.law import Controller, PaperLaw
 from ..model.params import Params
 from ..model.world import IDEAL, World
@@ -37,6 +37,15 @@ from ..search.falsifiers import FALSIFIERS
 from ..search.spaces import Fig5Space, PairSpace, SearchSpace, SqueezeSpace, SwarmSpace
 from .claims import failures, headline, headline_tone, paper_claims
 from .controller_verdict import subject_claims, subject_headline
+from .risk.verify import RiskSection
+from .verify_records import (
+    Fig6Section,
+    Figures,
+    RobustnessSection,
+    VerifyCampaign,
+    VerifyResult,
+    campaign_summary_from_dict,
+)
 
 KERNEL_BUDGET = 50_000
 """Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores);
@@ -70,7 +79,7 @@ class VerifyConfig:
     """
 
     controller: Controller
-    controller_spec: dict[str, Any]
+    controller_spec: JSONObject
     params: Params = field(default_factory=Params)
     budget: int | None = None
     seconds: float | None = None
@@ -143,63 +152,9 @@ class VerifyConfig:
         return [s for s in spaces if s.name in self.space_names]
 
 
-@dataclass(frozen=True, kw_only=True)
-class VerifyResult:
-    """What ``fovca verify`` came to; :meth:`to_dict` is ``verify.json``.
-
-    ``verdict`` is the exit code's (``FAIL``: something refuted or a counterexample found);
-    the campaigns, claims and ledger rows are kept in their JSON form, the one the report
-    and ``--resume`` read back.
-    """
-
-    verdict: str
-    headline: str
-    headline_tone: str
-    claims: tuple[dict[str, Any], ...]
-    refuted: tuple[str, ...]
-    campaigns_with_counterexamples: tuple[str, ...]
-    controller: dict[str, Any]
-    params: dict[str, Any]
-    hypotheses_violated: tuple[str, ...]
-    seed: int
-    method: str
-    ledger: tuple[dict[str, Any], ...]
-    campaigns: tuple[dict[str, Any], ...]
-    """Each campaign's ``summary.json`` with its ``folder`` relative to the report."""
-    figures: dict[str, Any]
-    simulations: int
-    timings_s: dict[str, float]
-    total_s: float
-    time_budget: dict[str, Any] | None = None
-    """How the ``pair`` budget was chosen by time (None: a count)."""
-
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON form, ``verify.json`` (key order fixed)."""
-        return {
-            "verdict": self.verdict,
-            "headline": self.headline,
-            "headline_tone": self.headline_tone,
-            "claims": list(self.claims),
-            "refuted": list(self.refuted),
-            "campaigns_with_counterexamples": list(self.campaigns_with_counterexamples),
-            "controller": self.controller,
-            "params": self.params,
-            "hypotheses_violated": list(self.hypotheses_violated),
-            "seed": self.seed,
-            "method": self.method,
-            "ledger": list(self.ledger),
-            "campaigns": list(self.campaigns),
-            "figures": self.figures,
-            "simulations": self.simulations,
-            "timings_s": self.timings_s,
-            "total_s": self.total_s,
-            "time_budget": self.time_budget,
-        }
-
-
 def choose_budget(
     config: VerifyConfig, out: Path, pool: Pool, resume: bool
-) -> tuple[VerifyConfig, dict[str, Any] | None]:
+) -> tuple[VerifyConfig, JSONObject | None]:
     """``config`` with its ``pair`` budget set, and how time chose it (None: a count).
 
     A timed budget is measured by a probe of the first campaign (its space, property and
@@ -211,7 +166,7 @@ def choose_budget(
         return config, None
     stored = out / BUDGET_FILE
     if resume and stored.exists():
-        record: dict[str, Any] = json.loads(stored.read_text())
+        record: JSONObject = json.loads(stored.read_text())
         return dataclasses.replace(config, budget=int(record["budget"]), seconds=None), record
     spaces = config.spaces()
     if not spaces or not config.properties:
@@ -250,14 +205,16 @@ def _budget(config: VerifyConfig, space: SearchSpace) -> int:
     return max(10, int(config.pair_budget * SPACE_SHARE[space.name]))
 
 
-def _finished_summary(folder: Path) -> dict[str, Any] | None:
+def _finished_summary(folder: Path) -> CampaignSummary | None:
     """The summary of a campaign that ran to its end in ``folder`` (None if it did not)."""
     try:
         checkpoint = json.loads((folder / CHECKPOINT).read_text())
-        summary: dict[str, Any] = json.loads((folder / "summary.json").read_text())
+        summary: JSONObject = json.loads((folder / "summary.json").read_text())
     except (OSError, ValueError):
         return None
-    return summary if isinstance(checkpoint, dict) and checkpoint.get("complete") else None
+    if not (isinstance(checkpoint, dict) and checkpoint.get("complete")):
+        return None
+    return campaign_summary_from_dict(summary)
 
 
 def run_verify(
@@ -303,8 +260,8 @@ def _campaign(
     folder: Path,
     pool: Pool | None,
     resume: bool,
-) -> dict[str, Any]:
-    """Run (or, with ``resume``, continue) one campaign; its ``summary.json`` form."""
+) -> CampaignSummary:
+    """Run (or, with ``resume``, continue) one campaign; its summary."""
     campaign = FuzzConfig(
         space=space,
         controller=config.controller,
@@ -316,17 +273,17 @@ def _campaign(
         max_reports=2 if isinstance(config.controller, PaperLaw) else 1,
     )
     resuming = resume and (folder / CHECKPOINT).exists()
-    return fuzz(campaign, folder, pool, resume=resuming).to_dict()
+    return fuzz(campaign, folder, pool, resume=resuming)
 
 
-def _risk(config: VerifyConfig, out: Path) -> dict[str, Any]:
+def _risk(config: VerifyConfig, out: Path) -> RiskSection:
     """The collision estimate or bound under the Fig. 5 model, with the risk ratios."""
     from .risk.verify import risk_section
 
     return risk_section(config.params, config.seed, _budget(config, Fig5Space()), out)
 
 
-def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, Any]:
+def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> RobustnessSection:
     """A verdict per world knob and property (:func:`~.robustness.reproduce_robustness`:
     vacuous and derived rows cost no simulation, the others a short boundary search),
     journalled in ``folder`` and resumed from it (its time is in the timings, not here: a
@@ -337,14 +294,11 @@ def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> dict[str, A
     r = reproduce_robustness(folder, budget_per_probe=config.robustness_budget,
                              probes=ROBUSTNESS_GRID, seed=config.seed, params=config.params,
                              resume=resuming, triage_k=1)  # fmt: skip
-    return {
-        "rows": r.rows,
-        "probes": ROBUSTNESS_GRID,
-        "budget_per_probe": config.robustness_budget,
-        "simulations": sum(row["simulations"] for row in r.rows),
-        "md": "robustness/robustness.md",
-        "command": "fovca reproduce robustness --budget-per-probe N --out DIR",
-    }
+    return RobustnessSection(
+        rows=r.rows, probes=ROBUSTNESS_GRID, budget_per_probe=config.robustness_budget,
+        md="robustness/robustness.md",
+        command="fovca reproduce robustness --budget-per-probe N --out DIR",
+    )  # fmt: skip
 
 
 def _run_verify(
@@ -353,28 +307,28 @@ def _run_verify(
     progress: Any,
     pool: Pool | None,
     resume: bool,
-    time_budget: dict[str, Any] | None = None,
+    time_budget: JSONObject | None = None,
 ) -> VerifyResult:
-    from ..findings.verify_report import load_findings, margin_overview, write_reports
     from ..symbolic import ledger
+    from .verify_report import load_findings, margin_overview, write_reports
 
     timings: dict[str, float] = {}
     start = time.perf_counter()
     entries = ledger(config.params if config.params != Params() else None)
     timings["proof ledger"] = time.perf_counter() - start
-    campaigns = []
+    campaigns: list[VerifyCampaign] = []
     for space in config.spaces():
         for prop in config.properties:
             tick = time.perf_counter()
             folder = _folder(out, space, prop)
             finished = _finished_summary(folder) if resume else None
             summary = finished or _campaign(config, space, prop, folder, pool, resume)
-            summary["folder"] = str(folder.relative_to(out))
-            campaigns.append(summary)
+            campaign = VerifyCampaign(summary, str(folder.relative_to(out)))
+            campaigns.append(campaign)
             timings[f"fuzz {space.name} {prop}"] = time.perf_counter() - tick
             if progress is not None:
-                progress(summary)
-    figures: dict[str, Any] = {}
+                progress(campaign.to_dict())
+    fig6_section = risk_section = robustness_section = None
     if config.figures and isinstance(config.controller, PaperLaw):
         from .fig6 import reproduce_fig6
 
@@ -382,31 +336,32 @@ def _run_verify(
         fig6 = reproduce_fig6(
             out / "figures" / "fig6", runs=1000, seed=config.seed, params=config.params
         )
-        figures["fig6"] = {
-            **fig6.to_dict(),
-            "png": "figures/fig6/fig6.png",
-            "claims_md": "figures/fig6/claims.md",
-        }
+        fig6_section = Fig6Section(fig6, "figures/fig6/fig6.png", "figures/fig6/claims.md")
         timings["reproduce fig6 (1000 runs)"] = time.perf_counter() - tick
         tick = time.perf_counter()
-        figures["risk"] = _risk(config, out)
+        risk_section = _risk(config, out)
         timings["risk under the Fig. 5 model"] = time.perf_counter() - tick
     if config.robustness_budget and isinstance(config.controller, PaperLaw):
         tick = time.perf_counter()
-        figures["robustness"] = _robustness(config, out / "robustness", resume)
+        robustness_section = _robustness(config, out / "robustness", resume)
         timings["robustness sweeps"] = time.perf_counter() - tick
     refuted = [e.id for e in entries if str(e.status) == "refuted"]
-    found = [f"{c['space']['space']}/{c['property']}" for c in campaigns if c["counterexamples"]]
+    found = [f"{c.space_name}/{c.summary.property_name}" for c in campaigns
+             if c.summary.counterexamples]  # fmt: skip
+    simulations = sum(c.summary.simulations for c in campaigns)
+    # the claims read the JSON forms (the ones verify.json keeps)
     ledger_rows = [e.to_dict() for e in entries]
+    campaign_rows = [c.to_dict() for c in campaigns]
     subject = None if config.controller == PaperLaw() else _subject(config)
     findings = load_findings(campaigns, out)
     if subject is None:
-        claims = paper_claims(ledger_rows, campaigns, findings, figures.get("fig6"),
+        fig6_row = None if fig6_section is None else fig6_section.to_dict()
+        claims = paper_claims(ledger_rows, campaign_rows, findings, fig6_row,
                               2 * config.params.r)  # fmt: skip
         failed = failures(refuted, found, claims)
-        first = headline(claims, sum(c["simulations"] for c in campaigns), failed)
+        first = headline(claims, simulations, failed)
     else:  # the verdict about the controller under test first, the ledger's as the paper's
-        own, paper = subject_claims(ledger_rows, campaigns, findings, 2 * config.params.r,
+        own, paper = subject_claims(ledger_rows, campaign_rows, findings, 2 * config.params.r,
                                     subject, config.properties)  # fmt: skip
         claims = own + paper
         failed = failures(refuted, found, claims)
@@ -415,7 +370,7 @@ def _run_verify(
         verdict="FAIL" if failed else "PASS",
         headline=first,
         headline_tone=headline_tone(claims, bool(failed)),
-        claims=tuple(c.to_dict() for c in claims),
+        claims=tuple(claims),
         refuted=tuple(refuted),
         campaigns_with_counterexamples=tuple(found),
         controller=config.controller_spec,
@@ -423,10 +378,10 @@ def _run_verify(
         hypotheses_violated=tuple(h.name for h in config.params.hypotheses_violated()),
         seed=config.seed,
         method=config.method,
-        ledger=tuple(ledger_rows),
+        ledger=tuple(entries),
         campaigns=tuple(campaigns),
-        figures=figures,
-        simulations=sum(c["simulations"] for c in campaigns),
+        figures=Figures(fig6_section, risk_section, robustness_section),
+        simulations=simulations,
         timings_s=timings,
         total_s=time.perf_counter() - start,
         time_budget=time_budget,
@@ -434,7 +389,6 @@ def _run_verify(
     overview = out / "margins.png"
 
     margin_overview(campaigns, overview)
-    data = result.to_dict()
-    write_json(out / "verify.json", data)
-    write_reports(data, out)
+    write_json(out / "verify.json", result.to_dict())
+    write_reports(result, out)
     return result

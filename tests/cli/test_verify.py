@@ -68,7 +68,8 @@ def test_report_html_opens_with_the_claims(report):
 
 
 def test_report_lists_sub_obligations_under_their_entry(report, tmp_path):
-    from fovca_verify.findings.verify_report import write_reports
+    from fovca_verify.studies.verify_records import VerifyResult
+    from fovca_verify.studies.verify_report import write_reports
 
     _, out = report
     copy = tmp_path / "report"
@@ -79,7 +80,7 @@ def test_report_lists_sub_obligations_under_their_entry(report, tmp_path):
         {"id": "P2-limit/substitution", "status": "informal", "text": "a length = an angle"},
         {"id": "P2-limit/code", "status": "checked", "text": "sampled", "rests": False},
     ]
-    write_reports(result, copy)
+    write_reports(VerifyResult.from_dict(result), copy)
     md = (copy / "report.md").read_text()
     assert (
         '| <a id="ledger-P2-limit/substitution"></a>P2-limit/substitution |  | **informal** ' in md

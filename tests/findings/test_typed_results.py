@@ -17,6 +17,7 @@ from fovca_verify.model.loading import controller_spec
 from fovca_verify.model.params import Params, rho_boundary
 from fovca_verify.search.spaces import PairSpace
 from fovca_verify.studies.verify import VerifyConfig, VerifyResult
+from fovca_verify.studies.verify_records import Figures
 
 
 def _fuzz_config(**changes) -> FuzzConfig:
@@ -103,8 +104,9 @@ def test_campaign_summary_is_summary_json(tmp_path):
 
 def test_verify_result_keys_are_verify_json_in_order():
     names = [f.name for f in dataclasses.fields(VerifyResult)]
-    blank = VerifyResult(**{name: () for name in names})  # type: ignore[arg-type]
+    blank = VerifyResult(**{**{name: () for name in names}, "figures": Figures()})  # type: ignore[arg-type]
     assert list(blank.to_dict()) == names  # verify.json's keys, in its order
+    assert VerifyResult.from_dict(blank.to_dict()).to_dict() == blank.to_dict()
 
 
 def test_write_json_is_indented_ends_in_newline_and_refuses_nan(tmp_path):

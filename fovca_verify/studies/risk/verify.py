@@ -8,10 +8,12 @@ the same ``(seed, k)`` encounters. With no collision seen the section gives the 
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ...errors import InputError
+from ...files import JSONObject
 from ...model.law import PaperLaw
 from ...model.loading import controller_spec
 from ...model.params import Params
@@ -23,8 +25,35 @@ from .events import Event
 FOLDER = "risk"
 
 
-def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str, Any]:
-    """Run the section into ``out / FOLDER``; its JSON form for ``verify.json``.
+@dataclass(frozen=True)
+class RiskSection:
+    """The risk section: the study's estimate (its JSON form), the summary lines the study
+    wrote and its files relative to the report; or why it was skipped."""
+
+    estimate: JSONObject = field(default_factory=dict)
+    summary: tuple[str, ...] = ()
+    files: dict[str, str] = field(default_factory=dict)
+    skipped: str | None = None
+    """Why the section did not run (openturns missing), or None."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form, ``figures.risk`` of ``verify.json`` (key order fixed)."""
+        if self.skipped is not None:
+            return {"skipped": self.skipped}
+        return {**self.estimate, "summary": list(self.summary), "files": dict(self.files)}
+
+    @classmethod
+    def from_dict(cls, data: JSONObject) -> RiskSection:
+        """The section of its JSON form (:meth:`to_dict`)."""
+        if "skipped" in data:
+            return cls(skipped=data["skipped"])
+        estimate = {k: v for k, v in data.items() if k not in ("summary", "files")}
+        return cls(estimate, tuple(data["summary"]), dict(data["files"]))
+
+
+def risk_section(params: Params, seed: int, budget: int, out: Path) -> RiskSection:
+    """Run the section into ``out / FOLDER``; :meth:`RiskSection.to_dict` is its JSON form in
+    ``verify.json``.
 
     Parameters
     ----------
@@ -38,7 +67,7 @@ def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str,
     try:
         openturns()
     except InputError as exc:
-        return {"skipped": str(exc)}
+        return RiskSection(skipped=str(exc))
     law = PaperLaw()
     config = risk.RiskConfig(
         default_model(Fig5Space(base=params)), law, controller_spec(law),
@@ -48,8 +77,8 @@ def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str,
     folder = out / FOLDER
     folder.mkdir(parents=True, exist_ok=True)
     files = risk.write(result, folder)
-    return {
-        **result.to_dict(),
-        "summary": risk.markdown(result).splitlines()[2:],
-        "files": {k: f"{FOLDER}/{v}" for k, v in files.items()},
-    }
+    return RiskSection(
+        result.to_dict(),
+        tuple(risk.markdown(result).splitlines()[2:]),
+        {k: f"{FOLDER}/{v}" for k, v in files.items()},
+    )

@@ -45,7 +45,7 @@ import numpy as np
 from ...campaigns.checkpoint import RESUME, CampaignDirError
 from ...campaigns.runner import Pool
 from ...engines.kernel import KERNEL_PROPERTIES, simulate_batch
-from ...files import atomic_write_text, load_json_file, make_dir
+from ...files import JSONObject, atomic_write_text, load_json_file, make_dir
 from ...findings.counterexample import Counterexample, replay_command
 from ...findings.fingerprint import fingerprint as finding_fingerprint
 from ...findings.triage import triage
@@ -71,6 +71,7 @@ from .boundary import (
     strongest_tier,
     tier_words,
 )
+from .record import RobustnessRow
 from .render import robustness_markdown, write_row_plot
 
 __all__ = ["ROBUSTNESS", "RobustnessResult", "reproduce_robustness", "tier_words"]
@@ -347,22 +348,23 @@ def _row_job(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
     return run_row(job)
 
 
-@dataclass
+@dataclass(frozen=True)
 class RobustnessResult:
     """The rows (in :data:`ROBUSTNESS` order), the seconds spent, the files written."""
 
-    rows: list[dict[str, Any]]
+    rows: tuple[RobustnessRow, ...]
     seconds: float
-    settings: dict[str, Any]
+    settings: JSONObject
     files: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        return {"schema": "fovca-verify/robustness", "version": 2, "rows": self.rows,
-                "settings": self.settings, "seconds": self.seconds,
-                "files": dict(self.files)}  # fmt: skip
+        """The JSON form, ``robustness.json`` (key order fixed)."""
+        return {"schema": "fovca-verify/robustness", "version": 2,
+                "rows": [row.to_dict() for row in self.rows], "settings": self.settings,
+                "seconds": self.seconds, "files": dict(self.files)}  # fmt: skip
 
 
-def _journal(out: Path, config: dict[str, Any], resume: bool) -> dict[str, dict[str, Any]]:
+def _journal(out: Path, config: JSONObject, resume: bool) -> dict[str, JSONObject]:
     """The finished rows of ``out``'s journal when resuming (same config), else none; a fresh
     run into a folder with an unfinished journal is refused."""
     path = out / JOURNAL
@@ -410,16 +412,16 @@ def reproduce_robustness(
                 "space": "pair", "params": params.to_dict()}  # fmt: skip
     config = {**settings, "rows": [r.stem for r in chosen]}
     done = _journal(out, config, resume)
-    journal: dict[str, Any] = {"schema": JOURNAL_SCHEMA, "config": config, "complete": False,
+    journal: JSONObject = {"schema": JOURNAL_SCHEMA, "config": config, "complete": False,
                                "rows": dict(done)}  # fmt: skip
     write_json(out / JOURNAL, journal)
     jobs = [RowJob(r, params, budget_per_probe, probes, seed, control_points, triage_k)
             for r in chosen if r.stem not in done]  # fmt: skip
     results = iter((pool or Pool()).map(_row_job, ((job,) for job in jobs)))
-    finished: list[dict[str, Any]] = []
+    finished: list[RobustnessRow] = []
     for r in chosen:
         if r.stem in done:
-            finished.append(done[r.stem])
+            finished.append(RobustnessRow.from_dict(done[r.stem]))
             continue
         row, witnesses = next(results)
         for suffix, cx in witnesses.items():
@@ -435,19 +437,19 @@ def reproduce_robustness(
         if row["search"] is not None:
             row["plot"] = str(write_row_plot(out / f"{r.stem}.png", row))
         row["found"] = finding_text(row)
-        finished.append(row)
+        finished.append(RobustnessRow.from_dict(row))
         journal["rows"][r.stem] = row
         write_json(out / JOURNAL, journal)
     journal["complete"] = True
     write_json(out / JOURNAL, journal)
     files = {"md": str(out / "robustness.md"), "json": str(out / "robustness.json")}
-    result = RobustnessResult(finished, time.perf_counter() - start, settings, files)
+    result = RobustnessResult(tuple(finished), time.perf_counter() - start, settings, files)
     atomic_write_text(out / "robustness.md", robustness_markdown(result.to_dict()))
     write_json(out / "robustness.json", result.to_dict())
     return result
 
 
-def finding_text(row: dict[str, Any]) -> str:
+def finding_text(row: JSONObject) -> str:
     """What a row shows, claiming no more than its verdict's evidence."""
     verdict = row["verdict"]
     if verdict == "vacuous":

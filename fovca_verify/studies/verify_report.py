@@ -1,40 +1,43 @@
 """The written report of ``fovca verify``: ``report.md``, a self-contained ``report.html`` (its
 images embedded as data URIs, so the one file can be mailed or archived), and the margin
-overview figure."""
+overview figure, rendered from the typed :class:`~.verify_records.VerifyResult`."""
 
 from __future__ import annotations
 
 import base64
 import html
 import json
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
-from ..files import atomic_write_text
-from .counterexample import Counterexample, replay_command
-from .triage import fmt_best_margin, fmt_margin
+from ..files import JSONObject, atomic_write_text
+from ..findings.counterexample import Counterexample, replay_command
+from ..findings.triage import fmt_best_margin, fmt_margin
+from .risk.verify import RiskSection
+from .verify_records import RobustnessSection, VerifyCampaign, VerifyResult
 
 
-def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
+def margin_overview(campaigns: Sequence[VerifyCampaign], path: Path) -> None:
     """One cell per (space, property): its best margin, red where a counterexample was found,
     blue where none was (not green: a campaign that found nothing proves nothing)."""
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from .plots import save_figure
+    from ..findings.plots import save_figure
 
-    spaces = list(dict.fromkeys(c["space"]["space"] for c in campaigns))
-    props = list(dict.fromkeys(c["property"] for c in campaigns))
+    spaces = list(dict.fromkeys(c.space_name for c in campaigns))
+    props = list(dict.fromkeys(c.summary.property_name for c in campaigns))
     state = np.zeros((len(spaces), len(props)))
     fig, ax = plt.subplots(
         figsize=(2.2 * len(props) + 1.5, 0.9 * len(spaces) + 1.4), constrained_layout=True
     )
     for c in campaigns:
-        i, j = spaces.index(c["space"]["space"]), props.index(c["property"])
-        best = c["best_margin"]
-        state[i, j] = -1 if c["counterexamples"] else (0 if best is None else 1)
+        i, j = spaces.index(c.space_name), props.index(c.summary.property_name)
+        best = c.summary.best_margin
+        state[i, j] = -1 if c.summary.counterexamples else (0 if best is None else 1)
         label = "never applied" if best is None else f"{best:+.3g}"
-        ax.text(j, i, f"{label}\n{c['simulations']} sims", ha="center", va="center", fontsize=9)
+        ax.text(j, i, f"{label}\n{c.summary.simulations} sims", ha="center", va="center",
+                fontsize=9)  # fmt: skip
     cmap = plt.matplotlib.colors.ListedColormap(["#f4a6a6", "#dddddd", "#bcd6ee"])
     ax.imshow(state, cmap=cmap, vmin=-1, vmax=1, aspect="auto")
     ax.set_xticks(range(len(props)), props)
@@ -43,7 +46,7 @@ def margin_overview(campaigns: list[dict[str, Any]], path: Path) -> None:
     save_figure(fig, path)
 
 
-def load_findings(campaigns: list[dict[str, Any]], out: Path) -> list[dict[str, Any]]:
+def load_findings(campaigns: Sequence[VerifyCampaign], out: Path) -> list[JSONObject]:
     """Every counterexample the campaigns wrote into ``out``, as one row each.
 
     ``kind`` is the finding's (``violation`` or ``numerical-fault``; records from before
@@ -51,15 +54,15 @@ def load_findings(campaigns: list[dict[str, Any]], out: Path) -> list[dict[str, 
     """
     rows = []
     for c in campaigns:
-        for name in c["counterexamples"]:
-            path = out / c["folder"] / name
+        for name in c.summary.counterexamples:
+            path = out / c.folder / name
             cx = Counterexample.load(path)
             triage = cx.triage or {}
             stored = json.loads(path.read_text())  # fields this version may not model
             rows.append(
                 {
-                    "where": f"{c['space']['space']} / {c['property']}",
-                    "property": c["property"],
+                    "where": f"{c.space_name} / {c.summary.property_name}",
+                    "property": c.summary.property_name,
                     "kind": stored.get("kind") or triage.get("kind") or "violation",
                     "file": str(path.relative_to(out)),
                     "png": str(path.with_suffix(".png").relative_to(out)),
@@ -75,51 +78,49 @@ def load_findings(campaigns: list[dict[str, Any]], out: Path) -> list[dict[str, 
     return rows
 
 
-def _exit_line(result: dict[str, Any]) -> str:
+def _exit_line(result: VerifyResult) -> str:
     """What the exit code stands for; the claims table says what was shown."""
-    if result["verdict"] == "FAIL":
-        return f"Exit code 1: {result['headline'].split('; ')[0]}."
+    if result.verdict == "FAIL":
+        return f"Exit code 1: {result.headline.split('; ')[0]}."
     return (
         "Exit code 0: no obligation refuted and no counterexample found in "
-        f"{result['simulations']} campaign simulations. That is not a proof: the claims below "
+        f"{result.simulations} campaign simulations. That is not a proof: the claims below "
         "say what was shown."
     )
 
 
-def _ledger_rows(result: dict[str, Any]) -> list[tuple[str, str, str, str]]:
+def _ledger_rows(result: VerifyResult) -> list[tuple[str, str, str, str]]:
     """(id, equations, status, evidence) per entry, each followed by its sub-obligations
     (``steps``, when the ledger has them; a cross-check the status does not rest on says so)."""
     rows = []
-    for e in result["ledger"]:
-        rows.append((e["id"], e["equations"], e["status"], e["evidence"]))
-        for st in e.get("steps") or []:
-            link = "" if st.get("rests", True) else " (cross-check)"
-            rows.append((st["id"], "", f"{st['status']}{link}", st.get("text", "")))
+    for e in result.ledger:
+        rows.append((e.id, e.equations, str(e.status), e.evidence))
+        for st in e.steps:
+            link = "" if st.rests else " (cross-check)"
+            rows.append((f"{e.id}/{st.name}", "", f"{st.status}{link}", st.text))
     return rows
 
 
-def _claims_markdown(result: dict[str, Any]) -> list[str]:
+def _claims_markdown(result: VerifyResult) -> list[str]:
     rows = [
-        f"| {c['claim']} | **{c['verdict'].replace('|', '/')}** | "
-        f"[{c['evidence_label']}]({c['evidence']}) |"
-        for c in result["claims"]
+        f"| {c.claim} | **{c.verdict.replace('|', '/')}** | [{c.evidence_label}]({c.evidence}) |"
+        for c in result.claims
     ]
     return ["## The paper's claims", "", "| claim | verdict | evidence |", "|---|---|---|", *rows]
 
 
-def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
+def _markdown(result: VerifyResult, findings: list[JSONObject]) -> str:
     lines = [
-        f"# fovca verify: {result['headline']}",
+        f"# fovca verify: {result.headline}",
         "",
         _exit_line(result),
         "",
         *_claims_markdown(result),
         "",
-        f"- controller: `{result['controller']}`; seed {result['seed']}, falsifier "
-        f"`{result['method']}`",
+        f"- controller: `{result.controller}`; seed {result.seed}, falsifier `{result.method}`",
         f"- hypotheses of the paper violated by the parameters: "
-        f"{', '.join(result['hypotheses_violated']) or 'none'}",
-        f"- {result['simulations']} simulations; {result['total_s']:.0f} s in all",
+        f"{', '.join(result.hypotheses_violated) or 'none'}",
+        f"- {result.simulations} simulations; {result.total_s:.0f} s in all",
         "",
         "![best margin per campaign](margins.png)",
         "",
@@ -141,9 +142,10 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
         "|---|---|---|---|---|",
     ]
     lines += [
-        f"| {c['space']['space']} | {c['property']} | {c['simulations']} | "
-        f"{fmt_best_margin(c['best_margin'], c['property'])} | {len(c['counterexamples'])} |"
-        for c in result["campaigns"]
+        f"| {c.space_name} | {c.summary.property_name} | {c.summary.simulations} | "
+        f"{fmt_best_margin(c.summary.best_margin, c.summary.property_name)} | "
+        f"{len(c.summary.counterexamples)} |"
+        for c in result.campaigns
     ]
     lines += ["", "## Findings", ""]
     if not findings:
@@ -162,82 +164,92 @@ def _markdown(result: dict[str, Any], findings: list[dict[str, Any]]) -> str:
             "",
         ]
     lines += ["", '## <a id="figures"></a>The paper\'s figures, reproduced', ""]
-    fig6 = result["figures"].get("fig6")
+    fig6 = result.figures.fig6
     if fig6 is None:
         lines.append("Not run (a user's controller, or figures turned off).")
     else:
         lines += [
-            f"![Fig. 6]({fig6['png']})",
+            f"![Fig. 6]({fig6.png})",
             "",
             "| claim | paper claims | we measured |",
             "|---|---|---|",
         ]
-        lines += [f"| {c['claim']} | {c['paper']} | {c['measured']} |" for c in fig6["claims"]]
-        lines += ["", f"Notes and our reading of the paper: `{fig6['claims_md']}`."]
-    lines += _risk_lines(result)
+        lines += [f"| {c.claim} | {c.paper} | {c.measured} |" for c in fig6.study.claims]
+        lines += ["", f"Notes and our reading of the paper: `{fig6.claims_md}`."]
+    lines += risk_lines(result.figures.risk)
     lines += _robustness_lines(result)
     lines += ["", "## Timings", "", "| part | seconds |", "|---|---|"]
-    lines += [f"| {part} | {seconds:.1f} |" for part, seconds in result["timings_s"].items()]
+    lines += [f"| {part} | {seconds:.1f} |" for part, seconds in result.timings_s.items()]
     return "\n".join(lines) + "\n"
 
 
-def _risk_lines(result: dict[str, Any]) -> list[str]:
-    """The risk section (``figures.risk``: its summary lines were written by the study)."""
+def risk_lines(section: RiskSection | None) -> list[str]:
+    """The risk section of ``report.md`` (its summary lines were written by the study).
+
+    Parameters
+    ----------
+    section : RiskSection or None
+        The section (None: it did not run).
+
+    Returns
+    -------
+    list of str
+        The markdown lines, its title first.
+    """
     lines = ["", '## <a id="risk"></a>Collision risk per encounter (Fig. 5 model)', ""]
-    section = result["figures"].get("risk")
     if section is None:
         return [*lines, "Not run (a user's controller, or figures turned off)."]
-    if "skipped" in section:
-        return [*lines, f"Skipped: {section['skipped']}."]
-    lines += [line for line in section["summary"] if line]
-    if "curve" in section["files"]:
-        lines += ["", f"![risk curve]({section['files']['curve']})"]
+    if section.skipped is not None:
+        return [*lines, f"Skipped: {section.skipped}."]
+    lines += [line for line in section.summary if line]
+    if "curve" in section.files:
+        lines += ["", f"![risk curve]({section.files['curve']})"]
     return lines
 
 
 _ROBUSTNESS_TITLE = "Where the guarantee ends beyond the ideal world"
 
 
-def robustness_rows(section: dict[str, Any]) -> list[tuple[str, str, str, str, str]]:
+def robustness_rows(section: RobustnessSection) -> list[tuple[str, str, str, str, str]]:
     """Per knob and property: knob, property, verdict, its evidence in words (written by the
     study), the ledger's tolerance."""
     out = []
-    for row in section["rows"]:
-        t = row["tolerance"]
-        tol = "—" if t is None else f"{t['name']} = {t['value']:.4g} (ledger)"
-        out.append((row["knob"], row["property"], row["verdict"], row["found"], tol))
+    for row in section.rows:
+        t = row.tolerance
+        tol = "—" if t is None else f"{t.name} = {t.value:.4g} (ledger)"
+        out.append((row.knob, row.property_name, row.verdict, row.found, tol))
     return out
 
 
 _ROBUSTNESS_HEAD = ("knob", "property", "verdict", "evidence", "ledger tolerance")
 
 
-def _robustness_intro(section: dict[str, Any], seconds: float) -> str:
+def _robustness_intro(section: RobustnessSection, seconds: float) -> str:
     return (
         "A verdict per world knob and property: vacuous and derived (tight) rows cost no "
-        f"simulation; the others a short boundary search ({section['probes']} halvings after "
-        f"its two ends, {section['budget_per_probe']} simulations per probe), "
-        f"{section['simulations']} simulations in {seconds:.1f} s. No violation found is not a "
+        f"simulation; the others a short boundary search ({section.probes} halvings after "
+        f"its two ends, {section.budget_per_probe} simulations per probe), "
+        f"{section.simulations} simulations in {seconds:.1f} s. No violation found is not a "
         "proof; a violation's tier is its triage in the world. The table is in "
-        f"`{section['md']}`; a longer search: `{section['command']}`."
+        f"`{section.md}`; a longer search: `{section.command}`."
     )
 
 
-def _robustness_lines(result: dict[str, Any]) -> list[str]:
+def _robustness_lines(result: VerifyResult) -> list[str]:
     """The robustness section (``figures.robustness``,
     :mod:`fovca_verify.studies.robustness.study`)."""
     lines = ["", f'## <a id="robustness"></a>{_ROBUSTNESS_TITLE}', ""]
-    section = result["figures"].get("robustness")
+    section = result.figures.robustness
     if section is None:
         return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
-    lines += [_robustness_intro(section, result["timings_s"]["robustness sweeps"]), "",
+    lines += [_robustness_intro(section, result.timings_s["robustness sweeps"]), "",
               f"| {' | '.join(_ROBUSTNESS_HEAD)} |", "|---|---|---|---|---|"]  # fmt: skip
     lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
     return lines
 
 
-def _robustness_html(result: dict[str, Any]) -> str:
-    section = result["figures"].get("robustness")
+def _robustness_html(result: VerifyResult) -> str:
+    section = result.figures.robustness
     if section is None:
         return "<p>Not run (a user's controller, or --robustness-budget 0).</p>"
     rows = "".join(
@@ -246,19 +258,32 @@ def _robustness_html(result: dict[str, Any]) -> str:
     )
     head = "".join(f"<th>{h}</th>" for h in _ROBUSTNESS_HEAD)
     return (
-        f"<p>{html.escape(_robustness_intro(section, result['timings_s']['robustness sweeps']))}"
+        f"<p>{html.escape(_robustness_intro(section, result.timings_s['robustness sweeps']))}"
         f"</p><table><tr>{head}</tr>{rows}</table>"
     )
 
 
-def _risk_html(result: dict[str, Any], out: Path) -> str:
-    section = result["figures"].get("risk")
-    if section is None or "skipped" in section:
-        text = "Not run." if section is None else f"Skipped: {section['skipped']}."
+def risk_html(section: RiskSection | None, out: Path) -> str:
+    """The risk section of ``report.html``, its curve embedded.
+
+    Parameters
+    ----------
+    section : RiskSection or None
+        The section (None: it did not run).
+    out : Path
+        The report's directory (the section's files are relative to it).
+
+    Returns
+    -------
+    str
+        The HTML of the section's body.
+    """
+    if section is None or section.skipped is not None:
+        text = "Not run." if section is None else f"Skipped: {section.skipped}."
         return f"<p>{html.escape(text)}</p>"
     items = "".join(f"<li>{html.escape(line.removeprefix('- '))}</li>"
-                    for line in section["summary"] if line)  # fmt: skip
-    curve = section["files"].get("curve")
+                    for line in section.summary if line)  # fmt: skip
+    curve = section.files.get("curve")
     return f"<ul>{items}</ul>" + (_img(out, curve, "risk curve") if curve else "")
 
 
@@ -296,13 +321,13 @@ window.addEventListener("load", function () {
 """
 
 
-def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> str:
+def _html(result: VerifyResult, findings: list[JSONObject], out: Path) -> str:
     esc = html.escape
     paper_rows = "".join(
-        f"<tr><td>{esc(c['claim'])}</td><td class='status {esc(c['tone'])}'>"
-        f"{esc(c['verdict'])}</td><td><a href='{esc(c['evidence'])}'>"
-        f"{esc(c['evidence_label'])}</a></td></tr>"
-        for c in result["claims"]
+        f"<tr><td>{esc(c.claim)}</td><td class='status {esc(c.tone)}'>"
+        f"{esc(c.verdict)}</td><td><a href='{esc(c.evidence)}'>"
+        f"{esc(c.evidence_label)}</a></td></tr>"
+        for c in result.claims
     )
     ledger_rows = "".join(
         f"<tr id='ledger-{esc(ident)}'><td>{esc(ident)}</td><td>{esc(eqs)}</td>"
@@ -310,11 +335,11 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
         for ident, eqs, status, evidence in _ledger_rows(result)
     )
     campaign_rows = "".join(
-        f"<tr><td>{esc(c['space']['space'])}</td><td>{esc(c['property'])}</td>"
-        f"<td>{c['simulations']}</td>"
-        f"<td>{esc(fmt_best_margin(c['best_margin'], c['property']))}</td>"
-        f"<td>{len(c['counterexamples'])}</td></tr>"
-        for c in result["campaigns"]
+        f"<tr><td>{esc(c.space_name)}</td><td>{esc(c.summary.property_name)}</td>"
+        f"<td>{c.summary.simulations}</td>"
+        f"<td>{esc(fmt_best_margin(c.summary.best_margin, c.summary.property_name))}</td>"
+        f"<td>{len(c.summary.counterexamples)}</td></tr>"
+        for c in result.campaigns
     )
     finding_html = (
         "".join(
@@ -327,38 +352,37 @@ def _html(result: dict[str, Any], findings: list[dict[str, Any]], out: Path) -> 
         )
         or "<p>None.</p>"
     )
-    fig6 = result["figures"].get("fig6")
+    fig6 = result.figures.fig6
     figures_html = "<p>Not run (a user's controller, or figures turned off).</p>"
     if fig6 is not None:
         claim_rows = "".join(
-            f"<tr><td>{esc(c['claim'])}</td><td>{esc(c['paper'])}</td>"
-            f"<td>{esc(c['measured'])}</td></tr>"
-            for c in fig6["claims"]
+            f"<tr><td>{esc(c.claim)}</td><td>{esc(c.paper)}</td><td>{esc(c.measured)}</td></tr>"
+            for c in fig6.study.claims
         )
-        notes = "".join(f"<li>{esc(n)}</li>" for n in fig6["notes"])
+        notes = "".join(f"<li>{esc(n)}</li>" for n in fig6.study.notes)
         figures_html = (
-            f"{_img(out, fig6['png'], 'Fig. 6 reproduced')}<table><tr><th>claim</th>"
+            f"{_img(out, fig6.png, 'Fig. 6 reproduced')}<table><tr><th>claim</th>"
             f"<th>paper claims</th><th>we measured</th></tr>{claim_rows}</table>"
             f"<details><summary>our reading of the paper</summary><ul>{notes}</ul></details>"
         )
     timing_rows = "".join(
         f"<tr><td>{esc(part)}</td><td>{seconds:.1f}</td></tr>"
-        for part, seconds in result["timings_s"].items()
+        for part, seconds in result.timings_s.items()
     )
-    hyp = ", ".join(result["hypotheses_violated"]) or "none"
-    title = esc(result["headline"])
+    hyp = ", ".join(result.hypotheses_violated) or "none"
+    title = esc(result.headline)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>fovca verify: {title}</title>
 <style>{_STYLE}</style></head>
 <body>
-<div id="verdict" class="{esc(result["headline_tone"])}">fovca verify: {title}</div>
+<div id="verdict" class="{esc(result.headline_tone)}">fovca verify: {title}</div>
 <p>{esc(_exit_line(result))}</p>
 <h2 id="claims-title">The paper's claims</h2>
 <table id="claims"><tr><th>claim</th><th>verdict</th><th>evidence</th></tr>{paper_rows}</table>
-<ul><li>controller: <code>{esc(json.dumps(result["controller"]))}</code>; seed {result["seed"]},
-falsifier <code>{esc(result["method"])}</code></li>
+<ul><li>controller: <code>{esc(json.dumps(result.controller))}</code>; seed {result.seed},
+falsifier <code>{esc(result.method)}</code></li>
 <li>hypotheses of the paper violated by the parameters: {esc(hyp)}</li>
-<li>{result["simulations"]} simulations; {result["total_s"]:.0f} s in all</li>
+<li>{result.simulations} simulations; {result.total_s:.0f} s in all</li>
 <li id="image-check">figures not checked (scripts disabled)</li></ul>
 {_img(out, "margins.png", "best margin per campaign")}
 <h2 id="ledger">Proof ledger (Propositions 1 and 2)</h2>
@@ -368,7 +392,7 @@ falsifier <code>{esc(result["method"])}</code></li>
 <th>found</th></tr>{campaign_rows}</table>
 <h2>Findings</h2>{finding_html}
 <h2 id="figures">The paper's figures, reproduced</h2>{figures_html}
-<h2 id="risk">Collision risk per encounter (Fig. 5 model)</h2>{_risk_html(result, out)}
+<h2 id="risk">Collision risk per encounter (Fig. 5 model)</h2>{risk_html(result.figures.risk, out)}
 <h2 id="robustness">{_ROBUSTNESS_TITLE}</h2>{_robustness_html(result)}
 <h2>Timings</h2><table><tr><th>part</th><th>seconds</th></tr>{timing_rows}</table>
 {_IMAGE_CHECK}
@@ -376,8 +400,8 @@ falsifier <code>{esc(result["method"])}</code></li>
 """
 
 
-def write_reports(result: dict[str, Any], out: Path) -> None:
+def write_reports(result: VerifyResult, out: Path) -> None:
     """Write ``report.md`` (images beside it) and the self-contained ``report.html``."""
-    findings = load_findings(result["campaigns"], out)
+    findings = load_findings(result.campaigns, out)
     atomic_write_text(out / "report.md", _markdown(result, findings))
     atomic_write_text(out / "report.html", _html(result, findings, out))
