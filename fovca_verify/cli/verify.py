@@ -6,12 +6,10 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 from ..campaigns.timebudget import duration
 from ..engines.adapter import controller_name
 from ..engines.properties import PROPERTIES, campaign_properties
-from ..findings.triage import fmt_best_margin
 from ..model.law import PaperLaw
 from ..model.params import Params
 from ..model.world import World
@@ -26,6 +24,7 @@ from ..studies.verify import (
     estimate,
     run_verify,
 )
+from ..studies.verify_records import VerifyCampaign, VerifyResult
 from .common import (
     MAX_BUDGET,
     add_choice_option,
@@ -143,16 +142,15 @@ def run(args: argparse.Namespace) -> int:
     total = len(config.spaces()) * len(config.properties)
     started: list[float] = []
 
-    def progress(summary: dict[str, Any]) -> None:
+    def progress(campaign: VerifyCampaign) -> None:
         started.append(time.perf_counter())
         if chatty:
-            found = len(summary["counterexamples"])
+            summary = campaign.summary
+            found = len(summary.counterexamples)
             print(
-                f"  {summary['space']['space']:6s} {summary['property']:15s} "
-                f"{summary['simulations']:7d} sims  best "
-                + fmt_best_margin(
-                    summary["best_margin"], summary["property"], summary["numerical_faults"]
-                )
+                f"  {campaign.space_name:6s} {summary.property_name:15s} "
+                f"{summary.simulations:7d} sims  best "
+                + summary.best_margin_words()
                 + (f"  FOUND {found}" if found else "")
                 + _eta(started, total),
                 flush=True,
@@ -170,11 +168,10 @@ def run(args: argparse.Namespace) -> int:
                          f"{total} campaigns", not plain_callable(controller))  # fmt: skip
         started.append(time.perf_counter())
         result = run_verify(config, out, progress, pool, resume=args.resume is not None)
-    data = result.to_dict()
     if args.json:
-        print_json(data)
+        print_json(result.to_dict())
     else:
-        print_claims(data)
+        print_claims(result)
         print(f"report     {out / 'report.html'} (and report.md)")
         print(
             f"time       {result.total_s:.0f} s, {result.simulations} simulations",
@@ -205,9 +202,9 @@ _MARK = {"holds": "shown", "open": "open", "erratum": "erratum", "refuted": "REF
 """The tone of a claim in the terminal, where colour may not show."""
 
 
-def print_claims(result: dict[str, Any]) -> None:
+def print_claims(result: VerifyResult) -> None:
     """The headline, then one line per claim of the paper: tone, claim, verdict."""
-    print(f"verdict    {result['headline']}")
+    print(f"verdict    {result.headline}")
     print("claims")
-    for c in result["claims"]:
-        print(f"  {_MARK.get(c['tone'], c['tone']):8s} {c['claim']}\n           {c['verdict']}")
+    for c in result.claims:
+        print(f"  {_MARK.get(c.tone, c.tone):8s} {c.claim}\n           {c.verdict}")

@@ -18,9 +18,9 @@ import dataclasses
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from ..campaigns.checkpoint import CHECKPOINT, DirLock, refuse_interrupted
 from ..campaigns.fuzz import CampaignSummary, FuzzConfig, check_rules, fuzz, whole
@@ -64,6 +64,8 @@ SPACE_NAMES = tuple(SPACE_SHARE)
 """The spaces ``fovca verify`` searches by default: all of them."""
 ROBUSTNESS_BUDGET = 30
 """Default simulations per probe of the report's boundary searches (a few seconds in all)."""
+Progress = Callable[[VerifyCampaign], None]
+"""What :func:`run_verify` calls after each campaign, with the campaign (its summary)."""
 ROBUSTNESS_GRID = 2
 """Halvings per boundary search in the report, after its two ends (``fovca reproduce
 robustness``: 6)."""
@@ -220,7 +222,7 @@ def _finished_summary(folder: Path) -> CampaignSummary | None:
 def run_verify(
     config: VerifyConfig,
     out: Path,
-    progress: Any = None,
+    progress: Progress | None = None,
     pool: Pool | None = None,
     resume: bool = False,
 ) -> VerifyResult:
@@ -304,7 +306,7 @@ def _robustness(config: VerifyConfig, folder: Path, resume: bool) -> RobustnessS
 def _run_verify(
     config: VerifyConfig,
     out: Path,
-    progress: Any,
+    progress: Progress | None,
     pool: Pool | None,
     resume: bool,
     time_budget: JSONObject | None = None,
@@ -327,7 +329,7 @@ def _run_verify(
             campaigns.append(campaign)
             timings[f"fuzz {space.name} {prop}"] = time.perf_counter() - tick
             if progress is not None:
-                progress(campaign.to_dict())
+                progress(campaign)
     fig6_section = risk_section = robustness_section = None
     if config.figures and isinstance(config.controller, PaperLaw):
         from .fig6 import reproduce_fig6

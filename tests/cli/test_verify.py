@@ -149,12 +149,26 @@ def test_verify_headline_follows_the_ledger(cli, tmp_path, monkeypatch, p1, code
     assert f'id="verdict" class="{tone}"' in (tmp_path / "report.html").read_text()
 
 
+def test_verify_json_reads_back_into_the_typed_result(report):
+    from fovca_verify.studies.verify import VerifyResult
+
+    _, out = report
+    text = (out / "verify.json").read_text()
+    data = json.loads(text)
+    result = VerifyResult.from_dict(data)
+    assert result.to_dict() == data and list(result.to_dict()) == list(data)
+    assert json.dumps(result.to_dict(), indent=2) + "\n" == text  # bit for bit
+    assert all(c.summary.property_name == d["property"]
+               for c, d in zip(result.campaigns, data["campaigns"], strict=True))  # fmt: skip
+
+
 def test_terminal_prints_the_headline_then_the_claims(report, capsys):
     from fovca_verify.cli.verify import print_claims
+    from fovca_verify.studies.verify import VerifyResult
 
     _, out = report
     result = json.loads((out / "verify.json").read_text())
-    print_claims(result)
+    print_claims(VerifyResult.from_dict(result))
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == f"verdict    {result['headline']}" and lines[1] == "claims"
     assert lines[2].split()[0] == "shown" and "Proposition 1" in lines[2]

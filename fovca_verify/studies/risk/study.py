@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import InputError, Ref
 from ...findings.counterexample import Counterexample
 from ...findings.fingerprint import fingerprint
 from ...model.law import Controller, PaperLaw
@@ -166,7 +167,8 @@ def comparator(config: RiskConfig, name: str, law: Controller | None = None) -> 
         base = space.base.replace(**NO_AVOIDANCE)
         model = replace(config.model, space=replace(space, base=base))
     else:
-        raise ValueError(f"comparator {name!r}: not one of {', '.join(COMPARATORS)}, no law")
+        raise InputError(Ref("comparator"), f" {name!r}: must be one of "
+                         f"{', '.join(COMPARATORS)}, or a controller given as law")  # fmt: skip
     return replace(config, model=model, controller=law, controller_spec=spec,
                    mutant=None, label=name)  # fmt: skip
 
