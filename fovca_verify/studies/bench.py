@@ -32,6 +32,7 @@ from ..engines.compiled import CompiledController
 from ..engines.kernel import simulate_batch
 from ..engines.lean import lockstep_margins
 from ..engines.reference import simulate
+from ..files import JSONObject
 from ..model.geometry import Array
 from ..model.law import Commands, Controller, paper_law
 from ..model.loading import controller_spec
@@ -92,7 +93,7 @@ def _campaign_budget(simulations: int, share: int) -> int:
     return max(simulations // share, 2 * TASK_SIZE)
 
 
-def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
+def campaign_benchmarks(simulations: int, steps: int = 1000) -> JSONObject:
     """Simulations/s of a ``random`` and a ``hypothesis`` campaign per executor; the overhead
     per task."""
     space = PairSpace(steps=steps)
@@ -114,7 +115,7 @@ def campaign_benchmarks(simulations: int, steps: int = 1000) -> dict[str, Any]:
                 tick = time.perf_counter()
                 search(evaluator, budget, 0, runner=runner)
                 rates[method, name] = budget / (time.perf_counter() - tick)
-    result: dict[str, Any] = {}
+    result: JSONObject = {}
     for method, (_, share) in CAMPAIGN_METHODS.items():
         prefix = "campaign" if method == "random" else f"campaign_{method}"
         serial = rates[method, "serial"]
@@ -216,12 +217,12 @@ def _example(module: str) -> Any:
         sys.path.remove(root)
 
 
-def controller_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
+def controller_benchmarks(quick: bool, repeats: int) -> JSONObject:
     """The user-controller figures: lean-engine overhead, batched example throughput."""
     steps = 300 if quick else 2400
     trivial = engine_overhead(_returns_zeros, steps, repeats)
     python_law = engine_overhead(_python_law, steps // 4, repeats)
-    out: dict[str, Any] = {
+    out: JSONObject = {
         "engine_overhead_trivial": trivial["ratio"],
         "engine_overhead_python_law": python_law["ratio"],
         "engine_overhead_detail": {"trivial": trivial, "python_law": python_law},
@@ -262,7 +263,7 @@ def compiled_benchmarks(
     law_seconds: float | None,
     workload_steps: int,
     budget: int,
-) -> dict[str, Any]:
+) -> JSONObject:
     """The compiled example's figures and a ``fuzz`` race of the compiled faulty law against
     the built-in mutant of its fault (``printed-eq3``).
 
@@ -275,7 +276,7 @@ def compiled_benchmarks(
         return {"compiled_example": "not measured: no examples/ next to the package"}
     faulty = examples[1]
     mutant = MUTANTS["printed-eq3"]
-    race: dict[str, dict[str, Any]] = {}
+    race: dict[str, JSONObject] = {}
     with tempfile.TemporaryDirectory(prefix="fovca-bench-") as tmp:
         for turn in range(2):
             for name, controller, spec, mutant_name in (
@@ -309,7 +310,7 @@ def compiled_benchmarks(
     }
 
 
-def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
+def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> JSONObject:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
     n2_runs, n2_steps = (100, 360) if quick else (1000, 3600)

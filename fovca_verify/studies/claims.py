@@ -18,6 +18,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from ..files import JSONObject
 from ..findings.triage import fmt_margin
 from .ledger_verdict import (
     ERRATUM,
@@ -53,7 +54,7 @@ class ClaimVerdict:
     evidence_label: str
     headline: str | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return asdict(self)
 
 

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..engines.reference import Trace, simulate
-from ..files import atomic_write_text
+from ..files import JSONObject, atomic_write_text
 from ..model.law import Controller, baseline_2d, paper_law
 from ..model.params import Params
 from ..model.scenarios import Scenario, crossing, head_on, ring
@@ -56,7 +56,7 @@ class TrajectoryResult:
         """No rollout of the 3D law came below 2r."""
         return all(c.agrees is not False for c in self.claims)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "figure": self.figure,
             "rows": [asdict(r) for r in self.rows],

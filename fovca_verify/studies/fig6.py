@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ..engines.kernel import STATUS_NAMES, simulate_batch
-from ..files import atomic_write_text
+from ..files import JSONObject, atomic_write_text
 from ..model.law import baseline_2d, paper_law
 from ..model.params import Params
 from ..model.scenarios import FIG5_HALF_LENGTH, FIG5_STEPS, fig5_draw, fig5_encounter
@@ -63,7 +63,7 @@ class StudyRun:
     status_3d: np.ndarray
     status_2d: np.ndarray
 
-    def numbers(self, two_r: float) -> dict[str, Any]:
+    def numbers(self, two_r: float) -> JSONObject:
         m3, m2 = float(np.median(self.rms_3d)), float(np.median(self.rms_2d))
         return {
             "median_rms_3d": m3,
@@ -117,8 +117,8 @@ class Fig6Result:
 
     runs: int
     seed: int
-    numbers: dict[str, Any]
-    readings: dict[str, dict[str, Any]]
+    numbers: JSONObject
+    readings: dict[str, JSONObject]
     """The same numbers under other readings of the paper (sensitivity; see notes)."""
     claims: list[Claim]
     notes: list[str]
@@ -129,7 +129,7 @@ class Fig6Result:
     def safe(self) -> bool:
         return self.numbers["below_2r_3d"] == 0
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "figure": "fig6",
             "runs": self.runs,
@@ -143,7 +143,7 @@ class Fig6Result:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> Fig6Result:
+    def from_dict(cls, data: JSONObject) -> Fig6Result:
         """The result of its JSON form (:meth:`to_dict`; the keys it does not name are the
         measured numbers)."""
         named = ("figure", "runs", "seed", "readings", "claims", "notes", "seconds", "files")
@@ -186,7 +186,7 @@ def reproduce_fig6(out: Path, runs: int = 1000, seed: int = 0, params: Params = 
     draws = np.array([fig5_draw(seed, i, params) for i in range(runs)]).reshape(runs, 3)
     study = _study(draws, params)
     numbers = study.numbers(two_r)
-    other: dict[str, dict[str, Any]] = {}
+    other: dict[str, JSONObject] = {}
     if readings:
         for name in ("planar-2d", "far-destination"):
             other[name] = _study(draws, params, name).numbers(two_r)

@@ -18,11 +18,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from contextlib import closing
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from ..campaigns.runner import Pool
+from ..files import JSONObject
 from ..findings.triage import confirm
 from ..model.mutants import MUTANTS, Mutant
 from ..search.evaluate import Evaluator
@@ -72,7 +72,7 @@ class MutantRow:
         median = float(np.median(values))
         return None if not np.isfinite(median) else median
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "mutant": self.mutant,
             "property": self.property_name,

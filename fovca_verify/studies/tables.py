@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import files
+from ..files import JSONObject
 
 
 @dataclass(frozen=True)
@@ -50,6 +51,6 @@ def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:
     return buffer.getvalue()
 
 
-def write_json(path: Path, data: dict[str, Any]) -> None:
+def write_json(path: Path, data: JSONObject) -> None:
     """Write a study's ``summary.json`` atomically (NaN refused, paths as strings)."""
     files.write_json(path, data, default=str)

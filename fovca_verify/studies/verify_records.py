@@ -13,7 +13,6 @@ kept as measured (a campaign's space, a risk estimate, a boundary search).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from ..campaigns.fuzz import CampaignSummary
 from ..files import JSONObject
@@ -87,7 +86,7 @@ class VerifyCampaign:
         """The name of the campaign's search space (``pair``, ``fig5``, ...)."""
         return str(self.summary.space["space"])
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form: the campaign's ``summary.json`` with its ``folder``."""
         return {**self.summary.to_dict(), "folder": self.folder}
 
@@ -106,7 +105,7 @@ class Fig6Section:
     png: str
     claims_md: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``figures.fig6`` of ``verify.json`` (key order fixed)."""
         return {**self.study.to_dict(), "png": self.png, "claims_md": self.claims_md}
 
@@ -134,7 +133,7 @@ class RobustnessSection:
         """The simulations of all rows."""
         return sum(row.simulations for row in self.rows)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``figures.robustness`` of ``verify.json`` (key order fixed)."""
         return {
             "rows": [row.to_dict() for row in self.rows],
@@ -161,7 +160,7 @@ class Figures:
     risk: RiskSection | None = None
     robustness: RobustnessSection | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``figures`` of ``verify.json``: the sections that ran, in order."""
         sections = {"fig6": self.fig6, "risk": self.risk, "robustness": self.robustness}
         return {name: s.to_dict() for name, s in sections.items() if s is not None}
@@ -206,7 +205,7 @@ class VerifyResult:
     time_budget: JSONObject | None = None
     """How the ``pair`` budget was chosen by time (its ``budget.json``; None: a count)."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``verify.json`` (key order fixed)."""
         return {
             "verdict": self.verdict,

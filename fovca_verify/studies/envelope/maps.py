@@ -21,7 +21,7 @@ import numpy as np
 from ...campaigns.checkpoint import CellJournal, DirLock, check_journals
 from ...campaigns.runner import Pool
 from ...errors import EnvironmentFault
-from ...files import atomic_write_text
+from ...files import JSONObject, atomic_write_text
 from ...model.params import Params, rho_boundary
 from ..tables import write_json
 from .axes import Axis, parse_axis
@@ -118,7 +118,7 @@ class EnvelopesResult:
     seconds: float
     files: dict[str, str] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "figure": "envelopes",
             "maps": {k: v.to_dict() for k, v in self.maps.items()},

@@ -145,10 +145,10 @@ def envelope_markdown(result: EnvelopeResult, title: str = "", notes: Sequence[s
             "|---|---|---|",
         ]
         for row in result.boundary():
-            crossings = ", ".join(_fmt(c, result.x) for c in row["crossings_x"]) or "none"
-            bad = row["violated_x"]
+            crossings = ", ".join(_fmt(c, result.x) for c in row.crossings_x) or "none"
+            bad = row.violated_x
             span = "none" if bad is None else f"{_fmt(bad[0], result.x)} … {_fmt(bad[1], result.x)}"
-            lines.append(f"| {_fmt(row['y'], result.y)} | {crossings} | {span} |")
+            lines.append(f"| {_fmt(row.y, result.y)} | {crossings} | {span} |")
     return "\n".join(lines) + "\n"
 
 

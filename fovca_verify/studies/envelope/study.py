@@ -36,6 +36,7 @@ from ...campaigns.runner import Pool
 from ...campaigns.timebudget import Estimate, budget_for_time, estimate_time
 from ...engines.properties import PROPERTIES
 from ...errors import EnvironmentFault
+from ...files import JSONObject
 from ...model.disturbance import SIGNALS, Disturbance
 from ...model.law import Controller, PaperLaw
 from ...model.loading import ControllerLoadError, controller_spec
@@ -53,6 +54,25 @@ PAPER_DT = Params().dt
 def cell_seed(seed: int, index: int) -> int:
     """The falsifier seed of cell ``index`` under ``seed`` (a pure function of the two)."""
     return int(np.random.SeedSequence([int(seed), int(index)]).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class BoundaryRow:
+    """Where safety ends along x in one row of an envelope: the row's ``y`` (None: a 1D
+    sweep), the x of each sign change of the margin, the x range found violated (None:
+    none)."""
+
+    y: float | None
+    crossings_x: tuple[float, ...]
+    violated_x: tuple[float, float] | None
+
+    def to_dict(self) -> JSONObject:
+        """The JSON form, a row of the envelope's ``boundary`` (key order fixed)."""
+        return {
+            "y": self.y,
+            "crossings_x": list(self.crossings_x),
+            "violated_x": None if self.violated_x is None else list(self.violated_x),
+        }
 
 
 @dataclass(frozen=True)
@@ -77,7 +97,7 @@ class EnvelopeResult:
     seed: int
     seconds: float = 0.0
     files: dict[str, str] = field(default_factory=dict)
-    time_budget: dict[str, Any] | None = None
+    time_budget: JSONObject | None = None
     """How ``--time`` chose ``budget_per_cell`` (None: a count)."""
     control_points: int = 0
     """Control points per adversarial signal (0: no signal axis)."""
@@ -95,11 +115,12 @@ class EnvelopeResult:
         finite = self.margins[np.isfinite(self.margins)]
         return bool(finite.size and finite.min() < 0.0 < self.margins.max())
 
-    def boundary(self) -> list[dict[str, Any]]:
+    def boundary(self) -> list[BoundaryRow]:
         """Where safety ends along x, per row: the x of each sign change of the margin.
 
         Linear interpolation between the two cells of a sign change (``inf`` cells count as
-        safe). One entry per row: ``y``, the crossings, and the x range found violated.
+        safe). One :class:`BoundaryRow` per row: ``y``, the crossings, and the x range found
+        violated.
         """
         rows = []
         for iy, y in enumerate(self.ys):
@@ -112,19 +133,19 @@ class EnvelopeResult:
                     crossings.append(float(self.xs[k] + t * (self.xs[k + 1] - self.xs[k])))
             bad = self.xs[~(m >= -self.tolerance)]
             rows.append(
-                {
-                    "y": None if self.y is None else float(y),
-                    "crossings_x": crossings,
-                    "violated_x": [float(bad.min()), float(bad.max())] if bad.size else None,
-                }
+                BoundaryRow(
+                    y=None if self.y is None else float(y),
+                    crossings_x=tuple(crossings),
+                    violated_x=(float(bad.min()), float(bad.max())) if bad.size else None,
+                )
             )
         return rows
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         def clean(a: np.ndarray) -> list[Any]:
             return [[float(v) if math.isfinite(v) else None for v in row] for row in a]
 
-        out: dict[str, Any] = {
+        out: JSONObject = {
             "schema": "fovca-verify/envelope",
             "version": 1,
             "x": {"name": self.x.name, "low": self.x.low, "high": self.x.high,
@@ -143,7 +164,7 @@ class EnvelopeResult:
             "cells_violated": int(self.violated.sum()),
             "simulations": int(self.simulations.sum()),
             "crosses_zero": self.crosses_zero,
-            "boundary": self.boundary(),
+            "boundary": [row.to_dict() for row in self.boundary()],
             "seconds": self.seconds,
             "time_budget": self.time_budget,
             "files": dict(self.files),

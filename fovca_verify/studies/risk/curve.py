@@ -13,10 +13,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
+from ...files import JSONObject
 from ...model.geometry import Array
 
 MIN_COUNT = 10
@@ -36,7 +36,7 @@ class RiskCurve:
     extrapolated: float | None
     source: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "source": self.source,
             "points": [list(p) for p in self.points],

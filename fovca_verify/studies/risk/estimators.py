@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from ...files import JSONObject
 from ...libraries import LibraryFailure, calling
 from ...search.encounters import EncounterModel, ModelDraw, openturns, to_standard
 from ...search.evaluate import ranked
@@ -69,7 +70,7 @@ class Estimate:
     """``(x, P(g < x))`` per level (subset) or the thresholds reached per step (``P`` NaN)."""
     note: str = ""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         data = asdict(self)
         data["levels"] = [[x, None if math.isnan(p) else p] for x, p in self.levels]
         data["interval"] = list(self.interval) if self.interval else None
@@ -119,12 +120,12 @@ class CrudeFold:
             if self.best is None or norms[k] < self.best[0]:
                 self.best = (float(norms[k]), z[k].tolist(), float(g[failing[k]]))
 
-    def state(self) -> dict[str, Any]:
+    def state(self) -> JSONObject:
         """The JSON part of the fold (the margins are kept beside it, in binary)."""
         return {"folded": self.folded, "best": None if self.best is None else list(self.best)}
 
     @classmethod
-    def from_state(cls, state: dict[str, Any], margins: np.ndarray, budget: int) -> CrudeFold:
+    def from_state(cls, state: JSONObject, margins: np.ndarray, budget: int) -> CrudeFold:
         """The fold of :meth:`state` over the first ``state["folded"]`` of ``margins``."""
         folded = int(state["folded"])
         if not 0 <= folded <= min(budget, len(margins)):

@@ -24,7 +24,7 @@ import numpy as np
 
 from ...campaigns.checkpoint import CampaignDir, CampaignDirError
 from ...errors import EnvironmentFault, InputError, Ref
-from ...files import atomic_write_bytes
+from ...files import JSONObject, atomic_write_bytes
 from ...search.outcome import SearchOutcome
 from .estimators import CrudeFold
 
@@ -63,16 +63,14 @@ class RiskBook:
         Seconds between two checkpoints within a run (default :data:`EVERY`).
     """
 
-    def __init__(
-        self, folder: Path, config: dict[str, Any], resume: bool, every: float | None = None
-    ):
+    def __init__(self, folder: Path, config: JSONObject, resume: bool, every: float | None = None):
         self.folder = Path(folder)
         self.config = json.loads(json.dumps(config, default=str))
         self.resume = resume
         self.every = EVERY if every is None else every
         self.dir = CampaignDir(self.folder, self.config, 0.0)
         self.folds: dict[str, CrudeFold] = {}
-        self._stored: dict[str, Any] = {}
+        self._stored: JSONObject = {}
         self._last = 0.0
 
     def __enter__(self) -> RiskBook:

@@ -13,11 +13,11 @@ on its range (:func:`with_params`); every index is labelled by its input's name.
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 
 from ...errors import InputError, Ref
+from ...files import JSONObject
 from ...libraries import LibraryFailure, calling
 from ...model.law import Controller
 from ...search.encounters import EncounterModel, openturns
@@ -60,7 +60,7 @@ def check_inputs(model: EncounterModel, size: int) -> None:
 
 def sobol_indices(
     model: EncounterModel, controller: Controller, size: int, seed: int
-) -> dict[str, Any]:
+) -> JSONObject:
     """First-order and total Sobol' indices of the minimum gap, with their 95% intervals.
 
     Parameters
@@ -116,7 +116,7 @@ def sobol_indices(
     }
 
 
-def sobol_lines(sobol: dict[str, Any]) -> list[str]:
+def sobol_lines(sobol: JSONObject) -> list[str]:
     """The indices as markdown lines (for risk.md)."""
     if "inputs" not in sobol:
         return [f"- Sobol' indices: {sobol['note']}"]

@@ -13,11 +13,11 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ...errors import InputError, Ref
+from ...files import JSONObject
 from ...findings.counterexample import Counterexample
 from ...findings.fingerprint import fingerprint
 from ...model.law import Controller, PaperLaw
@@ -44,7 +44,7 @@ class RiskConfig:
 
     model: EncounterModel
     controller: Controller
-    controller_spec: dict[str, Any]
+    controller_spec: JSONObject
     event: Event
     estimator: str = "subset"
     budget: int = 20_000
@@ -52,7 +52,7 @@ class RiskConfig:
     mutant: str | None = None
     label: str = "paper"
 
-    def describe(self) -> dict[str, Any]:
+    def describe(self) -> JSONObject:
         return {
             "model": self.model.describe(),
             "controller": self.controller_spec,
@@ -74,11 +74,11 @@ class RiskResult:
     estimate: Estimate
     curve: risk_curve.RiskCurve | None
     design_x: list[float] | None
-    ratios: dict[str, dict[str, Any]] = field(default_factory=dict)
-    sobol: dict[str, Any] | None = None
+    ratios: dict[str, JSONObject] = field(default_factory=dict)
+    sobol: JSONObject | None = None
     """Sobol' indices of the minimum gap (:mod:`.risk_sobol`), if asked for."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             **self.config.describe(),
             "estimate": self.estimate.to_dict(),
@@ -155,7 +155,7 @@ def comparator(config: RiskConfig, name: str, law: Controller | None = None) -> 
     """
     space = config.model.space
     model = config.model
-    spec: dict[str, Any]
+    spec: JSONObject
     if law is not None:
         spec = controller_spec(law, name)
     elif name == "baseline2d":
@@ -173,10 +173,10 @@ def comparator(config: RiskConfig, name: str, law: Controller | None = None) -> 
                    mutant=None, label=name)  # fmt: skip
 
 
-def risk_ratio(system: Estimate, reference: Estimate) -> dict[str, Any]:
+def risk_ratio(system: Estimate, reference: Estimate) -> JSONObject:
     """``P(system) / P(reference)``, or a bound on it when the system saw no failure."""
     p_ref = reference.probability
-    ratio: dict[str, Any] = {"reference_probability": p_ref,
+    ratio: JSONObject = {"reference_probability": p_ref,
                              "reference_upper_bound": reference.upper_bound}  # fmt: skip
     if p_ref is None or p_ref <= 0:
         return {**ratio, "ratio": None, "note": "not estimable: the reference saw no failure"}

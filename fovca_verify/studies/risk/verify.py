@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from ...errors import InputError
 from ...files import JSONObject
@@ -36,7 +35,7 @@ class RiskSection:
     skipped: str | None = None
     """Why the section did not run (openturns missing), or None."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``figures.risk`` of ``verify.json`` (key order fixed)."""
         if self.skipped is not None:
             return {"skipped": self.skipped}

@@ -25,11 +25,11 @@ from __future__ import annotations
 import math
 import zlib
 from dataclasses import dataclass, field, replace
-from typing import Any
 
 import numpy as np
 
 from ...campaigns.fuzz import truncated
+from ...files import JSONObject
 from ...findings.counterexample import Counterexample
 from ...findings.fingerprint import fingerprint as finding_fingerprint
 from ...findings.triage import triage
@@ -100,7 +100,7 @@ class BoundarySearch:
                             self.control_points)  # fmt: skip
         return Evaluator(space, PaperLaw(), self.property_name)
 
-    def config(self) -> dict[str, Any]:
+    def config(self) -> JSONObject:
         """What decides the search (a journal's key)."""
         return {"stem": self.stem, "knob": self.knob, "property": self.property_name,
                 "low": self.low, "high": self.high, "worse": self.worse, "budget": self.budget,
@@ -120,7 +120,7 @@ class Probe:
     by: str
     """``witness`` (a point from a harsher value re-evaluated) or ``search``."""
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "value": self.value,
             "margin": self.margin if math.isfinite(self.margin) else None,
@@ -138,7 +138,7 @@ class BoundaryResult:
     probes: list[Probe]
     last_clean: float | None
     first_violation: float | None
-    triaged: list[dict[str, Any]] = field(default_factory=list)
+    triaged: list[JSONObject] = field(default_factory=list)
     witness: Counterexample | None = None
 
     @property
@@ -154,7 +154,7 @@ class BoundaryResult:
     def tier(self) -> str | None:
         return strongest_tier([t["tier"] for t in self.triaged])
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         return {
             "last_clean": self.last_clean, "first_violation": self.first_violation,
             "simulations": self.simulations, "clean_simulations": self.clean_simulations,
@@ -218,7 +218,7 @@ def run_boundary(search: BoundarySearch) -> BoundaryResult:
 
 def _triage(
     search: BoundarySearch, value: float, found: list[tuple[np.ndarray, float]]
-) -> tuple[list[dict[str, Any]], Counterexample]:
+) -> tuple[list[JSONObject], Counterexample]:
     """Triage up to ``triage_k`` of the violating points at ``value``; the worst's record."""
     evaluator = search.evaluator(value)
     law = PaperLaw()

@@ -10,7 +10,6 @@ JSON objects: they are written as they were measured and only shown.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 from ...files import JSONObject
 
@@ -26,7 +25,7 @@ class RowTolerance:
     value: float
     meaning: str
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form (key order fixed)."""
         return {"name": self.name, "value": self.value, "meaning": self.meaning}
 
@@ -67,7 +66,7 @@ class RobustnessRow:
     searched_witness: JSONObject | None = None
     plot: str | None = None
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, a row of ``robustness.json`` (key order fixed)."""
         out = {
             "knob": self.knob, "property": self.property_name, "stem": self.stem,

@@ -10,16 +10,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
-from ...files import writing
+from ...files import JSONObject, writing
 
 
 def _value(x: float | None) -> str:
     return "—" if x is None else f"{x:.4g}"
 
 
-def robustness_table(rows: Sequence[dict[str, Any]]) -> list[str]:
+def robustness_table(rows: Sequence[JSONObject]) -> list[str]:
     """Markdown: knob, property, verdict, last clean, first violation, simulations, tier,
     witness file and what the row shows."""
     lines = ["| knob | property | verdict | last clean | first violation | simulations | tier "
@@ -34,7 +33,7 @@ def robustness_table(rows: Sequence[dict[str, Any]]) -> list[str]:
     return lines
 
 
-def robustness_markdown(data: dict[str, Any]) -> str:
+def robustness_markdown(data: JSONObject) -> str:
     """``robustness.md``: the setting, the verdicts' meaning and the table."""
     s = data["settings"]
     lines = [
@@ -58,7 +57,7 @@ def robustness_markdown(data: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def write_row_plot(path: Path, row: dict[str, Any]) -> Path:
+def write_row_plot(path: Path, row: JSONObject) -> Path:
     """A row's probes and the ledger's lines, as a PNG at ``path``."""
     import matplotlib.pyplot as plt
 

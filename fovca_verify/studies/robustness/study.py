@@ -185,7 +185,7 @@ def vacuous_reason(row: KnobRow, params: Params) -> str | None:
             f"within eqs. 2 and 12, which the law keeps; {row.knob} changes {reaches}")  # fmt: skip
 
 
-def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
+def start_set(row: KnobRow, params: Params) -> JSONObject | None:
     """The value below which the start set violates ``row``'s property at ``t = 0``, or None.
 
     * ``turn-bound`` under ``u_max`` (:func:`_turn_start_set`);
@@ -210,7 +210,7 @@ def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
                       "while the range closes at t = 0"}  # fmt: skip
 
 
-def _turn_start_set(params: Params) -> dict[str, Any] | None:
+def _turn_start_set(params: Params) -> JSONObject | None:
     """``turn-bound`` under ``u_max``: below ``2 pi v_max / g`` the start set violates it.
 
     ``g`` is the pair space's smallest gap; at full weight (``g <= R_a``, j ahead) eq. 21 asks
@@ -265,10 +265,10 @@ def _search_of(job: RowJob, low: float | None = None) -> BoundarySearch:
                           job.params, job.triage_k)  # fmt: skip
 
 
-def run_row(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
+def run_row(job: RowJob) -> tuple[JSONObject, dict[str, Counterexample]]:
     """One row's verdict and evidence, and the witnesses to write (by file suffix)."""
     row, params = job.row, job.params
-    out: dict[str, Any] = {
+    out: JSONObject = {
         "knob": row.knob, "property": row.property_name, "stem": row.stem, "low": row.low,
         "high": row.high, "worse": row.worse, "verdict": "no violation found",
         "last_clean": None, "first_violation": None, "simulations": 0, "tier": None,
@@ -317,7 +317,7 @@ def run_row(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
     return out, witnesses
 
 
-def _searched(result: BoundaryResult) -> dict[str, Any]:
+def _searched(result: BoundaryResult) -> JSONObject:
     """A row's fields from its boundary search."""
     found = result.first_violation is not None
     return {
@@ -329,7 +329,7 @@ def _searched(result: BoundaryResult) -> dict[str, Any]:
 
 
 def _derived_counterexample(
-    scenario: Any, record: dict[str, Any], derived: dict[str, Any]
+    scenario: Any, record: JSONObject, derived: JSONObject
 ) -> Counterexample:
     from ...search.evaluate import scenario_margins
 
@@ -344,7 +344,7 @@ def _derived_counterexample(
     )  # fmt: skip
 
 
-def _row_job(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
+def _row_job(job: RowJob) -> tuple[JSONObject, dict[str, Counterexample]]:
     return run_row(job)
 
 
@@ -357,7 +357,7 @@ class RobustnessResult:
     settings: JSONObject
     files: dict[str, str] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
+    def to_dict(self) -> JSONObject:
         """The JSON form, ``robustness.json`` (key order fixed)."""
         return {"schema": "fovca-verify/robustness", "version": 2,
                 "rows": [row.to_dict() for row in self.rows], "settings": self.settings,
