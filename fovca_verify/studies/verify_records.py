@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from ..campaigns.fuzz import CampaignSummary
 from ..files import JSONObject
-from ..symbolic.obligation import LedgerEntry, Status, Step
+from ..symbolic import LedgerEntry, Status, Step
 from .claims import ClaimVerdict
 from .fig6 import Fig6Result
 from .risk.verify import RiskSection
@@ -53,7 +53,8 @@ def ledger_entry_from_dict(data: JSONObject) -> LedgerEntry:
 
 
 def campaign_summary_from_dict(data: JSONObject) -> CampaignSummary:
-    """The campaign summary of its JSON form, ``summary.json`` (``CampaignSummary.to_dict``)."""
+    """The campaign summary of its JSON form, ``summary.json`` (``CampaignSummary.to_dict``;
+    the fields with a default may be missing, as in a summary written before them)."""
     execution = data["execution"]
     best_x = data["best_x"]
     return CampaignSummary(
@@ -70,7 +71,8 @@ def campaign_summary_from_dict(data: JSONObject) -> CampaignSummary:
         simulations_per_second=data["simulations_per_second"],
         total_seconds=data["total_seconds"], executor=execution["executor"],
         tasks=execution["tasks"], resumed_at=execution["resumed_at"],
-        time_budget=data["time_budget"], retried=execution["retried"], stopped=data["stopped"],
+        time_budget=data.get("time_budget"), retried=execution.get("retried", 0),
+        stopped=data.get("stopped"),
     )  # fmt: skip
 
 
