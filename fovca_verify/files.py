@@ -22,7 +22,8 @@ from .errors import EnvironmentFault
 T = TypeVar("T")
 
 JSONObject = dict[str, Any]
-"""A JSON object as read or written: the one loose record, kept at the JSON boundary."""
+"""A JSON object as read from or written to a file: the one loose record of the toolkit, kept
+only at the JSON boundary (the typed records convert with ``to_dict``/``from_dict``)."""
 
 ENVIRONMENT_ERRNOS = {
     errno.ENOSPC: "disk full",

@@ -9,9 +9,10 @@ section always runs: an install without it fails here with one line, never skips
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
+from ...files import JSONObject
 from ...model.law import PaperLaw
 from ...model.loading import controller_spec
 from ...model.params import Params
@@ -23,8 +24,37 @@ from .events import Event
 FOLDER = "risk"
 
 
-def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str, Any]:
-    """Run the section into ``out / FOLDER``; its JSON form for ``verify.json``.
+@dataclass(frozen=True)
+class RiskSection:
+    """The risk section: the study's estimate (its JSON form), the summary lines the study
+    wrote and its files relative to the report; or, read from a report written before
+    OpenTURNS was a core dependency, why it was skipped."""
+
+    estimate: JSONObject = field(default_factory=dict)
+    summary: tuple[str, ...] = ()
+    files: dict[str, str] = field(default_factory=dict)
+    skipped: str | None = None
+    """Why an older report's section did not run (openturns missing), or None; a section run
+    now never skips (:func:`risk_section` fails in one line on a broken install)."""
+
+    def to_dict(self) -> JSONObject:
+        """The JSON form, ``figures.risk`` of ``verify.json`` (key order fixed)."""
+        if self.skipped is not None:
+            return {"skipped": self.skipped}
+        return {**self.estimate, "summary": list(self.summary), "files": dict(self.files)}
+
+    @classmethod
+    def from_dict(cls, data: JSONObject) -> RiskSection:
+        """The section of its JSON form (:meth:`to_dict`)."""
+        if "skipped" in data:
+            return cls(skipped=data["skipped"])
+        estimate = {k: v for k, v in data.items() if k not in ("summary", "files")}
+        return cls(estimate, tuple(data["summary"]), dict(data["files"]))
+
+
+def risk_section(params: Params, seed: int, budget: int, out: Path) -> RiskSection:
+    """Run the section into ``out / FOLDER``; :meth:`RiskSection.to_dict` is its JSON form in
+    ``verify.json``.
 
     Parameters
     ----------
@@ -45,8 +75,8 @@ def risk_section(params: Params, seed: int, budget: int, out: Path) -> dict[str,
     folder = out / FOLDER
     folder.mkdir(parents=True, exist_ok=True)
     files = risk.write(result, folder)
-    return {
-        **result.to_dict(),
-        "summary": risk.markdown(result).splitlines()[2:],
-        "files": {k: f"{FOLDER}/{v}" for k, v in files.items()},
-    }
+    return RiskSection(
+        result.to_dict(),
+        tuple(risk.markdown(result).splitlines()[2:]),
+        {k: f"{FOLDER}/{v}" for k, v in files.items()},
+    )

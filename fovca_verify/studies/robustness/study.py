@@ -45,7 +45,7 @@ import numpy as np
 from ...campaigns.checkpoint import RESUME, CampaignDirError
 from ...campaigns.runner import Pool
 from ...engines.kernel import KERNEL_PROPERTIES, simulate_batch
-from ...files import atomic_write_text, load_json_file, make_dir
+from ...files import JSONObject, atomic_write_text, load_json_file, make_dir
 from ...findings.counterexample import Counterexample, replay_command
 from ...findings.fingerprint import fingerprint as finding_fingerprint
 from ...findings.triage import triage
@@ -71,6 +71,7 @@ from .boundary import (
     strongest_tier,
     tier_words,
 )
+from .record import RobustnessRow
 from .render import robustness_markdown, write_row_plot
 
 __all__ = ["ROBUSTNESS", "RobustnessResult", "reproduce_robustness", "tier_words"]
@@ -184,7 +185,7 @@ def vacuous_reason(row: KnobRow, params: Params) -> str | None:
             f"within eqs. 2 and 12, which the law keeps; {row.knob} changes {reaches}")  # fmt: skip
 
 
-def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
+def start_set(row: KnobRow, params: Params) -> JSONObject | None:
     """The value below which the start set violates ``row``'s property at ``t = 0``, or None.
 
     * ``turn-bound`` under ``u_max`` (:func:`_turn_start_set`);
@@ -209,7 +210,7 @@ def start_set(row: KnobRow, params: Params) -> dict[str, Any] | None:
                       "while the range closes at t = 0"}  # fmt: skip
 
 
-def _turn_start_set(params: Params) -> dict[str, Any] | None:
+def _turn_start_set(params: Params) -> JSONObject | None:
     """``turn-bound`` under ``u_max``: below ``2 pi v_max / g`` the start set violates it.
 
     ``g`` is the pair space's smallest gap; at full weight (``g <= R_a``, j ahead) eq. 21 asks
@@ -264,10 +265,10 @@ def _search_of(job: RowJob, low: float | None = None) -> BoundarySearch:
                           job.params, job.triage_k)  # fmt: skip
 
 
-def run_row(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
+def run_row(job: RowJob) -> tuple[JSONObject, dict[str, Counterexample]]:
     """One row's verdict and evidence, and the witnesses to write (by file suffix)."""
     row, params = job.row, job.params
-    out: dict[str, Any] = {
+    out: JSONObject = {
         "knob": row.knob, "property": row.property_name, "stem": row.stem, "low": row.low,
         "high": row.high, "worse": row.worse, "verdict": "no violation found",
         "last_clean": None, "first_violation": None, "simulations": 0, "tier": None,
@@ -316,7 +317,7 @@ def run_row(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
     return out, witnesses
 
 
-def _searched(result: BoundaryResult) -> dict[str, Any]:
+def _searched(result: BoundaryResult) -> JSONObject:
     """A row's fields from its boundary search."""
     found = result.first_violation is not None
     return {
@@ -328,7 +329,7 @@ def _searched(result: BoundaryResult) -> dict[str, Any]:
 
 
 def _derived_counterexample(
-    scenario: Any, record: dict[str, Any], derived: dict[str, Any]
+    scenario: Any, record: JSONObject, derived: JSONObject
 ) -> Counterexample:
     from ...search.evaluate import scenario_margins
 
@@ -343,26 +344,27 @@ def _derived_counterexample(
     )  # fmt: skip
 
 
-def _row_job(job: RowJob) -> tuple[dict[str, Any], dict[str, Counterexample]]:
+def _row_job(job: RowJob) -> tuple[JSONObject, dict[str, Counterexample]]:
     return run_row(job)
 
 
-@dataclass
+@dataclass(frozen=True)
 class RobustnessResult:
     """The rows (in :data:`ROBUSTNESS` order), the seconds spent, the files written."""
 
-    rows: list[dict[str, Any]]
+    rows: tuple[RobustnessRow, ...]
     seconds: float
-    settings: dict[str, Any]
+    settings: JSONObject
     files: dict[str, str] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
-        return {"schema": "fovca-verify/robustness", "version": 2, "rows": self.rows,
-                "settings": self.settings, "seconds": self.seconds,
-                "files": dict(self.files)}  # fmt: skip
+    def to_dict(self) -> JSONObject:
+        """The JSON form, ``robustness.json`` (key order fixed)."""
+        return {"schema": "fovca-verify/robustness", "version": 2,
+                "rows": [row.to_dict() for row in self.rows], "settings": self.settings,
+                "seconds": self.seconds, "files": dict(self.files)}  # fmt: skip
 
 
-def _journal(out: Path, config: dict[str, Any], resume: bool) -> dict[str, dict[str, Any]]:
+def _journal(out: Path, config: JSONObject, resume: bool) -> dict[str, JSONObject]:
     """The finished rows of ``out``'s journal when resuming (same config), else none; a fresh
     run into a folder with an unfinished journal is refused."""
     path = out / JOURNAL
@@ -410,16 +412,16 @@ def reproduce_robustness(
                 "space": "pair", "params": params.to_dict()}  # fmt: skip
     config = {**settings, "rows": [r.stem for r in chosen]}
     done = _journal(out, config, resume)
-    journal: dict[str, Any] = {"schema": JOURNAL_SCHEMA, "config": config, "complete": False,
+    journal: JSONObject = {"schema": JOURNAL_SCHEMA, "config": config, "complete": False,
                                "rows": dict(done)}  # fmt: skip
     write_json(out / JOURNAL, journal)
     jobs = [RowJob(r, params, budget_per_probe, probes, seed, control_points, triage_k)
             for r in chosen if r.stem not in done]  # fmt: skip
     results = iter((pool or Pool()).map(_row_job, ((job,) for job in jobs)))
-    finished: list[dict[str, Any]] = []
+    finished: list[RobustnessRow] = []
     for r in chosen:
         if r.stem in done:
-            finished.append(done[r.stem])
+            finished.append(RobustnessRow.from_dict(done[r.stem]))
             continue
         row, witnesses = next(results)
         for suffix, cx in witnesses.items():
@@ -435,19 +437,19 @@ def reproduce_robustness(
         if row["search"] is not None:
             row["plot"] = str(write_row_plot(out / f"{r.stem}.png", row))
         row["found"] = finding_text(row)
-        finished.append(row)
+        finished.append(RobustnessRow.from_dict(row))
         journal["rows"][r.stem] = row
         write_json(out / JOURNAL, journal)
     journal["complete"] = True
     write_json(out / JOURNAL, journal)
     files = {"md": str(out / "robustness.md"), "json": str(out / "robustness.json")}
-    result = RobustnessResult(finished, time.perf_counter() - start, settings, files)
+    result = RobustnessResult(tuple(finished), time.perf_counter() - start, settings, files)
     atomic_write_text(out / "robustness.md", robustness_markdown(result.to_dict()))
     write_json(out / "robustness.json", result.to_dict())
     return result
 
 
-def finding_text(row: dict[str, Any]) -> str:
+def finding_text(row: JSONObject) -> str:
     """What a row shows, claiming no more than its verdict's evidence."""
     verdict = row["verdict"]
     if verdict == "vacuous":
