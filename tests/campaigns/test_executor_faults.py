@@ -8,7 +8,6 @@ to the uninterrupted result.
 from __future__ import annotations
 
 import json
-import logging
 import os
 import shlex
 import signal
@@ -19,6 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
+from fault_tools import local_cluster
 
 from fovca_verify.campaigns.fuzz import TIMING_FIELDS, FuzzConfig, fuzz
 from fovca_verify.campaigns.runner import ExecutorChoice, Pool
@@ -60,13 +60,6 @@ def when_checkpointed(folder, then) -> threading.Thread:
     thread = threading.Thread(target=wait, daemon=True)
     thread.start()
     return thread
-
-
-def local_cluster(workers: int):
-    from distributed import LocalCluster
-
-    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                        dashboard_address=":0", silence_logs=logging.CRITICAL)  # fmt: skip
 
 
 def test_an_unreachable_scheduler_is_exit_3_within_the_bound_and_resumes_elsewhere(cli, tmp_path):

@@ -15,8 +15,7 @@ import time
 
 import numpy as np
 import pytest
-from test_disk_full import FullDisk, assert_nothing_half_written, continuation
-from test_executor_faults import local_cluster
+from fault_tools import FullDisk, assert_nothing_half_written, continuation, local_cluster
 
 import fovca_verify.files as files
 from fovca_verify.campaigns.checkpoint import CellJournal
