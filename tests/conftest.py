@@ -36,7 +36,8 @@ def cli(capsys):
     def run(*argv: object) -> tuple[int, str, str]:
         try:
             code = main([str(a) for a in argv])
-        except SystemExit as exc:
+        except SystemExit as exc:  # argparse's exits and main's own: always a number
+            assert isinstance(exc.code, int), exc.code
             code = exc.code
         out, err = capsys.readouterr()
         return code, out, err

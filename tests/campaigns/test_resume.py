@@ -14,7 +14,7 @@ import pytest
 
 from fovca_verify.campaigns.fuzz import TIMING_FIELDS
 
-CAMPAIGNS = {
+CAMPAIGNS: dict[str, list[str | int]] = {
     "random": ["--method", "random", "--budget", 40_000, "--steps", 300, "--seed", 5],
     "cem": ["--method", "cem", "--mutant", "yaw-gain-tenth", "--budget", 12_000, "--steps", 400,
             "--seed", 1, "--max-reports", 1, "--no-triage"],
@@ -43,6 +43,7 @@ def start_and_kill(folder, argv) -> int:
     """Start ``fovca fuzz`` in a process, SIGKILL it once it has checkpointed; its progress."""
     cmd = [sys.executable, "-m", "fovca_verify", "fuzz", *map(str, argv), "--workers", "1"]
     process = subprocess.Popen([*cmd, "--out", str(folder)], stderr=subprocess.PIPE)
+    assert process.stderr is not None
     checkpoint = folder / "checkpoint.json"
     deadline = time.monotonic() + 60
     while not _simulations(checkpoint) and process.poll() is None and time.monotonic() < deadline:
@@ -102,6 +103,7 @@ def hold_lock(folder) -> subprocess.Popen:
     """Another process that holds ``folder``'s lock (kill it to let go)."""
     holder = subprocess.Popen([sys.executable, "-c", HOLDER, str(folder / ".lock")],
                               stdout=subprocess.PIPE, text=True)  # fmt: skip
+    assert holder.stdout is not None
     assert holder.stdout.readline().strip() == "held"
     return holder
 
@@ -190,6 +192,7 @@ def test_verify_resumes_after_kill_9(cli, tmp_path):
 def _kill_when(cmd, ready, deadline_s=120) -> None:
     """Run ``cmd``, SIGKILL it once ``ready()`` holds (it must not finish first)."""
     process = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    assert process.stderr is not None
     deadline = time.monotonic() + deadline_s
     while not ready() and process.poll() is None:
         assert time.monotonic() < deadline

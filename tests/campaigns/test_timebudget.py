@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -24,7 +25,8 @@ class FakeClock:
     call ``fixed`` more."""
 
     def __init__(self, fixed: float, per_sim: float) -> None:
-        self.now, self.fixed, self.per_sim, self.calls = 0.0, fixed, per_sim, []
+        self.now, self.fixed, self.per_sim = 0.0, fixed, per_sim
+        self.calls: list[int] = []
 
     def __call__(self) -> float:
         return self.now
@@ -55,7 +57,8 @@ def test_bounds_and_bad_times(monkeypatch):
     monkeypatch.setattr(timebudget.time, "perf_counter", clock)
     assert budget_for_time(1.0, clock.measure, minimum=10).budget == 10
     assert clock.calls == [1]  # one simulation already spent the time
-    for bad in (0, -1.0, float("nan"), float("inf"), "5"):
+    bads: tuple[Any, ...] = (0, -1.0, float("nan"), float("inf"), "5")  # "5": past the types
+    for bad in bads:
         with pytest.raises(InputError, match="--time"):
             check_seconds(bad)
 

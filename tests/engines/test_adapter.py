@@ -123,7 +123,6 @@ ADAPTER_CALLS = {"checked_commands", "CheckedController", "BatchedCall", "Lockst
 @pytest.mark.parametrize(
     "module",
     ["engines/reference.py", "engines/lean.py", "engines/batched.py", "findings/triage.py"],
-    ["engines/reference.py", "engines/lean.py", "engines/batched.py", "findings/triage.py"],
 )
 def test_every_engine_reaches_the_controller_through_the_adapter(module):
     """The generic, lean and batched engines and triage's tiers import a checked call."""

@@ -23,6 +23,7 @@ from fovca_verify.engines.properties import trace_margins
 from fovca_verify.engines.reference import simulate, summarize_scenarios
 from fovca_verify.findings.triage import triage
 from fovca_verify.model.batched_law import ParamsBatch, is_batched
+from fovca_verify.model.geometry import Array
 from fovca_verify.model.law import Commands, PaperLaw
 from fovca_verify.model.params import Params
 from fovca_verify.model.scenarios import example
@@ -131,11 +132,13 @@ def test_the_batched_paper_law_matches_the_kernel_on_pair_encounters(monitor):
     _assert_like_kernel(got, want)
 
 
-def _fleets(n, count=30, seed=2):
+def _fleets(n: int, count: int = 30, seed: int = 2) -> tuple[Array, Array, Array]:
+    """``q0, theta0, dest`` of ``count`` swarms of ``n``, stacked: (B,N,3), (B,N), (B,N,3)."""
     from fovca_verify.model.scenarios import swarm
 
     fleets = [swarm(n, seed, i) for i in range(count)]
-    return [np.array([getattr(s, a) for s in fleets]) for a in ("q0", "theta0", "dest")]
+    return (np.array([s.q0 for s in fleets]), np.array([s.theta0 for s in fleets]),
+            np.array([s.dest for s in fleets]))  # fmt: skip
 
 
 def test_the_batched_paper_law_matches_the_kernel_on_fleets_of_three():

@@ -27,8 +27,8 @@ HERE = Path(__file__).parent
 HUGE = Params(K_avoid=1e308)
 """Valid parameters under which the law overflows: ``K_avoid / (d^2 ||q_i - q_j||)`` is inf
 at a small gap, and ``inf * 0`` (an aircraft straight above the other) is NaN."""
-STACKED = Scenario([[0, 0, 0], [0, 0, 2.001]], [0.0, 0.0], [[100, 0, 0], [100, 0, 2.001]], 50,
-                   HUGE)  # fmt: skip
+STACKED = Scenario(np.array([[0, 0, 0], [0, 0, 2.001]]), np.array([0.0, 0.0]),
+                   np.array([[100, 0, 0], [100, 0, 2.001]]), 50, HUGE)  # fmt: skip
 
 
 def test_the_kernel_reports_a_nonfinite_run_with_nan_margins():
@@ -43,6 +43,7 @@ def test_the_kernel_reports_a_nonfinite_run_with_nan_margins():
 def test_the_generic_engine_agrees_with_the_kernel_on_the_planted_parameters():
     with np.errstate(all="ignore"):
         trace = simulate(STACKED, PaperLaw())
+    assert trace.fault is not None
     assert trace.status == "nonfinite" and "non-finite u=[nan, nan]" in trace.fault
     for margin in trace_margins(trace).values():
         assert math.isnan(margin.value) and margin.violated

@@ -31,7 +31,12 @@ def test_closest_approach_inside_a_step():
 
 
 def test_euler_step_is_eq1():
-    s = Scenario([[0, 0, 0], [50, 0, 0]], [0.3, 0.0], [[100, 0, 0], [200, 0, 0]], 1)
+    s = Scenario(
+        np.array([[0, 0, 0], [50, 0, 0]]),
+        np.array([0.3, 0.0]),
+        np.array([[100, 0, 0], [200, 0, 0]]),
+        1,
+    )
     trace = simulate(s, straight)
     # q += dt (v cos th, v sin th, l): 0.05 * 0.5 * (cos 0.3, sin 0.3, 0)
     np.testing.assert_allclose(trace.q[1, 0], [0.025 * math.cos(0.3), 0.025 * math.sin(0.3), 0])
@@ -42,7 +47,13 @@ def test_collision_course_is_caught_between_samples():
     # head-on, closing at 1 unit/s, dt = 5: samples at separation 22.5, 17.5, ..., 2.5, then
     # 2.5 on the other side; no sample is in contact, but mid-step they pass through each other
     p = Params(dt=5.0)
-    s = Scenario([[-11.25, 0, 0], [11.25, 0, 0]], [0.0, math.pi], [[99, 0, 0], [-99, 0, 0]], 6, p)
+    s = Scenario(
+        np.array([[-11.25, 0, 0], [11.25, 0, 0]]),
+        np.array([0.0, math.pi]),
+        np.array([[99, 0, 0], [-99, 0, 0]]),
+        6,
+        p,
+    )
     summary = simulate(s, straight).summary()
     assert summary.min_gap == pytest.approx(-2.0, abs=1e-9)
     assert summary.min_separation_time == pytest.approx(22.5, abs=1e-9)
@@ -50,7 +61,12 @@ def test_collision_course_is_caught_between_samples():
 
 
 def test_contact_stops_the_run():
-    s = Scenario([[-5, 0, 0], [5, 0, 0]], [0.0, math.pi], [[100, 0, 0], [-100, 0, 0]], 400)
+    s = Scenario(
+        np.array([[-5, 0, 0], [5, 0, 0]]),
+        np.array([0.0, math.pi]),
+        np.array([[100, 0, 0], [-100, 0, 0]]),
+        400,
+    )
     trace = simulate(s, straight)
     assert trace.status == "contact"
     assert trace.steps_done < 400
@@ -63,7 +79,7 @@ def test_nonfinite_commands_stop_the_run_as_a_numerical_fault_with_the_state():
         return Commands(cmd.u * np.nan, cmd.l, cmd.v)
 
     trace = simulate(example("head-on"), nan_law)
-    assert trace.status == "nonfinite" and trace.steps_done == 0
+    assert trace.status == "nonfinite" and trace.steps_done == 0 and trace.fault is not None
     assert "non-finite u=[nan, nan] at q=[[" in trace.fault
     assert "nan_law" in trace.fault  # the adapter names the controller
 

@@ -107,14 +107,17 @@ def _close_pair(gap: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 def test_range_noise_never_perceives_a_gap_at_or_below_zero():
     q, _, _ = _close_pair(1.0)
     d = q[1] - q[0]
-    gaps = []
+    dx, dy, dz = d
+    drawn = []
     for seed in range(2000):
-        seen, px, py, pz = perceived_offset(*d, 2.0, seed, 0, 0, 1, 0.0, 0.3, math.inf, 0.0, 0.0)
+        seen, px, py, pz = perceived_offset(
+            dx, dy, dz, 2.0, seed, 0, 0, 1, 0.0, 0.3, math.inf, 0.0, 0.0
+        )
         assert seen
         perceived = np.array([px, py, pz])
-        gaps.append(np.linalg.norm(perceived) - 2.0)
+        drawn.append(np.linalg.norm(perceived) - 2.0)
         assert np.dot(perceived, d) > 0.0  # the direction is never reversed
-    gaps = np.array(gaps)
+    gaps = np.array(drawn)
     floor = 2.0 * PERCEIVED_GAP_FLOOR
     assert gaps.min() == pytest.approx(floor, rel=1e-12)
     assert 0.05 < np.mean(gaps <= floor * (1 + 1e-9)) < 0.25  # about 13.5% of draws floored

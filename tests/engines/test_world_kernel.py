@@ -261,14 +261,15 @@ def test_bearing_noise_keeps_the_range_and_range_noise_keeps_the_bearing():
     from fovca_verify.model.noise import perceived_offset
 
     d = np.array([8.0, -3.0, 1.5])
-    _, *bearing_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.1, 0.0, math.inf, 0.0, 0.0)
+    dx, dy, dz = d
+    _, *bearing_only = perceived_offset(dx, dy, dz, 2.0, 1, 2, 0, 1, 0.1, 0.0, math.inf, 0.0, 0.0)
     assert np.linalg.norm(bearing_only) == pytest.approx(np.linalg.norm(d), rel=1e-12)
     assert not np.allclose(bearing_only, d)
-    _, *range_only = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.1, math.inf, 0.0, 0.0)
+    _, *range_only = perceived_offset(dx, dy, dz, 2.0, 1, 2, 0, 1, 0.0, 0.1, math.inf, 0.0, 0.0)
     assert np.cross(range_only, d) == pytest.approx(np.zeros(3), abs=1e-12)
-    seen, *exact = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, math.inf, 0.0, 0.0)
+    seen, *exact = perceived_offset(dx, dy, dz, 2.0, 1, 2, 0, 1, 0.0, 0.0, math.inf, 0.0, 0.0)
     assert seen and exact == list(d)
-    far = perceived_offset(*d, 2.0, 1, 2, 0, 1, 0.0, 0.0, 5.0, 0.0, 0.0)
+    far = perceived_offset(dx, dy, dz, 2.0, 1, 2, 0, 1, 0.0, 0.0, 5.0, 0.0, 0.0)
     assert not far[0]  # gap 6.9 > detection range 5
 
 

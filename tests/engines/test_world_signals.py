@@ -49,8 +49,9 @@ def test_interpolation():
 def test_signals_change_the_run_and_agree_with_the_reference():
     scenario = head_on(steps=1500)
     rng = np.random.default_rng(1)
-    world = World(wind_points=rng.uniform(-0.1, 0.1, (5, 2, 3)),
-                  bearing_points=rng.uniform(-0.1, 0.1, (5, 2)), signal_horizon=75.0)  # fmt: skip
+    world = World(wind_points=rng.uniform(-0.1, 0.1, (5, 2, 3)).tolist(),
+                  bearing_points=rng.uniform(-0.1, 0.1, (5, 2)).tolist(),
+                  signal_horizon=75.0)  # fmt: skip
     trace = simulate(scenario.with_world(world))
     assert trace.wind is not None and trace.wind.shape == (1500, 2, 3)
     assert not np.allclose(trace.wind[0], trace.wind[-1])  # it varies
@@ -80,10 +81,12 @@ def test_a_search_space_with_a_disturbance():
     space = PairSpace(steps=300, disturbance=disturbance)
     plain = PairSpace(steps=300)
     assert space.dim == plain.dim + 3 * 2 * 2 + 3 * 2
-    assert space.describe()["disturbance"]["wind"] == 0.2
+    described = space.describe()["disturbance"]
+    assert isinstance(described, dict) and described["wind"] == 0.2
     rng = np.random.default_rng(0)
     x = rng.random((6, space.dim))
     encounters = space.decode(x)
+    assert encounters.wind_points is not None and encounters.bearing_points is not None
     assert encounters.wind_points.shape == (6, 3, 2, 3)
     assert np.all(np.abs(encounters.wind_points) <= 0.2) and np.all(
         encounters.wind_points[..., 2] == 0
@@ -166,7 +169,7 @@ def test_a_miss_pattern_agrees_kernel_and_reference(seed):
     scenario = head_on(steps=1500)
     rng = np.random.default_rng(seed)
     pattern = (rng.random((6, 2)) < 0.5).astype(float)
-    world = World(miss_points=pattern, signal_horizon=75.0, signal_interpolation="linear",
+    world = World(miss_points=pattern.tolist(), signal_horizon=75.0, signal_interpolation="linear",
                   bearing_noise=0.01 * seed, seed=seed)  # fmt: skip
     fast = _batch(scenario, world)
     ref = trace_margins(simulate(scenario.with_world(world)))
@@ -176,31 +179,32 @@ def test_a_miss_pattern_agrees_kernel_and_reference(seed):
     assert np.array_equal(per_run.margins, fast.margins)
     assert "miss_points is read per step" in sample_only_knobs(world)[-1]  # no continuous tier
     # piecewise-constant whatever the interpolation: a blind interval ends where it ends
-    assert World(miss_points=pattern, signal_horizon=75.0).blind_at(12.6, 2).tolist() == (
+    assert World(miss_points=pattern.tolist(), signal_horizon=75.0).blind_at(12.6, 2).tolist() == (
         pattern[1].tolist()
     )
 
 
 def test_an_all_blind_pattern_flies_as_alone_and_an_all_seeing_one_as_ideal():
     scenario = head_on(steps=1500)
-    blind = _batch(scenario, World(miss_points=np.ones((4, 2)), signal_horizon=75.0))
+    blind = _batch(scenario, World(miss_points=((1.0, 1.0),) * 4, signal_horizon=75.0))
     alone = _batch(scenario, World(p_miss=1.0))
     assert np.array_equal(blind.margins, alone.margins) and blind.margin("separation")[0] < 0
-    seeing = _batch(scenario, World(miss_points=np.zeros((4, 2)), signal_horizon=75.0))
+    seeing = _batch(scenario, World(miss_points=((0.0, 0.0),) * 4, signal_horizon=75.0))
     ideal = _batch(scenario, World())
     assert seeing.margin("separation")[0] == pytest.approx(ideal.margin("separation")[0], abs=1e-9)
     assert seeing.margin("separation")[0] > 0
     # the decoding: B = 1 reaches both ends, B = 0 is off, B outside [0, 1] is refused
     d = Disturbance(miss=1.0, control_points=4)
-    assert d.decode(np.ones((1, 8)), 2)[2].tolist() == np.ones((1, 4, 2)).tolist()
-    assert d.decode(np.zeros((1, 8)), 2)[2].tolist() == np.zeros((1, 4, 2)).tolist()
+    ones, zeros = d.decode(np.ones((1, 8)), 2)[2], d.decode(np.zeros((1, 8)), 2)[2]
+    assert ones is not None and ones.tolist() == np.ones((1, 4, 2)).tolist()
+    assert zeros is not None and zeros.tolist() == np.zeros((1, 4, 2)).tolist()
     half = Disturbance(miss=0.25, control_points=1).decode(np.array([[0.7, 0.8]]), 2)[2]
-    assert half.tolist() == [[[0.0, 1.0]]]
+    assert half is not None and half.tolist() == [[[0.0, 1.0]]]
     assert not Disturbance(miss=0.0).active
     with pytest.raises(DisturbanceError, match=re.escape("miss=1.5: must be in [0, 1]")):
         parse_disturbance(["miss=1.5"])
     with pytest.raises(WorldError, match=re.escape("miss_points: each must be 0 (sees) or 1")):
-        World(miss_points=[[0.5, 0.0]], signal_horizon=1.0)
+        World(miss_points=((0.5, 0.0),), signal_horizon=1.0)
     with pytest.raises(WorldError, match="miss_points=1"):
         world_with(IDEAL, ["miss_points=1"])
 

@@ -46,6 +46,7 @@ def test_corpus_triage_is_recomputed(path):
     if is_real(cx.triage) is None:  # an older file: check the kind of result
         assert is_real(result) is EXPECTED_REAL[path.stem], result["verdict"]
         return
+    assert cx.triage is not None  # is_real is None for a missing record too
     for name in TIERS:  # a file with tiers: what it stores is what the code says now
         stored, now = cx.triage["tiers"][name], result["tiers"][name]
         assert now["status"] == stored["status"], (name, now, stored)

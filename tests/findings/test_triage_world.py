@@ -17,7 +17,12 @@ from fovca_verify.model.scenarios import Scenario
 from fovca_verify.model.world import World
 from fovca_verify.search.evaluate import scenario_margins
 
-HEAD_ON = Scenario([[-10, 0, 0], [10, 0, 0]], [0.0, math.pi], [[100, 0, 0], [-100, 0, 0]], 400)
+HEAD_ON = Scenario(
+    np.array([[-10, 0, 0], [10, 0, 0]]),
+    np.array([0.0, math.pi]),
+    np.array([[100, 0, 0], [-100, 0, 0]]),
+    400,
+)
 """Flown straight, the pair collides at t = (20 - 2) / (2 * 0.5) = 18 s of a 20 s horizon."""
 STRAIGHT = ("straight", "straight")
 W = 0.3

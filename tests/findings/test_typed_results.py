@@ -34,9 +34,9 @@ def test_configs_are_frozen_and_keyword_only():
     with pytest.raises(dataclasses.FrozenInstanceError):
         config.budget = 5  # type: ignore[misc]
     with pytest.raises(TypeError):
-        FuzzConfig(PairSpace(), PaperLaw(), {})  # type: ignore[misc]
+        FuzzConfig(PairSpace(), PaperLaw(), {})  # type: ignore[call-arg]
     with pytest.raises(TypeError):
-        VerifyConfig(PaperLaw(), {})  # type: ignore[misc]
+        VerifyConfig(PaperLaw(), {})  # type: ignore[call-arg]
 
 
 @pytest.mark.parametrize(
@@ -128,7 +128,9 @@ def test_velocities_are_eq1():
 
 def test_rho_boundary_is_where_l_sat_meets_v_tan_a():
     alpha_s = Params().alpha_s
-    low, high = rho_boundary(alpha_s)
+    boundary = rho_boundary(alpha_s)
+    assert boundary is not None
+    low, high = boundary
     a = alpha_s - math.pi / 2
     for rho in (low, high):  # l_sat / v = sin(a - rho) = tan a on the boundary (eq. 12)
         assert math.sin(a - rho) == pytest.approx(math.tan(a), abs=1e-12)

@@ -30,7 +30,8 @@ class FullDisk:
     if ``stays``; ``calls`` counts them and ``names`` holds the files they were for."""
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch, k: int, stays: bool = False) -> None:
-        self.k, self.stays, self.calls, self.names = k, stays, 0, []
+        self.k, self.stays, self.calls = k, stays, 0
+        self.names: list[str] = []
         self.real = files._write_file
         monkeypatch.setattr(files, "_write_file", self)
 

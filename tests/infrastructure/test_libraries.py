@@ -97,7 +97,7 @@ def test_differential_evolution_failing_stops_the_search_inconclusive(monkeypatc
                         triage=False)  # fmt: skip
     summary = fuzz(config, tmp_path)
     assert calls and summary.simulations == 10 and summary.first_counterexample_at is None
-    assert "scipy differential_evolution failed" in summary.stopped
+    assert summary.stopped is not None and "scipy differential_evolution failed" in summary.stopped
     assert "inconclusive" in (tmp_path / "summary.md").read_text()
     assert json.loads((tmp_path / "summary.json").read_text())["stopped"] == summary.stopped
 
@@ -114,7 +114,12 @@ def test_solve_ivp_failing_leaves_the_continuous_tier_inconclusive(monkeypatch, 
         raise an(error_type, "step size underflow")
 
     monkeypatch.setattr(scipy.integrate, "solve_ivp", failing)
-    head_on = Scenario([[-10, 0, 0], [10, 0, 0]], [0.0, np.pi], [[100, 0, 0], [-100, 0, 0]], 40)
+    head_on = Scenario(
+        np.array([[-10, 0, 0], [10, 0, 0]]),
+        np.array([0.0, np.pi]),
+        np.array([[100, 0, 0], [-100, 0, 0]]),
+        40,
+    )
     tier = continuous_tier(head_on, PaperLaw(), "separation")
     assert tier["status"] == "inconclusive" and "scipy solve_ivp failed" in tier["reason"]
 

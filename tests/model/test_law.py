@@ -43,7 +43,7 @@ def test_eq6_total_gradient_mixes_by_max_weight():
     w = np.array([[0.0, 0.25], [0.0, 0.0]])
     # row 0: (1 - 0.25)(1,0,0) + 0.25 (0,0,2) = (0.75, 0, 0.5); row 1 unchanged
     out = total_gradient(nav, avoid, w)
-    np.testing.assert_allclose(out, [[0.75, 0, 0.5], [0, 1, 0]])
+    np.testing.assert_allclose(out, [[0.75, 0.0, 0.5], [0.0, 1.0, 0.0]])
     assert total_gradient(nav, avoid, w, include_avoidance=False)[0].tolist() == pytest.approx(
         [0.75, 0, 0]
     )

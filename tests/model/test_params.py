@@ -36,7 +36,7 @@ def test_frozen_and_keyword_only():
     with pytest.raises((AttributeError, TypeError)):
         p.r = 2.0  # type: ignore[misc]
     with pytest.raises(TypeError):
-        Params(0.5)  # type: ignore[misc]
+        Params(0.5)  # type: ignore[call-arg]
 
 
 @pytest.mark.parametrize(

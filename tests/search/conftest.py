@@ -8,7 +8,7 @@ it, with any number of ``workers`` (which splits a generation's tasks differentl
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 
 import numpy as np
 import pytest
@@ -36,7 +36,9 @@ class PlantedEvaluator(Evaluator):
 class PlantedRunner:
     """A :class:`~fovca_verify.search.tasks.TaskRunner` on a fresh ``evaluator()`` per task."""
 
-    def __init__(self, workers: int = 1, evaluator: type[Evaluator] = PlantedEvaluator) -> None:
+    def __init__(
+        self, workers: int = 1, evaluator: Callable[[], Evaluator] = PlantedEvaluator
+    ) -> None:
         self.workers = workers
         self.evaluator = evaluator
         self.tasks: list[Task] = []

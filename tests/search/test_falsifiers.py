@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 import pytest
@@ -58,6 +59,7 @@ def test_finds_the_planted_fault_and_stops_at_the_first(method, planted, planted
     evaluator = planted()
     outcome = run_falsifier(method, evaluator, 4000, 1, stop_at_first=True, runner=planted_runner())
     assert outcome.found, f"{method} missed a fault of 1 % of the cube"
+    assert outcome.best_x is not None
     assert outcome.best_margin < 0 and evaluator(outcome.best_x[None])[0] == outcome.best_margin
     first = outcome.first_counterexample_at
     assert first == outcome.counterexamples[0][0] and first < outcome.simulations < 4000
@@ -140,7 +142,9 @@ def test_a_falsifier_that_is_not_resumable_gets_no_checkpoint(planted, planted_r
 def test_the_optimisers_descend_to_a_fault_random_search_cannot_find(
     method, planted, planted_runner
 ):
-    class Small(planted):
+    Planted: Any = planted  # the fixture's class: mypy takes no variable as a base class
+
+    class Small(Planted):
         half_width = 0.12  # the fault is 3e-6 of the cube: out of reach of 4000 random points
 
     def hunt(m: str) -> SearchOutcome:
@@ -149,4 +153,5 @@ def test_the_optimisers_descend_to_a_fault_random_search_cannot_find(
 
     assert not hunt("random").found
     found = hunt(method)
-    assert found.found and found.first_counterexample_at < 2000
+    assert found.found and found.first_counterexample_at is not None
+    assert found.first_counterexample_at < 2000

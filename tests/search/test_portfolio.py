@@ -4,6 +4,7 @@ and the member it credits with the first counterexample."""
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 import pytest
@@ -136,7 +137,9 @@ def test_the_archive_is_shared_and_holds_the_best_points(planted, planted_runner
 
 @pytest.mark.parametrize("half_width", [0.45, 0.3, 0.12])
 def test_found_by_names_the_member_whose_round_held_the_first(half_width, planted, planted_runner):
-    class Fault(planted):
+    Planted: Any = planted  # the fixture's class: mypy takes no variable as a base class
+
+    class Fault(Planted):
         pass
 
     Fault.half_width = half_width
@@ -145,7 +148,7 @@ def test_found_by_names_the_member_whose_round_held_the_first(half_width, plante
         "auto", Fault(), 4000, 0, runner=planted_runner(evaluator=Fault),
         checkpoint=lambda o, s: folds.append((o.to_dict(), json.loads(json.dumps(s)))),
     )  # fmt: skip
-    assert out.found
+    assert out.found and out.first_counterexample_at is not None
     k = next(i for i, (o, _) in enumerate(folds) if o["found_by"] is not None)
     before = folds[k - 1][1]["simulations_by"] if k else {}
     grew = [m for m, n in folds[k][1]["simulations_by"].items() if n != before.get(m, 0)]

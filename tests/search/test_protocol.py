@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pytest
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, fuzz
 from fovca_verify.cli import build_parser
+from fovca_verify.errors import InputError
 from fovca_verify.model.law import PaperLaw
 from fovca_verify.model.loading import controller_spec
 from fovca_verify.search.evaluate import Evaluator
@@ -63,7 +65,8 @@ class Toy:
 
 @pytest.fixture
 def toy() -> Iterator[Toy]:
-    falsifier = register(Toy())  # the one place a falsifier is added
+    falsifier = Toy()
+    register(falsifier)  # the one place a falsifier is added
     try:
         yield falsifier
     finally:
@@ -126,7 +129,7 @@ def test_a_falsifier_that_is_not_resumable_gets_no_checkpoint_and_no_resume(toy,
 def test_a_resumable_falsifier_gets_the_campaign_hooks(toy, planted):
     FALSIFIERS["toy"] = Toy(resumable=True)
     saved: list[int] = []
-    stale = (SearchOutcome("toy", 0), {})
+    stale: tuple[SearchOutcome, dict[str, Any]] = (SearchOutcome("toy", 0), {})
     run_falsifier("toy", planted(), 16, 0, checkpoint=lambda o, s: saved.append(1), resume=stale)
     context = FALSIFIERS["toy"].contexts[-1]  # type: ignore[attr-defined]
     assert context.resume is stale
@@ -140,10 +143,10 @@ def test_a_name_is_registered_once(toy):
 
 
 def test_an_unknown_falsifier_is_one_line_naming_the_choices():
-    with pytest.raises(ValueError) as info:
+    with pytest.raises(InputError) as info:
         get_falsifier("nope")
     assert str(info.value) == "method 'nope': choose from cem, hypothesis, de, random, auto"
-    assert info.value.render(lambda name: "--" + name)  # type: ignore[attr-defined].startswith("--method 'nope'")
+    assert info.value.render(lambda name: "--" + name).startswith("--method 'nope'")
 
 
 def test_the_context_stop_rules():

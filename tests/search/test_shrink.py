@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -42,7 +44,9 @@ def test_a_point_that_does_not_fail_is_refused(planted):
 
 
 def test_a_numerical_fault_shrinks_only_to_points_that_also_go_non_finite(planted):
-    class Faulty(planted):
+    Planted: Any = planted  # the fixture's class: mypy takes no variable as a base class
+
+    class Faulty(Planted):
         def __call__(self, x):
             x = np.atleast_2d(x)
             margins = super().__call__(x)

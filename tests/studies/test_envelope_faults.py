@@ -10,13 +10,13 @@ cell journal is kept and the ``--resume`` command, which ends with the uninterru
 from __future__ import annotations
 
 import json
+import sys
 import threading
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
-from test_disk_full import FullDisk, assert_nothing_half_written, continuation
-from test_executor_faults import local_cluster
 
 import fovca_verify.files as files
 from fovca_verify.campaigns.checkpoint import CellJournal
@@ -24,6 +24,12 @@ from fovca_verify.campaigns.runner import ExecutorChoice, Pool
 from fovca_verify.errors import EnvironmentFault
 from fovca_verify.studies.envelope.axes import parse_axis
 from fovca_verify.studies.envelope.study import run_envelope
+
+TESTS = Path(__file__).parents[1]
+# the helpers below are tests of other folders, on sys.path only once pytest collected those
+sys.path[:0] = [str(TESTS / "infrastructure"), str(TESTS / "campaigns")]
+from test_disk_full import FullDisk, assert_nothing_half_written, continuation  # noqa: E402
+from test_executor_faults import local_cluster  # noqa: E402
 
 ENVELOPE = ["envelope", "--x", "dt=0.02:0.1", "--grid", "3", "--budget-per-cell", "20",
             "--method", "random", "--steps", "100", "--workers", "1"]  # fmt: skip
@@ -96,8 +102,10 @@ def test_a_full_disk_in_reproduce_envelopes_names_every_journal_kept(cli, monkey
     assert len(kept) == 1 and kept[0].endswith("with 4 of 4 cells"), line  # map 2: none
     disk(monkeypatch, second_map + 1, stays=True)  # full again, for good, within map 2
     code, _, err = cli(*continuation(line))
-    kept = fault_line(err, "reproduce").split("; kept: ")[1].split("; continue with: ")[0]
-    assert code == 3 and len(kept.split(", ")) == 2, err  # both maps' journals
+    kept = (
+        fault_line(err, "reproduce").split("; kept: ")[1].split("; continue with: ")[0].split(", ")
+    )
+    assert code == 3 and len(kept) == 2, err  # both maps' journals
     disk(monkeypatch, 0)
     code, _, err = cli(*continuation(fault_line(err, "reproduce")))
     assert code in (0, 1), err

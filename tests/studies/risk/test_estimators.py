@@ -94,7 +94,7 @@ def test_subset_agrees_with_the_reference_on_a_cheap_event(seed, risk_config):
     ref = REFERENCE["min_gap_0.5"]
     result = risk.estimate(risk_config(ref["event"], "subset", 2500, seed))
     e = result.estimate
-    assert e.simulations <= 2500 and e.interval is not None
+    assert e.simulations <= 2500 and e.interval is not None and e.probability is not None
     assert e.interval[0] <= ref["probability"] <= e.interval[1]
     assert math.isclose(e.probability, ref["probability"], rel_tol=0.5)
 
@@ -103,7 +103,9 @@ def test_a_fault_that_is_not_planted_breaks_the_agreement(risk_config):
     """The check can fail: the paper's law has no failure of the cheap event at all."""
     ref = REFERENCE["min_gap_0.5"]
     e = risk.estimate(risk_config(ref["event"], "subset", 2500, 0, mutant=None)).estimate
-    assert e.probability is None or not e.interval[0] <= ref["probability"] <= e.interval[1]
+    assert e.probability is None or (
+        e.interval is not None and not e.interval[0] <= ref["probability"] <= e.interval[1]
+    )
 
 
 def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
@@ -111,7 +113,8 @@ def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
     files = risk.write(result, tmp_path)
     cx = Counterexample.load(tmp_path / files["design_point"])
     assert cx.search["method"] == "risk-subset" and cx.mutant == "weak-avoidance"
-    assert cx.margin < 0 and result.estimate.design_margin < 0
+    design_margin = result.estimate.design_margin
+    assert cx.margin < 0 and design_margin is not None and design_margin < 0
     assert replay(cx).value == pytest.approx(cx.margin, abs=1e-9)
     saved = json.loads((tmp_path / "risk.json").read_text())
     assert saved["model"]["name"] == "fig5" and saved["resumable"] is False
@@ -119,7 +122,8 @@ def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
 
 def test_a_design_point_that_is_no_violation_writes_no_counterexample(tmp_path, risk_config):
     result = risk.estimate(risk_config("min-gap<0.5", "subset", 2500))
-    assert result.design_x is not None and 0 <= result.estimate.design_margin < 0.5
+    design_margin = result.estimate.design_margin
+    assert result.design_x is not None and design_margin is not None and 0 <= design_margin < 0.5
     assert "design_point" not in risk.write(result, tmp_path)
     assert json.loads((tmp_path / "risk.json").read_text())["design_point_x"] == result.design_x
 
@@ -128,8 +132,10 @@ def test_the_risk_ratio_uses_the_same_encounters(risk_config):
     cfg = risk_config("min-gap<0.5", "crude", 1000)
     result = risk.with_ratios(risk.estimate(cfg), {"none": None})
     none = result.ratios["none"]
-    assert none["reference"]["failures"] > result.estimate.failures > 0
-    expected = result.estimate.probability / none["reference_probability"]
+    failures, probability = result.estimate.failures, result.estimate.probability
+    assert failures is not None and probability is not None
+    assert none["reference"]["failures"] > failures > 0
+    expected = probability / none["reference_probability"]
     assert none["ratio"] == pytest.approx(expected)
 
 
