@@ -2,15 +2,20 @@
 
 ``dev`` (default locally), ``ci`` (with ``CI`` set: derandomised, no example database, so a
 CI run is reproducible) and ``nightly`` (many more examples). ``FOVCA_HYPOTHESIS_PROFILE``
-overrides the choice.
+overrides the choice. ``tests/support`` (helpers shared by the test folders of several layers)
+goes on the import path here.
 """
 
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings
+
+sys.path.insert(0, str(Path(__file__).parent / "support"))
 
 settings.register_profile("dev", max_examples=60, deadline=None)
 settings.register_profile(
@@ -36,7 +41,8 @@ def cli(capsys):
     def run(*argv: object) -> tuple[int, str, str]:
         try:
             code = main([str(a) for a in argv])
-        except SystemExit as exc:
+        except SystemExit as exc:  # argparse's exits and main's own: always a number
+            assert isinstance(exc.code, int), exc.code
             code = exc.code
         out, err = capsys.readouterr()
         return code, out, err

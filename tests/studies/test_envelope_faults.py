@@ -95,8 +95,10 @@ def test_a_full_disk_in_reproduce_envelopes_names_every_journal_kept(cli, monkey
     assert len(kept) == 1 and kept[0].endswith("with 4 of 4 cells"), line  # map 2: none
     disk(monkeypatch, second_map + 1, stays=True)  # full again, for good, within map 2
     code, _, err = cli(*continuation(line))
-    kept = fault_line(err, "reproduce").split("; kept: ")[1].split("; continue with: ")[0]
-    assert code == 3 and len(kept.split(", ")) == 2, err  # both maps' journals
+    kept = (
+        fault_line(err, "reproduce").split("; kept: ")[1].split("; continue with: ")[0].split(", ")
+    )
+    assert code == 3 and len(kept) == 2, err  # both maps' journals
     disk(monkeypatch, 0)
     code, _, err = cli(*continuation(fault_line(err, "reproduce")))
     assert code in (0, 1), err

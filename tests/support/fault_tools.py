@@ -1,6 +1,6 @@
 """Shared by the fault tests of several layers: a disk that fills, a local Dask cluster.
 
-Importable by name from any test folder (``tests/`` is on the path through its conftest).
+Importable by name from any test folder: ``tests/conftest.py`` puts ``tests/support`` on the path.
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ class FullDisk:
     if ``stays``; ``calls`` counts them and ``names`` holds the files they were for."""
 
     def __init__(self, monkeypatch: pytest.MonkeyPatch, k: int, stays: bool = False) -> None:
-        self.k, self.stays, self.calls, self.names = k, stays, 0, []
+        self.k, self.stays, self.calls = k, stays, 0
+        self.names: list[str] = []
         self.real = files._write_file
         monkeypatch.setattr(files, "_write_file", self)
 
