@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from narrow import present
 
 from fovca_verify.findings import triage_world
 from fovca_verify.findings.triage import continuous_tier, refined, sampled_data_tier, triage
@@ -91,7 +92,7 @@ def test_the_lag_worlds_sampled_data_tier_converges_to_the_simulated_margin():
     for factor in (1, 2, 4, 8):
         s = refined(scenario, factor) if factor > 1 else scenario
         simulated = scenario_margins(s, PaperLaw())["separation"].value
-        gaps.append(abs(sampled_data_tier(s, PaperLaw(), "separation").margin - simulated))
+        gaps.append(abs(present(sampled_data_tier(s, PaperLaw(), "separation").margin) - simulated))
     assert all(0.4 < b / a < 0.6 for a, b in itertools.pairwise(gaps)), gaps
     assert gaps[-1] < 5e-4
 
@@ -100,10 +101,11 @@ def test_the_lag_is_state_in_the_continuous_tier_and_changes_the_margin():
     lagged = continuous_tier(in_world(actuator_lag=2.0), PaperLaw(), "separation")
     free = continuous_tier(in_world(u_max=100.0), PaperLaw(), "separation")
     assert lagged.status == free.status == "not violated"
-    assert lagged.margin < free.margin - 0.1
-    assert "lag state" in lagged.method
+    assert present(lagged.margin) < present(free.margin) - 0.1
+    assert "lag state" in present(lagged.method)
 
 
 def test_the_sampled_method_names_the_quadrature_and_its_error():
     record = sampled_data_tier(in_world(actuator_lag=0.5), PaperLaw(), "separation")
-    assert "Simpson" in record.method and "h^5/2880" in record.method
+    method = present(record.method)
+    assert "Simpson" in method and "h^5/2880" in method

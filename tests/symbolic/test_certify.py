@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from narrow import present
 
 from fovca_verify.symbolic.certify import ball, certify_sign, minimize
 
@@ -65,7 +66,7 @@ def test_prove_positive_never_proves_where_undefined():
 
     box = ((Fraction(-1), Fraction(4)),)
     res = prove_positive(lambda b: b[0].sqrt() + 5, box, max_boxes=500)
-    assert res.outcome == "undefined" and res.lower == -math.inf and res.point[0] < 0
+    assert res.outcome == "undefined" and res.lower == -math.inf and present(res.point)[0] < 0
     res = prove_positive(lambda b: 1 / b[0], box, max_boxes=500)  # unbounded, never a leaf
     assert res.outcome in ("undefined", "exhausted", "refuted") and res.lower == -math.inf
     res = prove_positive(lambda b: b[0].sqrt() + 5, ((Fraction(1), Fraction(4)),))
@@ -92,7 +93,7 @@ def test_blind_set_bounds_contain_exact_infimum(offset):
     from fovca_verify import Params
     from fovca_verify.symbolic.prop1 import certify_blind_set, infimum_per_speed, rho_boundary
 
-    p = Params(rho=rho_boundary(Params().alpha_s)[0] + offset)
+    p = Params(rho=present(rho_boundary(Params().alpha_s))[0] + offset)
     res = certify_blind_set(p)
     assert res.certified and res.proof.outcome == "proved"
     assert 0 < res.proof.lower <= infimum_per_speed(p) <= res.proof.upper
@@ -102,5 +103,5 @@ def test_blind_set_refuted_just_outside_the_boundary():
     from fovca_verify import Params
     from fovca_verify.symbolic.prop1 import certify_blind_set, rho_boundary
 
-    res = certify_blind_set(Params(rho=rho_boundary(Params().alpha_s)[0] - 1e-9))
+    res = certify_blind_set(Params(rho=present(rho_boundary(Params().alpha_s))[0] - 1e-9))
     assert res.proof.outcome == "refuted" and not res.certified and res.certificate is None

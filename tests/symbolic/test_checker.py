@@ -6,6 +6,7 @@ import copy
 import json
 
 import pytest
+from narrow import present
 
 from fovca_verify import Params
 from fovca_verify.symbolic.checker import check, parse_srepr
@@ -15,7 +16,7 @@ from fovca_verify.symbolic.prop1 import certify_blind_set, rho_boundary
 @pytest.fixture(scope="module")
 def certificate():
     """P1's certificate near the rho boundary: a tree of many leaves, some infeasible."""
-    rho = rho_boundary(Params().alpha_s)[0] + 1e-6
+    rho = present(rho_boundary(Params().alpha_s))[0] + 1e-6
     result = certify_blind_set(Params(rho=rho))
     assert result.certified and result.certificate is not None
     return json.loads(json.dumps(result.certificate.to_dict()))

@@ -6,6 +6,7 @@ import json
 import math
 
 import pytest
+from narrow import present
 
 from fovca_verify.cli import main
 from fovca_verify.symbolic import REQUIRED_IDS
@@ -45,7 +46,7 @@ def test_alpha_below_hemisphere_refutes(capsys):
 
 @pytest.mark.parametrize("offset, status, code", [(1e-7, "certified", 0), (-1e-7, "refuted", 1)])
 def test_rho_boundary(capsys, offset, status, code):
-    rho = rho_boundary(math.radians(110))[0] + offset
+    rho = present(rho_boundary(math.radians(110)))[0] + offset
     got, rows = _json(capsys, "--param", f"rho={rho!r}")
     assert got == code and rows["P1"]["status"] == status
 
@@ -67,7 +68,7 @@ def test_unknown_param_exit_2(capsys):
 def certificates(tmp_path_factory):
     """The certificates of a run near the rho boundary (a tree of many leaves)."""
     directory = tmp_path_factory.mktemp("certs")
-    rho = rho_boundary(math.radians(110))[0] + 1e-6
+    rho = present(rho_boundary(math.radians(110)))[0] + 1e-6
     assert main(["prove", "--param", f"rho={rho!r}", "--certificates", str(directory)]) == 0
     return directory
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import sympy as sp
@@ -22,7 +23,7 @@ from fovca_verify.symbolic.prop1 import (
 )
 from fovca_verify.symbolic.prop2 import vertical_target_expr
 
-finite = dict(allow_nan=False, allow_infinity=False)
+finite: dict[str, Any] = {"allow_nan": False, "allow_infinity": False}
 BETA = sp.lambdify(sym.x, beta_expr(sym.x), "math")
 LSAT = sp.lambdify((sym.v, sym.a, sym.rho_pos), lsat_expr(), "math")
 SHARE = sp.lambdify((sym.v, sym.L, sym.e, sym.az, sym.lam), contribution_expr(), "math")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from narrow import present
 
 from fovca_verify import Params
 from fovca_verify.symbolic import REQUIRED_IDS, Status, evaluate, ledger, obligation
@@ -150,7 +151,7 @@ def test_hypotheses_hold_keeps_general_status():
 def test_p1_certified_inside_refuted_outside_boundary(offset):
     from fovca_verify.symbolic.prop1 import rho_boundary
 
-    rho_star = rho_boundary(Params().alpha_s)[0]
+    rho_star = present(rho_boundary(Params().alpha_s))[0]
     inside = evaluate(obligation("P1"), Params(rho=rho_star + offset))
     outside = evaluate(obligation("P1"), Params(rho=rho_star - offset))
     assert inside.status is Status.CERTIFIED
@@ -162,7 +163,7 @@ def test_p1_other_rho_window():
     """Below the second boundary a - pi + asin(tan a) the sine is small again: P1 holds."""
     from fovca_verify.symbolic.prop1 import rho_boundary
 
-    high = rho_boundary(Params().alpha_s)[1]
+    high = present(rho_boundary(Params().alpha_s))[1]
     assert evaluate(obligation("P1"), Params(rho=high - 1e-3)).status is Status.CERTIFIED
     assert evaluate(obligation("P1"), Params(rho=high + 1e-3)).status is Status.REFUTED
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pytest
 import sympy as sp
+from narrow import present
 
 from fovca_verify import Params
 from fovca_verify.model.law import PaperLaw
@@ -85,7 +86,7 @@ class _Perturbed(PaperLaw):
         super().__init__(**kwargs)
         object.__setattr__(self, "_mutation", (field, factor))
 
-    def __call__(self, q, theta, dest, params):  # type: ignore[override]
+    def __call__(self, q, theta, dest, params):
         cmd = super().__call__(q, theta, dest, params)
         field, factor = self.__dict__["_mutation"]
         return cmd._replace(**{field: getattr(cmd, field) * factor})
@@ -248,7 +249,7 @@ def _not_blind(q, theta, dest, params, law):
 
 
 _REAL_CHAIN_NUMBERS = prop1.chain.chain_numbers
-_REAL_BEARING = tolerances.bearing_tolerance
+_REAL_BEARING: Callable[..., float] = tolerances.bearing_tolerance
 _REAL_STACKED_TARGET = prop2.vertical.stacked_target_expr
 _REAL_BLIND_STATE = prop1.witnesses.blind_state
 
@@ -355,14 +356,14 @@ def test_instance_checked_lowers_the_entry():
 
 
 def test_boundary_outside_says_so_without_certifying():
-    rho_star = prop1.rho_boundary(Params().alpha_s)[0]
+    rho_star = present(prop1.rho_boundary(Params().alpha_s))[0]
     entry = evaluate(obligation("P1-boundary"), Params(rho=rho_star - 1e-9))
     assert "outside" in entry.evidence and "P1 fails" in entry.evidence
     assert entry.status is Status.PROVED  # the boundary holds here; P1 is what fails
 
 
 def test_boundary_instance_refuted_when_the_sign_disagrees(monkeypatch):
-    rho = prop1.rho_boundary(Params().alpha_s)[0] + 1e-3
+    rho = present(prop1.rho_boundary(Params().alpha_s))[0] + 1e-3
     # every sign negative: m* < 0, yet rho* places rho inside the region where P1 holds
     monkeypatch.setattr(prop1.boundary, "exact_sign", lambda expr: -1)
     assert prop1.boundary_instance(Params(rho=rho)).status is Status.REFUTED

@@ -15,12 +15,13 @@ import numpy as np
 import pytest
 import sympy as sp
 from flint import arb
+from narrow import present
 
 from fovca_verify import PaperLaw, Params
 from fovca_verify.symbolic import Status, certificate, evaluate, obligation, prop1, tools
 from fovca_verify.symbolic import symbols as sym
 
-RHO_STAR = prop1.rho_boundary(Params().alpha_s)[0]
+RHO_STAR = present(prop1.rho_boundary(Params().alpha_s))[0]
 BELOW = Params(rho=RHO_STAR - 1e-3)  # Prop. 1 false here
 NEAR = Params(rho=RHO_STAR + 1e-9)  # true, by a margin of about 1e-9
 NO_NAV = Params().replace(**prop1.OLD_RULE_PROBE)  # K_nav = 0, rho = -0.1
