@@ -1,0 +1,275 @@
+"""The signal vocabulary of a run: what a requirement (an STL spec or a Python function) reads.
+
+Every signal has one value per sample of the run, at times ``k dt`` for ``k = 0 .. T`` (the
+``T + 1`` sampled states of a run of ``T`` steps; time in seconds). The commands ``u``,
+``l``, ``v`` at sample ``k`` are those applied over ``[k dt, (k+1) dt]``; the last sample,
+which no command follows, holds the last command (the commands are held between samples).
+Fleet-level signals:
+
+* ``gap`` (m) — the smallest ``||q_i - q_j|| - 2r`` over pairs (negative: the collision
+  spheres overlap), at the sample (not inside the step, unlike the ``separation`` property);
+* ``range_rate`` (m/s) — ``d/dt ||q_i - q_j||`` of the pair with the smallest gap, from the
+  commanded velocities plus the world's wind (negative: closing in);
+* ``blind`` (1 or 0) — 1 when both aircraft of some approaching pair (range rate below 0) are
+  outside each other's field of view (faithful bearings, ``lambda_ij > alpha_s`` and
+  ``lambda_ji > alpha_s``, eq. 3), else 0;
+* ``u`` (rad/s), ``l`` (m/s), ``v`` (m/s) — the largest magnitude over aircraft of the turn
+  rate, climb rate and speed commands;
+* ``z_dev`` (m) — the largest altitude change from the start over aircraft.
+
+Per pair ``i < j`` (aircraft indices from 0): ``gap_i_j``, ``range_rate_i_j``,
+``blind_i_j``; per aircraft ``i``: ``u_i``, ``l_i``, ``v_i`` (the command itself, signed),
+``z_dev_i`` (signed altitude change).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..engines.reference import Trace
+from ..errors import InputError
+from ..model.geometry import Array, angle_between, heading_vectors, velocities
+from ..model.params import Params
+
+__all__ = [
+    "FLEET_SIGNALS",
+    "PAIR_SIGNALS",
+    "AIRCRAFT_SIGNALS",
+    "Signals",
+    "SignalError",
+    "check_signal_names",
+    "signal_names",
+    "signals_from_states",
+    "signals_from_trace",
+]
+
+FLEET_SIGNALS: dict[str, str] = {
+    "gap": "m, smallest ||q_i - q_j|| - 2r over pairs",
+    "range_rate": "m/s, d/dt ||q_i - q_j|| of the closest pair",
+    "blind": "1 when both aircraft of some approaching pair are outside each other's field "
+    "of view, else 0",
+    "u": "rad/s, largest |u_i| over aircraft",
+    "l": "m/s, largest |l_i| over aircraft",
+    "v": "m/s, largest |v_i| over aircraft",
+    "z_dev": "m, largest |z_i - z_i(0)| over aircraft",
+}
+"""The fleet-level signals, with their units and meanings."""
+PAIR_SIGNALS: dict[str, str] = {
+    "gap": "m, ||q_i - q_j|| - 2r",
+    "range_rate": "m/s, d/dt ||q_i - q_j||",
+    "blind": "1 when the pair approaches and each is outside the other's field of view",
+}
+"""Per-pair signals, named ``NAME_i_j`` with ``i < j``."""
+AIRCRAFT_SIGNALS: dict[str, str] = {
+    "u": "rad/s, turn-rate command",
+    "l": "m/s, climb-rate command",
+    "v": "m/s, speed command",
+    "z_dev": "m, z_i - z_i(0)",
+}
+"""Per-aircraft signals, named ``NAME_i``."""
+
+_PAIR = re.compile(r"^(gap|range_rate|blind)_(\d+)_(\d+)$")
+_AIRCRAFT = re.compile(r"^(u|l|v|z_dev)_(\d+)$")
+
+
+class SignalError(InputError):
+    """A requirement names a signal the vocabulary does not have (for this fleet)."""
+
+
+def signal_names(n_aircraft: int) -> list[str]:
+    """Every signal of a fleet of ``n_aircraft``: fleet-level, per pair, per aircraft."""
+    pairs = [(i, j) for i in range(n_aircraft) for j in range(i + 1, n_aircraft)]
+    return [
+        *FLEET_SIGNALS,
+        *(f"{name}_{i}_{j}" for name in PAIR_SIGNALS for i, j in pairs),
+        *(f"{name}_{i}" for name in AIRCRAFT_SIGNALS for i in range(n_aircraft)),
+    ]
+
+
+def is_signal_name(name: str) -> bool:
+    """Whether ``name`` has the form of a signal of some fleet (indices not checked)."""
+    return name in FLEET_SIGNALS or bool(_PAIR.match(name) or _AIRCRAFT.match(name))
+
+
+def check_signal_names(names: Iterable[str], n_aircraft: int | None = None) -> None:
+    """Raise :class:`SignalError` for the first name that is not a signal (of this fleet).
+
+    With ``n_aircraft`` None only the form is checked (``gap_0_1``, ``u_3``); with a count
+    the indices must name aircraft of the fleet and a pair must have ``i < j``.
+    """
+    for name in names:
+        pair, one = _PAIR.match(name), _AIRCRAFT.match(name)
+        if name in FLEET_SIGNALS:
+            continue
+        if pair is None and one is None:
+            raise SignalError(
+                f"signal {name!r:.60}: unknown; the signals are {', '.join(FLEET_SIGNALS)}, "
+                "per pair gap_i_j, range_rate_i_j, blind_i_j (i < j) and per aircraft "
+                "u_i, l_i, v_i, z_dev_i"
+            )
+        if pair is not None:
+            i, j = int(pair.group(2)), int(pair.group(3))
+            if not i < j or (n_aircraft is not None and j >= n_aircraft):
+                raise SignalError(
+                    f"signal {name!r}: a pair signal needs aircraft i < j"
+                    + ("" if n_aircraft is None else f" < {n_aircraft} (the fleet's size)")
+                )
+        if one is not None and n_aircraft is not None and int(one.group(2)) >= n_aircraft:
+            raise SignalError(
+                f"signal {name!r}: aircraft {one.group(2)} is not in a fleet of {n_aircraft}"
+            )
+
+
+@dataclass(frozen=True)
+class Signals:
+    """The signals of a batch of ``B`` runs, each an array ``(B, T)`` (``T`` samples at most).
+
+    Run ``b`` has ``lengths[b]`` samples; past them its arrays hold its last sample (so a
+    function that reads whole rows, such as a minimum, sees the run's own values only).
+    ``time`` is ``k dt`` for every row.
+    """
+
+    dt: float
+    n_aircraft: int
+    lengths: np.ndarray
+    values: Mapping[str, np.ndarray] = field(repr=False)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name == "time":
+            return np.broadcast_to(np.arange(self.width) * self.dt, (len(self), self.width))
+        if name not in self.values:
+            check_signal_names([name], self.n_aircraft)
+            raise SignalError(f"signal {name!r}: not computed for this batch")
+        return self.values[name]
+
+    def __len__(self) -> int:
+        return int(self.lengths.shape[0])
+
+    @property
+    def width(self) -> int:
+        """``T``, the number of columns (the longest run's samples)."""
+        return int(max(self.lengths.max(initial=1), 1))
+
+    def run(self, b: int) -> dict[str, np.ndarray]:
+        """Run ``b``'s signals as 1-D arrays of its own length, with ``time`` first."""
+        n = int(self.lengths[b])
+        return {"time": np.arange(n) * self.dt, **{k: v[b, :n] for k, v in self.values.items()}}
+
+
+def _hold_past(values: Array, lengths: np.ndarray) -> Array:
+    """``values`` (B, T, ...) with every row past its length holding its last sample."""
+    width = values.shape[1]
+    index = np.minimum(np.arange(width)[None, :], np.maximum(lengths, 1)[:, None] - 1)
+    return np.take_along_axis(values, index.reshape(index.shape + (1,) * (values.ndim - 2)), 1)
+
+
+def signals_from_states(
+    q: Array,
+    theta: Array,
+    u: Array,
+    l: Array,
+    v: Array,
+    params: Params,
+    lengths: Array | None = None,
+    wind: Array | None = None,
+    names: Iterable[str] | None = None,
+) -> Signals:
+    """The signals of a batch of recorded runs.
+
+    Parameters
+    ----------
+    q, theta : Array
+        Sampled states, ``(B, T, N, 3)`` and ``(B, T, N)``.
+    u, l, v : Array
+        The commands at each sample, ``(B, T, N)`` each (the last sample's held).
+    params : Params
+        The runs' parameters (``r``, ``alpha_s``, ``dt``).
+    lengths : Array, optional
+        Samples of each run, ``(B,)``; default ``T`` for all.
+    wind : Array, optional
+        Each aircraft's wind, broadcastable to ``(B, T, N, 3)``; None: no wind.
+    names : iterable of str, optional
+        The signals wanted (default: all of :func:`signal_names`).
+    """
+    q = np.asarray(q, dtype=np.float64)
+    batch, width, n = q.shape[:3]
+    lengths = np.full(batch, width) if lengths is None else np.asarray(lengths, dtype=np.int64)
+    wanted = signal_names(n) if names is None else list(dict.fromkeys(names))
+    check_signal_names(wanted, n)
+    theta, u, l, v = (np.asarray(a, dtype=np.float64) for a in (theta, u, l, v))
+    q, theta, u, l, v = (_hold_past(a, lengths) for a in (q, theta, u, l, v))
+    out: dict[str, np.ndarray] = {}
+    need_pairs = any(
+        w in ("gap", "range_rate", "blind") or _PAIR.match(w) is not None for w in wanted
+    )
+    if need_pairs and n >= 2:
+        i, j = np.triu_indices(n, k=1)
+        rel = q[:, :, i] - q[:, :, j]  # (B, T, P, 3), q_i - q_j
+        dist = np.linalg.norm(rel, axis=-1)
+        gap = dist - 2.0 * params.r
+        vel = velocities(theta, v, l)
+        if wind is not None:
+            vel = vel + np.asarray(wind, dtype=np.float64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rate = np.sum(rel / dist[..., None] * (vel[:, :, i] - vel[:, :, j]), axis=-1)
+        heading = heading_vectors(theta)
+        lam_ij = angle_between(heading[:, :, i], -rel)  # from i towards j
+        lam_ji = angle_between(heading[:, :, j], rel)
+        blind = ((lam_ij > params.alpha_s) & (lam_ji > params.alpha_s) & (rate < 0.0)) * 1.0
+        closest = np.argmin(gap, axis=-1)[..., None]
+        fleet = {
+            "gap": np.take_along_axis(gap, closest, -1)[..., 0],
+            "range_rate": np.take_along_axis(rate, closest, -1)[..., 0],
+            "blind": blind.max(axis=-1),
+        }
+        per_pair = {"gap": gap, "range_rate": rate, "blind": blind}
+        pair_index = {(int(a), int(b)): p for p, (a, b) in enumerate(zip(i, j, strict=True))}
+        for w in wanted:
+            match = _PAIR.match(w)
+            if w in fleet:
+                out[w] = fleet[w]
+            elif match is not None:
+                p = pair_index[int(match.group(2)), int(match.group(3))]
+                out[w] = per_pair[match.group(1)][:, :, p]
+    elif need_pairs:  # one aircraft: no pair, the pair signals never apply
+        for w in ("gap", "range_rate"):
+            if w in wanted:
+                out[w] = np.full((batch, width), np.inf)
+        if "blind" in wanted:
+            out["blind"] = np.zeros((batch, width))
+    commands = {"u": u, "l": l, "v": v, "z_dev": q[..., 2] - q[:, :1, :, 2]}
+    for w in wanted:
+        match = _AIRCRAFT.match(w)
+        if w in commands:
+            out[w] = np.abs(commands[w]).max(axis=-1)
+        elif match is not None:
+            out[w] = commands[match.group(1)][:, :, int(match.group(2))]
+    return Signals(params.dt, n, lengths, {w: out[w] for w in wanted})
+
+
+def signals_from_trace(trace: Trace, names: Iterable[str] | None = None) -> Signals:
+    """The signals of one :class:`~fovca_verify.engines.reference.Trace`, a batch of one.
+
+    The ``T + 1`` sampled states of a run of ``T`` steps, the commands of each step, the last
+    held at the final sample; the trace's wind (constant or per step) is in the range rates.
+    """
+    steps = trace.steps_done
+    samples = steps + 1
+    held = np.minimum(np.arange(samples), max(steps - 1, 0))
+
+    def commands(a: Array) -> Array:
+        if steps == 0:
+            return np.full((1, trace.q.shape[1]), np.nan)
+        return np.asarray(a)[held]
+
+    wind = trace.wind
+    if wind is not None and np.ndim(wind) == 3:
+        wind = np.asarray(wind)[held][None]
+    return signals_from_states(
+        trace.q[None, :samples], trace.theta[None, :samples], commands(trace.u)[None],
+        commands(trace.l)[None], commands(trace.v)[None], trace.params, None, wind, names,
+    )  # fmt: skip
