@@ -20,6 +20,7 @@ from .model.batched_law import batched
 from .model.law import Commands, Controller, PaperLaw, baseline_2d, paper_law
 from .model.params import PaperHypothesis, ParamError, Params
 from .model.scenarios import Scenario, ScenarioError, example
+from .requirements.python import requirement
 from .version import __version__
 
 __all__ = [
@@ -43,6 +44,7 @@ __all__ = [
     "compiled",
     "example",
     "paper_law",
+    "requirement",
     "simulate",
     "simulate_batch",
     "summarize_scenarios",

@@ -8,10 +8,16 @@ encounter (initial state, destinations, parameters, steps, world) is run under
 from __future__ import annotations
 
 import argparse
+import math
+from pathlib import Path
 
 from ..engines.reference import simulate
+from ..files import atomic_write_text
 from ..findings.counterexample import Counterexample, json_kind
 from ..model.scenarios import EXAMPLES, Scenario, example
+from ..requirements.robustness import trace_robustness
+from ..requirements.signals import signals_csv, signals_from_trace
+from ..requirements.stl import parse_spec
 from .common import (
     InputError,
     add_choice_option,
@@ -44,6 +50,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plot", metavar="PNG", help="write top view, side view, separation (default: no plot)"
     )
+    parser.add_argument(
+        "--spec", metavar="SPEC", help="an STL formula over the run's signals (rtamt's "
+        "discrete-time syntax, bounds in seconds): print its robustness"
+    )  # fmt: skip
+    parser.add_argument(
+        "--signals", metavar="CSV", help="write the run's signals, one column each, the "
+        "first 'time' (docs/requirements.md)"
+    )  # fmt: skip
     add_json_option(parser)
 
 
@@ -65,7 +79,19 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--plot {args.plot!r}: the file name must end in .png")
     if args.plot:
         writable_file("--plot", args.plot)
+    if args.signals and not args.signals.endswith(".csv"):
+        raise InputError(f"--signals {args.signals!r}: the file name must end in .csv")
+    if args.signals:
+        writable_file("--signals", args.signals)
+    spec = parse_spec(args.spec) if args.spec is not None else None
+    if spec is not None:
+        spec.check_dt(params.dt)
+        spec.check_fleet(scenario.n_aircraft)
     trace = simulate(scenario, controller)
+    rob = trace_robustness(spec, trace) if spec is not None else None
+    spec_violated = rob is not None and not rob >= 0.0
+    if args.signals:
+        atomic_write_text(Path(args.signals), signals_csv(signals_from_trace(trace)))
     summary = trace.summary()
     if args.plot:
         from ..findings.plots import save_figure, trace_figure
@@ -87,6 +113,18 @@ def run(args: argparse.Namespace) -> int:
                 "collision": summary.min_gap < 0,
                 "hypotheses_violated": violated,
                 **({} if world.is_ideal else {"world": world.to_dict()}),
+                **(
+                    {}
+                    if spec is None or rob is None
+                    else {
+                        "spec": {
+                            "text": spec.text,
+                            "sha256": spec.digest,
+                            "robustness": rob if math.isfinite(rob) else None,
+                            "violated": spec_violated,
+                        }
+                    }
+                ),
             }
         )
     else:
@@ -110,6 +148,12 @@ def run(args: argparse.Namespace) -> int:
         if not world.is_ideal:
             knobs = ", ".join(f"{k}={v}" for k, v in world.to_dict().items())
             print(f"world      {knobs}")
+        if spec is not None:
+            verdict = "  — VIOLATED" if spec_violated else ""
+            print(f"spec       {spec.text}: robustness {rob:+.9g}{verdict}")
+        if args.signals:
+            print(f"signals    {args.signals}")
         if args.plot:
             print(f"plot       {args.plot}")
-    return 1 if summary.min_gap < 0 or summary.status == "nonfinite" else 0
+    bad = summary.min_gap < 0 or summary.status == "nonfinite" or spec_violated
+    return 1 if bad else 0

@@ -89,6 +89,38 @@ def load_controller(spec: str, from_cwd: bool = True) -> Controller:
     return controller
 
 
+def import_callable(spec: str, what: str, from_cwd: bool = True) -> Any:
+    """The callable at the import path ``package.module:name``, for a ``what`` (its argument).
+
+    As :func:`load_controller` imports a user's controller (the current directory importable
+    only with ``from_cwd``), for other callables a user names: a requirement.
+
+    Raises
+    ------
+    ControllerLoadError
+        A malformed path, a module that does not import, a missing or uncallable attribute.
+    """
+    who = (Ref(what), f" {spec!r}") if from_cwd else (f"the file's {what} {spec!r}",)
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise ControllerLoadError(*who, ": expected 'package.module:name'")
+    try:
+        with _import_path(from_cwd):
+            module = importlib.import_module(module_name)
+    except Exception as exc:  # an import error or an error inside the user's module
+        raise ControllerLoadError(
+            *who, f": cannot import {module_name!r} ({type(exc).__name__}: {exc})"
+        ) from None
+    obj: Any = module
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            raise ControllerLoadError(*who, f": module {module_name!r} has no attribute {attr!r}")
+        obj = getattr(obj, part)
+    if not callable(obj):
+        raise ControllerLoadError(*who, f": {attr!r} is not callable")
+    return obj
+
+
 @contextlib.contextmanager
 def _import_path(from_cwd: bool) -> Iterator[None]:
     """``sys.path`` with the current directory first, or without it, for one import."""

@@ -27,16 +27,18 @@ value at time 0.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 
 import numpy as np
 from numba import njit
 
+from ..engines.reference import Trace
 from ..model.geometry import Array
-from .signals import Signals
+from .signals import Signals, signals_from_trace
 from .stl import Node, Spec, SpecError, steps_of
 
-__all__ = ["robustness", "robustness_signal"]
+__all__ = ["robustness", "robustness_signal", "trace_robustness"]
 
 _INF = np.inf
 
@@ -212,3 +214,11 @@ def robustness(spec: Spec, signals: Signals) -> Array:
     values = {name: signals[name] for name in spec.signals}
     out = robustness_signal(spec.formula, values, signals.lengths, signals.dt, spec.text)
     return np.asarray(out[:, 0], dtype=np.float64)
+
+
+def trace_robustness(spec: Spec, trace: Trace) -> float:
+    """The robustness of ``spec`` on one generic-engine trace; NaN for a non-finite run (its
+    margins are undefined, a numerical fault, as for the built-in properties)."""
+    if trace.status == "nonfinite":
+        return math.nan
+    return float(robustness(spec, signals_from_trace(trace, spec.signals))[0])

@@ -36,11 +36,11 @@ from ..model.geometry import Array, angle_between, heading_vectors, velocities
 from ..model.params import Params
 
 __all__ = [
+    "AIRCRAFT_SIGNALS",
     "FLEET_SIGNALS",
     "PAIR_SIGNALS",
-    "AIRCRAFT_SIGNALS",
-    "Signals",
     "SignalError",
+    "Signals",
     "check_signal_names",
     "signal_names",
     "signals_from_states",
@@ -273,3 +273,15 @@ def signals_from_trace(trace: Trace, names: Iterable[str] | None = None) -> Sign
         trace.q[None, :samples], trace.theta[None, :samples], commands(trace.u)[None],
         commands(trace.l)[None], commands(trace.v)[None], trace.params, None, wind, names,
     )  # fmt: skip
+
+
+def signals_csv(signals: Signals, run: int = 0) -> str:
+    """One run's signals as CSV: a header, then one row per sample; ``time`` first.
+
+    Values are written with 17 significant digits, so a reader gets the same floats back.
+    """
+    columns = signals.run(run)
+    lines = [",".join(columns)]
+    table = np.column_stack(list(columns.values()))
+    lines += [",".join(f"{x:.17g}" for x in row) for row in table]
+    return "\n".join(lines) + "\n"

@@ -197,7 +197,7 @@ def parse_spec(text: str) -> Spec:
     if not isinstance(text, str) or not text.strip():
         raise SpecError(f"spec {text!r:.60}: empty; expected an STL formula over the signals")
     parsed = rtamt_spec(text)
-    specs = parsed.ast.specs  # type: ignore[attr-defined]
+    specs = parsed.ast.specs
     if len(specs) != 1:
         raise SpecError(f"spec {text!r:.120}: expected one formula, found {len(specs)}")
     formula = _convert(specs[0], text)

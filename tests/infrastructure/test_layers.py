@@ -2,12 +2,12 @@
 
 Bottom to top: the infrastructure (the modules directly in ``fovca_verify/``: errors, files,
 libraries, interrupts, the version; importable by all), ``model`` (the world model), ``engines``
-(the simulators), the facade ``fovca_verify/__init__.py`` (re-exports of the model and the
-engines), ``symbolic`` (the proof ledger), ``search``, ``findings``, ``campaigns``, ``studies``,
-and the interfaces (``cli``, ``suite``, ``__main__``). Every
-import in a module's syntax tree counts, also one inside a function or under
-``TYPE_CHECKING``: deferring an import hides a dependency, it does not remove it. The import
-graph has no cycle either.
+(the simulators), ``requirements`` (users' STL and Python requirements), the facade
+``fovca_verify/__init__.py`` (re-exports of the model and the engines), ``symbolic`` (the
+proof ledger), ``search``, ``findings``, ``campaigns``, ``studies``, and the interfaces
+(``cli``, ``suite``, ``__main__``). Every import in a module's syntax tree counts, also one
+inside a function or under ``TYPE_CHECKING``: deferring an import hides a dependency, it
+does not remove it. The import graph has no cycle either.
 """
 
 from __future__ import annotations
@@ -23,10 +23,11 @@ import fovca_verify
 PACKAGE = Path(fovca_verify.__file__).parent
 ROOT = "fovca_verify"
 
-LAYERS = ["infrastructure", "model", "engines", "facade", "symbolic", "search", "findings",
-          "campaigns", "studies", "interfaces"]  # fmt: skip
+LAYERS = ["infrastructure", "model", "engines", "requirements", "facade", "symbolic", "search",
+          "findings", "campaigns", "studies", "interfaces"]  # fmt: skip
 """Bottom to top."""
-SUBPACKAGES = {"model", "engines", "symbolic", "search", "findings", "campaigns", "studies"}
+SUBPACKAGES = {"model", "engines", "requirements", "symbolic", "search", "findings", "campaigns",
+               "studies"}  # fmt: skip
 INTERFACES = {"cli", "suite", "__main__"}
 
 KNOWN_UPWARD: set[tuple[str, str]] = set()

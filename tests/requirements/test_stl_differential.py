@@ -31,8 +31,9 @@ def interval(draw: st.DrawFn) -> str:
 
 expression = st.one_of(
     st.sampled_from(NAMES),
-    st.tuples(st.sampled_from(NAMES), st.sampled_from(["+", "-", "*"]),
-              st.sampled_from(NAMES)).map(lambda t: f"({t[0]} {t[1]} {t[2]})"),  # fmt: skip
+    st.tuples(st.sampled_from(NAMES), st.sampled_from(["+", "-", "*"]), st.sampled_from(NAMES)).map(
+        lambda t: f"({t[0]} {t[1]} {t[2]})"
+    ),
     st.sampled_from(NAMES).map(lambda n: f"abs({n} - 0.5)"),
 )
 predicate = st.tuples(
@@ -46,12 +47,12 @@ def compound(inner: st.SearchStrategy[str]) -> st.SearchStrategy[str]:
     unary = st.tuples(
         st.sampled_from(["always", "eventually", "once", "historically"]), interval(), inner
     ).map(lambda t: f"{t[0]}{t[1]}({t[2]})")
-    plain = st.tuples(
-        st.sampled_from(["not", "rise", "fall", "prev", "next"]), inner
-    ).map(lambda t: f"{t[0]}({t[1]})")
-    binary = st.tuples(
-        inner, st.sampled_from(["and", "or", "implies", "iff", "xor"]), inner
-    ).map(lambda t: f"({t[0]} {t[1]} {t[2]})")
+    plain = st.tuples(st.sampled_from(["not", "rise", "fall", "prev", "next"]), inner).map(
+        lambda t: f"{t[0]}({t[1]})"
+    )
+    binary = st.tuples(inner, st.sampled_from(["and", "or", "implies", "iff", "xor"]), inner).map(
+        lambda t: f"({t[0]} {t[1]} {t[2]})"
+    )
     temporal = st.tuples(inner, st.sampled_from(["until", "since"]), interval(), inner).map(
         lambda t: f"({t[0]} {t[1]}{t[2]} {t[3]})"
     )

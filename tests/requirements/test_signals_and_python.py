@@ -1,0 +1,128 @@
+"""The signal vocabulary of a run and Python requirements over it (issue 25)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from fovca_verify.engines.properties import trace_margins
+from fovca_verify.engines.reference import simulate
+from fovca_verify.model.loading import Consent, ConsentError
+from fovca_verify.model.scenarios import example
+from fovca_verify.requirements.python import (
+    RequirementError,
+    load_requirement,
+    requirement_from_record,
+)
+from fovca_verify.requirements.robustness import trace_robustness
+from fovca_verify.requirements.signals import (
+    SignalError,
+    check_signal_names,
+    signal_names,
+    signals_from_states,
+    signals_from_trace,
+)
+from fovca_verify.requirements.stl import SpecError, parse_spec
+
+MODULE = "tests.requirements.user_requirements"
+
+
+@pytest.fixture(scope="module")
+def trace():
+    return simulate(example("head-on"))
+
+
+def test_vocabulary_agrees_with_the_trace_and_the_properties(trace) -> None:
+    s = signals_from_trace(trace).run(0)
+    assert next(iter(s)) == "time" and len(s["time"]) == trace.steps_done + 1
+    assert set(s) == {"time", *signal_names(2)}
+    gap = np.linalg.norm(trace.q[:, 0] - trace.q[:, 1], axis=-1) - 2 * trace.params.r
+    np.testing.assert_array_equal(s["gap"], gap)
+    np.testing.assert_array_equal(s["gap_0_1"], gap)
+    np.testing.assert_array_equal(s["u_1"][:-1], trace.u[:, 1])
+    assert s["u_1"][-1] == trace.u[-1, 1]  # the last command held at the final sample
+    np.testing.assert_array_equal(s["u"][:-1], np.abs(trace.u).max(axis=1))
+    np.testing.assert_array_equal(s["z_dev_0"], trace.q[:, 0, 2] - trace.q[0, 0, 2])
+    # sampled gaps never undercut the property's within-step closest approach
+    assert s["gap"].min() >= trace_margins(trace)["separation"].value
+    # blind moments close in, and a closing rate is negative
+    assert np.all(s["range_rate"][s["blind"] == 1.0] < 0.0)
+    rate = np.gradient(np.linalg.norm(trace.q[:, 0] - trace.q[:, 1], axis=-1), trace.params.dt)
+    np.testing.assert_allclose(s["range_rate"][1:-1], rate[1:-1], atol=0.05)
+
+
+def test_runs_past_their_end_hold_their_last_sample() -> None:
+    rng = np.random.default_rng(1)
+    q = rng.normal(size=(2, 5, 3, 3)) * 10
+    theta, u, l, v = (rng.normal(size=(2, 5, 3)) for _ in range(4))
+    from fovca_verify.model.params import Params
+
+    sig = signals_from_states(q, theta, u, l, v, Params(), lengths=np.array([5, 2]))
+    assert np.all(sig["gap"][1, 2:] == sig["gap"][1, 1])
+    assert len(sig.run(1)["gap"]) == 2
+
+
+def test_names_are_checked_against_the_fleet() -> None:
+    check_signal_names(["gap", "gap_0_2", "u_2"], 3)
+    for bad, n in [("gapp", 3), ("gap_1_0", 3), ("gap_0_3", 3), ("u_3", 3)]:
+        with pytest.raises(SignalError, match=bad):
+            check_signal_names([bad], n)
+    spec = parse_spec("always(u_2 <= 1)")
+    with pytest.raises(SpecError, match="u_2"):
+        spec.check_fleet(2)
+
+
+@pytest.mark.parametrize(
+    "text, problem",
+    [
+        ("always(gap >= ", "does not parse"),
+        ("always(gapp >= 1)", "unknown signal 'gapp'"),
+        ("always(gap)", "bare expression"),
+        ("", "empty"),
+    ],
+)
+def test_bad_specs_name_the_problem(text: str, problem: str) -> None:
+    with pytest.raises(SpecError, match=problem):
+        parse_spec(text)
+
+
+def test_a_bound_off_the_grid_is_refused() -> None:
+    with pytest.raises(SpecError, match="not a whole multiple"):
+        parse_spec("eventually[0:0.03](gap >= 1)").check_dt(0.05)
+
+
+def test_python_requirements_single_and_batched_agree(trace) -> None:
+    sig = signals_from_trace(trace)
+    single = load_requirement(f"{MODULE}:keeps_apart").margins(sig)
+    batched = load_requirement(f"{MODULE}:keeps_apart_batch").margins(sig)
+    spec = trace_robustness(parse_spec("always(gap >= 1.25)"), trace)
+    assert single[0] == batched[0] == spec
+    assert math.isfinite(spec)
+
+
+@pytest.mark.parametrize(
+    "name, problem",
+    [
+        ("raises", "raised ZeroDivisionError: no margin here"),
+        ("says_yes", "returned 'yes', not a number"),
+        ("too_few", "not 1 numbers"),
+    ],
+)
+def test_a_faulty_requirement_is_one_line(trace, name: str, problem: str) -> None:
+    with pytest.raises(RequirementError, match=problem) as info:
+        load_requirement(f"{MODULE}:{name}").margins(signals_from_trace(trace))
+    assert "\n" not in str(info.value)
+
+
+def test_loading_needs_the_mark_and_consent() -> None:
+    with pytest.raises(RequirementError, match="not marked"):
+        load_requirement(f"{MODULE}:unmarked")
+    with pytest.raises(RequirementError, match=r"package\.module:name"):
+        load_requirement("nocolon")
+    record = {"import": f"{MODULE}:keeps_apart"}
+    with pytest.raises(ConsentError, match="nothing imported"):
+        requirement_from_record(record, Consent(), None, "cx.json")
+    assert requirement_from_record(record, Consent(), f"{MODULE}:keeps_apart", "cx.json")
+    assert requirement_from_record(record, Consent(trust_file=True), None, "cx.json")
