@@ -201,54 +201,77 @@ def signals_from_states(
     wanted = signal_names(n) if names is None else list(dict.fromkeys(names))
     check_signal_names(wanted, n)
     theta, u, l, v = (np.asarray(a, dtype=np.float64) for a in (theta, u, l, v))
-    q, theta, u, l, v = (_hold_past(a, lengths) for a in (q, theta, u, l, v))
     out: dict[str, np.ndarray] = {}
-    need_pairs = any(
-        w in ("gap", "range_rate", "blind") or _PAIR.match(w) is not None for w in wanted
-    )
-    if need_pairs and n >= 2:
-        i, j = np.triu_indices(n, k=1)
-        rel = q[:, :, i] - q[:, :, j]  # (B, T, P, 3), q_i - q_j
-        dist = np.linalg.norm(rel, axis=-1)
-        gap = dist - 2.0 * params.r
+    fleet_pairs = ("gap", "range_rate", "blind")
+    pair_kinds = set()
+    for w in wanted:
+        match = _PAIR.match(w)
+        if w in fleet_pairs or match is not None:
+            pair_kinds.add(w if match is None else match.group(1))
+    with np.errstate(all="ignore"):  # past a run's end the arrays hold anything: replaced below
+        if pair_kinds and n >= 2:
+            out |= _pair_signals(q, theta, l, v, params, wind, wanted, pair_kinds)
+        elif pair_kinds:  # one aircraft: no pair, the pair signals never apply
+            for w in ("gap", "range_rate"):
+                if w in wanted:
+                    out[w] = np.full((batch, width), np.inf)
+            if "blind" in wanted:
+                out["blind"] = np.zeros((batch, width))
+        commands = {"u": u, "l": l, "v": v}
+        for w in wanted:
+            match = _AIRCRAFT.match(w)
+            kind = w if w in commands or w == "z_dev" else (match.group(1) if match else None)
+            if kind is None:
+                continue
+            source = q[..., 2] - q[:, :1, :, 2] if kind == "z_dev" else commands[kind]
+            out[w] = (
+                np.abs(source).max(axis=-1) if match is None else source[..., int(match.group(2))]
+            )
+    out = {w: _hold_past(out[w], lengths) for w in wanted}
+    return Signals(params.dt, n, lengths, out)
+
+
+def _pair_signals(
+    q: Array, theta: Array, l: Array, v: Array, params: Params, wind: Array | None,
+    wanted: list[str], kinds: set[str],
+) -> dict[str, np.ndarray]:  # fmt: skip
+    """The pair signals of ``wanted`` (of the kinds ``kinds``), computed as far as they need."""
+    n = q.shape[2]
+    i, j = np.triu_indices(n, k=1)
+    rel = q[:, :, i] - q[:, :, j]  # (B, T, P, 3), q_i - q_j
+    dist = np.sqrt(np.einsum("...k,...k->...", rel, rel))
+    per_pair = {"gap": dist - 2.0 * params.r}
+    fleet: dict[str, np.ndarray] = {}
+    if kinds & {"range_rate", "blind"}:
         vel = velocities(theta, v, l)
         if wind is not None:
             vel = vel + np.asarray(wind, dtype=np.float64)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            rate = np.sum(rel / dist[..., None] * (vel[:, :, i] - vel[:, :, j]), axis=-1)
+        rate = np.sum(rel / dist[..., None] * (vel[:, :, i] - vel[:, :, j]), axis=-1)
+        per_pair["range_rate"] = rate
+    if "blind" in kinds:
         heading = heading_vectors(theta)
         lam_ij = angle_between(heading[:, :, i], -rel)  # from i towards j
         lam_ji = angle_between(heading[:, :, j], rel)
-        blind = ((lam_ij > params.alpha_s) & (lam_ji > params.alpha_s) & (rate < 0.0)) * 1.0
-        closest = np.argmin(gap, axis=-1)[..., None]
-        fleet = {
-            "gap": np.take_along_axis(gap, closest, -1)[..., 0],
-            "range_rate": np.take_along_axis(rate, closest, -1)[..., 0],
-            "blind": blind.max(axis=-1),
-        }
-        per_pair = {"gap": gap, "range_rate": rate, "blind": blind}
-        pair_index = {(int(a), int(b)): p for p, (a, b) in enumerate(zip(i, j, strict=True))}
-        for w in wanted:
-            match = _PAIR.match(w)
-            if w in fleet:
-                out[w] = fleet[w]
-            elif match is not None:
-                p = pair_index[int(match.group(2)), int(match.group(3))]
-                out[w] = per_pair[match.group(1)][:, :, p]
-    elif need_pairs:  # one aircraft: no pair, the pair signals never apply
-        for w in ("gap", "range_rate"):
-            if w in wanted:
-                out[w] = np.full((batch, width), np.inf)
-        if "blind" in wanted:
-            out["blind"] = np.zeros((batch, width))
-    commands = {"u": u, "l": l, "v": v, "z_dev": q[..., 2] - q[:, :1, :, 2]}
+        blind = (
+            (lam_ij > params.alpha_s) & (lam_ji > params.alpha_s) & (per_pair["range_rate"] < 0.0)
+        )
+        per_pair["blind"] = blind * 1.0
+        fleet["blind"] = per_pair["blind"].max(axis=-1)
+    closest = np.argmin(per_pair["gap"], axis=-1)[..., None]
+    fleet["gap"] = np.take_along_axis(per_pair["gap"], closest, -1)[..., 0]
+    if "range_rate" in per_pair:
+        fleet["range_rate"] = np.take_along_axis(per_pair["range_rate"], closest, -1)[..., 0]
+    pair_index = {(int(a), int(b)): p for p, (a, b) in enumerate(zip(i, j, strict=True))}
+    out = {}
     for w in wanted:
-        match = _AIRCRAFT.match(w)
-        if w in commands:
-            out[w] = np.abs(commands[w]).max(axis=-1)
+        match = _PAIR.match(w)
+        if w in fleet:
+            out[w] = fleet[w]
         elif match is not None:
-            out[w] = commands[match.group(1)][:, :, int(match.group(2))]
-    return Signals(params.dt, n, lengths, {w: out[w] for w in wanted})
+            out[w] = per_pair[match.group(1)][
+                :, :, pair_index[int(match.group(2)), int(match.group(3))]
+            ]
+    return out
 
 
 def signals_from_trace(trace: Trace, names: Iterable[str] | None = None) -> Signals:

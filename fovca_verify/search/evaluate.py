@@ -20,6 +20,7 @@ from ..engines.reference import batch_run, runs_batched, simulate
 from ..model.geometry import Array
 from ..model.law import Controller
 from ..model.scenarios import Scenario
+from ..requirements.property import RequirementProperty
 from .spaces import SearchSpace
 
 BIG = 1e9
@@ -57,13 +58,22 @@ class Evaluator:
     :meth:`violated` counts as a finding.
     """
 
-    def __init__(self, space: SearchSpace, controller: Controller, property_name: str) -> None:
-        if property_name not in PROPERTIES:
+    def __init__(
+        self, space: SearchSpace, controller: Controller,
+        property_name: str | RequirementProperty,
+    ) -> None:  # fmt: skip
+        self.requirement = property_name if isinstance(property_name, RequirementProperty) else None
+        if self.requirement is None and property_name not in PROPERTIES:
             raise ValueError(f"property {property_name!r}: choose from {', '.join(PROPERTIES)}")
         self.space = space
         self.controller = controller
         self.property = property_name
-        self.tolerance = PROPERTIES[property_name].tolerance
+        """A built-in property's name, or a user's requirement (travels as itself to tasks)."""
+        self.tolerance = (
+            self.requirement.tolerance
+            if self.requirement
+            else PROPERTIES[str(property_name)].tolerance
+        )
         self.simulations = 0
 
     @property
@@ -75,20 +85,21 @@ class Evaluator:
         x = np.atleast_2d(x)
         self.simulations += len(x)
         encounters = self.space.decode(x)
+        if self.requirement is not None:  # recorded on the kernel, or traced run by run
+            return self.requirement.batch_margins(encounters, self.controller)
+        name = str(self.property)
         if runs_batched(self.controller, encounters.world):
             result = batch_run(
                 encounters.q0, encounters.theta0, encounters.dest, encounters.steps,
-                encounters.params, self.controller, monitor=self.property != "separation",
+                encounters.params, self.controller, monitor=name != "separation",
                 world=encounters.world, signals=encounters.signals,
             )  # fmt: skip
-            return np.asarray(result.margin(self.property), dtype=np.float64)
+            return np.asarray(result.margin(name), dtype=np.float64)
         scenarios = [encounters.scenario(b) for b in range(len(encounters))]
         if not all(s.world.is_ideal for s in scenarios):  # knobs or signals
-            return np.array(
-                [scenario_margins(s, self.controller)[self.property].value for s in scenarios]
-            )
-        runs = lockstep_margins(scenarios, self.controller, self.property != "separation")
-        return np.array([run.margins[self.property].value for run in runs])
+            return np.array([scenario_margins(s, self.controller)[name].value for s in scenarios])
+        runs = lockstep_margins(scenarios, self.controller, name != "separation")
+        return np.array([run.margins[name].value for run in runs])
 
     def objective(self, x: Array) -> Array:
         """The margins, :func:`ranked` (for optimisers)."""
@@ -105,6 +116,11 @@ class Evaluator:
     def evaluate(self, x: Array) -> Evaluation:
         """One point in full: its scenario and all property margins (not counted)."""
         scenario = self.space.decode(np.atleast_2d(x)).scenario(0)
+        if self.requirement is not None:
+            margin = self.requirement.scenario_margin(scenario, self.controller)
+            return Evaluation(
+                np.asarray(x, dtype=np.float64), scenario, {margin.property_name: margin}
+            )
         return Evaluation(np.asarray(x, dtype=np.float64), scenario,
                           scenario_margins(scenario, self.controller))  # fmt: skip
 

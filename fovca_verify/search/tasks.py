@@ -22,6 +22,7 @@ from .. import interrupts as signals
 from ..model.geometry import Array
 from ..model.law import Controller
 from ..model.scenarios import rng_for
+from ..requirements.property import RequirementProperty
 from .evaluate import Evaluator
 from .spaces import SearchSpace
 
@@ -90,7 +91,7 @@ class TaskResult:
 
 
 def evaluate_task(
-    space: SearchSpace, controller: Controller, property_name: str, task: Task
+    space: SearchSpace, controller: Controller, property_name: str | RequirementProperty, task: Task
 ) -> TaskResult:
     """Run one task on an evaluator of its own (whose simulation count is the task's)."""
     x, margins = task.draw.evaluate(Evaluator(space, controller, property_name), task)

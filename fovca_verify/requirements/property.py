@@ -1,0 +1,117 @@
+"""A user's requirement as a property of the search: an STL spec or a Python requirement.
+
+:class:`RequirementProperty` gives what the search's evaluator asks of a property: the margin
+of a batch of encounters (negative: violated; NaN for a run that went non-finite, a numerical
+fault, as for the built-in properties) and the :class:`~fovca_verify.engines.properties.Margin`
+of one scenario. A batch of a kernel law in the ideal world is recorded in one compiled call
+(:func:`~.record.record_batch`) and its signals evaluated for the whole batch at once
+(:func:`~.robustness.robustness`, or the Python requirement); any other controller or world
+runs on the generic engine, scenario by scenario.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..engines.properties import Margin
+from ..model.geometry import Array
+from ..model.law import Controller
+from ..model.params import Params
+from ..model.scenarios import Scenario
+from .python import PythonRequirement
+from .record import batch_signals, records_on_kernel, scenario_signals
+from .robustness import robustness
+from .signals import Signals, signal_names
+from .stl import Spec
+
+__all__ = ["RequirementProperty"]
+
+_CHUNK_BYTES = 64 * 1024 * 1024
+"""The recorded states of one chunk of a batch, at most (a chunk is recorded, then read)."""
+
+
+@dataclass(frozen=True)
+class RequirementProperty:
+    """An STL ``spec`` or a ``python`` requirement (exactly one), as a searchable property."""
+
+    spec: Spec | None = None
+    python: PythonRequirement | None = None
+    tolerance: float = 0.0
+
+    def __post_init__(self) -> None:
+        if (self.spec is None) == (self.python is None):
+            raise ValueError("a RequirementProperty is a spec or a Python requirement")
+
+    @property
+    def name(self) -> str:
+        """``spec`` for an STL spec, ``requirement`` for a Python one (a file's property)."""
+        return "spec" if self.spec is not None else "requirement"
+
+    @property
+    def label(self) -> str:
+        """The spec's text or the requirement's import path."""
+        return self.spec.text if self.spec is not None else str(self.python and self.python.name)
+
+    def record(self) -> dict[str, Any]:
+        """What a counterexample file records: the spec's text and ``sha256``, or the import
+        path of the Python requirement."""
+        if self.spec is not None:
+            return {"spec": self.spec.text, "sha256": self.spec.digest}
+        assert self.python is not None
+        return self.python.record()
+
+    def check(self, n_aircraft: int, dt: float) -> None:
+        """Raise an :class:`~fovca_verify.errors.InputError` if the spec does not fit the
+        fleet (signals) or the sampling period (bounds)."""
+        if self.spec is not None:
+            self.spec.check_dt(dt)
+            self.spec.check_fleet(n_aircraft)
+
+    def _names(self, n_aircraft: int) -> list[str]:
+        return list(self.spec.signals) if self.spec is not None else signal_names(n_aircraft)
+
+    def of_signals(self, signals: Signals, nonfinite: Array) -> Array:
+        """The margins of a batch's signals; NaN for the runs that went non-finite."""
+        if self.spec is not None:
+            out = robustness(self.spec, signals)
+        else:
+            assert self.python is not None
+            out = self.python.margins(signals)
+        return np.where(np.asarray(nonfinite, dtype=bool), np.nan, out)
+
+    def batch_margins(self, encounters: Any, controller: Controller) -> Array:
+        """The margins of a decoded batch of encounters
+        (:class:`~fovca_verify.search.encounters.Encounters`) under ``controller``."""
+        batch = len(encounters)
+        if not records_on_kernel(controller, encounters.world) or any(
+            s is not None for s in encounters.signals
+        ):
+            return np.array([self.scenario_margin(encounters.scenario(b), controller).value
+                             for b in range(batch)])  # fmt: skip
+        n, steps = encounters.q0.shape[1], int(encounters.steps)
+        chunk = max(1, _CHUNK_BYTES // max(1, (steps + 1) * n * 7 * 8))
+        groups: dict[Params, list[int]] = {}
+        for b, p in enumerate(encounters.params):  # one sampling and geometry per group
+            groups.setdefault(p, []).append(b)
+        out = np.empty(batch)
+        for params, members in groups.items():
+            for start in range(0, len(members), chunk):
+                rows = np.array(members[start : start + chunk])
+                signals, nonfinite = batch_signals(
+                    encounters.q0[rows], encounters.theta0[rows], encounters.dest[rows], steps,
+                    params, controller, self._names(n),
+                )  # fmt: skip
+                out[rows] = self.of_signals(signals, nonfinite)
+        return out
+
+    def scenario_margin(self, scenario: Scenario, controller: Controller) -> Margin:
+        """The margin of one scenario, on the generic engine."""
+        signals, nonfinite = scenario_signals(
+            scenario, controller, self._names(scenario.n_aircraft)
+        )
+        value = float(self.of_signals(signals, np.array([nonfinite]))[0])
+        return Margin(self.name, value, None if math.isnan(value) else 0.0, None, self.tolerance)
