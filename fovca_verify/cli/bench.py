@@ -38,6 +38,11 @@ def run(args: argparse.Namespace) -> int:
     for label, key, unit, workload in rows:
         print(f"{label:12s} {result[key]:.3e} {unit:16s} ({result['workloads'][workload]})")
     print(f"kernel/reference {result['kernel_speedup_over_reference']:.0f}x (same run)")
+    print(
+        f"spec         {result['spec_traces_per_s']:.3e} traces/s, rtamt "
+        f"{result['rtamt_traces_per_s']:.3e} traces/s ({result['spec_speedup_over_rtamt']:.0f}x; "
+        f"largest difference {result['spec_max_abs_difference']:.1e}; {result['spec_workload']})"
+    )
     _print_compiled(result)
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")
     for prefix in ("campaign", "campaign_hypothesis"):

@@ -38,6 +38,9 @@ from ..model.loading import controller_spec
 from ..model.mutants import MUTANTS
 from ..model.params import Params
 from ..model.scenarios import Scenario, fig5_scenario, swarm
+from ..requirements.record import batch_signals
+from ..requirements.robustness import robustness
+from ..requirements.stl import parse_spec, rtamt_spec
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
@@ -309,6 +312,38 @@ def compiled_benchmarks(
     }
 
 
+BENCH_SPEC = "always((gap >= 0.5) and (blind >= 0.5 implies eventually[0:2] (blind < 0.5)))"
+"""The spec of the requirement figures: the issue's, with a nested bounded operator."""
+
+
+def spec_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
+    """Traces per second of the vectorised STL evaluator and of rtamt's offline monitor, on
+    the same recorded traces (pair space, 1200 samples each), and their largest difference."""
+    traces = 16 if quick else 64
+    space = PairSpace(steps=1199)
+    encounters = space.decode(np.random.default_rng(0).random((traces, space.dim)))
+    spec = parse_spec(BENCH_SPEC)
+    signals, _ = batch_signals(encounters.q0, encounters.theta0, encounters.dest,
+                               encounters.steps, encounters.params[0], paper_law,
+                               spec.signals)  # fmt: skip
+    ours: list[Array] = []
+    t_ours = _best_of(repeats, lambda: ours.append(robustness(spec, signals)))
+    runs = [signals.run(b) for b in range(traces)]
+    data = [{k: v.tolist() for k, v in run.items()} for run in runs]
+    monitor = rtamt_spec(BENCH_SPEC, signals.dt)
+    theirs: list[float] = []
+    t_rtamt = _best_of(1, lambda: theirs.extend(monitor.evaluate(d)[0][1] for d in data))
+    return {
+        "spec_traces_per_s": traces / t_ours,
+        "rtamt_traces_per_s": traces / t_rtamt,
+        "spec_speedup_over_rtamt": t_rtamt / t_ours,
+        "spec_max_abs_difference": float(np.max(np.abs(ours[-1] - np.array(theirs)))),
+        "spec_workload": f"{BENCH_SPEC!r} on {traces} recorded pair-space traces of "
+        f"{signals.width} samples: the vectorised evaluator (one batch, best of {repeats}) and "
+        "rtamt's discrete-time offline monitor (trace by trace, once), same traces",
+    }
+
+
 def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True) -> dict[str, Any]:
     """Measure kernel throughput for N = 2 (Fig. 5 workload) and N = 10, and the reference."""
     params = Params()
@@ -350,9 +385,11 @@ def run_benchmarks(quick: bool = False, repeats: int = 3, campaigns: bool = True
         compiled_laws, compiled_first_call, n2_times.get("compiled"), n2_runs * n2_steps * 2,
         1000 if quick else 10_000,
     )  # fmt: skip
+    requirement = spec_benchmarks(quick, repeats)
     return {
         **campaign,
         **controllers,
+        **requirement,
         **compiled,
         "kernel_n2_aircraft_steps_per_s": n2_rate,
         "kernel_n2_monitored_aircraft_steps_per_s": n2_runs * n2_steps * 2 / t_n2_monitored,

@@ -73,3 +73,12 @@ def test_a_nonfinite_run_has_margin_nan() -> None:
     spec = RequirementProperty(spec=parse_spec("always(gap >= 0)"))
     margins = Evaluator(space, nan_after_ten_seconds, spec)(np.full((2, space.dim), 0.3))
     assert all(math.isnan(m) for m in margins)
+
+
+def test_bench_figures_come_from_the_same_traces() -> None:
+    from fovca_verify.studies.bench import spec_benchmarks
+
+    figures = spec_benchmarks(quick=True, repeats=1)
+    assert figures["spec_traces_per_s"] > 0 and figures["rtamt_traces_per_s"] > 0
+    assert figures["spec_max_abs_difference"] <= 1e-9
+    assert "16 recorded pair-space traces of 1200 samples" in figures["spec_workload"]
