@@ -36,6 +36,7 @@ from ..findings.fingerprint import fingerprint as finding_fingerprint
 from ..findings.triage import fmt_best_margin, fmt_margin, is_real, triage
 from ..model.law import Controller
 from ..model.scenarios import Scenario
+from ..requirements.property import RequirementProperty
 from ..search.evaluate import Evaluator, finite, scenario_margins
 from ..search.falsifiers import DEFAULT_FALSIFIER
 from ..search.outcome import Resume, SearchOutcome
@@ -92,7 +93,8 @@ class FuzzConfig:
     space: SearchSpace
     controller: Controller
     controller_spec: dict[str, Any]
-    property: str = "separation"
+    property: str | RequirementProperty = "separation"
+    """A built-in property's name, or a user's requirement (an STL spec, a Python one)."""
     method: str = DEFAULT_FALSIFIER
     budget: int = 10_000
     seed: int = 0
@@ -108,7 +110,10 @@ class FuzzConfig:
             ("space", isinstance(self.space, SearchSpace), "must be a SearchSpace"),
             ("controller", callable(self.controller), "must be a controller (a callable)"),
             ("controller_spec", isinstance(self.controller_spec, dict), "must be a dict"),
-            ("property", self.property in PROPERTIES, f"must be one of {', '.join(PROPERTIES)}"),
+            ("property", isinstance(self.property, RequirementProperty)
+             or self.property in PROPERTIES, f"must be one of {', '.join(PROPERTIES)}"),
+            ("triage", not (self.triage and isinstance(self.property, RequirementProperty)),
+             "must be False for a user's requirement (triage judges built-in properties)"),
             ("method", self.method in FALSIFIERS, f"must be one of {', '.join(FALSIFIERS)}"),
             ("budget", whole(self.budget, 1), "must be a whole number >= 1 (simulations)"),
             ("seed", whole(self.seed, 0), "must be a whole number >= 0 (numpy seeds)"),
@@ -214,12 +219,27 @@ def truncated(scenario: Scenario, worst_time: float | None) -> Scenario:
     )  # fmt: skip
 
 
+def property_key(config: FuzzConfig) -> str:
+    """The campaign's property as files name it: a built-in's name, ``spec`` or
+    ``requirement``."""
+    prop = config.property
+    return prop.name if isinstance(prop, RequirementProperty) else prop
+
+
+def property_margin(config: FuzzConfig, scenario: Scenario) -> Margin:
+    """The campaign's property's margin of one scenario."""
+    if isinstance(config.property, RequirementProperty):
+        return config.property.scenario_margin(scenario, config.controller)
+    return scenario_margins(scenario, config.controller)[config.property]
+
+
 def finding_run(config: FuzzConfig, x: np.ndarray) -> tuple[Scenario, Margin]:
-    """The encounter of a (shrunk) finding cut just after its worst moment, and its margin."""
+    """The encounter of a (shrunk) finding cut just after its worst moment, and its margin
+    (a requirement has no worst moment: its encounter is kept whole)."""
     scenario = config.space.decode(x[None]).scenario(0)
-    worst = scenario_margins(scenario, config.controller)[config.property]
+    worst = property_margin(config, scenario)
     cut = truncated(scenario, worst.time)
-    margin = scenario_margins(cut, config.controller)[config.property]
+    margin = property_margin(config, cut)
     if not margin.violated:  # cutting never removes the worst moment; keep the full run if so
         return scenario, worst
     return cut, margin
@@ -262,9 +282,14 @@ def make_counterexample(
     """Cut, re-measure and triage one (shrunk) finding (``measured``: its
     :func:`finding_run`, if already run)."""
     scenario, margin = measured or finding_run(config, x)
-    verdict = triage(scenario, config.controller, config.property) if config.triage else None
+    prop = config.property
+    verdict = (
+        triage(scenario, config.controller, prop)
+        if isinstance(prop, str) and config.triage
+        else None
+    )
     return Counterexample(
-        property_name=config.property,
+        property_name=property_key(config),
         margin=margin.value,
         scenario=scenario,
         controller=config.controller_spec,
@@ -273,6 +298,7 @@ def make_counterexample(
         mutant=config.mutant,
         triage=verdict,
         fingerprint=finding_fingerprint(config.controller_spec),
+        requirement=prop.record() if isinstance(prop, RequirementProperty) else None,
         search={
             **config.space.describe(),
             "method": config.method,
@@ -294,8 +320,10 @@ def _progress_bar(budget: int) -> Any:
 
 def fingerprint(config: FuzzConfig) -> dict[str, Any]:
     """The JSON form of everything that decides a campaign's result (for ``--resume``)."""
+    prop = config.property
     data = {
-        "property": config.property,
+        "property": property_key(config),
+        **({"requirement": prop.record()} if isinstance(prop, RequirementProperty) else {}),
         "method": config.method,
         "seed": config.seed,
         "budget": config.budget,
@@ -409,12 +437,12 @@ def _fuzz(
             continue
         seen.append(run)
         cx = make_counterexample(config, index, x, run)
-        name = f"cx-{config.property}-{config.method}-s{config.seed}-{len(files)}.json"
+        name = f"cx-{property_key(config)}-{config.method}-s{config.seed}-{len(files)}.json"
         cx.save(out / name, controller=config.controller)
         files.append(name)
         findings.append(finding_record(name, cx))
     summary = CampaignSummary(
-        property_name=config.property,
+        property_name=property_key(config),
         method=config.method,
         seed=config.seed,
         budget=config.budget,

@@ -45,6 +45,7 @@ from .. import interrupts as signals
 from ..errors import EnvironmentFault, ExecutorError, Ref
 from ..libraries import LibraryFailure, errors_of
 from ..model.law import Controller, PaperLaw
+from ..requirements.property import RequirementProperty
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -98,7 +99,7 @@ class EvalSpec:
 
     space: SearchSpace
     controller: Controller
-    property: str
+    property: str | RequirementProperty
     controller_spec: dict[str, Any] | None = None
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -110,7 +111,9 @@ class EvalSpec:
 _CONTROLLERS: dict[str, Controller] = {}
 
 
-def _rebuild_spec(space: SearchSpace, property_name: str, spec: dict[str, Any]) -> EvalSpec:
+def _rebuild_spec(
+    space: SearchSpace, property_name: str | RequirementProperty, spec: dict[str, Any]
+) -> EvalSpec:
     from ..model.loading import Consent, controller_from_spec
 
     key = json.dumps(spec, sort_keys=True)

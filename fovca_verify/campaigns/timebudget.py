@@ -20,6 +20,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..model.law import Controller
+from ..requirements.property import RequirementProperty
 from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import SearchSpace
@@ -194,7 +195,7 @@ def campaign_probe(
     space: SearchSpace,
     controller: Controller,
     controller_spec: dict[str, Any] | None,
-    property_name: str,
+    property_name: str | RequirementProperty,
     method: str,
     seed: int,
     pool: Pool,

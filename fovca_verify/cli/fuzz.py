@@ -8,6 +8,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
 from ..campaigns.fuzz import FuzzConfig, expected_bytes, findings_heading, fuzz
 from ..campaigns.runner import Pool
@@ -27,6 +29,9 @@ from ..model.loading import (
 from ..model.mutants import MUTANTS
 from ..model.params import Params
 from ..model.world import World
+from ..requirements.property import RequirementProperty
+from ..requirements.python import load_requirement
+from ..requirements.stl import parse_spec
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, SearchSpace, make_space
 from .common import (
@@ -60,6 +65,16 @@ HELP = "search for counterexamples to a property; write them as replayable repor
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--property", list(PROPERTIES), "separation")
+    own = parser.add_mutually_exclusive_group()
+    own.add_argument(
+        "--spec", metavar="SPEC", help="search for violations of this STL formula over the "
+        "run's signals instead of --property (docs/requirements.md)"
+    )  # fmt: skip
+    own.add_argument("--spec-file", metavar="FILE", help="the same, the formula read from FILE")
+    own.add_argument(
+        "--requirement", metavar="MOD:NAME", help="the same, for a Python requirement "
+        "(@fovca_verify.requirement) by import path"
+    )  # fmt: skip
     add_choice_option(parser, "--space", list(SPACES), "pair")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
     parser.add_argument(
@@ -166,7 +181,12 @@ def chosen_controller(args: argparse.Namespace, checkpoints: list[Path]) -> tupl
 
 
 def timed_budget(
-    args: argparse.Namespace, space: SearchSpace, controller: Controller, spec: dict, pool: Pool
+    args: argparse.Namespace,
+    space: SearchSpace,
+    controller: Controller,
+    spec: dict,
+    pool: Pool,
+    prop: str | RequirementProperty | None = None,
 ) -> tuple[int, dict | None]:
     """``--budget`` (default :data:`DEFAULT_BUDGET`), or the count that ``--time`` fits,
     measured by a probe of this campaign on ``pool`` (:mod:`~fovca_verify.campaigns.timebudget`).
@@ -179,7 +199,8 @@ def timed_budget(
             f"--time {args.time:g} and --resume: resume with --budget N, the budget the "
             "interrupted run chose (its summary or checkpoint records it)"
         )
-    measure = campaign_probe(space, controller, spec, args.property, args.method, args.seed, pool)
+    chosen = args.property if prop is None else prop
+    measure = campaign_probe(space, controller, spec, chosen, args.method, args.seed, pool)
     timed = budget_for_time(args.time, measure, maximum=MAX_BUDGET)
     return timed.budget, timed.to_dict()
 
@@ -257,28 +278,55 @@ def campaign_problem(
     return space, controller, spec
 
 
+def chosen_property(
+    args: argparse.Namespace, space: SearchSpace, controller: Controller
+) -> str | RequirementProperty:
+    """``--property``, or the requirement of ``--spec``, ``--spec-file`` or ``--requirement``,
+    checked against the space's fleet and ``dt`` and tried on the space's centre (a faulty
+    requirement is one line, exit 2, before anything is written)."""
+    if args.spec is None and args.spec_file is None and args.requirement is None:
+        return str(args.property)
+    if args.requirement is not None:
+        prop = RequirementProperty(python=load_requirement(args.requirement))
+    else:
+        text = args.spec
+        if args.spec_file is not None:
+            try:
+                text = Path(args.spec_file).read_text(encoding="utf-8").strip()
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(
+                    f"--spec-file {args.spec_file!r}: cannot be read ({exc})"
+                ) from None
+        prop = RequirementProperty(spec=parse_spec(text))
+    centre = space.decode(np.full((1, space.dim), 0.5))
+    prop.check(int(centre.q0.shape[1]), centre.params[0].dt)
+    prop.batch_margins(centre, controller)
+    return prop
+
+
 def run(args: argparse.Namespace) -> int:
     out_path = output_dir(args)
     space, controller, spec = campaign_problem(args, out_path)
+    prop = chosen_property(args, space, controller)
+    label = prop if isinstance(prop, str) else f"{prop.name} {prop.label!r}"
     pool = make_pool(args)
     out = writable_dir(out_path)  # before a --time probe
-    budget, timed = timed_budget(args, space, controller, spec, pool)
+    budget, timed = timed_budget(args, space, controller, spec, pool, prop)
     if timed is None and args.resume is None and not isinstance(controller, PaperLaw):
-        measure = campaign_probe(space, controller, spec, args.property, args.method, args.seed,
-                                 pool)  # fmt: skip
+        measure = campaign_probe(space, controller, spec, prop, args.method, args.seed, pool)
         say_estimate("fuzz", estimate_time(measure, budget), controller_name(controller),
                      "the campaign", not plain_callable(controller))  # fmt: skip
     config = FuzzConfig(
         space=space,
         controller=controller,
         controller_spec=spec,
-        property=args.property,
+        property=prop,
         method=args.method,
         budget=budget,
         seed=args.seed,
         mutant=args.mutant,
         max_reports=args.max_reports,
-        triage=not args.no_triage,
+        triage=not args.no_triage and isinstance(prop, str),
         time_budget=timed,
     )
     warn_if_short(out, expected_bytes(config))
@@ -289,7 +337,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         found = summary.counterexamples
         print(
-            f"{args.property} on {args.space}: {summary.simulations} simulations "
+            f"{label} on {args.space}: {summary.simulations} simulations "
             f"({args.method}, seed {args.seed}), best margin "
             f"{summary.best_margin_words()}"
         )
@@ -310,7 +358,11 @@ def run(args: argparse.Namespace) -> int:
                 )
             )
             for name in found:
-                print(f"  {replay_command(out / name, spec)}")
+                print(f"  {replay_command(out / name, spec, _record(prop))}")
         else:
             print(f"nothing found; summary in {out}/summary.md")
     return 1 if summary.counterexamples else 0
+
+
+def _record(prop: str | RequirementProperty) -> dict | None:
+    return prop.record() if isinstance(prop, RequirementProperty) else None

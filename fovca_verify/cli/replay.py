@@ -54,6 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "default: only the built-in controllers)",
     )
     parser.add_argument(
+        "--requirement",
+        metavar="MOD:NAME",
+        help="allow the Python requirement package.module:name a file names (the same one)",
+    )
+    parser.add_argument(
         "--against",
         metavar="SPEC",
         help="run the stored encounters under this controller instead (paper, baseline2d or "
@@ -121,7 +126,9 @@ def run(args: argparse.Namespace) -> int:
     table = len(paths) > 1 or Path(args.files[0]).is_dir()
     if args.plot and table:
         raise InputError(f"--plot {args.plot!r}: draws one file's run, not {len(paths)}")
-    consent = Consent(controller=args.controller, trust_file=args.trust_file)
+    consent = Consent(
+        controller=args.controller, trust_file=args.trust_file, requirement=args.requirement
+    )
     if args.against:  # the files' controllers are not run: nothing of theirs is imported
         files = [(str(path), Counterexample.load(path)) for path in paths]
     else:

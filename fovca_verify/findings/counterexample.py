@@ -30,6 +30,7 @@ from ..model.law import Controller
 from ..model.loading import Consent, controller_from_spec
 from ..model.scenarios import Scenario, ScenarioError
 from ..model.world import World
+from ..requirements.property import REQUIREMENT_KINDS, RequirementProperty
 from ..search.evaluate import finite, scenario_margins
 
 SCHEMA = "fovca-verify/counterexample"
@@ -55,11 +56,17 @@ class Counterexample:
     triage: dict[str, Any] | None = None
     tool_version: str = __version__
     fingerprint: dict[str, Any] | None = None
+    requirement: dict[str, Any] | None = None
+    """A user's requirement, when ``property_name`` is ``spec`` or ``requirement``: the
+    spec's text and ``sha256``, or the Python requirement's import path
+    (:meth:`~fovca_verify.requirements.property.RequirementProperty.record`)."""
     """What produced the finding (:func:`fovca_verify.findings.fingerprint.fingerprint`); None
     if the file records none."""
 
     @property
     def tolerance(self) -> float:
+        if self.requirement is not None:
+            return 0.0
         return PROPERTIES[self.property_name].tolerance
 
     @property
@@ -90,7 +97,8 @@ class Counterexample:
             "search": self.search,
             "triage": self.triage,
             "fingerprint": self.fingerprint,
-            "replay": replay_command(path or "FILE", self.controller),
+            **({} if self.requirement is None else {"requirement": self.requirement}),
+            "replay": replay_command(path or "FILE", self.controller, self.requirement),
         }
 
     def save(self, path: Path, plot: bool = True, controller: Controller | None = None) -> Path:
@@ -130,7 +138,14 @@ class Counterexample:
         for key in ("property", "margin", "controller", "params", "scenario"):
             if key not in data:
                 raise CounterexampleError(f"missing field {key!r}")
-        if not isinstance(data["property"], str) or data["property"] not in PROPERTIES:
+        requirement = data.get("requirement")
+        if requirement is not None and not (
+            isinstance(requirement, Mapping) and data["property"] in REQUIREMENT_KINDS
+        ):
+            raise CounterexampleError(f"field 'requirement': {requirement!r:.60} is not valid")
+        if not isinstance(data["property"], str) or (
+            data["property"] not in PROPERTIES and requirement is None
+        ):
             raise CounterexampleError(f"field 'property': {data['property']!r} is unknown")
         kind, margin = data.get("kind", "violation"), data["margin"]
         if kind not in ("violation", "numerical-fault"):
@@ -174,6 +189,7 @@ class Counterexample:
             triage=data.get("triage"),
             tool_version=str(data.get("tool_version", "")),
             fingerprint=_fingerprint(data.get("fingerprint")),
+            requirement=None if requirement is None else dict(requirement),
         )
 
     @classmethod
@@ -243,17 +259,31 @@ def replay(
         )  # fmt: skip
     if controller is None:
         controller = controller_from_spec(counterexample.controller, consent)
+    if counterexample.requirement is not None:  # re-evaluated: the spec re-parsed
+        prop = RequirementProperty.from_record(
+            counterexample.requirement, consent or Consent(), "counterexample file"
+        )
+        return prop.scenario_margin(scenario, controller)
     return scenario_margins(scenario, controller)[counterexample.property_name]
 
 
-def replay_command(path: str | Path, controller: Mapping[str, Any] | None = None) -> str:
+def replay_command(
+    path: str | Path,
+    controller: Mapping[str, Any] | None = None,
+    requirement: Mapping[str, Any] | None = None,
+) -> str:
     """The command that replays the file at ``path``.
 
     A file naming a module replays only with the user's consent (:mod:`fovca_verify.model.loading`),
     so for an import-path controller the command names it with ``--controller``.
     """
     named = controller.get("import") if isinstance(controller, Mapping) else None
-    return f"fovca replay {path}" + (f" --controller {named}" if isinstance(named, str) else "")
+    wanted = requirement.get("import") if isinstance(requirement, Mapping) else None
+    return (
+        f"fovca replay {path}"
+        + (f" --controller {named}" if isinstance(named, str) else "")
+        + (f" --requirement {wanted}" if isinstance(wanted, str) else "")
+    )
 
 
 def margin_json(margin: Margin) -> dict[str, Any]:

@@ -138,7 +138,7 @@ def check_replay(
     """
     if controller is None:
         controller = controller_from_spec(cx.controller, consent, f"counterexample file {file!r}")
-    margin = replay(cx, dt, controller, world=world)
+    margin = replay(cx, dt, controller, consent, world=world)
     stored_dt = cx.scenario.params.dt
     now = fingerprint(cx.controller)  # after the replay: the module is loaded
     if cx.fingerprint is not None:

@@ -49,6 +49,9 @@ class Consent:
     controller: str | None = None
     trust_file: bool = False
     options: tuple[str, str] = ("--controller", "--trust-file")
+    requirement: str | None = None
+    """The ``--requirement`` import path the user typed (None if none): a file naming that
+    requirement may have it imported, as ``controller`` for a controller."""
 
 
 def load_controller(spec: str, from_cwd: bool = True) -> Controller:

@@ -11,7 +11,6 @@ runs on the generic engine, scenario by scenario.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,15 +19,19 @@ import numpy as np
 from ..engines.properties import Margin
 from ..model.geometry import Array
 from ..model.law import Controller
+from ..model.loading import Consent
 from ..model.params import Params
 from ..model.scenarios import Scenario
-from .python import PythonRequirement
+from .python import PythonRequirement, requirement_from_record
 from .record import batch_signals, records_on_kernel, scenario_signals
 from .robustness import robustness
 from .signals import Signals, signal_names
-from .stl import Spec
+from .stl import Spec, SpecError, parse_spec
 
-__all__ = ["RequirementProperty"]
+__all__ = ["REQUIREMENT_KINDS", "RequirementProperty"]
+
+REQUIREMENT_KINDS = ("spec", "requirement")
+"""The property names of a user's requirement in files: an STL spec, a Python requirement."""
 
 _CHUNK_BYTES = 64 * 1024 * 1024
 """The recorded states of one chunk of a batch, at most (a chunk is recorded, then read)."""
@@ -63,6 +66,22 @@ class RequirementProperty:
             return {"spec": self.spec.text, "sha256": self.spec.digest}
         assert self.python is not None
         return self.python.record()
+
+    @classmethod
+    def from_record(cls, record: Any, consent: Consent, source: str) -> RequirementProperty:
+        """The requirement a file records (:meth:`record`): a spec re-parsed, its ``sha256``
+        checked; a Python requirement imported only as ``consent`` allows."""
+        if not isinstance(record, dict):
+            raise SpecError(f"{source}: field 'requirement': {record!r:.60} is not an object")
+        if "spec" in record:
+            spec = parse_spec(record["spec"])
+            if record.get("sha256") != spec.digest:
+                raise SpecError(
+                    f"{source}: field 'requirement': the spec's sha256 {record.get('sha256')!r:.70}"
+                    f" is not that of its text ({spec.digest})"
+                )
+            return cls(spec=spec)
+        return cls(python=requirement_from_record(record, consent, source))
 
     def check(self, n_aircraft: int, dt: float) -> None:
         """Raise an :class:`~fovca_verify.errors.InputError` if the spec does not fit the
@@ -109,9 +128,10 @@ class RequirementProperty:
         return out
 
     def scenario_margin(self, scenario: Scenario, controller: Controller) -> Margin:
-        """The margin of one scenario, on the generic engine."""
+        """The margin of one scenario, on the generic engine (the robustness at time 0 of the
+        whole run: no worst moment or pair, so ``time`` and ``where`` are None)."""
         signals, nonfinite = scenario_signals(
             scenario, controller, self._names(scenario.n_aircraft)
         )
         value = float(self.of_signals(signals, np.array([nonfinite]))[0])
-        return Margin(self.name, value, None if math.isnan(value) else 0.0, None, self.tolerance)
+        return Margin(self.name, value, None, None, self.tolerance)  # no single worst moment

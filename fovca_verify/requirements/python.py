@@ -159,13 +159,13 @@ def load_requirement(path: str, from_cwd: bool = True) -> PythonRequirement:
 
 
 def requirement_from_record(
-    record: Mapping[str, Any], consent: Consent, typed: str | None, source: str
+    record: Mapping[str, Any], consent: Consent, source: str
 ) -> PythonRequirement:
     """Rebuild the requirement a file names, importing only what the user allowed.
 
-    ``typed`` is the ``--requirement`` the user typed (None if none): the same import path
-    may be imported (from the current directory too); ``consent.trust_file`` allows any,
-    never from the current directory.
+    ``consent.requirement`` is the ``--requirement`` the user typed (None if none): the same
+    import path may be imported (from the current directory too); ``consent.trust_file``
+    allows any, never from the current directory.
 
     Raises
     ------
@@ -175,6 +175,7 @@ def requirement_from_record(
     path = record.get("import")
     if not isinstance(path, str):
         raise RequirementError(f"{source}: requirement {dict(record)!r:.80}: needs 'import'")
+    typed = consent.requirement
     if typed != path and not consent.trust_file:
         module = path.partition(":")[0]
         raise ConsentError(

@@ -123,6 +123,7 @@ def test_loading_needs_the_mark_and_consent() -> None:
         load_requirement("nocolon")
     record = {"import": f"{MODULE}:keeps_apart"}
     with pytest.raises(ConsentError, match="nothing imported"):
-        requirement_from_record(record, Consent(), None, "cx.json")
-    assert requirement_from_record(record, Consent(), f"{MODULE}:keeps_apart", "cx.json")
-    assert requirement_from_record(record, Consent(trust_file=True), None, "cx.json")
+        requirement_from_record(record, Consent(), "cx.json")
+    typed = Consent(requirement=f"{MODULE}:keeps_apart")
+    assert requirement_from_record(record, typed, "cx.json")
+    assert requirement_from_record(record, Consent(trust_file=True), "cx.json")
