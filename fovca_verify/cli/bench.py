@@ -43,6 +43,11 @@ def run(args: argparse.Namespace) -> int:
         f"{result['rtamt_traces_per_s']:.3e} traces/s ({result['spec_speedup_over_rtamt']:.0f}x; "
         f"largest difference {result['spec_max_abs_difference']:.1e}; {result['spec_workload']})"
     )
+    print(
+        f"  searched   {result['spec_search_sims_per_s']:.0f} and "
+        f"{result['nested_spec_search_sims_per_s']:.0f} simulations/s, separation "
+        f"{result['separation_search_sims_per_s']:.0f} ({result['spec_search_workload']})"
+    )
     _print_compiled(result)
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")
     for prefix in ("campaign", "campaign_hypothesis"):

@@ -38,6 +38,7 @@ from ..model.loading import controller_spec
 from ..model.mutants import MUTANTS
 from ..model.params import Params
 from ..model.scenarios import Scenario, fig5_scenario, swarm
+from ..requirements.property import RequirementProperty
 from ..requirements.record import batch_signals
 from ..requirements.robustness import robustness
 from ..requirements.stl import parse_spec, rtamt_spec
@@ -316,6 +317,10 @@ BENCH_SPEC = "always((gap >= 0.5) and (blind >= 0.5 implies eventually[0:2] (bli
 """The spec of the requirement figures: the issue's, with a nested bounded operator."""
 
 
+SEARCH_SPEC = "always(gap >= 1.25)"
+"""The spec of the issue's fuzz campaign: a search figure beside ``--property separation``."""
+
+
 def spec_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
     """Traces per second of the vectorised STL evaluator and of rtamt's offline monitor, on
     the same recorded traces (pair space, 1200 samples each), and their largest difference."""
@@ -333,7 +338,22 @@ def spec_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
     monitor = rtamt_spec(BENCH_SPEC, signals.dt)
     theirs: list[float] = []
     t_rtamt = _best_of(1, lambda: theirs.extend(monitor.evaluate(d)[0][1] for d in data))
+    points = np.random.default_rng(1).random((64 if quick else 256, PairSpace().dim))
+    space = PairSpace(steps=1000)
+    evaluators = {
+        "gap": Evaluator(space, paper_law, RequirementProperty(spec=parse_spec(SEARCH_SPEC))),
+        "nested": Evaluator(space, paper_law, RequirementProperty(spec=spec)),
+        "separation": Evaluator(space, paper_law, "separation"),
+    }
+    for evaluator in evaluators.values():
+        evaluator(points[:2])  # compile the recorder (or load numba's cache)
+    searched = _best_of_each(
+        repeats, {name: functools.partial(ev, points) for name, ev in evaluators.items()}
+    )
     return {
+        "spec_search_sims_per_s": len(points) / searched["gap"],
+        "nested_spec_search_sims_per_s": len(points) / searched["nested"],
+        "separation_search_sims_per_s": len(points) / searched["separation"],
         "spec_traces_per_s": traces / t_ours,
         "rtamt_traces_per_s": traces / t_rtamt,
         "spec_speedup_over_rtamt": t_rtamt / t_ours,
@@ -341,6 +361,9 @@ def spec_benchmarks(quick: bool, repeats: int) -> dict[str, Any]:
         "spec_workload": f"{BENCH_SPEC!r} on {traces} recorded pair-space traces of "
         f"{signals.width} samples: the vectorised evaluator (one batch, best of {repeats}) and "
         "rtamt's discrete-time offline monitor (trace by trace, once), same traces",
+        "spec_search_workload": f"the search's evaluator on {len(points)} pair-space points "
+        f"of 1000 steps, best of {repeats}, in turn: {SEARCH_SPEC!r} and the spec above "
+        "(recorded batches) and --property separation (the kernel)",
     }
 
 
