@@ -180,8 +180,8 @@ def requirement_from_record(
         module = path.partition(":")[0]
         raise ConsentError(
             f"{source}: wants to import module {module[:80]!r} (requirement {path[:120]!r}); "
-            f"nothing imported: to allow it, pass --requirement {path[:120]} (or "
+            "nothing imported: to allow it, pass ", Ref("requirement"), f" {path[:120]} (or "
             f"{consent.options[1]} to import whatever a file names, never from the current "
-            "directory)"
-        )
+            "directory)",
+        )  # fmt: skip
     return load_requirement(path, from_cwd=typed == path)
