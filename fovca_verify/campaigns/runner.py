@@ -46,6 +46,7 @@ from ..errors import EnvironmentFault, ExecutorError, Ref
 from ..files import JSONObject
 from ..libraries import LibraryFailure, errors_of
 from ..model.law import Controller, PaperLaw
+from ..requirements.property import RequirementProperty
 from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
@@ -99,7 +100,7 @@ class EvalSpec:
 
     space: SearchSpace
     controller: Controller
-    property: str
+    property: str | RequirementProperty
     controller_spec: JSONObject | None = None
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -111,7 +112,9 @@ class EvalSpec:
 _CONTROLLERS: dict[str, Controller] = {}
 
 
-def _rebuild_spec(space: SearchSpace, property_name: str, spec: JSONObject) -> EvalSpec:
+def _rebuild_spec(
+    space: SearchSpace, property_name: str | RequirementProperty, spec: JSONObject
+) -> EvalSpec:
     from ..model.loading import Consent, controller_from_spec
 
     key = json.dumps(spec, sort_keys=True)
