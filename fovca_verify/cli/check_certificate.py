@@ -11,7 +11,7 @@ from .common import InputError
 
 NAME = "check-certificate"
 HELP = (
-    "re-check a certificate written by fovca prove --certificates DIR (exit 0 valid, "
+    "re-check a certificate written by fovca prove --out DIR (exit 0 valid, "
     "1 invalid, 2 unreadable or malformed)"
 )
 REQUIRED = ("obligation", "function", "variables", "root", "params", "tree")

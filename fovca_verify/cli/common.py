@@ -32,14 +32,35 @@ from ..model.loading import load_controller
 from ..model.params import Params, params_with
 from ..model.world import World, world_with
 
-__all__ = ["FLAGS", "MAX_BUDGET", "MAX_RUNS", "MAX_STEPS", "HelpFormatter", "InputError",
-           "add_choice_option", "add_controller_option", "add_executor_options",
-           "add_json_option", "add_out_option", "add_param_option", "add_seed_option",
-           "add_world_option", "count",
-           "flag",
-           "load_controller", "make_pool", "print_json", "resolve_params", "resolve_world",
-           "seed",
-           "split_names", "writable_file"]  # fmt: skip
+__all__ = [
+    "CONTROLLER_HELP",
+    "FLAGS",
+    "MAX_BUDGET",
+    "MAX_RUNS",
+    "MAX_STEPS",
+    "Deprecated",
+    "HelpFormatter",
+    "InputError",
+    "add_choice_option",
+    "add_controller_option",
+    "add_deprecated",
+    "add_executor_options",
+    "add_json_option",
+    "add_out_option",
+    "add_param_option",
+    "add_seed_option",
+    "add_world_option",
+    "count",
+    "flag",
+    "load_controller",
+    "make_pool",
+    "print_json",
+    "resolve_params",
+    "resolve_world",
+    "seed",
+    "split_names",
+    "writable_file",
+]  # fmt: skip
 
 
 FLAGS = {
@@ -95,14 +116,18 @@ class HelpFormatter(argparse.HelpFormatter):
         return f"{text} (default: %(default)s)"
 
 
-def add_param_option(parser: argparse.ArgumentParser) -> None:
+def add_param_option(
+    parser: argparse.ArgumentParser, only: str = "", default: str = "the paper's values"
+) -> None:
+    """``--param NAME=VALUE``, repeatable; ``only``: the command's restriction."""
     parser.add_argument(
         "--param",
         action="append",
         default=[],
         metavar="NAME=VALUE",
-        help="override a parameter (radians, or suffix deg), e.g. alpha_s=100deg; "
-        "repeatable (default: the paper's values)",
+        help="override a parameter of the paper's law"
+        + (f"; {only}" if only else " (radians, or suffix deg), e.g. alpha_s=100deg")
+        + f"; repeatable (default: {default})",
     )
 
 
@@ -120,20 +145,33 @@ def add_world_option(
 
 
 def add_control_points_option(
-    parser: argparse.ArgumentParser, default: int, what: str = "adversarial signal"
+    parser: argparse.ArgumentParser, default: int, which: str = ""
 ) -> None:
-    """``--control-points K``: the points that parameterise each adversarial signal."""
-    parser.add_argument("--control-points", type=count(1000), default=default, metavar="K",
-                        help=f"control points per {what} (default: {default})")  # fmt: skip
-
-
-def add_controller_option(parser: argparse.ArgumentParser, help: str | None = None) -> None:
+    """``--control-points K``: the points that parameterise each adversarial signal
+    (``which``: the command's signals)."""
+    here = f"; here {which}" if which else ""
     parser.add_argument(
-        "--controller",
-        default="paper",
-        metavar="SPEC",
-        help=help or "paper, baseline2d, or your own: package.module:name",
+        "--control-points",
+        type=count(1000),
+        default=default,
+        metavar="K",
+        help=f"control points per adversarial signal{here} (default: {default})",
     )
+
+
+CONTROLLER_HELP = "the controller: paper, baseline2d, or your own package.module:name"
+"""The meaning of ``--controller`` (every command that runs a controller)."""
+
+
+def add_controller_option(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    default: str | None = "paper",
+    on_resume: str | None = None,
+) -> None:
+    """``--controller SPEC``; ``on_resume``: whose controller ``--resume`` takes without it."""
+    then = f"; on --resume, {on_resume}" if on_resume else ""
+    parser.add_argument("--controller", default=default, metavar="SPEC",
+                        help=f"{CONTROLLER_HELP} (default: paper{then})")  # fmt: skip
 
 
 def add_choice_option(
@@ -165,12 +203,19 @@ def add_choice_option(
     )
 
 
-def add_seed_option(parser: argparse.ArgumentParser, help: str = "random seed") -> None:
-    parser.add_argument("--seed", type=seed, default=0, metavar="S", help=help)
+def add_seed_option(parser: argparse.ArgumentParser, detail: str = "") -> None:
+    """``--seed SEED`` (``detail``: how the command uses it, after the meaning)."""
+    parser.add_argument("--seed", type=seed, default=0, metavar="SEED",
+                        help="random seed" + (f"; {detail}" if detail else ""))  # fmt: skip
 
 
-def add_json_option(parser: argparse.ArgumentParser, what: str = "machine-readable output") -> None:
-    parser.add_argument("--json", action="store_true", help=what)
+def add_json_option(parser: argparse.ArgumentParser, what: str = "") -> None:
+    """``--json``: print the result as JSON (``what``: which, e.g. the file it equals)."""
+    parser.add_argument(
+        "--json",
+        action="store_true",
+        help="print the result as JSON" + (f": {what}" if what else ""),
+    )
 
 
 def add_out_option(
@@ -179,6 +224,38 @@ def add_out_option(
     """``--out DIR`` (the module docstring's rule): required unless ``default`` is given."""
     where = f"default: {default}" if default else "required" + (", or --resume DIR" * resumes)
     parser.add_argument("--out", metavar="DIR", help=f"output directory ({where})")
+
+
+class Deprecated(argparse.Action):
+    """An old spelling of a flag, kept for one release: it sets what the new flag sets and
+    prints one line on stderr naming the new one; hidden from ``--help``."""
+
+    def __init__(self, option_strings: list[str], dest: str, new: str = "",
+                 convert: Callable[[Any], Any] | None = None, append: bool = False,
+                 **kwargs: Any) -> None:  # fmt: skip
+        kwargs.update(default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        super().__init__(option_strings, dest, **kwargs)
+        self.new, self.convert, self.append = new, convert, append
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:  # fmt: skip
+        sys.stderr.write(f"fovca: {option_string} is deprecated; use {self.new}\n")
+        value = self.convert(values) if self.convert else values
+        if self.append:
+            value = [*(getattr(namespace, self.dest, None) or []), value]
+        setattr(namespace, self.dest, value)
+
+
+def add_deprecated(
+    parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+    old: str,
+    new: str,
+    dest: str,
+    **kwargs: Any,
+) -> None:
+    """``old``, the deprecated spelling of ``new`` (which stores into ``dest``); ``kwargs``
+    as for :class:`Deprecated` and ``add_argument`` (``type``, ``nargs``, ``convert``)."""
+    parser.add_argument(old, action=Deprecated, dest=dest, new=new, **kwargs)
 
 
 def split_names(flag: str, given: list[str], known: Iterable[str]) -> list[str]:
@@ -278,15 +355,16 @@ def add_executor_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--executor",
         metavar="SPEC",
-        help="dask-local:K (start a local Dask cluster of K workers) or dask://HOST:PORT "
+        help="the executor: dask-local:K (start a local Dask cluster of K workers) or "
+        "dask://HOST:PORT "
         "(default: local processes, see --workers)",
     )
     parser.add_argument(
         "--lost-after",
         type=seconds(86400.0),
         default=LOST_AFTER,
-        metavar="S",
-        help="a Dask scheduler unreachable, or no live worker, for S seconds stops the run "
+        metavar="SECONDS",
+        help="a Dask scheduler unreachable, or no live worker, for this long stops the run "
         "(exit 3; --resume continues it)",
     )
 

@@ -18,7 +18,6 @@ from ..studies.envelope.render import write_envelope
 from ..studies.envelope.study import keeping, progress_bar, run_envelope
 from .common import (
     MAX_BUDGET,
-    MAX_STEPS,
     InputError,
     add_choice_option,
     add_control_points_option,
@@ -38,10 +37,23 @@ from .common import (
     resolve_params,
     say_estimate,
 )
-from .fuzz import add_resume_option, output_dir, writable_dir
+from .fuzz import PROPERTY_HELP, add_resume_option, add_steps_option, output_dir, writable_dir
 
 NAME = "envelope"
 HELP = "map the worst margin found over one or two parameters; heatmap with the zero contour"
+
+
+SPACE_HELP = "the search space"
+"""The meaning of ``--space``."""
+BUDGET_PER_CELL_HELP = "simulations per cell of a map"
+"""The meaning of ``--budget-per-cell``."""
+
+
+def add_grid_option(parser: argparse.ArgumentParser, default: str | None, unset: str = "") -> None:
+    """``--grid NXxNY``: the cells of a map (``N`` for ``N x N``; see :func:`parse_grid`)."""
+    parser.add_argument("--grid", default=default, metavar="NXxNY",
+                        help="cells of a map: NXxNY, e.g. 20x20, or N for N x N (a 1D sweep: N)"
+                        + (f" (default: {unset})" if unset else ""))  # fmt: skip
 
 
 def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
@@ -60,34 +72,34 @@ def parse_grid(text: str, two_d: bool) -> tuple[int, int]:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--x", required=True, metavar="NAME=LO:HI",
-                        help="a parameter (dt, K_avoid, alpha_s, rho, v_plus, k_yaw, ...; deg "
-                             "suffix allowed), a space knob (min-gap, fleet), a world knob "
-                             "(latency, bearing_noise, range_noise, detection_range, p_miss, "
-                             "u_max, actuator_lag) or an adversarial signal's bound (wind, "
-                             "bearing: the falsifier shapes the signal in each cell)")  # fmt: skip
-    parser.add_argument("--y", metavar="NAME=LO:HI", help="second axis (default: none, a 1D sweep)")
-    parser.add_argument("--grid", default="20x20", metavar="NXxNY", help="cells, NXxNY or N")
-    add_choice_option(parser, "--space", list(SPACES), help="search space",
+                        help="the map's first axis: a parameter (dt, K_avoid, alpha_s, rho, "
+                             "v_plus, k_yaw, ...; deg suffix allowed), a space knob (min-gap, "
+                             "fleet), a world knob (latency, bearing_noise, range_noise, "
+                             "detection_range, p_miss, u_max, actuator_lag) or an adversarial "
+                             "signal's bound (wind, bearing: the falsifier shapes the signal "
+                             "in each cell)")  # fmt: skip
+    parser.add_argument(
+        "--y",
+        metavar="NAME=LO:HI",
+        help="the map's second axis, as --x (default: none, a 1D sweep)",
+    )
+    add_grid_option(parser, "20x20")
+    add_choice_option(parser, "--space", list(SPACES), help=SPACE_HELP,
                       unset="pair; swarm when an axis is fleet")  # fmt: skip
-    add_choice_option(parser, "--property", list(PROPERTIES), "separation")
+    add_choice_option(parser, "--property", list(PROPERTIES), "separation", PROPERTY_HELP)
     add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
     parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), metavar="N",
-                        help="simulations per cell (default: 200; or --time)")  # fmt: skip
+                        help=f"{BUDGET_PER_CELL_HELP} (default: 200; or --time)")  # fmt: skip
     add_time_option(parser, "--budget-per-cell")
     add_seed_option(parser)
-    parser.add_argument(
-        "--steps",
-        type=count(MAX_STEPS),
-        metavar="N",
-        help="steps per simulation at dt = 0.05 (default: the space's)",
-    )
-    add_control_points_option(parser, 2, "adversarial signal (wind, bearing axes)")
+    add_steps_option(parser, "at dt = 0.05")
+    add_control_points_option(parser, 2, "the wind and bearing axes")
     add_controller_option(parser)
     add_param_option(parser)
     add_executor_options(parser)
     add_out_option(parser)
-    add_resume_option(parser, "envelope")
-    add_json_option(parser, "print envelope.json")
+    add_resume_option(parser, "an envelope")
+    add_json_option(parser, "envelope.json")
 
 
 def _announcer(args: argparse.Namespace, controller: Controller) -> Any:

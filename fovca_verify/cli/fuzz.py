@@ -35,6 +35,7 @@ from .common import (
     InputError,
     add_choice_option,
     add_control_points_option,
+    add_controller_option,
     add_executor_options,
     add_json_option,
     add_out_option,
@@ -59,45 +60,28 @@ HELP = "search for counterexamples to a property; write them as replayable repor
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_choice_option(parser, "--property", list(PROPERTIES), "separation")
-    add_choice_option(parser, "--space", list(SPACES), "pair")
+    add_choice_option(parser, "--property", list(PROPERTIES), "separation", PROPERTY_HELP)
+    add_choice_option(parser, "--space", list(SPACES), "pair", "the search space")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
     parser.add_argument(
         "--budget", type=count(MAX_BUDGET), metavar="N",
-        help=f"simulations (default: {DEFAULT_BUDGET}, or what --time fits)",
+        help=f"{BUDGET_HELP} (default: {DEFAULT_BUDGET}, or what --time fits)",
     )  # fmt: skip
     add_time_option(parser)
     add_seed_option(parser)
+    add_gap_options(parser)
     parser.add_argument(
-        "--min-gap", type=float, metavar="M", help="pair: smallest initial gap (default: 2)"
-    )
-    parser.add_argument(
-        "--max-gap", type=float, metavar="M", help="pair: largest initial gap (default: 20)"
-    )
-    parser.add_argument(
-        "--fleet", type=int, metavar="N", help="swarm: number of aircraft (default: 4)"
+        "--fleet", type=int, metavar="N", help="the swarm space's number of aircraft (default: 4)"
     )
     parser.add_argument(
         "--shared-destination",
         action="store_true",
-        help="swarm: every aircraft bound for one point",
+        help="the swarm space's aircraft all bound for one point",
     )
-    parser.add_argument(
-        "--steps",
-        type=count(MAX_STEPS),
-        metavar="N",
-        help="steps per simulation (default: the space's)",
-    )
+    add_steps_option(parser)
     who = parser.add_mutually_exclusive_group()
-    who.add_argument(
-        "--controller",
-        metavar="SPEC",
-        help="paper, baseline2d, or package.module:name (default: paper; on --resume, the "
-        "checkpoint's)",
-    )
-    add_choice_option(
-        who, "--mutant", list(MUTANTS), help="a planted fault of the paper's law", unset="none"
-    )
+    add_controller_option(who, None, "the checkpoint's")
+    add_choice_option(who, "--mutant", list(MUTANTS), help=MUTANT_HELP, unset="none")
     add_param_option(parser)
     add_world_option(parser)
     parser.add_argument(
@@ -118,35 +102,65 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "missing every other aircraft, over the control intervals whose coordinate exceeds "
         "1 - B); repeatable (default: none)",
     )
-    add_control_points_option(parser, 10, "--disturbance signal")
+    add_control_points_option(parser, 10, "the --disturbance signals")
     add_choice_option(parser, "--interpolation", ["linear", "constant"], "linear",
-                      "of a --disturbance signal between its control points")  # fmt: skip
+                      "interpolation of a --disturbance signal between its control "
+                      "points")  # fmt: skip
     parser.add_argument(
         "--max-reports", type=count(1000), default=3, metavar="N", help="findings written"
     )
     parser.add_argument("--no-triage", action="store_true", help="skip the triage re-runs")
     add_out_option(parser)
-    add_resume_option(parser, "campaign")
+    add_resume_option(parser, "a fuzz campaign")
     add_trust_option(parser)
     add_executor_options(parser)
-    add_json_option(parser, "print summary.json")
+    add_json_option(parser, "summary.json")
+
+
+PROPERTY_HELP = "the property to falsify"
+"""The meaning of ``--property``."""
+BUDGET_HELP = "simulations in all"
+"""The meaning of ``--budget`` (the command's total; per-unit budgets are ``--budget-per-*``)."""
+MUTANT_HELP = "a planted fault of the paper's law"
+"""The meaning of ``--mutant``."""
+
+
+def add_gap_options(parser: argparse.ArgumentParser) -> None:
+    """``--min-gap M`` and ``--max-gap M``: the range of the pair space's initial gap."""
+    for name, end, default in (("--min-gap", "smallest", 2), ("--max-gap", "largest", 20)):
+        parser.add_argument(
+            name,
+            type=float,
+            metavar="M",
+            help=f"the pair space's {end} initial gap (default: {default})",
+        )
+
+
+def add_steps_option(parser: argparse.ArgumentParser, detail: str = "") -> None:
+    """``--steps N``: the steps of each simulation (the space's horizon)."""
+    parser.add_argument("--steps", type=count(MAX_STEPS), metavar="N",
+                        help="steps per simulation" + (f"; {detail}" if detail else "")
+                        + " (default: the space's)")  # fmt: skip
 
 
 def add_resume_option(parser: argparse.ArgumentParser, what: str) -> None:
     parser.add_argument(
         "--resume",
         metavar="DIR",
-        help=f"continue the interrupted {what} in DIR (repeat its options; --out is DIR; "
+        help=f"continue the interrupted run in DIR: {what} (repeat its options; --out is DIR; "
         "default: a fresh start)",
     )
+
+
+TRUST_HELP = "allow importing any module a stored file names (never from the current directory)"
+"""The meaning of ``--trust-file``."""
 
 
 def add_trust_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--trust-file",
         action="store_true",
-        help="on --resume without --controller: import the module the checkpoint names "
-        "(never from the current directory)",
+        help=f"{TRUST_HELP}; here the checkpoint's, on --resume without --controller",
     )
 
 

@@ -12,6 +12,7 @@ from ..studies.selftest import mutant_table, table_markdown
 from .common import (
     MAX_BUDGET,
     add_choice_option,
+    add_deprecated,
     add_executor_options,
     add_json_option,
     add_seed_option,
@@ -20,7 +21,7 @@ from .common import (
     print_json,
     split_names,
 )
-from .fuzz import writable_dir
+from .fuzz import MUTANT_HELP, writable_dir
 
 NAME = "mutants"
 HELP = (
@@ -30,28 +31,31 @@ HELP = (
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_choice_option(parser, "--method", list(FALSIFIERS), help="a falsifier", repeatable=True,
-                      unset="all")  # fmt: skip
-    add_choice_option(parser, "--mutant", list(MUTANTS), help="a planted fault", repeatable=True,
+    add_choice_option(parser, "--method", list(FALSIFIERS), help="the falsifier",
+                      repeatable=True, unset="all")  # fmt: skip
+    add_choice_option(parser, "--mutant", list(MUTANTS), help=MUTANT_HELP, repeatable=True,
                       unset="all")  # fmt: skip
     # the comma-separated forms of old (README), kept working but not shown
     parser.add_argument("--methods", action="append", default=[], help=argparse.SUPPRESS)
     parser.add_argument("--mutants", action="append", default=[], help=argparse.SUPPRESS)
-    parser.add_argument("--runs", type=count(1000), default=5, metavar="N", help="seeds per cell")
-    add_seed_option(parser, "the first seed (a cell runs seeds S..S+N-1)")
+    parser.add_argument("--seeds-per-cell", type=count(1000), default=5, metavar="N",
+                        help="searches per cell of the table, one per seed")  # fmt: skip
+    add_deprecated(parser, "--runs", "--seeds-per-cell", "seeds_per_cell", type=count(1000))
+    add_seed_option(parser, "the first of a cell's seeds SEED, SEED+1, ...")
     parser.add_argument(
-        "--budget",
+        "--budget-per-search",
         type=count(MAX_BUDGET),
         default=20_000,
         metavar="N",
-        help="simulations per search",
+        help="simulations per search (the most a search may spend to kill its fault)",
     )
+    add_deprecated(parser, "--budget", "--budget-per-search", "budget_per_search",
+                   type=count(MAX_BUDGET))  # fmt: skip
     add_executor_options(parser)
     parser.add_argument(
-        "--out",
-        metavar="DIR",
-        help="also write DIR/mutants.md and DIR/mutants.json (default: print only)",
-    )
+        "--out", metavar="DIR",
+        help="output directory: DIR/mutants.md and DIR/mutants.json (default: print only)",
+    )  # fmt: skip
     add_json_option(parser)
 
 
@@ -63,8 +67,8 @@ def run(args: argparse.Namespace) -> int:
     update, close = progress_bar(0, unit="hunt")
     try:
         with pool:
-            rows = mutant_table(list(dict.fromkeys(methods or FALSIFIERS)), args.runs,
-                                args.budget, list(dict.fromkeys(names or MUTANTS)),
+            rows = mutant_table(list(dict.fromkeys(methods or FALSIFIERS)), args.seeds_per_cell,
+                                args.budget_per_search, list(dict.fromkeys(names or MUTANTS)),
                                 seed=args.seed, pool=pool, progress=update)  # fmt: skip
     finally:
         close()

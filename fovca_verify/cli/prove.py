@@ -8,7 +8,14 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .common import InputError, add_json_option, add_param_option, print_json, resolve_params
+from .common import (
+    InputError,
+    add_deprecated,
+    add_json_option,
+    add_param_option,
+    print_json,
+    resolve_params,
+)
 
 NAME = "prove"
 HELP = (
@@ -21,12 +28,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_param_option(parser)
     add_json_option(parser)
     parser.add_argument(
-        "--certificates",
+        "--out",
         metavar="DIR",
         type=Path,
-        help="write DIR/<id>.json for every certified obligation (check: fovca "
-        "check-certificate; default: none written)",
+        help="output directory: DIR/<id>.json, the certificate of every certified obligation "
+        "(check: fovca check-certificate; default: none written)",
     )
+    add_deprecated(parser, "--certificates", "--out", "out", type=Path)
 
 
 def _table(rows: list[tuple[str, str, str, str]], width: int) -> str:
@@ -52,8 +60,8 @@ def run(args: argparse.Namespace) -> int:
 
     params = resolve_params(Params(), args.param) if args.param else None
     entries = ledger(params)
-    if args.certificates is not None:
-        _write_certificates(entries, args.certificates)
+    if args.out is not None:
+        _write_certificates(entries, args.out)
     if args.json:
         print_json([e.to_dict() for e in entries])
     else:
@@ -82,7 +90,7 @@ def _write_certificates(entries: list[Any], directory: Path) -> None:
     from ..symbolic.obligation import Status
 
     if directory.exists() and not directory.is_dir():
-        raise InputError(f"--certificates {str(directory)!r}: exists and is not a directory")
+        raise InputError(f"--out {str(directory)!r}: exists and is not a directory")
     written, missing, removed = [], [], []
     try:
         for entry in entries:
@@ -97,7 +105,7 @@ def _write_certificates(entries: list[Any], directory: Path) -> None:
                 stale.unlink()
                 removed.append(stale.name)
     except OSError as exc:
-        raise InputError(f"--certificates {str(directory)!r}: {exc}") from None
+        raise InputError(f"--out {str(directory)!r}: {exc}") from None
     note = f"; certified without a certificate: {', '.join(missing)}" if missing else ""
     note += f"; removed stale {', '.join(removed)}" if removed else ""
     sys.stderr.write(f"wrote {len(written)} certificates to {directory}{note}\n")

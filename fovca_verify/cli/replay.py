@@ -4,7 +4,7 @@ One file: its margin now, the stored one, the verdict (``identical``, ``equal wi
 tolerance``, ``differs``), what changed in its fingerprint, and the outcome. Several files or
 a folder (its counterexample files, a corpus or a fuzz output folder; the other ``*.json``
 there, ``summary.json`` or ``checkpoint.json``, are named as skipped): one table. Nothing a
-file names is imported unless the user allows it (``--controller`` naming the same, or
+file names is imported unless the user allows it (``--allow-import`` naming the same, or
 ``--trust-file``); every file is read and checked before any runs. ``--against SPEC`` runs
 each stored encounter under another controller (the user's fix, typed on the command line,
 so imported like any ``--controller``) and says ``fixed`` or ``still violating`` and how far
@@ -16,9 +16,11 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import Ref
 from ..findings.counterexample import Counterexample, json_kind
 from ..findings.replay import (
     REPLAY_TOLERANCE,
@@ -29,17 +31,22 @@ from ..findings.replay import (
 )
 from ..findings.triage import fmt_margin
 from ..model.law import Controller
-from ..model.loading import Consent, controller_from_spec, load_controller
+from ..model.loading import Consent, ControllerLoadError, controller_from_spec, load_controller
 from .common import (
     InputError,
+    add_deprecated,
     add_json_option,
+    add_param_option,
     add_world_option,
     print_json,
     resolve_world,
     writable_file,
 )
+from .fuzz import TRUST_HELP
 
 NAME = "replay"
+CONTROLLER = Ref("controller")
+"""What the library's controller errors name (``--controller`` elsewhere)."""
 HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
 
 
@@ -48,11 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "files", nargs="+", metavar="FILE", help="counterexample JSON, or a folder of them"
     )
     parser.add_argument(
-        "--controller",
+        "--allow-import",
         metavar="SPEC",
-        help="allow the import path package.module:name a file names (the same one; "
-        "default: only the built-in controllers)",
+        help="allow importing the controller package.module:name a file names (the same "
+        "one; default: only the built-in controllers)",
     )
+    add_deprecated(parser, "--controller", "--allow-import", "allow_import")
     parser.add_argument(
         "--against",
         metavar="SPEC",
@@ -60,18 +68,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "package.module:name, your fix): fixed, still violating, and how far the margin moved "
         "(default: the file's own controller)",
     )
-    parser.add_argument(
-        "--trust-file",
-        action="store_true",
-        help="allow any module the files name (never from the current directory)",
-    )
-    parser.add_argument(
-        "--dt",
-        type=float,
-        metavar="SECONDS",
-        help="re-run the same horizon at this time step (default: the file's)",
-    )
-    add_world_option(parser, "the file's world; other knobs are a what-if, like --dt")
+    parser.add_argument("--trust-file", action="store_true", help=f"{TRUST_HELP}; here the "
+                        "files' (their controllers' modules)")  # fmt: skip
+    add_param_option(parser, "replay takes only dt=SECONDS, the time step the same horizon "
+                     "is re-run at, a what-if", "the file's")  # fmt: skip
+    add_deprecated(parser, "--dt", "--param dt=SECONDS", "param", convert="dt={}".format,
+                   append=True)  # fmt: skip
+    add_world_option(parser, "the file's world; other knobs are a what-if, like --param dt=")
     parser.add_argument(
         "--tolerance",
         type=float,
@@ -80,7 +83,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="relative tolerance of 'equal within tolerance'",
     )
     parser.add_argument(
-        "--plot", metavar="PNG", help="draw the replayed run (one file; default: no plot)"
+        "--plot",
+        metavar="PNG",
+        help="draw the run to this PNG file: the replayed one (one file; default: no plot)",
     )
     add_json_option(parser)
 
@@ -110,9 +115,28 @@ def _names(paths: list[Path]) -> str:
     return ", ".join(p.name for p in paths[:6]) + (f" and {len(paths) - 6} more" * (len(paths) > 6))
 
 
+def time_step(assignments: list[str]) -> float | None:
+    """The time step of replay's ``--param dt=SECONDS`` (the last given; None: the file's).
+
+    Replay re-runs a stored encounter, so ``dt`` is the one parameter it takes (another
+    would change the encounter, not the way it is run).
+    """
+    dt = None
+    for text in assignments:
+        name, sep, value = text.partition("=")
+        if not sep or name.strip() != "dt":
+            raise InputError(f"--param {text!r}: replay takes only dt=SECONDS (the time step)")
+        try:
+            dt = float(value)
+        except ValueError:
+            raise InputError(f"--param {text!r}: dt must be a number of seconds") from None
+        if not dt > 0:  # NaN too
+            raise InputError(f"--param {text!r}: dt must be > 0")
+    return dt
+
+
 def run(args: argparse.Namespace) -> int:
-    if args.dt is not None and not args.dt > 0:
-        raise InputError(f"--dt {args.dt}: must be > 0")
+    args.dt = time_step(args.param)
     if not 0 <= args.tolerance < 1:  # NaN too
         raise InputError(f"--tolerance {args.tolerance}: must be in [0, 1)")
     if args.plot and not args.plot.endswith(".png"):
@@ -121,14 +145,16 @@ def run(args: argparse.Namespace) -> int:
     table = len(paths) > 1 or Path(args.files[0]).is_dir()
     if args.plot and table:
         raise InputError(f"--plot {args.plot!r}: draws one file's run, not {len(paths)}")
-    consent = Consent(controller=args.controller, trust_file=args.trust_file)
+    consent = Consent(args.allow_import, args.trust_file, ("--allow-import", "--trust-file"))
     if args.against:  # the files' controllers are not run: nothing of theirs is imported
         files = [(str(path), Counterexample.load(path)) for path in paths]
     else:
-        files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
-    if args.controller and not table and not args.against:
-        _check_named(args.controller, files[0][1])
-    against = load_controller(args.against) if args.against else None
+        with respelling("--allow-import"):
+            files = [(str(path), load_for_replay(path, consent)) for path in paths]  # all, first
+    if args.allow_import and not table and not args.against:
+        _check_named(args.allow_import, files[0][1])
+    with respelling("--against"):
+        against = load_controller(args.against) if args.against else None
     checks = [_check(args, name, cx, consent, against) for name, cx in files]
     if args.plot:
         name, cx = files[0]
@@ -150,6 +176,16 @@ def run(args: argparse.Namespace) -> int:
     return 1 if any(c.violated for c in checks) else 0
 
 
+@contextmanager
+def respelling(option: str) -> Iterator[None]:
+    """A controller that fails to load names ``option``, the flag that chose it here (the
+    library names ``--controller``)."""
+    try:
+        yield
+    except ControllerLoadError as exc:
+        raise InputError(*(option if part == CONTROLLER else part for part in exc.parts)) from None
+
+
 def _check(
     args: argparse.Namespace,
     name: str,
@@ -165,12 +201,14 @@ def _check(
 
 
 def _check_named(spec: str, cx: Counterexample) -> None:
-    """``--controller`` with one file names that file's import path (replay runs the file's)."""
+    """``--allow-import`` with one file names that file's import path (replay runs the
+    file's)."""
     named = cx.controller.get("import") if isinstance(cx.controller, Mapping) else None
     if named != spec:
         raise InputError(
-            f"--controller {spec!r}: the file's controller is {cx.controller!r:.100}; "
-            "replay runs the file's own (name it, or leave --controller out)"
+            f"--allow-import {spec!r}: the file's controller is {cx.controller!r:.100}; "
+            "replay runs the file's own (name it, or leave --allow-import out; --against runs "
+            "another)"
         )
 
 

@@ -16,6 +16,7 @@ from .common import (
     MAX_RUNS,
     InputError,
     add_control_points_option,
+    add_deprecated,
     add_executor_options,
     add_json_option,
     add_out_option,
@@ -24,8 +25,9 @@ from .common import (
     make_pool,
     print_json,
 )
-from .envelope import parse_grid
+from .envelope import BUDGET_PER_CELL_HELP, add_grid_option, parse_grid
 from .fuzz import add_resume_option, output_dir, writable_dir
+from .verify import BUDGET_PER_PROBE_HELP
 
 NAME = "reproduce"
 HELP = (
@@ -62,19 +64,21 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
     resumes = figure in RESUMABLE
     add_out_option(parser, resumes=resumes)
     if resumes:
-        add_resume_option(parser, "robustness" if figure == "robustness" else "envelopes")
+        add_resume_option(
+            parser, "the robustness verdicts" if figure == "robustness" else "the envelope maps"
+        )
     else:  # taken only to say that this figure does not resume
         parser.add_argument("--resume", metavar="DIR", help=argparse.SUPPRESS)
     if figure in ("fig6", "all"):
-        parser.add_argument(
-            "--runs", type=count(MAX_RUNS), default=1000, metavar="N", help="fig6: encounters"
-        )
+        parser.add_argument("--encounters", type=count(MAX_RUNS), default=1000, metavar="N",
+                            help="random encounters; Fig. 6's")  # fmt: skip
+        add_deprecated(parser, "--runs", "--encounters", "encounters", type=count(MAX_RUNS))
     if figure in ("fig6", *RESUMABLE):
         add_seed_option(parser)
     if figure == "robustness":
         parser.add_argument("--budget-per-probe", type=count(MAX_BUDGET), default=2000,
-                            metavar="N", help="simulations per probe of a boundary search "
-                            "(after the witnesses of harsher values)")  # fmt: skip
+                            metavar="N", help=f"{BUDGET_PER_PROBE_HELP} (after the witnesses "
+                            "of harsher values)")  # fmt: skip
         for flag, most, default, metavar, text in (
             ("--probes", 30, 6, "N", "halvings of each boundary search after its two ends"),
             ("--triage", 20, 2, "K", "violations triaged per row (the worst first)"),
@@ -84,27 +88,18 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
         add_control_points_option(parser, 2)
         knobs = sorted({s.knob for s in ROBUSTNESS})
         parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
-                            help=f"only this knob, repeatable: {', '.join(knobs)} "
-                                 "(default: every knob)")  # fmt: skip
+                            help=f"only this world knob; one of {', '.join(knobs)}; "
+                                 "repeatable (default: every knob)")  # fmt: skip
     elif resumes:
-        parser.add_argument(
-            "--grid",
-            metavar="NXxNY",
-            help="one grid for every map, e.g. 20x20 (default: per map, about 12x10)",
-        )
+        add_grid_option(parser, None, "per map, about 12x10; a grid given is every map's")
     if resumes and figure != "robustness":
-        parser.add_argument(
-            "--budget-per-cell",
-            type=count(MAX_BUDGET),
-            default=200,
-            metavar="N",
-            help="simulations per cell",
-        )
+        parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), default=200,
+                            metavar="N", help=BUDGET_PER_CELL_HELP)  # fmt: skip
     if resumes:
         add_executor_options(parser)
     else:
         parser.set_defaults(grid=None)
-    add_json_option(parser, "print the summaries as JSON")
+    add_json_option(parser, "the summaries")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -132,7 +127,7 @@ def run(args: argparse.Namespace) -> int:
                      f"  RMS u {row.rms_turn_rate:.4f}" for row in trajectories.rows]  # fmt: skip
             _say(figure, trajectories.files["claims"], lines, args.json)
         elif figure == "fig6":
-            r6 = reproduce_fig6(folder, runs=args.runs, seed=args.seed)
+            r6 = reproduce_fig6(folder, runs=args.encounters, seed=args.seed)
             safe &= r6.safe
             summaries[figure] = r6.to_dict()
             n = r6.numbers
@@ -141,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
                 f" -> ratio 2D/3D {n['ratio_2d_over_3d']:.3g} (paper: about 3)",
                 f"  runs below 2r: 3D {n['below_2r_3d']}, 2D {n['below_2r_2d']} (paper: none);"
                 f" smallest distance 3D {n['min_distance_3d']:.3g}, 2D {n['min_distance_2d']:.3g}",
-                f"  {args.runs} runs in {r6.seconds:.1f} s",
+                f"  {args.encounters} runs in {r6.seconds:.1f} s",
             ]
             _say(figure, r6.files["claims"], lines, args.json)
         else:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import sys
 
 from ..campaigns.runner import EvalSpec, Runner
 from ..campaigns.timebudget import campaign_probe, estimate_time
@@ -18,12 +19,13 @@ from ..search.encounters import default_model, load_model, openturns
 from ..search.spaces import SEARCH_PARAM, ParamRange, make_space
 from ..studies.risk import study as risk
 from ..studies.risk.estimators import ESTIMATORS
-from ..studies.risk.events import EVENT_PROPERTIES, Event
+from ..studies.risk.events import DEPRECATED_EVENTS, EVENT_PROPERTIES, Event
 from ..studies.risk.resume import RESUMABLE, RiskBook, check_resumable
 from ..studies.risk.sobol import check_inputs, sobol_indices, with_params
 from .common import (
     MAX_BUDGET,
     add_choice_option,
+    add_controller_option,
     add_executor_options,
     add_json_option,
     add_param_option,
@@ -36,9 +38,20 @@ from .common import (
     resolve_params,
     say_estimate,
 )
-from .fuzz import add_resume_option, output_dir, writable_dir
+from .envelope import SPACE_HELP
+from .fuzz import (
+    BUDGET_HELP,
+    MUTANT_HELP,
+    add_gap_options,
+    add_resume_option,
+    add_steps_option,
+    output_dir,
+    writable_dir,
+)
 
 NAME = "risk"
+EVENTS = [name for name in EVENT_PROPERTIES if name not in DEPRECATED_EVENTS]
+"""The event names ``--help`` lists (an old spelling still parses)."""
 HELP = (
     "estimate P(event) per encounter under an encounter model (crude, subset, nais, ce-is, "
     "form): the estimate, its cv and interval or bound, the design point, the risk curve"
@@ -50,26 +63,26 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--event",
         default="separation<0",
         metavar="NAME<X",
-        help=f"the failure event, NAME one of {', '.join(EVENT_PROPERTIES)} (e.g. min-gap<0.5)",
+        help=f"the failure event, NAME one of {', '.join(EVENTS)} (e.g. closest-gap<0.5, the "
+        "closest approach's gap below 0.5)",
     )
-    add_choice_option(parser, "--estimator", list(ESTIMATORS), "subset")
-    add_choice_option(parser, "--space", ["fig5", "pair"], "fig5", "the encounter space")
+    add_choice_option(parser, "--estimator", list(ESTIMATORS), "subset", "the estimator")
+    add_choice_option(parser, "--space", ["fig5", "pair"], "fig5", SPACE_HELP)
+    add_gap_options(parser)
+    add_steps_option(parser)
     parser.add_argument(
         "--model",
         metavar="FILE",
         help="a JSON encounter model (marginals and copula on the space's unit coordinates; "
         "default: the space's stated model, Sec. VI's for fig5)",
     )
-    parser.add_argument(
-        "--budget", type=count(MAX_BUDGET), default=20_000, metavar="N", help="simulations"
-    )
+    parser.add_argument("--budget", type=count(MAX_BUDGET), default=20_000, metavar="N",
+                        help=f"{BUDGET_HELP}: the estimator's (--compare and --sobol run "
+                        "theirs on top)")  # fmt: skip
     add_seed_option(parser)
     who = parser.add_mutually_exclusive_group()
-    who.add_argument(
-        "--controller", metavar="SPEC", help="paper, baseline2d, or package.module:name "
-        "(default: paper)",
-    )  # fmt: skip
-    add_choice_option(who, "--mutant", list(MUTANTS), help="a planted fault", unset="none")
+    add_controller_option(who, None)
+    add_choice_option(who, "--mutant", list(MUTANTS), help=MUTANT_HELP, unset="none")
     add_param_option(parser)
     parser.add_argument(
         "--compare", action="append", default=[], metavar="NAME",
@@ -86,15 +99,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--sobol-param", action="append", default=[], metavar="NAME=LO:HI",
-        help="with --sobol: also a parameter, uniform on [LO, HI], as an input; repeatable "
+        help="also a parameter as an input of --sobol, uniform on [LO, HI]; repeatable "
         "(default: none)",
     )  # fmt: skip
-    parser.add_argument("--out", metavar="DIR", help="write risk.json, risk.md, the curve "
-                        "and the design point there; crude also checkpoints there "
+    parser.add_argument("--out", metavar="DIR", help="output directory: risk.json, risk.md, "
+                        "the curve and the design point; crude also checkpoints there "
                         "(default: print only)")  # fmt: skip
-    add_resume_option(parser, "crude study (only --estimator crude resumes)")
+    add_resume_option(parser, "a crude study, the one estimator that resumes")
     add_executor_options(parser)
-    add_json_option(parser, "print risk.json")
+    add_json_option(parser, "risk.json")
 
 
 def respelled(exc: FovcaError, ref: Ref, option: str) -> InputError:
@@ -143,6 +156,10 @@ def run(args: argparse.Namespace) -> int:
     if args.resume is not None:
         check_resumable(args.estimator, args.resume)
     event = Event.parse(args.event)
+    if event.name in DEPRECATED_EVENTS:  # recorded as typed: a study resumes as it began
+        new = DEPRECATED_EVENTS[event.name]
+        print(f"fovca: --event {event.name}<X is deprecated; use --event {new}<X",
+              file=sys.stderr)  # fmt: skip
     mutant = MUTANTS[args.mutant] if args.mutant else None
     base = resolve_params(mutant.params() if mutant else Params(), args.param)
     ranges = sobol_ranges(args.sobol_param, base, args.sobol)
@@ -155,7 +172,8 @@ def run(args: argparse.Namespace) -> int:
         spec = controller_spec(controller, None if name in BUILTIN_CONTROLLERS else name)
         label = name
     compare = comparators(args.compare)
-    space = make_space(args.space, base=base)
+    space = make_space(args.space, base=base, steps=args.steps, min_gap=args.min_gap,
+                       max_gap=args.max_gap)  # fmt: skip
     model = load_model(space, args.model) if args.model else default_model(space)
     where = args.out if args.resume is None else output_dir(args)
     out = writable_dir(where) if where is not None else None  # before the long work

@@ -42,7 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_param_option(parser)
     add_world_option(parser)
     parser.add_argument(
-        "--plot", metavar="PNG", help="write top view, side view, separation (default: no plot)"
+        "--plot",
+        metavar="PNG",
+        help="draw the run to this PNG file: top view, side view, separation (default: no plot)",
     )
     add_json_option(parser)
 

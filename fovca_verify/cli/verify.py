@@ -30,6 +30,7 @@ from .common import (
     MAX_BUDGET,
     add_choice_option,
     add_controller_option,
+    add_deprecated,
     add_executor_options,
     add_json_option,
     add_out_option,
@@ -46,7 +47,9 @@ from .common import (
     resolve_world,
     say_estimate,
 )
+from .envelope import SPACE_HELP
 from .fuzz import (
+    PROPERTY_HELP,
     add_resume_option,
     add_trust_option,
     chosen_controller,
@@ -57,6 +60,9 @@ from .fuzz import (
 NAME = "verify"
 DEFAULT_OUT = "fovca-report"
 """The output directory without ``--out`` (in the current directory)."""
+
+BUDGET_PER_PROBE_HELP = "simulations per probe of a boundary search"
+"""The meaning of ``--budget-per-probe`` (here and in ``reproduce robustness``)."""
 
 HELP = "the main job: the proof ledger, then every property in every space; one report"
 
@@ -74,49 +80,51 @@ def _cell_budget(text: str) -> int:
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_out_option(parser, default=DEFAULT_OUT)
-    add_resume_option(parser, "verify")
+    add_resume_option(parser, "a verify run")
     add_trust_option(parser)
     parser.add_argument(
-        "--budget",
+        "--budget-per-campaign",
         type=count(MAX_BUDGET),
         metavar="N",
-        help=f"simulations per pair campaign (default: {KERNEL_BUDGET} for the "
+        help=f"simulations per campaign; a pair campaign's (default: {KERNEL_BUDGET} for the "
         f"built-in laws; for your own controller what fits {USER_DEFAULT_SECONDS:g} s at its "
         "measured throughput, at most the built-in's)",
     )
+    add_deprecated(parser, "--budget", "--budget-per-campaign", "budget_per_campaign",
+                   type=count(MAX_BUDGET))  # fmt: skip
     add_time_option(
-        parser, default=f"a count for the built-in laws, {USER_DEFAULT_SECONDS:g} s for yours"
-    )
-    add_controller_option(
-        parser,
-        "paper, baseline2d, or package.module:name (default: paper; on --resume, the checkpoints')",
-    )
-    parser.set_defaults(controller=None)  # paper, or on --resume the checkpoints' controller
+        parser, "--budget-per-campaign",
+        f"a count for the built-in laws, {USER_DEFAULT_SECONDS:g} s for yours",
+    )  # fmt: skip
+    # paper, or on --resume the checkpoints' controller
+    add_controller_option(parser, None, "the checkpoints'")
     add_param_option(parser)
     add_world_option(parser)
     add_executor_options(parser)
     add_seed_option(parser)
     add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
-    add_choice_option(parser, "--property", list(PROPERTIES), help="only this property",
+    add_choice_option(parser, "--property", list(PROPERTIES), help=PROPERTY_HELP,
                       repeatable=True, unset="all")  # fmt: skip
-    add_choice_option(parser, "--space", list(SPACE_NAMES), help="only this search space",
+    add_choice_option(parser, "--space", list(SPACE_NAMES), help=SPACE_HELP,
                       repeatable=True, unset="all")  # fmt: skip
     parser.add_argument(
         "--no-figures", action="store_true", help="skip reproducing Fig. 6 in the report"
     )
     parser.add_argument(
-        "--robustness-budget",
+        "--budget-per-probe",
         type=_cell_budget,
         default=ROBUSTNESS_BUDGET,
         metavar="N",
-        help=f"simulations per probe of the robustness boundary searches ({ROBUSTNESS_GRID} "
+        help=f"{BUDGET_PER_PROBE_HELP}; the robustness searches' ({ROBUSTNESS_GRID} "
         "halvings after the two ends; 0 skips them; built-in paper law only)",
     )
-    add_json_option(parser, "print verify.json")
+    add_deprecated(parser, "--robustness-budget", "--budget-per-probe", "budget_per_probe",
+                   type=_cell_budget)  # fmt: skip
+    add_json_option(parser, "verify.json")
 
 
 def run(args: argparse.Namespace) -> int:
-    budget_or_time(args)
+    budget_or_time(args, "--budget-per-campaign")
     params = resolve_params(Params(), args.param)
     resumed = sorted(Path(args.resume).glob("campaigns/*/checkpoint.json")) if args.resume else []
     controller, spec = chosen_controller(args, resumed)
@@ -129,7 +137,7 @@ def run(args: argparse.Namespace) -> int:
         controller=controller,
         controller_spec=spec,
         params=params,
-        budget=args.budget,
+        budget=args.budget_per_campaign,
         seconds=args.time,
         seed=args.seed,
         method=args.method,
@@ -137,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         space_names=tuple(args.space or SPACE_NAMES),
         figures=not args.no_figures,
         world=world,
-        robustness_budget=args.robustness_budget,
+        robustness_budget=args.budget_per_probe,
     )
     chatty = not args.json
     total = len(config.spaces()) * len(config.properties)
@@ -165,7 +173,11 @@ def run(args: argparse.Namespace) -> int:
             flush=True,
         )
     with pool:
-        if args.budget is not None and args.resume is None and not isinstance(controller, PaperLaw):
+        if (
+            args.budget_per_campaign is not None
+            and args.resume is None
+            and not isinstance(controller, PaperLaw)
+        ):
             say_estimate("verify", estimate(config, pool), controller_name(controller),
                          f"{total} campaigns", not plain_callable(controller))  # fmt: skip
         started.append(time.perf_counter())
@@ -185,7 +197,7 @@ def run(args: argparse.Namespace) -> int:
             print(
                 f"budget     {timed['budget']} per pair campaign, chosen for "
                 f"{timed['seconds']:g} s at {timed['simulations_per_second']:.3g} "
-                f"simulations/s (--budget {timed['budget']} replays it)"
+                f"simulations/s (--budget-per-campaign {timed['budget']} replays it)"
             )
     return 1 if result.verdict == "FAIL" else 0
 

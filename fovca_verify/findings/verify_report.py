@@ -229,7 +229,7 @@ def _robustness_lines(result: dict[str, Any]) -> list[str]:
     lines = ["", f'## <a id="robustness"></a>{_ROBUSTNESS_TITLE}', ""]
     section = result["figures"].get("robustness")
     if section is None:
-        return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
+        return [*lines, "Not run (a user's controller, or --budget-per-probe 0)."]
     lines += [_robustness_intro(section, result["timings_s"]["robustness sweeps"]), "",
               f"| {' | '.join(_ROBUSTNESS_HEAD)} |", "|---|---|---|---|---|"]  # fmt: skip
     lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
@@ -239,7 +239,7 @@ def _robustness_lines(result: dict[str, Any]) -> list[str]:
 def _robustness_html(result: dict[str, Any]) -> str:
     section = result["figures"].get("robustness")
     if section is None:
-        return "<p>Not run (a user's controller, or --robustness-budget 0).</p>"
+        return "<p>Not run (a user's controller, or --budget-per-probe 0).</p>"
     rows = "".join(
         "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>"
         for row in robustness_rows(section)

@@ -2,7 +2,8 @@
 
 An event is ``g(x) < T`` where ``g`` is a property margin of the encounter ``x``:
 ``separation<0`` (a collision: the minimum surface gap ``||q_i - q_j|| - 2r`` below zero),
-``min-gap<X`` (the same margin below ``X``), ``blind-approach<0`` (Prop. 1's property).
+``closest-gap<X`` (the same margin below ``X``; ``min-gap<X`` is its old spelling),
+``blind-approach<0`` (Prop. 1's property).
 The estimators work in the encounter model's standard-normal space ``z`` (NAIS needs an
 unbounded input, and the design point of FORM is defined there); ``g`` is evaluated on the
 batched kernel through one vectorised call per sample (``func_sample``), never point by point.
@@ -24,9 +25,11 @@ from ...model.law import Controller
 from ...search.encounters import EncounterModel, openturns, to_unit
 from ...search.evaluate import Evaluator, ranked
 
-EVENT_PROPERTIES = {"separation": "separation", "min-gap": "separation",
-                    "blind-approach": "blind-approach"}  # fmt: skip
+EVENT_PROPERTIES = {"separation": "separation", "closest-gap": "separation",
+                    "blind-approach": "blind-approach", "min-gap": "separation"}  # fmt: skip
 """Event names and the kernel property whose margin each one compares."""
+DEPRECATED_EVENTS = {"min-gap": "closest-gap"}
+"""Old event names and the new ones (``min-gap`` is also the pair space's initial gap)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +48,8 @@ class Event:
             raise InputError(
                 Ref("event"),
                 f" {text!r}: expected NAME<X with NAME one of "
-                f"{', '.join(EVENT_PROPERTIES)}, e.g. separation<0 or min-gap<0.5",
+                f"{', '.join(n for n in EVENT_PROPERTIES if n not in DEPRECATED_EVENTS)}, "
+                "e.g. separation<0 or closest-gap<0.5",
             )
         try:
             threshold = float(value)
