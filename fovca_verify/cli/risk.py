@@ -144,15 +144,19 @@ def sobol_ranges(texts: list[str], base: Params, size: int | None) -> tuple[Para
     return ranges
 
 
-def fingerprint(config: risk.RiskConfig, compare: dict[str, Controller | None]) -> dict:
-    """Everything that decides a crude study's result (what ``--resume`` must repeat)."""
+def fingerprint(
+    config: risk.RiskConfig, compare: dict[str, Controller | None], gaps: dict | None = None
+) -> dict:
+    """Everything that decides a crude study's result (what ``--resume`` must repeat);
+    ``gaps``: ``--min-gap`` / ``--max-gap`` when given (the space's record leaves them out)."""
     specs = {name: risk.comparator(config, name, law).controller_spec
              for name, law in compare.items()}  # fmt: skip
-    return {**config.describe(), "method": "risk-crude", "compare": specs}
+    return {**config.describe(), "method": "risk-crude", "compare": specs, **(gaps or {})}
 
 
 def run(args: argparse.Namespace) -> int:
-    openturns()  # one clear line if the extra is missing, before any work
+    if args.estimator != "crude" or args.model or args.sobol is not None:
+        openturns()  # one clear line if the extra is missing, before any work (crude: scipy)
     if args.resume is not None:
         check_resumable(args.estimator, args.resume)
     event = Event.parse(args.event)
@@ -184,7 +188,9 @@ def run(args: argparse.Namespace) -> int:
         check_inputs(inputs, args.sobol)  # before the long work
     book = None  # crude checkpoints into --out; the others cannot resume
     if out is not None and args.estimator in RESUMABLE:
-        book = RiskBook(out, fingerprint(config, compare), args.resume is not None)
+        gaps = {k: v for k, v in (("min_gap", args.min_gap), ("max_gap", args.max_gap))
+                if v is not None}  # fmt: skip
+        book = RiskBook(out, fingerprint(config, compare, gaps), args.resume is not None)
     with make_pool(args) as pool, book or contextlib.nullcontext():
         if args.resume is None and not isinstance(controller, PaperLaw):
             measure = campaign_probe(space, controller, spec, event.property, "random",

@@ -212,13 +212,64 @@ def model_from_spec(space: SearchSpace, spec: Any, name: str = "spec") -> Encoun
     return EncounterModel(name, space, distribution, {"marginals": stated, "copula": copula_spec})
 
 
+@dataclass(frozen=True)
+class _Box:
+    """The support of :class:`IndependentUniforms`, as OpenTURNS' ``getRange`` gives it."""
+
+    dim: int
+
+    def getLowerBound(self) -> list[float]:  # noqa: N802 (OpenTURNS' name)
+        return [0.0] * self.dim
+
+    def getUpperBound(self) -> list[float]:  # noqa: N802
+        return [1.0] * self.dim
+
+
+@dataclass(frozen=True)
+class IndependentUniforms:
+    """Independent ``Uniform(0, 1)`` coordinates without OpenTURNS: the stated model of a
+    space as crude Monte Carlo uses it, through the two iso-probabilistic transformations
+    (``x = Phi(z)`` and back, scipy's ``ndtr`` and ``ndtri``; OpenTURNS' ``Phi`` may differ
+    from scipy's in a coordinate's last bit). The adaptive estimators need OpenTURNS itself.
+    """
+
+    dim: int
+
+    def getDimension(self) -> int:  # noqa: N802 (OpenTURNS' name)
+        return self.dim
+
+    def getRange(self) -> _Box:  # noqa: N802
+        return _Box(self.dim)
+
+    def hasIndependentCopula(self) -> bool:  # noqa: N802
+        return True
+
+    def getInverseIsoProbabilisticTransformation(self) -> Any:  # noqa: N802
+        from scipy.special import ndtr
+
+        return lambda z: ndtr(np.asarray(z, dtype=np.float64))
+
+    def getIsoProbabilisticTransformation(self) -> Any:  # noqa: N802
+        from scipy.special import ndtri
+
+        tiny = np.finfo(np.float64).tiny  # OpenTURNS' finite ends: Phi^-1 of tiny and 1 - eps/2
+        return lambda x: ndtri(np.clip(np.asarray(x, dtype=np.float64), tiny, 1.0 - 2.0**-53))
+
+
 def default_model(space: SearchSpace) -> EncounterModel:
     """The stated model of a space: Sec. VI's for ``fig5``, independent uniforms otherwise.
 
     For ``fig5`` this is the paper's law of the draws (the space is linear in ``e, psi, h``);
     for ``pair`` and ``swarm`` it is our statement, recorded as such in ``describe()``.
+    Without OpenTURNS the same model is :class:`IndependentUniforms` (enough for crude Monte
+    Carlo, recorded alike).
     """
-    model = model_from_spec(space, {}, space.name)
+    try:
+        model = model_from_spec(space, {}, space.name)
+    except InputError:  # openturns missing (a spec of {} is valid)
+        spec = {"marginals": {label: {"uniform": [0.0, 1.0]} for label in space.labels},
+                "copula": "independent"}  # fmt: skip
+        model = EncounterModel(space.name, space, IndependentUniforms(space.dim), spec)
     source = (
         "Sec. VI: e ~ 12(U-0.5), psi ~ 1.6 pi (U-0.5), h ~ 8r(U-0.5)"
         if space.name == "fig5"
