@@ -250,10 +250,10 @@ def replay_command(path: str | Path, controller: Mapping[str, Any] | None = None
     """The command that replays the file at ``path``.
 
     A file naming a module replays only with the user's consent (:mod:`fovca_verify.model.loading`),
-    so for an import-path controller the command names it with ``--controller``.
+    so for an import-path controller the command names it with ``--allow-import``.
     """
     named = controller.get("import") if isinstance(controller, Mapping) else None
-    return f"fovca replay {path}" + (f" --controller {named}" if isinstance(named, str) else "")
+    return f"fovca replay {path}" + (f" --allow-import {named}" if isinstance(named, str) else "")
 
 
 def margin_json(margin: Margin) -> dict[str, Any]:

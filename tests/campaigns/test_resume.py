@@ -109,7 +109,7 @@ def hold_lock(folder) -> subprocess.Popen:
 @pytest.mark.parametrize(
     "argv",
     [
-        ["verify", "--budget", 10, "--no-figures"],
+        ["verify", "--budget-per-campaign", 10, "--no-figures"],
         ["envelope", "--x", "dt=0.5:1", "--grid", 2, "--budget-per-cell", 5],
         ["reproduce", "envelopes", "--grid", "2x2", "--budget-per-cell", 5],
     ],
@@ -161,7 +161,7 @@ def _verify_result(folder) -> dict:
 
 
 def test_verify_resumes_after_kill_9(cli, tmp_path):
-    argv = ["verify", "--budget", 4000, "--no-figures", "--space", "pair", "--seed", 2]
+    argv = ["verify", "--budget-per-campaign", 4000, "--no-figures", "--space", "pair", "--seed", 2]
     killed = tmp_path / "killed"
     cmd = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1"]
     process = subprocess.Popen([*cmd, "--out", str(killed)], stdout=subprocess.DEVNULL)

@@ -82,7 +82,8 @@ def test_fuzz_time_records_a_budget_that_replays_bit_for_bit(cli, tmp_path):
     ("argv", "message"),
     [
         (["fuzz", "--time", 5, "--budget", 10], "--budget 10 and --time 5: give one or the other"),
-        (["verify", "--time", 5, "--budget", 10], "--budget 10 and --time 5: give one"),
+        (["verify", "--time", 5, "--budget-per-campaign", 10],
+         "--budget-per-campaign 10 and --time 5: give one"),
         (["envelope", "--x", "dt=0.05:0.5", "--time", 5, "--budget-per-cell", 10],
          "--budget-per-cell 10 and --time 5: give one or the other"),
         (["fuzz", "--time", 0], "--time: 0: must be a number of seconds > 0"),

@@ -23,6 +23,6 @@ def test_compiled_faulty_law_is_found_like_its_mutant(cli, tmp_path, monkeypatch
     cx = tmp_path / "c" / user["counterexamples"][0]
     stored = json.loads(cx.read_text())
     assert stored["controller"] == {"import": path}
-    code, out, _ = cli("replay", cx, "--controller", path, "--json")
+    code, out, _ = cli("replay", cx, "--allow-import", path, "--json")
     replayed = json.loads(out)
     assert code == 1 and replayed["reproduced"] and replayed["margin"] == stored["margin"]

@@ -97,14 +97,14 @@ def test_fuzz_user_controller_and_search_param(cli, tmp_path, monkeypatch):
     assert 0.45 <= stored["params"]["v_plus"] <= 0.6
     found = tmp_path / summary["counterexamples"][0]
     code, _, err = cli("replay", found)  # the file names a module: not imported unasked
-    assert code == 2 and "--controller broken_controllers:chaser" in err, err
-    code, out, _ = cli("replay", found, "--controller", "broken_controllers:chaser", "--json")
+    assert code == 2 and "--allow-import broken_controllers:chaser" in err, err
+    code, out, _ = cli("replay", found, "--allow-import", "broken_controllers:chaser", "--json")
     assert json.loads(out)["reproduced"] and json.loads(out)["verdict"] == "identical"
 
 
 def test_replay_at_another_dt(cli, tmp_path):
     source = sorted((HERE.parent.parent / "fuzz" / "corpus").glob("*.json"))[0]
-    code, out, _ = cli("replay", source, "--dt", 0.01, "--json")
+    code, out, _ = cli("replay", source, "--param", "dt=0.01", "--json")
     data = json.loads(out)
     assert code in (0, 1) and data["dt"] == 0.01 and not data["reproduced"]
 

@@ -155,8 +155,8 @@ def test_mutants_defaults_and_seed(cli, table_args):
 
 def test_mutants_out_writes_the_table(cli, tmp_path):
     out = tmp_path / "self-test"
-    argv = ["mutants", "--method", "random", "--mutant", "coarse-dt", "--runs", "1", "--budget",
-            "20", "--seed", "2", "--out", out]  # fmt: skip
+    argv = ["mutants", "--method", "random", "--mutant", "coarse-dt", "--seeds-per-cell", "1",
+            "--budget-per-search", "20", "--seed", "2", "--out", out]  # fmt: skip
     code, printed, _ = cli(*argv)
     assert code == 0
     assert (out / "mutants.md").read_text() == printed
@@ -166,7 +166,7 @@ def test_mutants_out_writes_the_table(cli, tmp_path):
 
 def test_mutants_table_is_the_same_on_any_executor(cli, tmp_path):
     argv = ["mutants", "--method", "random", "--method", "cem", "--mutant", "yaw-gain-pi",
-            "--runs", "2", "--budget", "40", "--json"]  # fmt: skip
+            "--seeds-per-cell", "2", "--budget-per-search", "40", "--json"]  # fmt: skip
     serial = cli(*argv, "--workers", "1")
     assert serial[0] == 0
     rows = json.loads(serial[1])

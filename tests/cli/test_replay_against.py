@@ -69,7 +69,7 @@ def test_against_imports_nothing_the_file_names(cli, fuzzed, at_root, tmp_path):
 
 
 def test_replay_a_fuzz_folder_skips_its_books(cli, fuzzed, at_root):
-    code, out, err = cli("replay", fuzzed, "--controller", BUGGY)
+    code, out, err = cli("replay", fuzzed, "--allow-import", BUGGY)
     assert code == 1, err
     assert "still violating" in out and "skipped    checkpoint.json, summary.json" in out, out
     code, out, _ = cli("replay", fuzzed, "--against", CORRECT)

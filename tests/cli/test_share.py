@@ -80,11 +80,11 @@ def test_a_file_naming_a_module_here_imports_nothing_without_consent(tmp_path):
         assert run.stdout == "" and "Traceback" not in run.stderr
     refused = fovca(tmp_path, "replay", "evil.json").stderr
     assert "wants to import module 'evil'" in refused
-    assert "--controller evil:controller" in refused and "--trust-file" in refused
+    assert "--allow-import evil:controller" in refused and "--trust-file" in refused
     # --trust-file allows the module but never from the current directory
     assert "cannot import 'evil'" in fovca(tmp_path, "replay", "evil.json", "--trust-file").stderr
     assert not pwned.exists()
-    run = fovca(tmp_path, "replay", "evil.json", "--controller", "evil:controller", "--json")
+    run = fovca(tmp_path, "replay", "evil.json", "--allow-import", "evil:controller", "--json")
     assert run.returncode == 1, run.stderr
     assert json.loads(run.stdout)["verdict"] == "identical"
     assert pwned.exists()  # named by the user: imported, from here
@@ -105,22 +105,22 @@ def test_changed_source_differs_unchanged_is_identical_and_a_fix_is_fixed(tmp_pa
     )  # every library in use (fovca_verify.libraries)
     assert stored["cpu"]["numpy_dispatch"] is not None
 
-    same = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser")
+    same = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser")
     assert same.returncode == 1 and "verdict    identical" in same.stdout, same.stdout
 
     law.write_text(CHASER.format(gain=1.5))
-    changed = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser", "--json")
+    changed = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser", "--json")
     assert changed.returncode in (0, 1), changed.stderr
     data = json.loads(changed.stdout)
     assert data["verdict"] == "differs" and data["difference"] != 0
     [item] = data["changed"]
     assert item["item"] == "controller.sha256"
     assert item["stored"] == stored["controller"]["sha256"] != item["now"]
-    text = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser").stdout
+    text = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser").stdout
     assert f"controller.sha256 {stored['controller']['sha256'][:12]} -> " in text, text
 
     law.write_text(FIXED)
-    fixed = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser", "--json")
+    fixed = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser", "--json")
     assert fixed.returncode == 0, fixed.stderr
     assert json.loads(fixed.stdout)["outcome"] == "fixed"
 
@@ -242,5 +242,5 @@ def test_the_replay_command_of_an_imported_controller_names_it():
     law = {"law": {"kind": "paper"}}
     assert replay_command("cx.json", law) == "fovca replay cx.json"
     assert replay_command("cx.json", {"import": "mylaw:law"}) == (
-        "fovca replay cx.json --controller mylaw:law"
+        "fovca replay cx.json --allow-import mylaw:law"
     )

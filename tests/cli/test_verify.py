@@ -17,7 +17,7 @@ HERE = Path(__file__).parent
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("verify")
-    code = main(["verify", "--budget", "200", "--out", str(out), "--json"])
+    code = main(["verify", "--budget-per-campaign", "200", "--out", str(out), "--json"])
     return code, out
 
 
@@ -137,8 +137,8 @@ def test_verify_headline_follows_the_ledger(cli, tmp_path, monkeypatch, p1, code
 
     rows = [_entry("P1", p1), _entry("P2-a", "proved"), _entry("P2-b", "informal")]
     monkeypatch.setattr(symbolic, "ledger", lambda params=None: rows)
-    got, out, _ = cli("verify", "--budget", "10", "--space", "pair", "--property", "separation",
-                      "--no-figures", "--out", tmp_path, "--json")  # fmt: skip
+    got, out, _ = cli("verify", "--budget-per-campaign", "10", "--space", "pair", "--property",
+                      "separation", "--no-figures", "--out", tmp_path, "--json")  # fmt: skip
     result = json.loads(out)
     assert got == code and result["headline"].startswith(lead)
     assert result["headline_tone"] == tone
@@ -162,8 +162,8 @@ def test_terminal_prints_the_headline_then_the_claims(report, capsys):
 
 
 def test_verify_bad_input(cli, tmp_path):
-    code, _, err = cli("verify", "--budget", "0", "--out", tmp_path)
-    assert code == 2 and "--budget: 0" in err and len(err.splitlines()) == 1
+    code, _, err = cli("verify", "--budget-per-campaign", "0", "--out", tmp_path)
+    assert code == 2 and "--budget-per-campaign: 0" in err and len(err.splitlines()) == 1
 
 
 def _chromium():
@@ -214,15 +214,15 @@ def test_report_has_the_robustness_table(report):
 
 
 def test_robustness_budget_0_skips_the_sweeps(cli, tmp_path):
-    code, _, _ = cli("verify", "--budget", "10", "--space", "pair", "--property",
-                     "separation", "--no-figures", "--robustness-budget", "0",
+    code, _, _ = cli("verify", "--budget-per-campaign", "10", "--space", "pair", "--property",
+                     "separation", "--no-figures", "--budget-per-probe", "0",
                      "--out", tmp_path, "--json")  # fmt: skip
     assert code == 0
     result = json.loads((tmp_path / "verify.json").read_text())
     assert "robustness" not in result["figures"] and "robustness sweeps" not in result["timings_s"]
     assert (
-        "Not run (a user's controller, or --robustness-budget 0)."
+        "Not run (a user's controller, or --budget-per-probe 0)."
         in (tmp_path / "report.md").read_text()
     )
-    code, _, err = cli("verify", "--robustness-budget", "-1", "--out", tmp_path / "x")
-    assert code == 2 and "--robustness-budget" in err and len(err.splitlines()) == 1
+    code, _, err = cli("verify", "--budget-per-probe", "-1", "--out", tmp_path / "x")
+    assert code == 2 and "--budget-per-probe" in err and len(err.splitlines()) == 1

@@ -154,7 +154,7 @@ def test_verify_without_out_names_the_command_that_resumes_its_default_directory
     cli, monkeypatch, tmp_path
 ):
     monkeypatch.chdir(tmp_path)
-    argv = ["verify", "--budget", "50", "--space", "pair", "--property", "separation",
+    argv = ["verify", "--budget-per-campaign", "50", "--space", "pair", "--property", "separation",
             "--no-figures", "--workers", "1"]  # fmt: skip
     disk(monkeypatch, 3)  # the campaign's second checkpoint
     code, _, err = cli(*argv)

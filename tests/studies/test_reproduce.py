@@ -37,7 +37,7 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 
 
 def test_fig6_small_run_writes_consistent_files(cli, tmp_path):
-    code, out, _ = cli("reproduce", "fig6", "--runs", 20, "--seed", 3, "--out", tmp_path)
+    code, out, _ = cli("reproduce", "fig6", "--encounters", 20, "--seed", 3, "--out", tmp_path)
     assert code == 0, out
     for name in ("fig6.png", "fig6.csv", "claims.md", "summary.json"):
         assert (tmp_path / name).stat().st_size > 0
@@ -94,7 +94,7 @@ def test_fig6_thousand_runs_is_fast_and_honest(cli, tmp_path):
     import time
 
     start = time.perf_counter()
-    code, _out, _ = cli("reproduce", "fig6", "--runs", 1000, "--out", tmp_path)
+    code, _out, _ = cli("reproduce", "fig6", "--encounters", 1000, "--out", tmp_path)
     assert time.perf_counter() - start < 60
     data = json.loads((tmp_path / "summary.json").read_text())
     rows = read_csv(tmp_path / "fig6.csv")
@@ -235,7 +235,7 @@ def test_envelope_bad_input_is_one_line_exit_2(cli, tmp_path, argv, needle):
 @pytest.mark.parametrize(
     "argv, needle",
     [
-        (["fig6", "--runs", "0"], "--runs: 0"),
+        (["fig6", "--encounters", "0"], "--encounters: 0"),
         (["envelopes", "--grid", "0x3"], "--grid"),
         (["envelopes", "--budget-per-cell", "-1"], "--budget-per-cell"),
         (["fig9"], "invalid choice"),

@@ -60,7 +60,7 @@ def test_unknown_param_exit_2(capsys):
     assert main(["prove", "--param", "nope=1"]) == 2
 
 
-# -- certificates: prove --certificates DIR, check-certificate FILE ------------------------------
+# -- certificates: prove --out DIR, check-certificate FILE ------------------------------
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +68,7 @@ def certificates(tmp_path_factory):
     """The certificates of a run near the rho boundary (a tree of many leaves)."""
     directory = tmp_path_factory.mktemp("certs")
     rho = rho_boundary(math.radians(110))[0] + 1e-6
-    assert main(["prove", "--param", f"rho={rho!r}", "--certificates", str(directory)]) == 0
+    assert main(["prove", "--param", f"rho={rho!r}", "--out", str(directory)]) == 0
     return directory
 
 
@@ -115,14 +115,14 @@ def test_check_certificate_unreadable_exit_2(tmp_path, capsys, content, words):
 def test_prove_certificates_dir_is_a_file_exit_2(tmp_path, capsys):
     target = tmp_path / "file"
     target.write_text("")
-    assert main(["prove", "--param", "rho=0.1", "--certificates", str(target)]) == 2
+    assert main(["prove", "--param", "rho=0.1", "--out", str(target)]) == 2
     assert "not a directory" in capsys.readouterr().err
 
 
 def test_prove_certificates_removes_a_stale_one(tmp_path, capsys):
     (tmp_path / "P1-N.json").write_text("{}")  # from a run where P1-N was certified
     (tmp_path / "mine.json").write_text("{}")  # not an obligation's: left alone
-    assert main(["prove", "--param", "K_nav=0", "--param", "rho=-0.1", "--certificates",
+    assert main(["prove", "--param", "K_nav=0", "--param", "rho=-0.1", "--out",
                  str(tmp_path)]) == 1  # fmt: skip
     assert not (tmp_path / "P1-N.json").exists() and (tmp_path / "mine.json").exists()
     assert (tmp_path / "P1.json").exists()

@@ -37,7 +37,7 @@ def test_each_reference_run_has_its_command_and_enough_simulations():
         assert ref["failures"] == round(ref["probability"] * ref["simulations"])
 
 
-@pytest.mark.parametrize("text", ["gap<0", "separation", "min-gap<abc", "min-gap<inf"])
+@pytest.mark.parametrize("text", ["gap<0", "separation", "closest-gap<abc", "closest-gap<inf"])
 def test_a_bad_event_is_refused_in_one_line(text):
     with pytest.raises(ValueError, match=r"^event ") as info:
         Event.parse(text)
@@ -52,7 +52,7 @@ def test_clopper_pearson_and_the_rule_of_three():
 
 
 def test_crude_is_the_same_in_process_and_on_a_pool(risk_config):
-    cfg = risk_config("min-gap<0.5", "crude", 1200, seed=5)
+    cfg = risk_config("closest-gap<0.5", "crude", 1200, seed=5)
     space, law = cfg.model.space, cfg.controller
     serial = InProcessRunner(Evaluator(space, law, "separation"))
     here, margins = crude(cfg.model, cfg.event, serial, cfg.budget, cfg.seed)
@@ -82,7 +82,7 @@ def test_an_unreached_event_gives_no_estimate_and_the_budget_holds(estimator, ri
 
 
 def test_the_paper_law_curve_is_extrapolated_and_marked_so(risk_config):
-    result = risk.estimate(risk_config("min-gap<0", "subset", 1500, mutant=None))
+    result = risk.estimate(risk_config("closest-gap<0", "subset", 1500, mutant=None))
     curve = result.curve
     assert curve is not None and curve.extrapolated is not None
     assert "not an estimate" in curve.to_dict()["extrapolation_note"]
@@ -118,14 +118,14 @@ def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
 
 
 def test_a_design_point_that_is_no_violation_writes_no_counterexample(tmp_path, risk_config):
-    result = risk.estimate(risk_config("min-gap<0.5", "subset", 2500))
+    result = risk.estimate(risk_config("closest-gap<0.5", "subset", 2500))
     assert result.design_x is not None and 0 <= result.estimate.design_margin < 0.5
     assert "design_point" not in risk.write(result, tmp_path)
     assert json.loads((tmp_path / "risk.json").read_text())["design_point_x"] == result.design_x
 
 
 def test_the_risk_ratio_uses_the_same_encounters(risk_config):
-    cfg = risk_config("min-gap<0.5", "crude", 1000)
+    cfg = risk_config("closest-gap<0.5", "crude", 1000)
     result = risk.with_ratios(risk.estimate(cfg), {"none": None})
     none = result.ratios["none"]
     assert none["reference"]["failures"] > result.estimate.failures > 0
@@ -152,15 +152,15 @@ def test_sobol_refuses_dependent_inputs():
 
 
 def test_subset_is_deterministic_for_a_seed(risk_config):
-    one = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=7)).estimate
-    two = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=7)).estimate
-    other = risk.estimate(risk_config("min-gap<0.5", "subset", 1000, seed=8)).estimate
+    one = risk.estimate(risk_config("closest-gap<0.5", "subset", 1000, seed=7)).estimate
+    two = risk.estimate(risk_config("closest-gap<0.5", "subset", 1000, seed=7)).estimate
+    other = risk.estimate(risk_config("closest-gap<0.5", "subset", 1000, seed=8)).estimate
     assert one == two and one.probability != other.probability
 
 
 def test_form_says_when_its_design_point_is_off_the_limit_state(risk_config):
     """The margin is not smooth: FORM's optimiser ends off the limit state, and says so
     instead of giving Phi(-beta) of a wrong point."""
-    e = risk.estimate(risk_config("min-gap<0.5", "form", 600)).estimate
+    e = risk.estimate(risk_config("closest-gap<0.5", "form", 600)).estimate
     assert e.probability is None and e.note.startswith("FORM failed")
     assert e.simulations <= 601  # the budget, and nothing after a failure

@@ -54,7 +54,7 @@ def test_form_failing_in_any_documented_way_is_no_estimate(risk_config, raising_
     from fovca_verify.studies.risk import study as risk
 
     raising_openturns("FORM", an(error_type, "No feasible point found during optimization"))
-    e = risk.estimate(risk_config("min-gap<0.5", "form", 50)).estimate
+    e = risk.estimate(risk_config("closest-gap<0.5", "form", 50)).estimate
     assert e.probability is None and e.note.startswith("FORM failed: openturns FORM.run")
     assert "No feasible point found during optimization" in e.note
 
@@ -68,7 +68,7 @@ def test_adaptive_estimators_failing_are_no_estimate(risk_config, raising_opentu
     name = {"subset": "SubsetSampling", "nais": "NAIS",
             "ce-is": "StandardSpaceCrossEntropyImportanceSampling"}[estimator]  # fmt: skip
     raising_openturns(name, an(error_type, "Error: the event is not reachable"))
-    e = risk.estimate(risk_config("min-gap<0.5", estimator, 100)).estimate
+    e = risk.estimate(risk_config("closest-gap<0.5", estimator, 100)).estimate
     assert e.probability is None and e.levels == []
     assert "the event is not reachable" in e.note and "openturns" in e.note
 
@@ -79,7 +79,7 @@ def test_a_controller_fault_inside_an_openturns_callback_is_the_controllers(risk
     from fovca_verify.studies.risk.estimators import form
     from fovca_verify.studies.risk.events import LimitState
 
-    config = risk_config("min-gap<0.5", "form", 50)
+    config = risk_config("closest-gap<0.5", "form", 50)
     g = LimitState(config.model, config.controller, config.event)
 
     def broken(z):
@@ -104,7 +104,7 @@ def test_sobol_failing_is_not_computed(monkeypatch, raising_openturns, error_typ
 
 def test_risk_form_is_one_line_exit_0_and_recorded(cli, tmp_path):
     """The issue's command on the installed OpenTURNS (1.28 raises where 1.27 returned)."""
-    code, out, err = cli("risk", "--event", "min-gap<0.5", "--estimator", "form",
+    code, out, err = cli("risk", "--event", "closest-gap<0.5", "--estimator", "form",
                          "--budget", 600, "--out", tmp_path)  # fmt: skip
     assert code == 0 and err == "" and "Traceback" not in out
     estimate = json.loads((tmp_path / "risk.json").read_text())["estimate"]

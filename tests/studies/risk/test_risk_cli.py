@@ -10,14 +10,14 @@ import pytest
 
 
 def test_risk_prints_the_estimate_and_writes_its_files(cli, tmp_path):
-    code, out, err = cli("risk", "--mutant", "weak-avoidance", "--event", "min-gap<0.5",
+    code, out, err = cli("risk", "--mutant", "weak-avoidance", "--event", "closest-gap<0.5",
                          "--estimator", "crude", "--budget", 600, "--workers", 1,
                          "--out", tmp_path, "--json")  # fmt: skip
     data = json.loads(out)
     assert code == 1 and err == ""  # failures seen: exit 1, like a counterexample
     assert data["estimate"]["estimator"] == "crude" and data["estimate"]["simulations"] == 600
-    assert data["model"]["space"]["space"] == "fig5" and data["event"] == "min-gap<0.5"
-    assert (tmp_path / "risk.md").read_text().startswith("# Risk: P(min-gap<0.5)")
+    assert data["model"]["space"]["space"] == "fig5" and data["event"] == "closest-gap<0.5"
+    assert (tmp_path / "risk.md").read_text().startswith("# Risk: P(closest-gap<0.5)")
     assert (tmp_path / "risk-curve.png").stat().st_size > 5000
 
 
@@ -104,7 +104,7 @@ def test_a_users_controller_is_compared_on_the_same_encounters(cli):
     """The batched example reimplements the paper's law: on common random numbers it fails
     on exactly the draws the paper's law fails on (ratio 1); on other draws it would not."""
     user = "examples.batched_paper_law:controller"
-    code, out, err = cli("risk", "--estimator", "crude", "--event", "min-gap<6.6",
+    code, out, err = cli("risk", "--estimator", "crude", "--event", "closest-gap<6.6",
                          "--budget", 500, "--workers", 1, "--compare", user,
                          "--compare", "none", "--json")  # fmt: skip
     assert code == 1, err
@@ -114,7 +114,7 @@ def test_a_users_controller_is_compared_on_the_same_encounters(cli):
     assert theirs["design_z"] == pytest.approx(mine["design_z"])
     assert data["risk_ratio"][user]["ratio"] == 1.0
     assert data["risk_ratio"]["none"]["ratio"] < 0.1  # a different controller, another ratio
-    other = ("risk", "--estimator", "crude", "--event", "min-gap<6.6", "--budget", 500,
+    other = ("risk", "--estimator", "crude", "--event", "closest-gap<6.6", "--budget", 500,
              "--workers", 1, "--seed", 1, "--json")  # fmt: skip
     shifted = json.loads(cli(*other)[1])
     assert shifted["estimate"]["failures"] != theirs["failures"]  # other draws, other count

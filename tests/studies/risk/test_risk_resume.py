@@ -19,7 +19,7 @@ from fovca_verify.files import fault
 from fovca_verify.studies.risk import resume as risk_resume
 
 # 6 tasks of 500 per run, the study's own law then no avoidance: 12 tasks in all
-ARGV = ["risk", "--estimator", "crude", "--event", "min-gap<6.6", "--budget", 3000,
+ARGV = ["risk", "--estimator", "crude", "--event", "closest-gap<6.6", "--budget", 3000,
         "--seed", 3, "--compare", "none"]  # fmt: skip
 
 
