@@ -275,14 +275,14 @@ def replay_command(
     """The command that replays the file at ``path``.
 
     A file naming a module replays only with the user's consent (:mod:`fovca_verify.model.loading`),
-    so for an import-path controller the command names it with ``--controller``.
+    so for an import-path controller the command names it with ``--allow-import``.
     """
     named = controller.get("import") if isinstance(controller, Mapping) else None
     wanted = requirement.get("import") if isinstance(requirement, Mapping) else None
     return (
         f"fovca replay {path}"
-        + (f" --controller {named}" if isinstance(named, str) else "")
-        + (f" --requirement {wanted}" if isinstance(wanted, str) else "")
+        + (f" --allow-import {named}" if isinstance(named, str) else "")
+        + (f" --allow-requirement {wanted}" if isinstance(wanted, str) else "")
     )
 
 

@@ -241,7 +241,7 @@ def _robustness_lines(result: VerifyResult) -> list[str]:
     lines = ["", f'## <a id="robustness"></a>{_ROBUSTNESS_TITLE}', ""]
     section = result.figures.robustness
     if section is None:
-        return [*lines, "Not run (a user's controller, or --robustness-budget 0)."]
+        return [*lines, "Not run (a user's controller, or --budget-per-probe 0)."]
     lines += [_robustness_intro(section, result.timings_s["robustness sweeps"]), "",
               f"| {' | '.join(_ROBUSTNESS_HEAD)} |", "|---|---|---|---|---|"]  # fmt: skip
     lines += [f"| {' | '.join(row)} |" for row in robustness_rows(section)]
@@ -251,7 +251,7 @@ def _robustness_lines(result: VerifyResult) -> list[str]:
 def _robustness_html(result: VerifyResult) -> str:
     section = result.figures.robustness
     if section is None:
-        return "<p>Not run (a user's controller, or --robustness-budget 0).</p>"
+        return "<p>Not run (a user's controller, or --budget-per-probe 0).</p>"
     rows = "".join(
         "<tr>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>"
         for row in robustness_rows(section)

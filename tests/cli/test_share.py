@@ -80,11 +80,11 @@ def test_a_file_naming_a_module_here_imports_nothing_without_consent(tmp_path):
         assert run.stdout == "" and "Traceback" not in run.stderr
     refused = fovca(tmp_path, "replay", "evil.json").stderr
     assert "wants to import module 'evil'" in refused
-    assert "--controller evil:controller" in refused and "--trust-file" in refused
+    assert "--allow-import evil:controller" in refused and "--trust-file" in refused
     # --trust-file allows the module but never from the current directory
     assert "cannot import 'evil'" in fovca(tmp_path, "replay", "evil.json", "--trust-file").stderr
     assert not pwned.exists()
-    run = fovca(tmp_path, "replay", "evil.json", "--controller", "evil:controller", "--json")
+    run = fovca(tmp_path, "replay", "evil.json", "--allow-import", "evil:controller", "--json")
     assert run.returncode == 1, run.stderr
     assert json.loads(run.stdout)["verdict"] == "identical"
     assert pwned.exists()  # named by the user: imported, from here
@@ -105,22 +105,22 @@ def test_changed_source_differs_unchanged_is_identical_and_a_fix_is_fixed(tmp_pa
     )  # every library in use (fovca_verify.libraries)
     assert stored["cpu"]["numpy_dispatch"] is not None
 
-    same = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser")
+    same = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser")
     assert same.returncode == 1 and "verdict    identical" in same.stdout, same.stdout
 
     law.write_text(CHASER.format(gain=1.5))
-    changed = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser", "--json")
+    changed = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser", "--json")
     assert changed.returncode in (0, 1), changed.stderr
     data = json.loads(changed.stdout)
     assert data["verdict"] == "differs" and data["difference"] != 0
     [item] = data["changed"]
     assert item["item"] == "controller.sha256"
     assert item["stored"] == stored["controller"]["sha256"] != item["now"]
-    text = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser").stdout
+    text = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser").stdout
     assert f"controller.sha256 {stored['controller']['sha256'][:12]} -> " in text, text
 
     law.write_text(FIXED)
-    fixed = fovca(tmp_path, "replay", cx, "--controller", "mylaw:chaser", "--json")
+    fixed = fovca(tmp_path, "replay", cx, "--allow-import", "mylaw:chaser", "--json")
     assert fixed.returncode == 0, fixed.stderr
     assert json.loads(fixed.stdout)["outcome"] == "fixed"
 
@@ -150,15 +150,17 @@ def test_verdicts_and_outcomes_of_a_built_in_law(tmp_path):
     assert (check.verdict, check.outcome, check.changed) == ("identical", "still violating", ())
     near = _check(dataclasses.replace(cx, margin=cx.margin + 1e-12), file)
     assert near.verdict == "equal within tolerance" and 0 < -near.difference < 1e-11
-    numpy = {**cx.fingerprint, "versions": {**cx.fingerprint["versions"], "numpy": "0.0"}}
+    recorded = cx.fingerprint
+    assert recorded is not None
+    numpy = {**recorded, "versions": {**recorded["versions"], "numpy": "0.0"}}
     moved = _check(dataclasses.replace(cx, margin=cx.margin + 0.01, fingerprint=numpy), file)
     assert moved.verdict == "differs" and moved.outcome == "still violating"
     assert [c.item for c in moved.changed] == ["versions.numpy"]
     assert "versions.numpy 0.0 -> " in moved.changed_text()
-    cpu = {**cx.fingerprint, "cpu": {**cx.fingerprint["cpu"], "numpy_dispatch": []}}
+    cpu = {**recorded, "cpu": {**recorded["cpu"], "numpy_dispatch": []}}
     drifted = _check(_far_apart(dataclasses.replace(cx, fingerprint=cpu)), file)
     assert not drifted.violated and drifted.outcome == "drifted"
-    tool = {**cx.fingerprint, "versions": {**cx.fingerprint["versions"], "fovca-verify": "0"}}
+    tool = {**recorded, "versions": {**recorded["versions"], "fovca-verify": "0"}}
     fixed = _check(_far_apart(dataclasses.replace(cx, fingerprint=tool)), file)
     assert fixed.outcome == "fixed"  # a built-in law's code is fovca-verify's
     stored = Counterexample.load(CORPUS / "coarse-dt.json")
@@ -242,5 +244,5 @@ def test_the_replay_command_of_an_imported_controller_names_it():
     law = {"law": {"kind": "paper"}}
     assert replay_command("cx.json", law) == "fovca replay cx.json"
     assert replay_command("cx.json", {"import": "mylaw:law"}) == (
-        "fovca replay cx.json --controller mylaw:law"
+        "fovca replay cx.json --allow-import mylaw:law"
     )

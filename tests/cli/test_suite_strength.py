@@ -33,7 +33,9 @@ def _suite(law: str, out: Path, *extra: object) -> subprocess.CompletedProcess[s
 
 def _strength(stdout: str) -> int:
     line = next(s for s in stdout.splitlines() if s.startswith("fovca: by default:"))
-    return int(re.search(r"-> (\d+) simulations per property", line).group(1))
+    found = re.search(r"-> (\d+) simulations per property", line)
+    assert found is not None, line
+    return int(found.group(1))
 
 
 def test_the_planted_fault_fails_with_the_defaults_and_replays(tmp_path):

@@ -56,7 +56,7 @@ def test_a_python_requirement_replays_only_with_consent(found, cli) -> None:
     path = out / "python" / python["counterexamples"][0]
     code, _, err = cli("replay", path)
     assert code == 2 and "nothing imported" in err
-    code, text, _ = cli("replay", path, "--requirement", f"{MODULE}:keeps_apart_batch")
+    code, text, _ = cli("replay", path, "--allow-requirement", f"{MODULE}:keeps_apart_batch")
     assert code == 1 and "identical" in text
 
 
