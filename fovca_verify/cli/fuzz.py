@@ -68,8 +68,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--property", list(PROPERTIES), "separation", PROPERTY_HELP)
     own = parser.add_mutually_exclusive_group()
     own.add_argument(
-        "--spec", metavar="SPEC", help="search for violations of this STL formula over the "
-        "run's signals instead of --property (docs/requirements.md)"
+        "--spec", metavar="FORMULA", help="an STL formula over the run's signals: searched for "
+        "its violations instead of --property (docs/requirements.md)"
     )  # fmt: skip
     own.add_argument("--spec-file", metavar="FILE", help="the same, the formula read from FILE")
     own.add_argument(

@@ -63,7 +63,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_deprecated(parser, "--controller", "--allow-import", "allow_import")
     parser.add_argument(
         "--allow-requirement",
-        metavar="SPEC",
+        metavar="MOD:NAME",
         help="allow importing the Python requirement package.module:name a file names (the "
         "same one)",
     )

@@ -53,7 +53,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="draw the run to this PNG file: top view, side view, separation (default: no plot)",
     )
     parser.add_argument(
-        "--spec", metavar="SPEC", help="an STL formula over the run's signals (rtamt's "
+        "--spec", metavar="FORMULA", help="an STL formula over the run's signals (rtamt's "
         "discrete-time syntax, bounds in seconds): print its robustness"
     )  # fmt: skip
     parser.add_argument(
