@@ -19,6 +19,20 @@ from typing import Any, TypeVar
 
 from .errors import EnvironmentFault
 
+__all__ = [
+    "ENVIRONMENT_ERRNOS",
+    "JSONObject",
+    "T",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "fault",
+    "free_bytes",
+    "load_json_file",
+    "make_dir",
+    "write_json",
+    "writing",
+]
+
 T = TypeVar("T")
 
 JSONObject = dict[str, Any]

@@ -15,6 +15,12 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from types import FrameType
 
+__all__ = [
+    "Terminated",
+    "check",
+    "sigterm_unwinds",
+]
+
 
 class Terminated(BaseException):
     """SIGTERM. Not an ``Exception``: nothing on the way (hypothesis included) may mistake

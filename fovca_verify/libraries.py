@@ -29,7 +29,10 @@ from .errors import EnvironmentFault, FovcaError
 
 __all__ = [
     "DISTRIBUTIONS",
+    "OPENTURNS_ERRORS",
     "LibraryFailure",
+    "P",
+    "R",
     "calling",
     "errors_of",
     "own_callback",

@@ -31,6 +31,22 @@ from ..files import ENVIRONMENT_ERRNOS, JSONObject, fault, make_dir, write_json,
 from ..search.outcome import Resume, SearchOutcome
 from .runner import TaskResult
 
+__all__ = [
+    "CELLS_SCHEMA",
+    "CHECKPOINT",
+    "CHECKPOINT_SCHEMA",
+    "FINDINGS",
+    "LOCK",
+    "RESUME",
+    "CampaignDir",
+    "CampaignDirError",
+    "CellJournal",
+    "DirLock",
+    "check_journals",
+    "refuse_interrupted",
+    "stored_controller",
+]
+
 CHECKPOINT = "checkpoint.json"
 CHECKPOINT_SCHEMA = "fovca-verify/checkpoint"
 CELLS_SCHEMA = "fovca-verify/cells"

@@ -48,6 +48,32 @@ from .checkpoint import CampaignDir
 from .memory import campaign_bytes, check_memory
 from .runner import EvalSpec, Pool, Runner
 
+__all__ = [
+    "BOOK_BYTES",
+    "REPORT_BYTES",
+    "SAME_ENCOUNTER_TOL",
+    "TIMING_FIELDS",
+    "CampaignSummary",
+    "ConfigError",
+    "FindingRecord",
+    "FuzzConfig",
+    "Rule",
+    "check_rules",
+    "expected_bytes",
+    "finding_record",
+    "finding_run",
+    "findings_heading",
+    "fingerprint",
+    "fuzz",
+    "make_counterexample",
+    "property_key",
+    "property_margin",
+    "same_encounter",
+    "summary_markdown",
+    "truncated",
+    "whole",
+]
+
 TIMING_FIELDS = (
     "search_seconds", "simulations_per_second", "total_seconds", "execution", "time_budget",
 )  # fmt: skip

@@ -23,7 +23,13 @@ from ..errors import EnvironmentFault
 from ..findings.triage import SUBSTEPS
 from ..search.tasks import TASK_SIZE
 
-__all__ = ["available_bytes", "campaign_bytes", "check_memory", "trace_bytes"]
+__all__ = [
+    "STEP_BYTES",
+    "available_bytes",
+    "campaign_bytes",
+    "check_memory",
+    "trace_bytes",
+]
 
 STEP_BYTES = 2048
 """A recorded step's command: three arrays and the Python objects around them."""

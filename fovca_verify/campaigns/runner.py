@@ -51,14 +51,19 @@ from ..search import tasks as search_tasks
 from ..search.spaces import SearchSpace
 from ..search.tasks import TASK_SIZE, Task, TaskResult
 
-__all__ = [  # TASK_SIZE, Task and TaskResult are search's, named here for the campaign's users
+__all__ = [
+    "BROKEN_POOL",
     "LOST_AFTER",
     "MAX_WORKERS",
+    "POLL",
+    "RESUBMITS",
     "TASK_SIZE",
+    "TEAR_DOWN",
     "EvalSpec",
     "ExecutorChoice",
     "ExecutorError",
     "Pool",
+    "R",
     "Runner",
     "Task",
     "TaskResult",

@@ -26,6 +26,22 @@ from ..search.protocol import run_falsifier
 from ..search.spaces import SearchSpace
 from .runner import EvalSpec, Pool, Runner
 
+__all__ = [
+    "ESTIMATE_PROBE_S",
+    "LONG_S",
+    "PROBE_MAX_S",
+    "PROBE_MIN_S",
+    "PROBE_SHARE",
+    "Estimate",
+    "TimedBudget",
+    "budget_for_time",
+    "campaign_probe",
+    "check_seconds",
+    "duration",
+    "estimate_time",
+    "probe_rate",
+]
+
 PROBE_SHARE = 0.05
 """The probe runs until it has used this share of the time (between the bounds below)."""
 PROBE_MIN_S = 0.2

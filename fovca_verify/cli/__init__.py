@@ -27,6 +27,18 @@ from . import (
 )
 from .common import HelpFormatter, flag
 
+__all__ = [
+    "DESCRIPTION",
+    "EPILOG",
+    "SUBCOMMANDS",
+    "build_parser",
+    "continuation",
+    "main",
+    "one_line",
+    "resume_command",
+    "version_text",
+]
+
 DESCRIPTION = """\
 Formal verification and property testing of the paper's collision-avoidance law.
 

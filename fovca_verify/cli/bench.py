@@ -7,6 +7,13 @@ import argparse
 from ..studies.bench import run_benchmarks
 from .common import add_json_option, count, print_json
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "run",
+]
+
 NAME = "bench"
 HELP = "measure throughput: kernel (N=2, N=10), hypothesis, campaigns on 1/2 workers and Dask"
 

@@ -9,6 +9,14 @@ from typing import Any
 from ..files import load_json_file
 from .common import InputError
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "REQUIRED",
+    "add_arguments",
+    "run",
+]
+
 NAME = "check-certificate"
 HELP = (
     "re-check a certificate written by fovca prove --out DIR (exit 0 valid, "

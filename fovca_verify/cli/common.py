@@ -42,6 +42,7 @@ __all__ = [
     "HelpFormatter",
     "InputError",
     "add_choice_option",
+    "add_control_points_option",
     "add_controller_option",
     "add_deprecated",
     "add_executor_options",
@@ -49,18 +50,23 @@ __all__ = [
     "add_out_option",
     "add_param_option",
     "add_seed_option",
+    "add_time_option",
     "add_world_option",
+    "budget_or_time",
     "count",
     "flag",
     "load_controller",
     "make_pool",
+    "plain_callable",
     "print_json",
     "resolve_params",
     "resolve_world",
+    "say_estimate",
+    "seconds",
     "seed",
     "split_names",
     "writable_file",
-]  # fmt: skip
+]
 
 
 FLAGS = {

@@ -39,6 +39,17 @@ from .common import (
 )
 from .fuzz import PROPERTY_HELP, add_resume_option, add_steps_option, output_dir, writable_dir
 
+__all__ = [
+    "BUDGET_PER_CELL_HELP",
+    "HELP",
+    "NAME",
+    "SPACE_HELP",
+    "add_arguments",
+    "add_grid_option",
+    "parse_grid",
+    "run",
+]
+
 NAME = "envelope"
 HELP = "map the worst margin found over one or two parameters; heatmap with the zero contour"
 

@@ -59,6 +59,29 @@ from .common import (
     say_estimate,
 )
 
+__all__ = [
+    "BUDGET_HELP",
+    "DEFAULT_BUDGET",
+    "HELP",
+    "MUTANT_HELP",
+    "NAME",
+    "PROPERTY_HELP",
+    "TRUST_HELP",
+    "add_arguments",
+    "add_gap_options",
+    "add_resume_option",
+    "add_steps_option",
+    "add_trust_option",
+    "campaign_problem",
+    "chosen_controller",
+    "chosen_property",
+    "output_dir",
+    "run",
+    "timed_budget",
+    "warn_if_short",
+    "writable_dir",
+]
+
 NAME = "fuzz"
 DEFAULT_BUDGET = 10_000
 HELP = "search for counterexamples to a property; write them as replayable reports"

@@ -23,6 +23,13 @@ from .common import (
 )
 from .fuzz import MUTANT_HELP, writable_dir
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "run",
+]
+
 NAME = "mutants"
 HELP = (
     "self-test: median simulations to kill each planted fault, per falsifier; kills as "

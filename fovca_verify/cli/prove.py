@@ -17,6 +17,13 @@ from .common import (
     resolve_params,
 )
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "run",
+]
+
 NAME = "prove"
 HELP = (
     "check the proof obligations of Props. 1-2 (exit 1 if any is refuted); with --param, "

@@ -44,6 +44,16 @@ from .common import (
 )
 from .fuzz import TRUST_HELP
 
+__all__ = [
+    "CONTROLLER",
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "respelling",
+    "run",
+    "time_step",
+]
+
 NAME = "replay"
 CONTROLLER = Ref("controller")
 """What the library's controller errors name (``--controller`` elsewhere)."""

@@ -29,6 +29,15 @@ from .envelope import BUDGET_PER_CELL_HELP, add_grid_option, parse_grid
 from .fuzz import add_resume_option, output_dir, writable_dir
 from .verify import BUDGET_PER_PROBE_HELP
 
+__all__ = [
+    "CHOICES",
+    "HELP",
+    "NAME",
+    "RESUMABLE",
+    "add_arguments",
+    "run",
+]
+
 NAME = "reproduce"
 HELP = (
     "re-run the paper's Figs. 3, 4 and 6, the envelope maps and the robustness verdicts; write "

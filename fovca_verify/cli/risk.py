@@ -49,6 +49,18 @@ from .fuzz import (
     writable_dir,
 )
 
+__all__ = [
+    "EVENTS",
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "comparators",
+    "fingerprint",
+    "respelled",
+    "run",
+    "sobol_ranges",
+]
+
 NAME = "risk"
 EVENTS = [name for name in EVENT_PROPERTIES if name not in DEPRECATED_EVENTS]
 """The event names ``--help`` lists (an old spelling still parses)."""

@@ -32,6 +32,13 @@ from .common import (
     writable_file,
 )
 
+__all__ = [
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "run",
+]
+
 NAME = "simulate"
 HELP = "run one scenario (a JSON file or a built-in example) and report its closest approach"
 

@@ -56,6 +56,16 @@ from .fuzz import (
     writable_dir,
 )
 
+__all__ = [
+    "BUDGET_PER_PROBE_HELP",
+    "DEFAULT_OUT",
+    "HELP",
+    "NAME",
+    "add_arguments",
+    "print_claims",
+    "run",
+]
+
 NAME = "verify"
 DEFAULT_OUT = "fovca-report"
 """The output directory without ``--out`` (in the current directory)."""

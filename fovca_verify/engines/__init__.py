@@ -8,3 +8,5 @@ a ``@batched`` numpy law) -> :mod:`.perception` (the reference's world step)
 a batch to the fastest engine that can run it) -> :mod:`.properties` (the margins of a run)
 -> :mod:`.lean` (the margins of one run of any controller, without a trace).
 """
+
+__all__: list[str] = []

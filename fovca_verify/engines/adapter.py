@@ -36,6 +36,17 @@ from ..model.geometry import Array
 from ..model.law import Commands, Controller, PaperLaw
 from ..model.params import Params
 
+__all__ = [
+    "BatchedCall",
+    "CheckedController",
+    "ControllerError",
+    "LockstepCall",
+    "NonFiniteCommandError",
+    "Stop",
+    "checked_commands",
+    "controller_name",
+]
+
 
 class NonFiniteCommandError(ControllerError):
     """A controller returned a NaN or infinite command (a numerical fault of the run)."""

@@ -18,6 +18,52 @@ from ..model.noise import perceived_offset
 from ..model.params import Params
 from ..model.world import MODE_AVOID, MODE_BASELINE
 
+__all__ = [
+    "COL_ALPHA",
+    "COL_DT",
+    "COL_R",
+    "COL_RHO",
+    "COL_VP",
+    "F1D",
+    "F2D",
+    "F3D",
+    "FLAG_PRINTED",
+    "HALF_PI",
+    "I1D",
+    "KERNEL_PROPERTIES",
+    "LAW_SIGNATURE",
+    "PARAM_COLUMNS",
+    "PROP_SEPARATION",
+    "STATUS_CONTACT",
+    "STATUS_NAMES",
+    "STATUS_NONFINITE",
+    "STATUS_OK",
+    "TWO_PI",
+    "WORLD_COLUMNS",
+    "W_HORIZON",
+    "W_LAG",
+    "W_LINEAR",
+    "W_PERCEIVES",
+    "W_TAU",
+    "W_UMAX",
+    "W_WIND",
+    "barrier",
+    "check_state",
+    "check_state_wind",
+    "fleet_commands",
+    "fold_worse",
+    "law_commands",
+    "no_law",
+    "pair_weight",
+    "perceive",
+    "perceived_blind",
+    "range_rate",
+    "segment_gap",
+    "sense",
+    "world_commands",
+    "wrap_angle",
+]
+
 STATUS_OK = 0
 STATUS_CONTACT = 1
 STATUS_NONFINITE = 2

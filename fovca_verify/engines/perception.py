@@ -32,6 +32,13 @@ from ..model.params import Params
 from ..model.world import MODE_AVOID, MODE_BASELINE, World
 from .adapter import checked_commands
 
+__all__ = [
+    "actuate",
+    "perceived_blind",
+    "perceived_fleet",
+    "world_commands",
+]
+
 
 def _perceive(
     past_q: Array, i: int, j: int, params: Params, world: World, step: int, bias: Array,

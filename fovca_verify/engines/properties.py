@@ -41,6 +41,23 @@ from ..model.world import World
 from .kernel import KERNEL_PROPERTIES, BatchResult
 from .reference import Trace
 
+__all__ = [
+    "PROPERTIES",
+    "Margin",
+    "Property",
+    "batch_margins",
+    "blind_approach_margin",
+    "campaign_properties",
+    "finding_kind",
+    "input_bounds_margin",
+    "is_violated",
+    "sensed_blind_approach_margin",
+    "separation_margin",
+    "trace_margin",
+    "trace_margins",
+    "turn_bound_margin",
+]
+
 
 @dataclass(frozen=True)
 class Margin:

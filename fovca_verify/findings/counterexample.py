@@ -33,6 +33,17 @@ from ..model.world import World
 from ..requirements.property import REQUIREMENT_KINDS, RequirementProperty
 from ..search.evaluate import finite, scenario_margins
 
+__all__ = [
+    "SCHEMA",
+    "SCHEMA_VERSION",
+    "Counterexample",
+    "CounterexampleError",
+    "json_kind",
+    "margin_json",
+    "replay",
+    "replay_command",
+]
+
 SCHEMA = "fovca-verify/counterexample"
 SCHEMA_VERSION = 1
 

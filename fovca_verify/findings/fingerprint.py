@@ -30,6 +30,16 @@ from typing import Any
 from ..files import JSONObject
 from ..libraries import versions as library_versions
 
+__all__ = [
+    "Change",
+    "changes",
+    "controller_changed",
+    "controller_identity",
+    "cpu",
+    "fingerprint",
+    "versions",
+]
+
 
 def controller_identity(spec: Mapping[str, Any]) -> JSONObject:
     """The identity of the controller of ``spec`` (a spec of :mod:`fovca_verify.model.loading`).

@@ -7,6 +7,12 @@ from pathlib import Path
 
 import matplotlib
 
+__all__ = [
+    "plt",
+    "save_figure",
+    "trace_figure",
+]
+
 matplotlib.use("Agg")  # files only; never needs a display
 
 import matplotlib.pyplot as plt

@@ -36,6 +36,14 @@ from ..search.evaluate import finite
 from .counterexample import Counterexample, margin_json, replay
 from .fingerprint import Change, changes, controller_changed, fingerprint
 
+__all__ = [
+    "REPLAY_TOLERANCE",
+    "ReplayCheck",
+    "check_against",
+    "check_replay",
+    "load_for_replay",
+]
+
 REPLAY_TOLERANCE = 1e-9
 """Default relative tolerance of ``equal within tolerance`` (a few ulps amplified by the loop
 stay far below it; a changed controller or law rarely does)."""

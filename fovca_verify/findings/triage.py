@@ -63,6 +63,27 @@ from .triage_world import (
     world_sampled_trace,
 )
 
+__all__ = [
+    "DT_FACTORS",
+    "NOT_RUN",
+    "SUBSTEPS",
+    "TIERS",
+    "StalledError",
+    "as_simulated_tier",
+    "confirm",
+    "continuous_tier",
+    "continuous_trace",
+    "fmt_best_margin",
+    "fmt_margin",
+    "held_step",
+    "is_real",
+    "refined",
+    "sampled_data_tier",
+    "sampled_data_trace",
+    "triage",
+    "verdict",
+]
+
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64
 """Samples per held step in the sampled-data tier (the plant itself is integrated exactly)."""

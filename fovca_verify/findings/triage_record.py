@@ -16,6 +16,17 @@ from typing import Any
 
 from ..files import JSONObject
 
+__all__ = [
+    "REAL_TIERS",
+    "TIERS",
+    "WORDS",
+    "FinerStep",
+    "TierStatus",
+    "Triage",
+    "TriageTier",
+    "verdict",
+]
+
 TIERS = ("as_simulated", "sampled_data", "continuous")
 REAL_TIERS = ("sampled_data", "continuous")
 """A finding violated in one of these is real; violated only as simulated, an artefact."""

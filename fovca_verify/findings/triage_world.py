@@ -36,6 +36,17 @@ from ..model.law import Commands, Controller
 from ..model.scenarios import Scenario
 from ..model.world import World
 
+__all__ = [
+    "SAMPLED_METHOD_QUADRATURE",
+    "SAMPLED_METHOD_SMOOTH",
+    "WorldODE",
+    "held_step",
+    "kept_until_contact",
+    "lagged_step",
+    "sample_only_knobs",
+    "world_sampled_trace",
+]
+
 SAMPLED_METHOD_SMOOTH = "commands held for dt, eq. (1) solved exactly (arcs + wind tau)"
 SAMPLED_METHOD_QUADRATURE = (
     "commands held for dt, heading in closed form (lag exp(-t/lag)), positions by Simpson's rule "

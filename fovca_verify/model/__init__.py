@@ -9,3 +9,5 @@ signals beyond the paper's ideal) -> :mod:`.scenarios` (initial states and the S
 scenarios) -> :mod:`.loading` (controllers by name and their JSON specs).
 The engines that run the model are in :mod:`fovca_verify.engines`.
 """
+
+__all__: list[str] = []

@@ -25,7 +25,13 @@ import numpy as np
 from .geometry import Array
 from .params import HALF_PI, Params, field_names
 
-__all__ = ["BATCHED_MARK", "ParamsBatch", "batched", "is_batched"]
+__all__ = [
+    "BATCHED_MARK",
+    "F",
+    "ParamsBatch",
+    "batched",
+    "is_batched",
+]
 
 BATCHED_MARK = "__fovca_batched__"
 """The attribute :func:`batched` sets on a controller."""

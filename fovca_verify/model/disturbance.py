@@ -28,6 +28,16 @@ from numba import njit
 from ..errors import InputError, Ref
 from .geometry import Array
 
+__all__ = [
+    "INTERPOLATIONS",
+    "SIGNALS",
+    "Disturbance",
+    "DisturbanceError",
+    "DisturbancePoints",
+    "parse_disturbance",
+    "signal_at",
+]
+
 INTERPOLATIONS = ("linear", "constant")
 SIGNALS = ("wind", "bearing", "miss")
 """``wind``: a horizontal wind ``(wx, wy)`` per aircraft, each component within ``+-bound``

@@ -15,6 +15,26 @@ from numpy.typing import ArrayLike, NDArray
 
 from .params import HALF_PI, Params
 
+__all__ = [
+    "BEARING_MODES",
+    "HALF_PI",
+    "TWO_PI",
+    "Array",
+    "BearingMode",
+    "angle_between",
+    "angle_weight",
+    "barrier",
+    "bearing",
+    "heading_vectors",
+    "in_field_of_view",
+    "pair_offsets",
+    "range_weight",
+    "sensing_weights",
+    "surface_gap",
+    "velocities",
+    "wrap_angle",
+]
+
 Array = NDArray[np.float64]
 BearingMode = Literal["faithful", "printed"]
 BEARING_MODES: tuple[BearingMode, ...] = ("faithful", "printed")

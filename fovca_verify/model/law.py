@@ -27,6 +27,23 @@ from .geometry import (
 )
 from .params import Params
 
+__all__ = [
+    "LAW_KINDS",
+    "Commands",
+    "Controller",
+    "LawKind",
+    "PaperLaw",
+    "avoidance_gradients",
+    "baseline_2d",
+    "heading_error",
+    "navigation_gradient",
+    "paper_law",
+    "speed_command",
+    "total_gradient",
+    "vertical_command",
+    "yaw_command",
+]
+
 LawKind = Literal["paper", "baseline2d"]
 LAW_KINDS: tuple[LawKind, ...] = ("paper", "baseline2d")
 

@@ -25,6 +25,18 @@ from typing import Any
 from ..errors import InputError, Ref
 from .law import Controller, PaperLaw, baseline_2d, paper_law
 
+__all__ = [
+    "BUILTIN_CONTROLLERS",
+    "Consent",
+    "ConsentError",
+    "ControllerLoadError",
+    "check_consent",
+    "controller_from_spec",
+    "controller_spec",
+    "import_callable",
+    "load_controller",
+]
+
 BUILTIN_CONTROLLERS: dict[str, PaperLaw] = {"paper": paper_law, "baseline2d": baseline_2d}
 
 

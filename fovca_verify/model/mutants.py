@@ -13,6 +13,12 @@ from ..errors import InputError, Ref
 from .law import PaperLaw
 from .params import Params
 
+__all__ = [
+    "MUTANTS",
+    "Mutant",
+    "mutant",
+]
+
 
 @dataclass(frozen=True)
 class Mutant:

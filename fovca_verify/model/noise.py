@@ -15,6 +15,15 @@ import math
 import numpy as np
 from numba import njit
 
+__all__ = [
+    "PERCEIVED_GAP_FLOOR",
+    "key_hash",
+    "perceived_offset",
+    "perception_draw",
+    "splitmix64",
+    "uniform",
+]
+
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)

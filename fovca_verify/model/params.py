@@ -21,6 +21,19 @@ from typing import Any, ClassVar
 
 from ..errors import InputError, Ref
 
+__all__ = [
+    "HALF_PI",
+    "PaperHypothesis",
+    "ParamError",
+    "Params",
+    "field_names",
+    "number_of",
+    "params_with",
+    "parse_assignment",
+    "rho_boundary",
+    "split_assignment",
+]
+
 HALF_PI = math.pi / 2
 
 

@@ -25,6 +25,25 @@ from .geometry import Array
 from .params import ParamError, Params
 from .world import IDEAL, World, WorldError
 
+__all__ = [
+    "EXAMPLES",
+    "FIG5_HALF_LENGTH",
+    "FIG5_STEPS",
+    "Scenario",
+    "ScenarioError",
+    "above",
+    "crossing",
+    "example",
+    "fig5_draw",
+    "fig5_encounter",
+    "fig5_scenario",
+    "head_on",
+    "overtaking",
+    "ring",
+    "rng_for",
+    "swarm",
+]
+
 
 class ScenarioError(InputError):
     """A scenario is malformed; the message names the field, the value and the rule."""

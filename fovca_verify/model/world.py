@@ -49,6 +49,18 @@ from .disturbance import INTERPOLATIONS, signal_at
 from .geometry import Array
 from .params import number_of, split_assignment
 
+__all__ = [
+    "IDEAL",
+    "MODES",
+    "MODE_AVOID",
+    "MODE_BASELINE",
+    "World",
+    "WorldError",
+    "knob_names",
+    "parse_knob",
+    "world_with",
+]
+
 MODES = ("avoid", "straight", "baseline2d")
 """The per-aircraft modes of a mixed fleet (their codes are their indices)."""
 MODE_AVOID, MODE_STRAIGHT, MODE_BASELINE = range(3)

@@ -29,6 +29,7 @@ from ..model.loading import Consent, ConsentError, import_callable
 from .signals import Signals
 
 __all__ = [
+    "F",
     "PythonRequirement",
     "RequirementError",
     "is_requirement",

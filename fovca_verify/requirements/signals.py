@@ -42,7 +42,9 @@ __all__ = [
     "SignalError",
     "Signals",
     "check_signal_names",
+    "is_signal_name",
     "signal_names",
+    "signals_csv",
     "signals_from_states",
     "signals_from_trace",
 ]

@@ -27,7 +27,14 @@ from typing import Any
 from ..errors import InputError
 from .signals import FLEET_SIGNALS, check_signal_names, is_signal_name
 
-__all__ = ["Node", "Spec", "SpecError", "parse_spec", "steps_of"]
+__all__ = [
+    "Node",
+    "Spec",
+    "SpecError",
+    "parse_spec",
+    "rtamt_spec",
+    "steps_of",
+]
 
 _UNITS = {"s": 1_000_000_000, "ms": 1_000_000, "us": 1_000, "ns": 1}  # rtamt's, in ns
 

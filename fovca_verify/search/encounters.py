@@ -42,6 +42,21 @@ from .evaluate import Evaluator
 from .spaces import SearchSpace
 from .tasks import Task, margins_of
 
+__all__ = [
+    "MISSING_OPENTURNS",
+    "MODEL",
+    "EncounterModel",
+    "EncounterModelError",
+    "IndependentUniforms",
+    "ModelDraw",
+    "default_model",
+    "load_model",
+    "model_from_spec",
+    "openturns",
+    "to_standard",
+    "to_unit",
+]
+
 MISSING_OPENTURNS = (
     "openturns is not installed: it is a dependency of fovca-verify, so the install is broken"
     " (pip install 'openturns>=1.27')"

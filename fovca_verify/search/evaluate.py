@@ -24,6 +24,15 @@ from ..model.scenarios import Scenario
 from ..requirements.property import RequirementProperty
 from .spaces import SearchSpace
 
+__all__ = [
+    "BIG",
+    "Evaluation",
+    "Evaluator",
+    "finite",
+    "ranked",
+    "scenario_margins",
+]
+
 BIG = 1e9
 """Stands for ``inf`` (the property never applied) where an optimiser needs a finite value;
 ``-BIG`` stands for NaN (a non-finite run, a numerical fault: as bad as a run gets)."""

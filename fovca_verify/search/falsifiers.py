@@ -237,6 +237,7 @@ __all__ = [
     "DifferentialEvolution",
     "IndependentTasks",
     "Normal",
+    "SearchOutcome",
     "run_falsifier",
     "run_points",
 ]

@@ -24,6 +24,12 @@ from ..model.scenarios import rng_for
 from .evaluate import Evaluator, ranked
 from .tasks import Task
 
+__all__ = [
+    "HYPOTHESIS_RUN",
+    "HypothesisRun",
+    "hypothesis_points",
+]
+
 
 class _RunOver(BaseException):
     """``n`` points evaluated: ends the hypothesis run from inside its test.

@@ -11,6 +11,13 @@ from ..files import JSONObject
 from ..model.geometry import Array
 from .evaluate import Evaluator, ranked
 
+__all__ = [
+    "Checkpoint",
+    "Progress",
+    "Resume",
+    "SearchOutcome",
+]
+
 
 @dataclass
 class SearchOutcome:

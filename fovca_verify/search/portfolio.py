@@ -310,4 +310,12 @@ class Portfolio:
 
 register(Portfolio())
 
-__all__ = ["MEMBERS", "Portfolio", "de_points", "first_batch"]
+__all__ = [
+    "FIRST",
+    "MEMBERS",
+    "SOBOL_STREAM",
+    "Portfolio",
+    "_State",
+    "de_points",
+    "first_batch",
+]

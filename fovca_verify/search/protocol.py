@@ -19,6 +19,15 @@ from .evaluate import Evaluator
 from .outcome import Checkpoint, Progress, Resume, SearchOutcome
 from .tasks import InProcessRunner, TaskRunner
 
+__all__ = [
+    "FALSIFIERS",
+    "Falsifier",
+    "SearchContext",
+    "get_falsifier",
+    "register",
+    "run_falsifier",
+]
+
 
 def _no_progress(outcome: SearchOutcome, budget: int) -> None:
     pass

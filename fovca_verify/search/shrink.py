@@ -19,6 +19,11 @@ from ..errors import InputError
 from ..model.geometry import Array
 from .evaluate import Evaluator
 
+__all__ = [
+    "SIMPLE_VALUES",
+    "shrink",
+]
+
 SIMPLE_VALUES = (0.5, 0.0, 0.25, 0.75, 1.0)
 
 

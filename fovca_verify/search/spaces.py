@@ -31,6 +31,22 @@ from ..model.params import HALF_PI, ParamError, Params, field_names, parse_assig
 from ..model.scenarios import Scenario, fig5_encounter
 from ..model.world import IDEAL, World
 
+__all__ = [
+    "MAX_FLEET",
+    "SEARCH_PARAM",
+    "SPACES",
+    "TWO_PI",
+    "Encounters",
+    "Fig5Space",
+    "PairSpace",
+    "ParamRange",
+    "SearchSpace",
+    "SqueezeSpace",
+    "SwarmSpace",
+    "make_space",
+    "mutant_space",
+]
+
 TWO_PI = 2.0 * math.pi
 SEARCH_PARAM = Ref("search_param")
 """The argument a :class:`ParamRange` comes from (``--search-param`` on the command line)."""

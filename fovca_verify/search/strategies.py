@@ -17,6 +17,14 @@ from ..model.params import HALF_PI, Params
 from ..model.scenarios import Scenario
 from .spaces import SearchSpace
 
+__all__ = [
+    "fleets",
+    "params",
+    "scenarios",
+    "space_points",
+    "space_scenarios",
+]
+
 _angle = st.floats(-math.pi, math.pi, allow_nan=False)
 
 

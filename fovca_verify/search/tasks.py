@@ -26,6 +26,21 @@ from ..requirements.property import RequirementProperty
 from .evaluate import Evaluator
 from .spaces import SearchSpace
 
+__all__ = [
+    "TASK_SIZE",
+    "UNIFORM",
+    "Given",
+    "InProcessRunner",
+    "PointSource",
+    "Task",
+    "TaskResult",
+    "TaskRunner",
+    "Uniform",
+    "evaluate_task",
+    "margins_of",
+    "split",
+]
+
 TASK_SIZE = 500
 """Simulations per task of a random search (a few hundred: the per-task overhead stays small)."""
 

@@ -47,6 +47,22 @@ from ..search.evaluate import Evaluator
 from ..search.protocol import run_falsifier
 from ..search.spaces import PairSpace
 
+__all__ = [
+    "BENCH_SPEC",
+    "CAMPAIGN_EXECUTORS",
+    "CAMPAIGN_METHODS",
+    "COMPILED_EXAMPLES",
+    "FAULTY_COMPILED",
+    "OVERHEAD_BATCH",
+    "SEARCH_SPEC",
+    "campaign_benchmarks",
+    "compiled_benchmarks",
+    "controller_benchmarks",
+    "engine_overhead",
+    "run_benchmarks",
+    "spec_benchmarks",
+]
+
 
 def _stack(scenarios: list[Scenario]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (

@@ -34,6 +34,27 @@ from .ledger_verdict import (
     rank,
 )
 
+__all__ = [
+    "ERRATUM",
+    "HOLDS",
+    "NOT_RUN",
+    "OPEN",
+    "REAL_TIERS",
+    "REFUTED",
+    "SQUEEZE",
+    "ClaimVerdict",
+    "boundary_claim",
+    "errata_claims",
+    "failures",
+    "fig6_claim",
+    "headline",
+    "headline_tone",
+    "paper_claims",
+    "separation_claim",
+    "third_aircraft_claim",
+    "with_simulations",
+]
+
 REAL_TIERS = ("sampled_data", "continuous")
 """A finding is real when it is violated in one of these tiers (the triage contract)."""
 

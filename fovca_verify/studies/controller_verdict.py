@@ -32,6 +32,20 @@ from ..findings.triage import fmt_margin
 from .claims import ClaimVerdict, failures, paper_claims
 from .ledger_verdict import ERRATUM, NOT_RUN, OPEN, REFUTED, Ledger, plural
 
+__all__ = [
+    "HYPOTHESES",
+    "KINEMATIC_BOUND",
+    "PAPERS_LAW",
+    "REAL_TIERS",
+    "covering_claims",
+    "hypotheses_check",
+    "papers_law",
+    "property_claim",
+    "property_claims",
+    "subject_claims",
+    "subject_headline",
+]
+
 PAPERS_LAW = "the paper's law (not your controller)"
 """How the ledger's verdicts are labelled when the campaigns ran another controller."""
 REAL_TIERS = ("sampled_data", "continuous")

@@ -26,6 +26,16 @@ from ..model.scenarios import Scenario, crossing, head_on, ring
 from ..model.scenarios import above as above_scenario
 from .tables import Claim, claims_markdown, csv_text, write_json
 
+__all__ = [
+    "TRAJECTORY_NOTES",
+    "RunRow",
+    "TrajectoryResult",
+    "fig3_encounters",
+    "fig4_encounter",
+    "reproduce_fig3",
+    "reproduce_fig4",
+]
+
 
 @dataclass
 class RunRow:

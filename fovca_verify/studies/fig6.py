@@ -25,6 +25,15 @@ from ..model.params import Params
 from ..model.scenarios import FIG5_HALF_LENGTH, FIG5_STEPS, fig5_draw, fig5_encounter
 from .tables import Claim, claims_markdown, csv_text, write_json
 
+__all__ = [
+    "FIG6_COLUMNS",
+    "NOTES_TEMPLATE",
+    "Fig6Result",
+    "StudyRun",
+    "fig6_notes",
+    "reproduce_fig6",
+]
+
 NOTES_TEMPLATE = "templates/fig6_notes.md"
 """The notes of the claims table, relative to this package (package data)."""
 

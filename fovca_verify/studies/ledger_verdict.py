@@ -12,6 +12,23 @@ from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
+__all__ = [
+    "ERRATUM",
+    "HOLDS",
+    "NOT_RUN",
+    "OPEN",
+    "RANK",
+    "REFUTED",
+    "STEP_WORDS",
+    "TOP",
+    "Ledger",
+    "first_clause",
+    "plural",
+    "proof_verdict",
+    "rank",
+    "steps_words",
+]
+
 HOLDS, OPEN, ERRATUM, REFUTED, NOT_RUN = "holds", "open", "erratum", "refuted", "not-run"
 """Tones: fully proved or certified; shown in part only; the paper as printed is wrong;
 refuted (a witness, a counterexample or a numerical fault); no evidence gathered."""

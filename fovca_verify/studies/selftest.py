@@ -29,6 +29,15 @@ from ..search.evaluate import Evaluator
 from ..search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from ..search.spaces import mutant_space
 
+__all__ = [
+    "Kill",
+    "MutantRow",
+    "hunt",
+    "hunt_named",
+    "mutant_table",
+    "table_markdown",
+]
+
 
 @dataclass(frozen=True)
 class Kill:

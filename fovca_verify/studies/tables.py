@@ -12,6 +12,13 @@ from typing import Any
 from .. import files
 from ..files import JSONObject
 
+__all__ = [
+    "Claim",
+    "claims_markdown",
+    "csv_text",
+    "write_json",
+]
+
 
 @dataclass(frozen=True)
 class Claim:

@@ -47,6 +47,23 @@ from .verify_records import (
     campaign_summary_from_dict,
 )
 
+__all__ = [
+    "BUDGET_FILE",
+    "KERNEL_BUDGET",
+    "MIN_TIMED_BUDGET",
+    "ROBUSTNESS_BUDGET",
+    "ROBUSTNESS_GRID",
+    "SPACE_NAMES",
+    "SPACE_SHARE",
+    "USER_DEFAULT_SECONDS",
+    "Progress",
+    "VerifyConfig",
+    "VerifyResult",
+    "choose_budget",
+    "estimate",
+    "run_verify",
+]
+
 KERNEL_BUDGET = 50_000
 """Default simulations per ``pair`` campaign for the built-in laws (about 2 min on 2 cores);
 also the most that the default time gives any controller."""

@@ -16,6 +16,15 @@ from ..findings.triage import fmt_best_margin, fmt_margin
 from .risk.verify import RiskSection
 from .verify_records import RobustnessSection, VerifyCampaign, VerifyResult
 
+__all__ = [
+    "load_findings",
+    "margin_overview",
+    "risk_html",
+    "risk_lines",
+    "robustness_rows",
+    "write_reports",
+]
+
 
 def margin_overview(campaigns: Sequence[VerifyCampaign], path: Path) -> None:
     """One cell per (space, property): its best margin, red where a counterexample was found,

@@ -10,3 +10,5 @@ or ``--fovca-time SECONDS`` (default: what a few minutes fit at the measured thr
 ``--fovca-out DIR`` (where the campaigns' files go). The terminal summary states each
 property's simulations, method and best margin.
 """
+
+__all__: list[str] = []

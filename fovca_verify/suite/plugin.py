@@ -26,6 +26,17 @@ from ..findings.triage import fmt_margin
 from ..model.loading import Consent, ControllerLoadError
 from .strength import CAP, DEFAULT_SECONDS, FLOOR
 
+__all__ = [
+    "RESULTS",
+    "CorpusFile",
+    "CorpusItem",
+    "CorpusReplayError",
+    "pytest_addoption",
+    "pytest_collection_modifyitems",
+    "pytest_configure",
+    "pytest_terminal_summary",
+]
+
 
 def pytest_addoption(parser: Any) -> None:
     group = parser.getgroup("fovca", "fovca-verify verification suite")

@@ -21,6 +21,14 @@ from ..engines.properties import PROPERTIES
 from ..model.law import Controller
 from ..search.spaces import SearchSpace
 
+__all__ = [
+    "CAP",
+    "DEFAULT_SECONDS",
+    "FLOOR",
+    "Strength",
+    "suite_strength",
+]
+
 DEFAULT_SECONDS = 240.0
 """The whole suite's search time by default (the probe included; shrinking, triage and the
 reports of findings come on top)."""

@@ -30,6 +30,11 @@ from ..search.spaces import make_space
 from .plugin import RESULTS
 from .strength import Strength, suite_strength
 
+__all__ = [
+    "subject",
+    "test_property_holds",
+]
+
 
 @pytest.fixture(scope="session")
 def subject(pytestconfig: Any) -> dict[str, Any]:

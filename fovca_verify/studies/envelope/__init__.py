@@ -4,3 +4,5 @@
 journal) -> :mod:`.render` (heatmap, CSV, report, JSON) -> :mod:`.maps` (the paper's own
 limits as the maps of ``fovca reproduce envelope``).
 """
+
+__all__: list[str] = []

@@ -25,6 +25,16 @@ from ...model.disturbance import SIGNALS, Disturbance, DisturbanceError
 from ...model.params import ParamError, Params, field_names, parse_assignment
 from ...model.world import IDEAL, WorldError
 
+__all__ = [
+    "KNOBS",
+    "WORLD_KNOBS",
+    "Axis",
+    "EnvelopeError",
+    "Ref",
+    "known_names",
+    "parse_axis",
+]
+
 KNOBS = {"min-gap": "min_gap", "min_gap": "min_gap", "fleet": "fleet"}
 """Space knobs an axis can name (both spellings of the gap), mapped to the space option."""
 WORLD_KNOBS = ("latency", "bearing_noise", "range_noise", "detection_range", "p_miss", "u_max",

@@ -28,6 +28,14 @@ from .axes import Axis, parse_axis
 from .render import write_envelope
 from .study import EnvelopeResult, keeping, progress_bar, run_envelope
 
+__all__ = [
+    "ENVELOPES",
+    "EnvelopeSpec",
+    "EnvelopesResult",
+    "prop1_boundary",
+    "reproduce_envelopes",
+]
+
 
 def prop1_boundary(alpha_s: np.ndarray) -> np.ndarray:
     """Prop. 1's exact boundary ``rho* = a - asin(tan a)``, ``a = alpha_s - pi/2`` (radians).

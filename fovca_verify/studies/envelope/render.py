@@ -21,6 +21,14 @@ from ..tables import csv_text, write_json
 from .axes import Axis
 from .study import EnvelopeResult
 
+__all__ = [
+    "Overlay",
+    "envelope_csv",
+    "envelope_figure",
+    "envelope_markdown",
+    "write_envelope",
+]
+
 
 def _display(a: Axis, values: np.ndarray) -> tuple[np.ndarray, str]:
     """Angles are shown in degrees."""

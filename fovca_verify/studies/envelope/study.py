@@ -48,6 +48,21 @@ from ...search.protocol import FALSIFIERS, run_falsifier
 from ...search.spaces import SPACES, SearchSpace, make_space
 from .axes import WORLD_KNOBS, Axis, EnvelopeError, Ref
 
+__all__ = [
+    "PAPER_DT",
+    "BoundaryRow",
+    "CellProgress",
+    "EnvelopeError",
+    "EnvelopeResult",
+    "cell_seed",
+    "cell_space",
+    "keeping",
+    "progress_bar",
+    "rerun_cell",
+    "run_envelope",
+    "search_cell",
+]
+
 PAPER_DT = Params().dt
 
 

@@ -5,3 +5,5 @@ OpenTURNS' rare-event estimators) -> :mod:`.curve` (the risk curve and its extra
 :mod:`.sobol` (Sobol' indices) -> :mod:`.resume` (the crude study's checkpoint)
 -> :mod:`.study` (one study, its files) -> :mod:`.verify` (the risk section of ``fovca verify``).
 """
+
+__all__: list[str] = []

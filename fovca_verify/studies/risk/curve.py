@@ -19,6 +19,15 @@ import numpy as np
 from ...files import JSONObject
 from ...model.geometry import Array
 
+__all__ = [
+    "FIT_POINTS",
+    "MIN_COUNT",
+    "RiskCurve",
+    "from_levels",
+    "from_margins",
+    "plot",
+]
+
 MIN_COUNT = 10
 """Crude points are kept where at least this many runs fall below ``x``."""
 

@@ -34,6 +34,19 @@ from ...search.evaluate import ranked
 from ...search.tasks import TASK_SIZE, Task, TaskRunner, split
 from .events import Event, LimitState, design_point
 
+__all__ = [
+    "ESTIMATORS",
+    "LEVELS",
+    "QUANTILE",
+    "Z95",
+    "CrudeFold",
+    "Estimate",
+    "adaptive",
+    "clopper_pearson",
+    "crude",
+    "form",
+]
+
 LEVELS = 5
 """Levels (subset) or adaptation steps (nais, ce-is) a budget is planned for: with a
 conditional probability of 0.1 per level, probabilities down to about ``1e-5``."""

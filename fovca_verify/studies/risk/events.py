@@ -25,6 +25,14 @@ from ...model.law import Controller
 from ...search.encounters import EncounterModel, openturns, to_unit
 from ...search.evaluate import Evaluator, ranked
 
+__all__ = [
+    "DEPRECATED_EVENTS",
+    "EVENT_PROPERTIES",
+    "Event",
+    "LimitState",
+    "design_point",
+]
+
 EVENT_PROPERTIES = {"separation": "separation", "closest-gap": "separation",
                     "blind-approach": "blind-approach", "min-gap": "separation"}  # fmt: skip
 """Event names and the kernel property whose margin each one compares."""

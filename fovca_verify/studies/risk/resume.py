@@ -28,6 +28,14 @@ from ...files import JSONObject, atomic_write_bytes
 from ...search.outcome import SearchOutcome
 from .estimators import CrudeFold
 
+__all__ = [
+    "EVERY",
+    "MAIN",
+    "RESUMABLE",
+    "RiskBook",
+    "check_resumable",
+]
+
 RESUMABLE = ("crude",)
 """The estimators whose study resumes."""
 

@@ -24,6 +24,13 @@ from ...search.encounters import EncounterModel, openturns
 from ...search.evaluate import Evaluator
 from ...search.spaces import ParamRange
 
+__all__ = [
+    "check_inputs",
+    "sobol_indices",
+    "sobol_lines",
+    "with_params",
+]
+
 
 def with_params(model: EncounterModel, ranges: tuple[ParamRange, ...]) -> EncounterModel:
     """``model`` with each parameter of ``ranges`` as one more input, uniform on its range.

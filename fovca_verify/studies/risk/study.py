@@ -31,6 +31,22 @@ from .events import Event, LimitState
 from .resume import MAIN, RESUMABLE, RiskBook
 from .sobol import sobol_lines
 
+__all__ = [
+    "COMPARATORS",
+    "NO_AVOIDANCE",
+    "RiskConfig",
+    "RiskResult",
+    "RunnerFactory",
+    "comparator",
+    "counterexample",
+    "estimate",
+    "fmt_probability",
+    "markdown",
+    "risk_ratio",
+    "with_ratios",
+    "write",
+]
+
 NO_AVOIDANCE = {"R_a": 0.0, "R_s": 1e-9}
 """The navigation field alone: nothing is sensed beyond a surface gap of 1e-9, so every
 weight of eqs. 7-8 is zero and eq. 6 is ``grad V_nav``; run on the same kernel."""

@@ -21,6 +21,12 @@ from ...search.spaces import Fig5Space
 from . import study as risk
 from .events import Event
 
+__all__ = [
+    "FOLDER",
+    "RiskSection",
+    "risk_section",
+]
+
 FOLDER = "risk"
 
 

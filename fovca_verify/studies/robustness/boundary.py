@@ -39,6 +39,17 @@ from ...model.params import Params
 from ...search.evaluate import Evaluator, ranked, scenario_margins
 from ..envelope.study import cell_space, search_cell
 
+__all__ = [
+    "TIER_ORDER",
+    "BoundaryResult",
+    "BoundarySearch",
+    "Probe",
+    "run_boundary",
+    "strongest_tier",
+    "tier_words",
+    "with_range",
+]
+
 TIER_ORDER = ("as simulated only", "real: sampled data", "real: continuous",
               "real: sampled data and continuous")  # fmt: skip
 """Tiers from weakest to strongest (:func:`tier_words`)."""

@@ -13,6 +13,12 @@ from pathlib import Path
 
 from ...files import JSONObject, writing
 
+__all__ = [
+    "robustness_markdown",
+    "robustness_table",
+    "write_row_plot",
+]
+
 
 def _value(x: float | None) -> str:
     return "—" if x is None else f"{x:.4g}"

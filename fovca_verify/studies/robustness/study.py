@@ -74,7 +74,28 @@ from .boundary import (
 from .record import RobustnessRow
 from .render import robustness_markdown, write_row_plot
 
-__all__ = ["ROBUSTNESS", "RobustnessResult", "reproduce_robustness", "tier_words"]
+__all__ = [
+    "JOURNAL",
+    "JOURNAL_SCHEMA",
+    "PERCEIVED_OR_TURN",
+    "ROBUSTNESS",
+    "T_BEARING",
+    "T_UMAX",
+    "T_WIND",
+    "VERDICTS",
+    "KnobRow",
+    "RobustnessResult",
+    "RowJob",
+    "Tolerance",
+    "finding_text",
+    "reproduce_robustness",
+    "run_row",
+    "start_set",
+    "tier_words",
+    "vacuous_reason",
+    "wind_bound_tolerance",
+    "with_row",
+]
 
 VERDICTS = ("boundary", "tight", "vacuous", "start-set", "no violation found")
 JOURNAL = "robustness.rows.json"
