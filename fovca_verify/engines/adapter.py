@@ -1,6 +1,7 @@
 """The one checked adapter between the toolkit and a controller: every call goes through it.
 
-A controller (DESIGN.md) returns the inputs of eq. (1) — yaw rate ``u``, vertical speed ``l``
+A controller (docs/controller.md) returns the inputs of eq. (1) — yaw rate ``u``, vertical
+speed ``l``
 and forward speed ``v`` — as a :class:`~fovca_verify.model.law.Commands`, a plain tuple or
 any sequence of three arrays. :class:`CheckedController` (and :func:`checked_commands`, one
 call of it) calls it on copies of the state, converts the answer to ``Commands`` of float

@@ -1,7 +1,7 @@
 """Fast batched kernel: the law of :mod:`fovca_verify.model.law` for B encounters of N aircraft.
 
 Compiled with numba (``cache=True``, so a fresh process loads the machine code from disk
-instead of compiling again). This is the deliberate second copy of the law (DESIGN.md): it is
+instead of compiling again). This is the deliberate second copy of the law (docs/model.md): it is
 written as scalar loops for speed, and a differential test holds it to the readable reference
 to 1e-9. It knows the built-in laws (:class:`~fovca_verify.model.law.PaperLaw` with every
 combination of its fields) and runs a user's compiled law (:mod:`fovca_verify.engines.compiled`) in

@@ -91,7 +91,7 @@ def perceived_blind(
 
     Either way the law gives ``j`` no angle weight (eq. 8): the controller sees what Prop. 1's
     blind set is from its side. The diagonal is False. The kernel computes the same
-    (``kernel._perceived_blind``), operation by operation.
+    (``kernel_steps.perceived_blind``), operation by operation.
     """
     n = len(theta)
     out = np.zeros((n, n), dtype=bool)

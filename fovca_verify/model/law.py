@@ -4,7 +4,7 @@ Readable rather than fast: one small function per equation, vectorised over the 
 The batched numba kernel (:mod:`fovca_verify.engines.kernel`) computes the same law; a differential
 test holds the two together.
 
-The controller interface (DESIGN.md) is any callable
+The controller interface (docs/controller.md) is any callable
 ``controller(q (N,3), theta (N,), dest (N,3), params) -> Commands(u, l, v)``.
 """
 
@@ -57,7 +57,7 @@ class Commands(NamedTuple):
 
 
 class Controller(Protocol):
-    """The controller interface of DESIGN.md."""
+    """The controller interface (docs/controller.md)."""
 
     def __call__(self, q: Array, theta: Array, dest: Array, params: Params) -> Commands: ...
 

@@ -2,8 +2,8 @@
 
 Each row of :data:`ROBUSTNESS` is a knob of :class:`~fovca_verify.model.world.World` (or the bound
 of an adversarial signal of :mod:`fovca_verify.model.disturbance`) against one property on the pair
-space, and its verdict claims exactly its evidence (DESIGN.md, "What a robustness verdict
-means"):
+space, and its verdict claims exactly its evidence (docs/model.md, "Where the guarantee ends,
+measured"):
 
 * ``vacuous`` — the property cannot depend on the knob, for a derived reason, and no
   simulation is spent: ``blind-approach`` reads the *true* bearings and velocities, and on the
