@@ -2,13 +2,15 @@
 
 Builds the site with Sphinx (the gallery's notebooks not executed: ``nb_execution_mode=off``;
 the full build with them is ``sphinx-build -W`` in ``.ci/run``) and walks the navigation
-(the toctrees) from ``index.html``. A page Sphinx cannot reach, or one whose name Sphinx takes
+(the toctrees) from ``index.html``; with ``FOVCA_DOCS_SITE`` set, the site already built there
+(``.ci/run`` checks its own build so). A page Sphinx cannot reach, or one whose name Sphinx takes
 for its own (``search.html``: ``docs/search.md`` was overwritten by the search page), fails.
 """
 
 from __future__ import annotations
 
 import html
+import os
 import posixpath
 import re
 import subprocess
@@ -55,6 +57,9 @@ def _text(fragment: str) -> str:
 
 @pytest.fixture(scope="module")
 def site(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    built = os.environ.get("FOVCA_DOCS_SITE")  # .ci/run: the site it has just built
+    if built:
+        return Path(built).resolve()
     out = tmp_path_factory.mktemp("site")
     command = [sys.executable, "-m", "sphinx", "-q", "-b", "html", "-D", "nb_execution_mode=off",
                "-d", str(out / ".doctrees"), str(DOCS), str(out)]  # fmt: skip
