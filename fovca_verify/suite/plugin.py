@@ -7,6 +7,9 @@ property (fixed, or drifted?) or when its margin ``differs`` from the stored one
 and ``equal within tolerance`` pass. A file naming a module is replayed only if
 ``--fovca-controller`` names the same import path or ``--fovca-trust-corpus`` is given; else
 its test fails with the one-line refusal and nothing is imported.
+
+``--fovca-spec FORMULA``, ``--fovca-spec-file FILE`` or ``--fovca-requirement MOD:NAME``
+adds a user's requirement as one more property (:mod:`fovca_verify.suite.requirement`).
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from ..findings.counterexample import CounterexampleError
 from ..findings.replay import REPLAY_TOLERANCE, check_replay, load_for_replay
 from ..findings.triage import fmt_margin
 from ..model.loading import Consent, ControllerLoadError
+from .requirement import REQUIREMENT, add_requirement_options, suite_requirement
 from .strength import CAP, DEFAULT_SECONDS, FLOOR
 
 __all__ = [
@@ -86,6 +90,7 @@ def pytest_addoption(parser: Any) -> None:
         action="store_true",
         help="let corpus files import the modules they name (never from the current directory)",
     )
+    add_requirement_options(group)
 
 
 RESULTS = pytest.StashKey[dict[str, Any]]()
@@ -118,6 +123,7 @@ def pytest_configure(config: Any) -> None:
             f"--fovca-examples {config.getoption('--fovca-examples')} and --fovca-time "
             f"{config.getoption('--fovca-time'):g}: give one or the other"
         )
+    config.stash[REQUIREMENT] = suite_requirement(config)
 
 
 def pytest_terminal_summary(terminalreporter: Any, exitstatus: int, config: Any) -> None:

@@ -79,17 +79,19 @@ def suite_strength(
     method: str,
     examples: int | None = None,
     seconds: float | None = None,
+    campaigns: int = len(PROPERTIES),
 ) -> Strength:
     """The suite's :class:`Strength`: ``examples`` if given, else what ``seconds`` (default
     :data:`DEFAULT_SECONDS`, then within ``[FLOOR, CAP]``) fits for all properties at the
-    throughput of a probe of ``method`` on ``controller`` over ``space``."""
+    throughput of a probe of ``method`` on ``controller`` over ``space``, shared by
+    ``campaigns`` campaigns (one per property; one more for a user's requirement)."""
     if examples is not None:
         return Strength(int(examples), "count")
     how = "default" if seconds is None else "time"
     total = DEFAULT_SECONDS if seconds is None else seconds
     measure = campaign_probe(space, controller, spec, "separation", method, 0, Pool())
     if how == "default":
-        timed = budget_for_time(total, measure, 1.0 / len(PROPERTIES), FLOOR, CAP)
+        timed = budget_for_time(total, measure, 1.0 / campaigns, FLOOR, CAP)
     else:
-        timed = budget_for_time(total, measure, 1.0 / len(PROPERTIES))
+        timed = budget_for_time(total, measure, 1.0 / campaigns)
     return Strength(timed.budget, how, total, timed.rate)

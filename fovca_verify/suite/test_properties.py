@@ -9,6 +9,9 @@ shrinking, triage and counterexample files. Its strength (simulations per proper
 measures, never fewer than :data:`~fovca_verify.suite.strength.FLOOR` nor more than fuzz's
 default budget. A failing test names its counterexample file and the command that replays it;
 the terminal summary gives per property the simulations, the method and the best margin.
+A user's requirement (``--fovca-spec``, ``--fovca-spec-file``, ``--fovca-requirement``) is one
+more property, searched as ``fovca fuzz --spec`` searches it (not triaged: triage judges the
+built-in properties); its test's id is ``spec`` or ``requirement``.
 """
 
 from __future__ import annotations
@@ -21,16 +24,19 @@ import pytest
 
 from ..campaigns.fuzz import FuzzConfig, fuzz
 from ..campaigns.runner import Pool
-from ..engines.properties import campaign_properties
+from ..engines.properties import PROPERTIES, campaign_properties
 from ..findings.counterexample import Counterexample, replay_command
 from ..model.loading import BUILTIN_CONTROLLERS, controller_spec, load_controller
 from ..model.world import IDEAL
+from ..requirements.property import RequirementProperty
 from ..search.falsifiers import DEFAULT_FALSIFIER
 from ..search.spaces import make_space
 from .plugin import RESULTS
+from .requirement import REQUIREMENT
 from .strength import Strength, suite_strength
 
 __all__ = [
+    "pytest_generate_tests",
     "subject",
     "test_property_holds",
 ]
@@ -49,6 +55,7 @@ def subject(pytestconfig: Any) -> dict[str, Any]:
         DEFAULT_FALSIFIER,
         examples=pytestconfig.getoption("--fovca-examples"),
         seconds=pytestconfig.getoption("--fovca-time"),
+        campaigns=len(PROPERTIES) + (pytestconfig.stash.get(REQUIREMENT, None) is not None),
     )
     pytestconfig.stash[RESULTS] = {"strength": strength.describe(), "properties": []}
     return {
@@ -60,10 +67,21 @@ def subject(pytestconfig: Any) -> dict[str, Any]:
     }
 
 
-@pytest.mark.parametrize("prop", list(campaign_properties(IDEAL)))  # the pair space: ideal
+def pytest_generate_tests(metafunc: Any) -> None:
+    """``prop``: every property worth a campaign in the pair space (ideal), then the user's
+    requirement if one is given."""
+    if "prop" not in metafunc.fixturenames:
+        return
+    props: list[str | RequirementProperty] = list(campaign_properties(IDEAL))
+    own = metafunc.config.stash.get(REQUIREMENT, None)
+    props += [] if own is None else [own]
+    metafunc.parametrize("prop", props, ids=[p if isinstance(p, str) else p.name for p in props])
+
+
 def test_property_holds(
-    subject: dict[str, Any], prop: str, pytestconfig: Any, record_property: Any
-) -> None:
+    subject: dict[str, Any], prop: str | RequirementProperty, pytestconfig: Any,
+    record_property: Any,
+) -> None:  # fmt: skip
     strength: Strength = subject["strength"]
     controller = subject["controller"]
     spec = subject["spec"]
@@ -75,11 +93,14 @@ def test_property_holds(
         method=DEFAULT_FALSIFIER,
         budget=strength.budget,
         max_reports=1,
+        triage=isinstance(prop, str),
     )
-    out = subject["out"] / f"suite-{prop}"
+    name = prop if isinstance(prop, str) else prop.name
+    label = prop if isinstance(prop, str) else f"{prop.name} {prop.label!r}"
+    out = subject["out"] / f"suite-{name}"
     summary = fuzz(config, out, Pool())
     line = (
-        f"{prop}: {summary.simulations} simulations by {summary.method} on "
+        f"{label}: {summary.simulations} simulations by {summary.method} on "
         f"{summary.space['space']}, best margin "
         f"{summary.best_margin_words()}"
     )
@@ -101,9 +122,9 @@ def test_property_holds(
     )
     verdict = (cx.triage or {}).get("verdict", "not triaged")
     pytest.fail(
-        f"{prop} violated by {spec}: {what}, first at simulation "
+        f"{label} violated by {spec}: {what}, first at simulation "
         f"{summary.first_counterexample_at} of {summary.simulations} by {summary.method} "
         f"(shrunk encounter in {path}; triage: {verdict}); "
-        f"replay: {replay_command(path, cx.controller)}",
+        f"replay: {replay_command(path, cx.controller, cx.requirement)}",
         pytrace=False,
     )
