@@ -57,6 +57,7 @@ DISTRIBUTIONS: dict[str, str] = {
     "dask": "dask",
     "distributed": "distributed",
     "openturns": "openturns",
+    "rtamt": "rtamt",
 }
 """Every third-party module the package imports, by the distribution that provides it."""
 
