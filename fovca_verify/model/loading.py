@@ -80,35 +80,18 @@ def load_controller(spec: str, from_cwd: bool = True) -> Controller:
     """
     if spec in BUILTIN_CONTROLLERS:
         return BUILTIN_CONTROLLERS[spec]
-    who = (Ref("controller"), f" {spec!r}") if from_cwd else (f"the file's controller {spec!r}",)
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr:
-        raise ControllerLoadError(
-            *who, f": expected 'package.module:name' or one of {', '.join(BUILTIN_CONTROLLERS)}"
-        )
-    try:
-        with _import_path(from_cwd):
-            module = importlib.import_module(module_name)
-    except Exception as exc:  # an import error or an error inside the user's module
-        raise ControllerLoadError(
-            *who, f": cannot import {module_name!r} ({type(exc).__name__}: {exc})"
-        ) from None
-    obj: Any = module
-    for part in attr.split("."):
-        if not hasattr(obj, part):
-            raise ControllerLoadError(*who, f": module {module_name!r} has no attribute {attr!r}")
-        obj = getattr(obj, part)
-    if not callable(obj):
-        raise ControllerLoadError(*who, f": {attr!r} is not callable")
-    controller: Controller = obj
+    controller: Controller = import_callable(
+        spec, "controller", from_cwd, f" or one of {', '.join(BUILTIN_CONTROLLERS)}"
+    )
     return controller
 
 
-def import_callable(spec: str, what: str, from_cwd: bool = True) -> Any:
+def import_callable(spec: str, what: str, from_cwd: bool = True, alternatives: str = "") -> Any:
     """The callable at the import path ``package.module:name``, for a ``what`` (its argument).
 
-    As :func:`load_controller` imports a user's controller (the current directory importable
-    only with ``from_cwd``), for other callables a user names: a requirement.
+    For :func:`load_controller`, a user's controller (the current directory importable
+    only with ``from_cwd``), and for other callables a user names: a requirement.
+    ``alternatives`` ends the message of a malformed path (the names allowed instead).
 
     Raises
     ------
@@ -118,7 +101,7 @@ def import_callable(spec: str, what: str, from_cwd: bool = True) -> Any:
     who = (Ref(what), f" {spec!r}") if from_cwd else (f"the file's {what} {spec!r}",)
     module_name, sep, attr = spec.partition(":")
     if not sep or not module_name or not attr:
-        raise ControllerLoadError(*who, ": expected 'package.module:name'")
+        raise ControllerLoadError(*who, f": expected 'package.module:name'{alternatives}")
     try:
         with _import_path(from_cwd):
             module = importlib.import_module(module_name)
