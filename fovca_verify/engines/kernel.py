@@ -30,6 +30,7 @@ from typing import Any, Protocol
 import numpy as np
 from numba import njit, types
 
+from ..errors import InputError
 from ..model.disturbance import DisturbancePoints, signal_at
 from ..model.geometry import Array
 from ..model.law import Commands, PaperLaw, baseline_2d
@@ -143,7 +144,7 @@ def param_matrix(params: Params | Sequence[Params], batch: int) -> np.ndarray:
     """Per-run parameter rows, shape ``(batch, len(PARAM_COLUMNS))``."""
     rows = [params] * batch if isinstance(params, Params) else list(params)
     if len(rows) != batch:
-        raise ValueError(f"params: {len(rows)} parameter sets for a batch of {batch} runs")
+        raise InputError(f"params: {len(rows)} parameter sets for a batch of {batch} runs")
     return np.array([[getattr(p, c) for c in PARAM_COLUMNS] for p in rows], dtype=np.float64)
 
 
@@ -402,15 +403,15 @@ def simulate_batch(
     theta0 = np.require(theta0, np.float64, ["C", "W"])
     dest = np.require(dest, np.float64, ["C", "W"])
     if q0.ndim != 3 or q0.shape[2] != 3 or q0.shape[1] < 2:
-        raise ValueError(f"q0: shape {q0.shape}, expected (B, N, 3) with N >= 2")
+        raise InputError(f"q0: shape {q0.shape}, expected (B, N, 3) with N >= 2")
     batch, n, _ = q0.shape
     if theta0.shape != (batch, n) or dest.shape != (batch, n, 3):
-        raise ValueError(
+        raise InputError(
             f"theta0 {theta0.shape} and dest {dest.shape}: expected ({batch}, {n}) and "
             f"({batch}, {n}, 3)"
         )
     if steps < 0:
-        raise ValueError(f"steps={steps}: must be >= 0")
+        raise InputError(f"steps={steps}: must be >= 0")
     k = len(KERNEL_PROPERTIES)
     result = BatchResult(
         margins=np.empty((batch, k)),

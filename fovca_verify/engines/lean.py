@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..errors import InputError
 from ..model.geometry import HALF_PI, Array
 from ..model.law import Controller
 from ..model.scenarios import Scenario
@@ -318,9 +319,9 @@ def lockstep_margins(
     """
     sizes = {s.n_aircraft for s in scenarios}
     if len(sizes) > 1:
-        raise ValueError(f"scenarios: fleet sizes {sorted(sizes)}, expected one size per batch")
+        raise InputError(f"scenarios: fleet sizes {sorted(sizes)}, expected one size per batch")
     if not all(s.world.is_ideal for s in scenarios):
-        raise ValueError("scenarios: the lean engine runs the ideal world only (world knobs set)")
+        raise InputError("scenarios: the lean engine runs the ideal world only (world knobs set)")
     if not scenarios:
         return []
     n = sizes.pop()

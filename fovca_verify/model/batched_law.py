@@ -22,6 +22,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from ..errors import InputError
 from .geometry import Array
 from .params import HALF_PI, Params, field_names
 
@@ -79,7 +80,7 @@ class ParamsBatch:
 
     def __init__(self, params: Sequence[Params]) -> None:
         if len(params) == 0:
-            raise ValueError("params: a batch needs at least one Params")
+            raise InputError("params: a batch needs at least one Params")
         self.params = tuple(params)
         for name in field_names():
             column = np.array([[getattr(p, name)] for p in self.params], dtype=np.float64)

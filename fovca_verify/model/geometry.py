@@ -13,6 +13,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..errors import InputError
 from .params import HALF_PI, Params
 
 __all__ = [
@@ -197,7 +198,7 @@ def bearing(q: ArrayLike, theta: ArrayLike, mode: BearingMode = "faithful") -> A
     if mode == "printed":
         offsets = -offsets
     elif mode != "faithful":
-        raise ValueError(f"bearing mode {mode!r}: must be one of {BEARING_MODES}")
+        raise InputError(f"bearing mode {mode!r}: must be one of {BEARING_MODES}")
     headings = heading_vectors(theta)
     lam = angle_between(headings[:, None, :], offsets)
     np.fill_diagonal(lam, 0.0)

@@ -17,6 +17,7 @@ from typing import Literal, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ..errors import InputError
 from .geometry import (
     BEARING_MODES,
     Array,
@@ -272,9 +273,9 @@ class PaperLaw:
 
     def __post_init__(self) -> None:
         if self.kind not in LAW_KINDS:
-            raise ValueError(f"law kind {self.kind!r}: must be one of {LAW_KINDS}")
+            raise InputError(f"law kind {self.kind!r}: must be one of {LAW_KINDS}")
         if self.bearing not in BEARING_MODES:
-            raise ValueError(f"bearing {self.bearing!r}: must be one of {BEARING_MODES}")
+            raise InputError(f"bearing {self.bearing!r}: must be one of {BEARING_MODES}")
 
     @property
     def name(self) -> str:
