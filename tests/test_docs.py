@@ -10,8 +10,9 @@ import ast
 import doctest
 import importlib
 import re
-import tomllib
 from pathlib import Path
+
+import pytest
 
 import fovca_verify
 from fovca_verify.cli import build_parser
@@ -79,15 +80,30 @@ def test_py_typed_ships_with_the_package() -> None:
     assert (Path(fovca_verify.__file__).parent / "py.typed").is_file()
 
 
-def test_model_and_engine_doctests_run_in_the_default_pytest_run() -> None:
-    options = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]["ini_options"]
-    assert "--doctest-modules" in options["addopts"].split()
-    assert {"tests", "fovca_verify/model", "fovca_verify/engines"} <= set(options["testpaths"])
-    finder = doctest.DocTestFinder()
-    for name in DOCTESTED:
-        module = importlib.import_module(f"fovca_verify.model.{name}")
-        examples = sum(len(t.examples) for t in finder.find(module) if t.examples)
-        assert examples >= 3, name
+DOCTEST_MODULES = sorted(
+    f"fovca_verify.{folder}.{path.stem}"
+    for folder in ("model", "engines")
+    for path in (Path(fovca_verify.__file__).parent / folder).glob("*.py")
+    if path.stem != "__init__"
+)
+
+
+@pytest.mark.parametrize("name", DOCTEST_MODULES)
+def test_the_doctests_of_the_model_and_the_engines_pass(name: str) -> None:
+    """Run on the installed package (as CI installs it), not on the source files."""
+    module = importlib.import_module(name)
+    flags = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
+    result = doctest.testmod(module, optionflags=flags, report=False, verbose=False)
+    assert result.failed == 0, f"{name}: {result.failed} of {result.attempted} examples failed"
+    if name.rsplit(".", 1)[1] in DOCTESTED:
+        assert result.attempted >= 3, name
+
+
+def test_a_failing_doctest_is_seen(tmp_path, monkeypatch) -> None:
+    (tmp_path / "probe_doctest.py").write_text('def f():\n    """\n    >>> 1 + 1\n    3\n    """\n')
+    monkeypatch.syspath_prepend(str(tmp_path))
+    result = doctest.testmod(importlib.import_module("probe_doctest"), report=False)
+    assert (result.failed, result.attempted) == (1, 1)
 
 
 def _math_docstrings(folder: Path) -> dict[str, str]:
