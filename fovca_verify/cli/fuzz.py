@@ -92,12 +92,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     own = parser.add_mutually_exclusive_group()
     own.add_argument(
         "--spec", metavar="FORMULA", help="an STL formula over the run's signals: searched for "
-        "its violations instead of --property (docs/requirements.md)"
+        "its violations instead of --property (docs/requirements.md; default: none)"
     )  # fmt: skip
-    own.add_argument("--spec-file", metavar="FILE", help="the same, the formula read from FILE")
+    own.add_argument(
+        "--spec-file", metavar="FILE", help="the same, the formula read from FILE (default: none)"
+    )
     own.add_argument(
         "--requirement", metavar="MOD:NAME", help="the same, for a Python requirement "
-        "(@fovca_verify.requirement) by import path"
+        "(@fovca_verify.requirement) by import path (default: none)"
     )  # fmt: skip
     add_choice_option(parser, "--space", list(SPACES), "pair", "the search space")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")

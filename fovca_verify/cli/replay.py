@@ -75,7 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--allow-requirement",
         metavar="MOD:NAME",
         help="allow importing the Python requirement package.module:name a file names (the "
-        "same one)",
+        "same one; default: none)",
     )
     parser.add_argument(
         "--against",

@@ -61,11 +61,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--spec", metavar="FORMULA", help="an STL formula over the run's signals (rtamt's "
-        "discrete-time syntax, bounds in seconds): print its robustness"
+        "discrete-time syntax, bounds in seconds): print its robustness (default: none)"
     )  # fmt: skip
     parser.add_argument(
         "--signals", metavar="CSV", help="write the run's signals, one column each, the "
-        "first 'time' (docs/requirements.md)"
+        "first 'time' (docs/requirements.md; default: none written)"
     )  # fmt: skip
     add_json_option(parser)
 
