@@ -38,10 +38,10 @@ def dask_pool():
 @pytest.mark.parametrize(
     ("method", "mutant", "budget"),
     [
-        ("random", None, 2000),
+        pytest.param("random", None, 2000, marks=pytest.mark.slow),
         ("cem", "yaw-gain-tenth", 2000),
         ("de", "coarse-dt", 600),
-        ("hypothesis", "printed-eq3", 1500),
+        pytest.param("hypothesis", "printed-eq3", 1500, marks=pytest.mark.slow),
         ("auto", "printed-eq3", 1500),
     ],
 )

@@ -82,6 +82,7 @@ def test_an_unreachable_scheduler_is_exit_3_within_the_bound_and_resumes_elsewhe
     )
 
 
+@pytest.mark.slow
 def test_a_scheduler_closed_mid_campaign_is_a_fault_within_the_bound(tmp_path):
     cluster = local_cluster(1)
     try:
@@ -129,6 +130,7 @@ def children(pid: int) -> list[int]:
     return found
 
 
+@pytest.mark.slow
 def test_a_killed_process_pool_worker_is_exit_3_and_resumes_exactly(tmp_path):
     # In a fresh process: forking workers in a test process where Dask threads have run can
     # deadlock a child at birth (fork copies held locks), which is not the fault under test.

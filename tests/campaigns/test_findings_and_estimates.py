@@ -112,6 +112,7 @@ def test_a_long_estimate_suggests_time_and_the_batched_form(capsys):
     assert [duration(s) for s in (45, 720, 9000)] == ["45 s", "12 min", "2.5 h"]
 
 
+@pytest.mark.slow
 def test_envelope_on_a_users_controller_prints_its_estimate_first(cli, tmp_path, monkeypatch):
     from pathlib import Path
 
@@ -126,6 +127,7 @@ def test_envelope_on_a_users_controller_prints_its_estimate_first(cli, tmp_path,
     assert "probe ran" not in err  # a time is its own estimate
 
 
+@pytest.mark.slow
 def test_risk_on_a_users_controller_prints_its_estimate_first(cli, monkeypatch):
     from pathlib import Path
 

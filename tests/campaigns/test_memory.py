@@ -48,6 +48,7 @@ def test_the_estimate_grows_with_steps_fleet_workers_and_triage():
     assert memory.trace_bytes(10, 100) > memory.trace_bytes(2, 100)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("space", "fleet"), [("pair", None), ("swarm", 6)])
 def test_the_estimate_bounds_the_measured_peak(space, fleet):
     """Triage's peak, and the generic engine's whole-run trace, under the estimate (and not

@@ -57,7 +57,10 @@ def start_and_kill(folder, argv) -> int:
     return int(data["outcome"]["simulations"])
 
 
-@pytest.mark.parametrize("method", list(CAMPAIGNS))
+# cem by default, every method with -m slow
+@pytest.mark.parametrize(
+    "method", [m if m == "cem" else pytest.param(m, marks=pytest.mark.slow) for m in CAMPAIGNS]
+)
 def test_resume_after_kill_9_ends_with_the_uninterrupted_summary(cli, tmp_path, method):
     argv = CAMPAIGNS[method]
     budget = int(argv[argv.index("--budget") + 1])
@@ -162,6 +165,7 @@ def _verify_result(folder) -> dict:
     return result
 
 
+@pytest.mark.slow
 def test_verify_resumes_after_kill_9(cli, tmp_path):
     argv = ["verify", "--budget-per-campaign", 4000, "--no-figures", "--space", "pair", "--seed", 2]
     killed = tmp_path / "killed"
@@ -247,6 +251,7 @@ def test_envelope_resumes_after_kill_9(cli, tmp_path):
     assert code == 2 and "no envelope.cells.json there" in err, err
 
 
+@pytest.mark.slow
 def test_reproduce_envelopes_resumes_after_kill_9(cli, tmp_path):
     argv = ["reproduce", "envelopes", "--grid", "3x2", "--budget-per-cell", 40, "--seed", 1]
     killed = tmp_path / "killed"
@@ -347,6 +352,7 @@ def _gone(pid) -> bool:
         return True
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not os.path.exists("/proc/self/task"), reason="needs Linux /proc")
 def test_workers_die_with_a_killed_driver_and_free_the_directory(cli, tmp_path):
     argv = CAMPAIGNS["random"]

@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).parents[2]
 FAULTY = "examples.batched_faulty_law:controller"
 PAPER = "examples.batched_paper_law:controller"
@@ -19,6 +21,7 @@ def _run(*argv: object) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.slow
 def test_fuzz_on_two_workers_finds_the_batched_fault_and_replay_reproduces_it(tmp_path):
     run = _run("-m", "fovca_verify", "fuzz", "--controller", FAULTY, "--property",
                "input-bounds", "--method", "random", "--budget", 1000, "--workers", 2,
@@ -40,11 +43,13 @@ def _suite(law: str, out: Path) -> subprocess.CompletedProcess[str]:
                 "--fovca-out", out)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_pytest_suite_passes_the_batched_paper_law(tmp_path):
     run = _suite(PAPER, tmp_path)
     assert run.returncode == 0, run.stdout
 
 
+@pytest.mark.slow
 def test_the_pytest_suite_fails_the_batched_faulty_law_with_a_replayable_counterexample(tmp_path):
     run = _suite(FAULTY, tmp_path)
     assert run.returncode == 1, run.stdout

@@ -153,6 +153,7 @@ def test_controller_faults_exit_2_with_the_state(cli, tmp_path, monkeypatch):
         assert code == 2 and message in err, err
 
 
+@pytest.mark.slow
 def test_suite_fails_on_a_broken_controller_and_passes_on_the_paper(tmp_path):
     pytest_cmd = [
         sys.executable,

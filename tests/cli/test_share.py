@@ -13,6 +13,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from fovca_verify.findings.counterexample import Counterexample, replay_command
 from fovca_verify.findings.fingerprint import fingerprint
 from fovca_verify.findings.replay import check_replay
@@ -68,6 +70,7 @@ def _with(source: Path, target: Path, **changes: object) -> Path:
     return target
 
 
+@pytest.mark.slow
 def test_a_file_naming_a_module_here_imports_nothing_without_consent(tmp_path):
     (tmp_path / "evil.py").write_text(EVIL)
     _with(CORPUS / "printed-eq3.json", tmp_path / "evil.json",
@@ -90,6 +93,7 @@ def test_a_file_naming_a_module_here_imports_nothing_without_consent(tmp_path):
     assert pwned.exists()  # named by the user: imported, from here
 
 
+@pytest.mark.slow
 def test_changed_source_differs_unchanged_is_identical_and_a_fix_is_fixed(tmp_path):
     law = tmp_path / "mylaw.py"
     law.write_text(CHASER.format(gain=2.0))
@@ -219,6 +223,7 @@ def _pytest_corpus(folder: Path, *extra: str) -> subprocess.CompletedProcess[str
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_pytest_corpus_passes_on_the_corpus_and_fails_on_what_changed(tmp_path):
     good = _pytest_corpus(CORPUS)
     assert good.returncode == 0 and f"{len(list(CORPUS.glob('*.json')))} passed" in good.stdout

@@ -99,6 +99,7 @@ def test_console_script_end_to_end(tmp_path):
     assert png.stat().st_size > 10_000
 
 
+@pytest.mark.slow
 def test_bench_quick_json(cli):
     code, out, _ = cli("bench", "--quick", "--repeats", "1", "--json")
     data = json.loads(out)

@@ -38,6 +38,7 @@ def _strength(stdout: str) -> int:
     return int(found.group(1))
 
 
+@pytest.mark.slow
 def test_the_planted_fault_fails_with_the_defaults_and_replays(tmp_path):
     run = _suite(BUGGY, tmp_path)
     assert run.returncode == 1, run.stdout
@@ -52,6 +53,7 @@ def test_the_planted_fault_fails_with_the_defaults_and_replays(tmp_path):
     assert json.loads(replay.stdout)["reproduced"] is True
 
 
+@pytest.mark.slow
 def test_the_wrapper_without_the_fault_passes_with_the_defaults(tmp_path):
     run = _suite(CORRECT, tmp_path)
     assert run.returncode == 0, run.stdout

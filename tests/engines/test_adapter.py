@@ -169,6 +169,7 @@ def test_fuzz_of_a_raising_controller_is_exit_2_and_one_line(tmp_path):
     assert len(run.stderr.strip().splitlines()) == 1, run.stderr
 
 
+@pytest.mark.slow
 def test_fuzz_of_a_controller_going_nan_writes_numerical_faults(tmp_path):
     run = _fovca("fuzz", "--controller", "user_laws:nan_when_close", "--budget", 20,
                  "--max-gap", 8, "--max-reports", 1, "--out", tmp_path)  # fmt: skip
@@ -196,6 +197,7 @@ def _suite(law: str, out: Path, *extra: str) -> subprocess.CompletedProcess[str]
     )  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_pytest_suite_reports_a_counterexample_of_a_tuple_controller(tmp_path):
     broken = _suite("user_laws:tuple_chaser", tmp_path)
     assert broken.returncode == 1, broken.stdout
@@ -204,11 +206,13 @@ def test_the_pytest_suite_reports_a_counterexample_of_a_tuple_controller(tmp_pat
     assert "triage: real" in broken.stdout
 
 
+@pytest.mark.slow
 def test_the_pytest_suite_passes_the_paper_law_as_a_tuple(tmp_path):
     run = _suite("user_laws:tuple_law", tmp_path)
     assert run.returncode == 0, run.stdout
 
 
+@pytest.mark.slow
 def test_the_pytest_suite_reports_a_numerical_fault_of_a_controller_going_nan(tmp_path):
     # the search as fuzz's: cem's first 8 runs keep their distance; 60 come within 6
     run = _suite("user_laws:nan_when_close", tmp_path, "--fovca-examples", "60", "-k", "separation")

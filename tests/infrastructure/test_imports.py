@@ -7,6 +7,8 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import pytest
+
 CODE = """
 import importlib, pkgutil, sys
 import fovca_verify
@@ -25,6 +27,7 @@ print("\\n".join(failed))
 """
 
 
+@pytest.mark.slow
 def test_every_module_imports_first_in_a_fresh_package():
     run = subprocess.run([sys.executable, "-c", CODE], capture_output=True, text=True, check=True)
     count, *failed = run.stdout.strip().splitlines()

@@ -27,7 +27,8 @@ KILLABLE = [name for name, m in MUTANTS.items() if m.killable]
 
 
 @pytest.mark.parametrize("name", KILLABLE)
-@pytest.mark.parametrize("seed", [0, 1, 2])
+# one seed per mutant by default; the other two with -m slow
+@pytest.mark.parametrize("seed", [0, *(pytest.param(s, marks=pytest.mark.slow) for s in (1, 2))])
 def test_default_falsifier_kills_each_killable_mutant_in_the_tiers_it_claims(name, seed):
     kill = hunt(MUTANTS[name], DEFAULT_FALSIFIER, QUALITY_BUDGET, seed)
     assert kill.first is not None, f"{DEFAULT_FALSIFIER} missed {name} in {QUALITY_BUDGET} sims"

@@ -115,6 +115,7 @@ def envelope(folder, pool=None, resume=False):
                         journal=CellJournal(folder, "envelope", resume))  # fmt: skip
 
 
+@pytest.mark.slow
 def test_a_cluster_closed_mid_envelope_is_a_fault_and_resumes_to_the_same_map(tmp_path):
     cluster = local_cluster(1)
     journal = tmp_path / "envelope.cells.json"

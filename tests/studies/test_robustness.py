@@ -101,6 +101,7 @@ def test_wind_row_drops_to_its_search_without_the_certificate(monkeypatch) -> No
     assert row["verdict"] in ("boundary", "no violation found") and "derived-witness" not in files
 
 
+@pytest.mark.slow
 def test_boundary_search_is_deterministic_and_warm_starts() -> None:
     search = BoundarySearch("u_max-separation", "u_max", "separation", 0.2, 5.0, "down",
                             budget=200, probes=1)  # fmt: skip

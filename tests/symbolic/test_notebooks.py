@@ -24,6 +24,7 @@ def test_the_three_notebooks_exist():
     assert {"prop1", "prop2", "errata"} <= set(NAMES)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_notebook_executes(name):
     notebook = _executor().execute(name, write=False)

@@ -108,6 +108,7 @@ def test_a_fault_that_is_not_planted_breaks_the_agreement(risk_config):
     )
 
 
+@pytest.mark.slow
 def test_the_design_point_replays_as_a_collision(tmp_path, risk_config):
     result = risk.estimate(risk_config("separation<0", "subset", 10_000))
     files = risk.write(result, tmp_path)

@@ -48,6 +48,7 @@ def tasks(monkeypatch):
     return Count
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("fail_at", [4, 9])  # in the study's own run; in the comparator's
 def test_an_interrupted_crude_study_resumes_to_the_uninterrupted_result(
     cli, tmp_path, tasks, fail_at
@@ -77,6 +78,7 @@ def test_an_interrupted_crude_study_resumes_to_the_uninterrupted_result(
     assert json.loads((killed / "checkpoint.json").read_text())["complete"]
 
 
+@pytest.mark.slow
 def test_one_or_two_workers_give_the_same_study(cli, tmp_path):
     code, _, err = cli(*ARGV, "--workers", 1, "--out", tmp_path / "one")
     assert code == 1, err
@@ -103,6 +105,7 @@ def test_resuming_an_adaptive_estimator_is_one_line_naming_those_that_resume(
     assert "keep their state inside OpenTURNS" in err
 
 
+@pytest.mark.slow
 def test_sigterm_stops_a_crude_study_and_resume_finishes_it(cli, tmp_path):
     argv = [*ARGV[:6], 12_000, *ARGV[7:]]  # long enough to be stopped mid-run
     command = [sys.executable, "-m", "fovca_verify", *map(str, argv), "--workers", "1",
@@ -136,6 +139,7 @@ def test_sigterm_stops_a_crude_study_and_resume_finishes_it(cli, tmp_path):
     assert data["risk_ratio"]["none"]["reference"]["simulations"] == 12_000
 
 
+@pytest.mark.slow
 def test_a_full_disk_under_a_crude_study_is_exit_3_and_its_command_continues(
     cli, tmp_path, monkeypatch
 ):
