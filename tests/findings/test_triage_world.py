@@ -85,6 +85,7 @@ def test_a_tier_that_ignores_the_wind_fails_the_known_value(monkeypatch):
     assert record.status == "violated" and record.margin != pytest.approx(DRIFT_GAP)
 
 
+@pytest.mark.slow
 def test_the_lag_worlds_sampled_data_tier_converges_to_the_simulated_margin():
     """Euler's lag and the exact exponential lag agree to first order in dt."""
     scenario = replace(in_world(actuator_lag=0.5), q0=np.array([[-10.0, 0, 0], [10, 1, 0]]))

@@ -49,6 +49,7 @@ def every_k(cli, monkeypatch, tmp_path, argv) -> int:
     return writes
 
 
+@pytest.mark.slow
 def test_a_full_disk_at_every_write_stops_with_exit_3_and_resumes_exactly(
     cli, monkeypatch, tmp_path
 ):

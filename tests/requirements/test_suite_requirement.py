@@ -56,6 +56,7 @@ def test_a_kept_spec_from_a_file_passes(tmp_path: Path) -> None:
     assert ": not refuted in 60" in run.stdout
 
 
+@pytest.mark.slow
 def test_a_python_requirement_is_searched_too(tmp_path: Path) -> None:
     run = _suite(tmp_path, "--fovca-requirement", f"{MODULE}:keeps_apart_batch")
     assert run.returncode in (0, 1), run.stdout + run.stderr  # 60 simulations may not find it
@@ -66,12 +67,14 @@ def test_a_python_requirement_is_searched_too(tmp_path: Path) -> None:
     ("flags", "problem"),
     [
         (["--fovca-spec", "always(gap >= "], "--fovca-spec 'always(gap >= ': spec "),
-        (["--fovca-spec", "always(gap_0_2 >= 1)"], "i < j < 2 (the fleet's size)"),
-        (["--fovca-spec-file", "/nonexistent/keep.stl"], "cannot be read"),
-        (["--fovca-requirement", f"{MODULE}:raises"], "raised ZeroDivisionError"),
-        (["--fovca-requirement", f"{MODULE}:unmarked"], "--fovca-requirement"),
-        (["--fovca-spec", "always(gap >= 0)", "--fovca-requirement", f"{MODULE}:raises"],
-         "give one at most"),
+        *(pytest.param(*case, marks=pytest.mark.slow) for case in [  # each a pytest run
+            (["--fovca-spec", "always(gap_0_2 >= 1)"], "i < j < 2 (the fleet's size)"),
+            (["--fovca-spec-file", "/nonexistent/keep.stl"], "cannot be read"),
+            (["--fovca-requirement", f"{MODULE}:raises"], "raised ZeroDivisionError"),
+            (["--fovca-requirement", f"{MODULE}:unmarked"], "--fovca-requirement"),
+            (["--fovca-spec", "always(gap >= 0)", "--fovca-requirement", f"{MODULE}:raises"],
+             "give one at most"),
+        ]),
     ],
 )  # fmt: skip
 def test_a_faulty_requirement_is_one_usage_error(

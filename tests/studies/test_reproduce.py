@@ -119,7 +119,9 @@ def test_fig6_thousand_runs_is_fast_and_honest(cli, tmp_path):
 # -- Figs. 3 and 4 -------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("figure, rows", [("fig3", 6), ("fig4", 2)])
+@pytest.mark.parametrize(
+    "figure, rows", [pytest.param("fig3", 6, marks=pytest.mark.slow), ("fig4", 2)]
+)
 def test_trajectory_figures(cli, tmp_path, figure, rows):
     code, out, _ = cli("reproduce", figure, "--out", tmp_path)
     assert code == 0, out
