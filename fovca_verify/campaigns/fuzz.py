@@ -145,8 +145,6 @@ class FuzzConfig:
             ("controller_spec", isinstance(self.controller_spec, dict), "must be a dict"),
             ("property", isinstance(self.property, RequirementProperty)
              or self.property in PROPERTIES, f"must be one of {', '.join(PROPERTIES)}"),
-            ("triage", not (self.triage and isinstance(self.property, RequirementProperty)),
-             "must be False for a user's requirement (triage judges built-in properties)"),
             ("method", self.method in FALSIFIERS, f"must be one of {', '.join(FALSIFIERS)}"),
             ("budget", whole(self.budget, 1), "must be a whole number >= 1 (simulations)"),
             ("seed", whole(self.seed, 0), "must be a whole number >= 0 (numpy seeds)"),
@@ -231,11 +229,7 @@ def make_counterexample(
     :func:`finding_run`, if already run)."""
     scenario, margin = measured or finding_run(config, x)
     prop = config.property
-    verdict = (
-        triage(scenario, config.controller, prop).to_dict()
-        if isinstance(prop, str) and config.triage
-        else None
-    )
+    verdict = triage(scenario, config.controller, prop).to_dict() if config.triage else None
     return Counterexample(
         property_name=property_key(config),
         margin=margin.value,

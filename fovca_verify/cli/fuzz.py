@@ -365,7 +365,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         mutant=args.mutant,
         max_reports=args.max_reports,
-        triage=not args.no_triage and isinstance(prop, str),
+        triage=not args.no_triage,
         time_budget=timed,
     )
     warn_if_short(out, expected_bytes(config))

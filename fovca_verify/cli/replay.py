@@ -48,6 +48,7 @@ __all__ = [
     "CONTROLLER",
     "HELP",
     "NAME",
+    "REQUIREMENT",
     "add_arguments",
     "respelling",
     "run",
@@ -57,6 +58,8 @@ __all__ = [
 NAME = "replay"
 CONTROLLER = Ref("controller")
 """What the library's controller errors name (``--controller`` elsewhere)."""
+REQUIREMENT = Ref("requirement")
+"""What the library's requirement errors name (replay's ``--allow-requirement``)."""
 HELP = "re-run counterexample files (or a folder of them); say whether each reproduced"
 
 
@@ -176,7 +179,8 @@ def run(args: argparse.Namespace) -> int:
         _check_named(args.allow_import, files[0][1])
     with respelling("--against"):
         against = load_controller(args.against) if args.against else None
-    checks = [_check(args, name, cx, consent, against) for name, cx in files]
+    with respelling("--allow-requirement", REQUIREMENT):  # a requirement a file names
+        checks = [_check(args, name, cx, consent, against) for name, cx in files]
     if args.plot:
         name, cx = files[0]
         controller = against or controller_from_spec(
@@ -198,13 +202,17 @@ def run(args: argparse.Namespace) -> int:
 
 
 @contextmanager
-def respelling(option: str) -> Iterator[None]:
-    """A controller that fails to load names ``option``, the flag that chose it here (the
-    library names ``--controller``)."""
+def respelling(option: str, argument: Ref = CONTROLLER) -> Iterator[None]:
+    """A controller (or ``argument``: a requirement) that fails to load names ``option``, the
+    flag that chose it here (the library names ``--controller``, ``--requirement``)."""
     try:
         yield
-    except ControllerLoadError as exc:
-        raise InputError(*(option if part == CONTROLLER else part for part in exc.parts)) from None
+    except InputError as exc:
+        if argument not in exc.parts or (
+            argument == CONTROLLER and not isinstance(exc, ControllerLoadError)
+        ):
+            raise
+        raise InputError(*(option if part == argument else part for part in exc.parts)) from None
 
 
 def _check(
@@ -217,7 +225,7 @@ def _check(
     """Replay one file: under its own controller, or ``--against``'s."""
     world = resolve_world(cx.scenario.world, args.world) if args.world else None
     if against is not None:
-        return check_against(cx, name, args.against, against, args.dt, world)
+        return check_against(cx, name, args.against, against, args.dt, world, consent)
     return check_replay(cx, name, consent, args.dt, args.tolerance, world=world)
 
 

@@ -192,10 +192,12 @@ def check_against(
     controller: Controller,
     dt: float | None = None,
     world: World | None = None,
+    consent: Consent | None = None,
 ) -> ReplayCheck:
     """Replay the encounter of ``cx`` under ``controller`` (the import path ``against``).
 
-    The file's own controller is neither imported nor run. A file is cut just after its worst
+    The file's own controller is neither imported nor run; a Python requirement the file
+    names is imported only as ``consent`` allows (a spec is re-parsed, its hash checked). A file is cut just after its worst
     moment; a fix is judged on the whole horizon the search ran (``search.steps``), so that
     a collision it only postpones still counts. The outcome is ``fixed`` when the
     margin no longer violates the property, else ``still violating``; the verdict is
@@ -211,7 +213,7 @@ def check_against(
         cx = dataclasses.replace(cx, scenario=Scenario(
             s.q0, s.theta0, s.dest, steps, s.params, s.name, s.world
         ))  # fmt: skip
-    margin = replay(cx, dt, controller, world=world)
+    margin = replay(cx, dt, controller, consent, world=world)
     stored_dt = cx.scenario.params.dt
     same = (dt is None or dt == stored_dt) and (world is None or world == cx.scenario.world)
     verdict = None if not same else (

@@ -18,6 +18,15 @@ or stalled integration, or a non-finite run — with the horizon it covered). A 
 ``dt/2, dt/4, dt/8`` (``finer_steps``) is kept as supporting evidence, and the hypotheses of
 the paper are checked (``Params.hypotheses_violated``).
 
+A user's requirement (an STL spec or a Python requirement,
+:class:`~fovca_verify.requirements.property.RequirementProperty`) is triaged by the same rule:
+its margin is re-evaluated on each tier's run and on the finer steps, read on that run's own
+samples (``dt/64`` in sampled data, ``dt/4`` in continuous time, ``dt/f`` at a finer step;
+a bound in seconds is a whole number of samples on each, since ``dt`` is divided by a power of
+two). Its verdict in a tier is the sign of that margin; a run that stopped at contact before
+the horizon without violating it, or a requirement that raised on the refined run, leaves the
+tier ``inconclusive`` (what was flown shows no violation, not the whole horizon).
+
 In a non-ideal world (:mod:`fovca_verify.model.world`) the sampled-data tier runs the world's
 commands at ``k dt`` (perception, latency, mixed fleets, ``u_max``) with a continuous lag and
 wind (:mod:`.triage_world`), and the continuous tier models the knobs that exist in continuous
@@ -43,6 +52,8 @@ from ..model.geometry import velocities, wrap_angle
 from ..model.law import Controller
 from ..model.params import Params
 from ..model.scenarios import Scenario
+from ..requirements.property import RequirementProperty
+from ..requirements.python import RequirementError
 from ..search.evaluate import finite, scenario_margins
 from .triage_record import (
     REAL_TIERS,
@@ -64,20 +75,24 @@ from .triage_world import (
 )
 
 __all__ = [
+    "CONTINUOUS_SAMPLES",
     "DT_FACTORS",
     "NOT_RUN",
     "SUBSTEPS",
     "TIERS",
     "StalledError",
+    "TriagedProperty",
     "as_simulated_tier",
     "confirm",
     "continuous_tier",
     "continuous_trace",
+    "finer_step",
     "fmt_best_margin",
     "fmt_margin",
     "held_step",
     "is_real",
     "refined",
+    "run_margin",
     "sampled_data_tier",
     "sampled_data_trace",
     "triage",
@@ -87,6 +102,11 @@ __all__ = [
 DT_FACTORS = (2, 4, 8)
 SUBSTEPS = 64
 """Samples per held step in the sampled-data tier (the plant itself is integrated exactly)."""
+CONTINUOUS_SAMPLES = 4
+"""Samples per original step of the continuous tier's run (what a requirement reads)."""
+
+TriagedProperty = str | RequirementProperty
+"""What is triaged: a built-in property's name, or a user's requirement."""
 
 
 class StalledError(RuntimeError):
@@ -166,7 +186,7 @@ def _rhs(derivative: Any, max_evaluations: int) -> Any:
 def continuous_trace(
     scenario: Scenario,
     controller: Controller,
-    samples_per_step: int = 4,
+    samples_per_step: int = CONTINUOUS_SAMPLES,
     rtol: float = 1e-8,
     atol: float = 1e-10,
 ) -> Trace:
@@ -256,22 +276,76 @@ def _status(margin: Margin, complete: bool) -> TierStatus:
     return TierStatus.NOT_VIOLATED if complete else TierStatus.INCONCLUSIVE
 
 
-def as_simulated_tier(margin: Margin, dt: float) -> TriageTier:
+def run_margin(scenario: Scenario, controller: Controller, prop: TriagedProperty) -> Margin:
+    """``prop``'s margin of ``scenario`` on the generic engine (forward Euler at its ``dt``)."""
+    if isinstance(prop, RequirementProperty):
+        return prop.scenario_margin(scenario, controller)
+    return scenario_margins(scenario, controller)[prop]
+
+
+def _tolerance(prop: TriagedProperty) -> float:
+    return prop.tolerance if isinstance(prop, RequirementProperty) else PROPERTIES[prop].tolerance
+
+
+def _failed(exc: RequirementError) -> str:
+    return f"the requirement failed on this run: {exc}"
+
+
+def _judged(
+    trace: Trace, prop: TriagedProperty, complete: bool
+) -> tuple[TierStatus, float | None, str | None]:
+    """A refined tier's status, margin and reason (None: none to give) from its run."""
+    if not isinstance(prop, RequirementProperty):
+        m = trace_margin(trace, prop)
+        # Reaching contact is a collision even at a gap of exactly 0 (the run stops there).
+        if prop == "separation" and trace.status == "contact":
+            return TierStatus.VIOLATED, finite(m.value), None
+        return _status(m, complete), finite(m.value), None
+    try:
+        m = prop.trace_margin(trace)
+    except RequirementError as exc:  # on a longer, finer run than the search's: no verdict
+        return TierStatus.INCONCLUSIVE, None, _failed(exc)
+    status = _status(m, complete)
+    if math.isnan(m.value) and trace.status != "nonfinite":
+        return status, None, f"the {prop.name}'s margin is NaN on this run"
+    if status is TierStatus.NOT_VIOLATED and trace.status == "contact":
+        # What was flown holds the requirement, but the run ended before the horizon.
+        end = trace.steps_done * trace.params.dt
+        return TierStatus.INCONCLUSIVE, finite(m.value), (
+            f"the run stopped at contact at t = {end:.6g} s: not violated up to there"
+        )  # fmt: skip
+    return status, finite(m.value), None
+
+
+def _read_on(prop: TriagedProperty, spacing: str) -> str:
+    """The method's words for how a requirement reads a tier's run (none for a built-in)."""
+    if not isinstance(prop, RequirementProperty):
+        return ""
+    return f"; the {prop.name} read on its samples every {spacing}"
+
+
+def as_simulated_tier(
+    margin: Margin, dt: float, prop: TriagedProperty = "separation"
+) -> TriageTier:
     """The search's own model: forward Euler at ``dt`` (``margin`` measured on it)."""
     nonfinite = math.isnan(margin.value)
+    requirement = isinstance(prop, RequirementProperty)
+    method = "forward Euler at dt" + (_read_on(prop, "dt") if requirement else
+                                      ", closest approach along each step's segment")  # fmt: skip
+    said = "the margin is NaN (a non-finite run, or the requirement gave NaN)"
     return TriageTier(
-        "as_simulated", _status(margin, True), finite(margin.value), dt=dt,
-        method="forward Euler at dt, closest approach along each step's segment",
+        "as_simulated", _status(margin, True), finite(margin.value), dt=dt, method=method,
         horizon_covered=margin.time if nonfinite else None,
-        reason="the run went non-finite" if nonfinite else None,
+        reason=(said if requirement else "the run went non-finite") if nonfinite else None,
     )  # fmt: skip
 
 
-def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> TriageTier:
+def sampled_data_tier(
+    scenario: Scenario, controller: Controller, prop: TriagedProperty
+) -> TriageTier:
     """Commands held for ``dt``, the plant integrated exactly (:func:`sampled_data_trace`)."""
     trace = sampled_data_trace(scenario, controller)
-    m = trace_margin(trace, prop)
-    hit = prop == "separation" and trace.status == "contact"
+    status, margin, reason = _judged(trace, prop, True)
     world = scenario.world
     if world.is_ideal:
         method = f"commands held for dt, eq. (1) solved exactly, sampled at dt/{SUBSTEPS}"
@@ -279,11 +353,12 @@ def sampled_data_tier(scenario: Scenario, controller: Controller, prop: str) -> 
         method = f"world commands at k dt, {SAMPLED_METHOD_SMOOTH}, sampled at dt/{SUBSTEPS}"
     else:
         method = "world commands at k dt, " + SAMPLED_METHOD_QUADRATURE.format(substeps=SUBSTEPS)
+    requirement = isinstance(prop, RequirementProperty)
     return TriageTier(
-        "sampled_data", TierStatus.VIOLATED if hit else _status(m, True), finite(m.value),
-        method=method,
-        closest_approach="along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
-        horizon_covered=trace.steps_done * trace.params.dt, reason=trace.fault or None,
+        "sampled_data", status, margin, method=method + _read_on(prop, f"dt/{SUBSTEPS}"),
+        closest_approach=None if requirement else
+        "along chords between samples, at most v |u| (dt/64)^2 / 8 off arcs",
+        horizon_covered=trace.steps_done * trace.params.dt, reason=reason or trace.fault or None,
     )  # fmt: skip
 
 
@@ -293,7 +368,9 @@ def _open_continuous(method: str | None, covered: float | None, reason: str) -> 
                       horizon_covered=covered, reason=reason)  # fmt: skip
 
 
-def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> TriageTier:
+def continuous_tier(
+    scenario: Scenario, controller: Controller, prop: TriagedProperty
+) -> TriageTier:
     """The commands re-evaluated along the trajectory (:func:`continuous_trace`)."""
     method = "scipy solve_ivp RK45, rtol 1e-8, contact event"
     if not scenario.world.is_ideal:
@@ -301,6 +378,7 @@ def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> Tr
         gaps = sample_only_knobs(scenario.world)
         if gaps:
             return _open_continuous(None, None, "; ".join(gaps))
+    method += _read_on(prop, f"dt/{CONTINUOUS_SAMPLES}")
     try:
         trace = continuous_trace(scenario, controller)
     except StalledError as exc:
@@ -309,17 +387,13 @@ def continuous_tier(scenario: Scenario, controller: Controller, prop: str) -> Tr
         return _open_continuous(method, None, str(exc))
     except LibraryFailure as failure:  # the integrator itself failed
         return _open_continuous(method, None, failure.line)
-    m = trace_margin(trace, prop)
-    # Reaching contact is a collision even at a gap of exactly 0 (the event stops there).
-    hit = prop == "separation" and trace.status == "contact"
+    status, margin, reason = _judged(trace, prop, trace.status != "failed")
     covered = trace.steps_done * trace.params.dt
-    reason = None
     if trace.status == "failed":
         horizon = scenario.steps * scenario.params.dt
         reason = f"the integration failed at t = {covered:.6g} of {horizon:.6g} s"
     return TriageTier(
-        "continuous", TierStatus.VIOLATED if hit else _status(m, trace.status != "failed"),
-        finite(m.value), method=method, horizon_covered=covered,
+        "continuous", status, margin, method=method, horizon_covered=covered,
         contact=trace.status == "contact", reason=reason,
     )  # fmt: skip
 
@@ -328,31 +402,43 @@ NOT_RUN = TriageTier("continuous", TierStatus.INCONCLUSIVE, None, reason="not ru
 """The continuous tier of a triage run with ``continuous=False``."""
 
 
+def finer_step(
+    scenario: Scenario, controller: Controller, prop: TriagedProperty, factor: int
+) -> FinerStep:
+    """The same horizon at ``dt / factor`` (:func:`refined`), forward Euler, ``prop`` on it."""
+    fine = refined(scenario, factor)
+    try:
+        m = run_margin(fine, controller, prop).value
+    except RequirementError as exc:  # not shown violated there: say why
+        return FinerStep(fine.params.dt, None, False, _failed(exc))
+    return FinerStep(fine.params.dt, finite(m), is_violated(m, _tolerance(prop)))
+
+
 def triage(
-    scenario: Scenario, controller: Controller, property_name: str, continuous: bool = True
+    scenario: Scenario, controller: Controller, prop: TriagedProperty, continuous: bool = True
 ) -> Triage:
     """The finding's three tiers (module doc), finer steps and hypotheses, and a verdict.
 
-    With ``continuous=False`` the continuous tier is skipped (status ``inconclusive``,
-    reason ``not run``). :meth:`~.triage_record.Triage.to_dict` is the stored record.
+    ``prop`` is a built-in property's name or a user's requirement, re-evaluated on every
+    tier's run. With ``continuous=False`` the continuous tier is skipped (status
+    ``inconclusive``, reason ``not run``). :meth:`~.triage_record.Triage.to_dict` is the
+    stored record.
     """
-    tolerance = PROPERTIES[property_name].tolerance
-    base = scenario_margins(scenario, controller)[property_name]
-    as_simulated = as_simulated_tier(base, scenario.params.dt)
-    sampled = sampled_data_tier(scenario, controller, property_name)
-    timed = continuous_tier(scenario, controller, property_name) if continuous else NOT_RUN
-    finer = []
-    for factor in DT_FACTORS:
-        m = scenario_margins(refined(scenario, factor), controller)[property_name].value
-        finer.append(FinerStep(scenario.params.dt / factor, finite(m), is_violated(m, tolerance)))
+    base = run_margin(scenario, controller, prop)
+    as_simulated = as_simulated_tier(base, scenario.params.dt, prop)
+    sampled = sampled_data_tier(scenario, controller, prop)
+    timed = continuous_tier(scenario, controller, prop) if continuous else NOT_RUN
+    finer = tuple(finer_step(scenario, controller, prop, factor) for factor in DT_FACTORS)
     return Triage(
         kind=base.kind, as_simulated=as_simulated, sampled_data=sampled, continuous=timed,
-        dt=scenario.params.dt, margin=finite(base.value), finer_steps=tuple(finer),
+        dt=scenario.params.dt, margin=finite(base.value), finer_steps=finer,
         hypotheses_violated=tuple(h.name for h in scenario.params.hypotheses_violated()),
     )  # fmt: skip
 
 
-def confirm(scenario: Scenario, controller: Controller, property_name: str) -> str | None:
+def confirm(
+    scenario: Scenario, controller: Controller, property_name: TriagedProperty
+) -> str | None:
     """The first tier of :data:`REAL_TIERS` in which the finding is violated, or None.
 
     Cheaper than :func:`triage` (it stops at the first confirmation): for counting kills.

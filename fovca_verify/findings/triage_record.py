@@ -118,15 +118,21 @@ class TriageTier:
 
 @dataclass(frozen=True)
 class FinerStep:
-    """The same horizon at a finer step: its ``dt``, its margin and whether it is violated."""
+    """The same horizon at a finer step: its ``dt``, its margin and whether it is shown
+    violated; ``reason`` when no margin could be measured (a user's requirement that
+    failed on the finer run)."""
 
     dt: float
     margin: float | None
     violated: bool
+    reason: str | None = None
 
     def to_dict(self) -> JSONObject:
-        """The step as stored: ``dt``, ``margin``, ``violated``."""
-        return {"dt": self.dt, "margin": self.margin, "violated": self.violated}
+        """The step as stored: ``dt``, ``margin``, ``violated`` (and ``reason`` if any)."""
+        out: JSONObject = {"dt": self.dt, "margin": self.margin, "violated": self.violated}
+        if self.reason is not None:
+            out["reason"] = self.reason
+        return out
 
 
 @dataclass(frozen=True)
@@ -224,7 +230,8 @@ class Triage:
             dt=data["dt"],
             margin=data["margin"],
             finer_steps=tuple(
-                FinerStep(f["dt"], f["margin"], f["violated"]) for f in data["finer_steps"]
+                FinerStep(f["dt"], f["margin"], f["violated"], f.get("reason"))
+                for f in data["finer_steps"]
             ),
             hypotheses_violated=tuple(data["hypotheses_violated"]),
         )
@@ -235,6 +242,8 @@ def verdict(kind: str, tiers: Mapping[str, TriageTier]) -> str:
     said = {name: tiers[name].status for name in TIERS}
     if kind == "numerical-fault":
         t = tiers["as_simulated"].horizon_covered
+        if t is None:  # a requirement's margin: NaN without a time (the run, or the function)
+            return f"numerical fault: the margin is NaN{_also(said)}"
         return f"numerical fault: the run went non-finite at t = {t:.4g} s{_also(said)}"
     real = [WORDS[t] for t in REAL_TIERS if said[t] is TierStatus.VIOLATED]
     if real:

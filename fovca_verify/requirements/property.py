@@ -17,15 +17,16 @@ from typing import Any
 import numpy as np
 
 from ..engines.properties import Margin
+from ..engines.reference import Trace, simulate
 from ..model.geometry import Array
 from ..model.law import Controller
 from ..model.loading import Consent
 from ..model.params import Params
 from ..model.scenarios import Scenario
 from .python import PythonRequirement, requirement_from_record
-from .record import batch_signals, records_on_kernel, scenario_signals
+from .record import batch_signals, records_on_kernel
 from .robustness import robustness
-from .signals import Signals, signal_names
+from .signals import Signals, signal_names, signals_from_trace
 from .stl import Spec, SpecError, parse_spec
 
 __all__ = ["REQUIREMENT_KINDS", "RequirementProperty"]
@@ -130,8 +131,13 @@ class RequirementProperty:
     def scenario_margin(self, scenario: Scenario, controller: Controller) -> Margin:
         """The margin of one scenario, on the generic engine (the robustness at time 0 of the
         whole run: no worst moment or pair, so ``time`` and ``where`` are None)."""
-        signals, nonfinite = scenario_signals(
-            scenario, controller, self._names(scenario.n_aircraft)
-        )
-        value = float(self.of_signals(signals, np.array([nonfinite]))[0])
+        return self.trace_margin(simulate(scenario, controller))
+
+    def trace_margin(self, trace: Trace) -> Margin:
+        """The margin of one generic-engine :class:`~fovca_verify.engines.reference.Trace`
+        (any sampling: a bound in seconds counts ``trace.params.dt`` samples; NaN for a run
+        that went non-finite). Triage's refined runs are read this way."""
+        signals = signals_from_trace(trace, self._names(trace.q.shape[1]))
+        nonfinite = np.array([trace.status == "nonfinite"])
+        value = float(self.of_signals(signals, nonfinite)[0])
         return Margin(self.name, value, None, None, self.tolerance)  # no single worst moment

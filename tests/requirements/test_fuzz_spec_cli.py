@@ -11,15 +11,16 @@ MODULE = "tests.requirements.user_requirements"
 
 @pytest.fixture(scope="module")
 def found(tmp_path_factory):
-    """One --spec campaign and one --requirement campaign with the same margin and seed."""
+    """One --spec campaign and one --requirement campaign with the same margin and seed
+    (not triaged: tests/cli/test_requirement_triage_cli.py triages)."""
     from fovca_verify.cli import main
 
     out = tmp_path_factory.mktemp("fuzz")
     codes = {
         "spec": main(["fuzz", "--spec", "always(gap >= 1.25)", "--budget", "1000",
-                      "--out", str(out / "spec"), "--json"]),
+                      "--no-triage", "--out", str(out / "spec"), "--json"]),
         "python": main(["fuzz", "--requirement", f"{MODULE}:keeps_apart_batch", "--budget",
-                        "1000", "--out", str(out / "python"), "--json"]),
+                        "1000", "--no-triage", "--out", str(out / "python"), "--json"]),
     }  # fmt: skip
     return out, codes
 
