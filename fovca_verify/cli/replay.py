@@ -8,7 +8,9 @@ file names is imported unless the user allows it (``--allow-import`` naming the 
 ``--trust-file``); every file is read and checked before any runs. ``--against SPEC`` runs
 each stored encounter under another controller (the user's fix, typed on the command line,
 so imported like any ``--controller``) and says ``fixed`` or ``still violating`` and how far
-the margin moved; the files' own controllers are then not imported.
+the margin moved; the files' own controllers are then not imported. A file's Python
+requirement is imported only with ``--allow-requirement`` naming it (or ``--trust-file``),
+with or without ``--against``.
 """
 
 from __future__ import annotations

@@ -197,13 +197,13 @@ def check_against(
     """Replay the encounter of ``cx`` under ``controller`` (the import path ``against``).
 
     The file's own controller is neither imported nor run; a Python requirement the file
-    names is imported only as ``consent`` allows (a spec is re-parsed, its hash checked). A file is cut just after its worst
-    moment; a fix is judged on the whole horizon the search ran (``search.steps``), so that
-    a collision it only postpones still counts. The outcome is ``fixed`` when the
-    margin no longer violates the property, else ``still violating``; the verdict is
-    ``identical`` (the stored margin bit for bit: the other controller acts alike here) or
-    ``moved`` (:attr:`ReplayCheck.difference` says by how much), None at another ``dt`` or in
-    another world.
+    names is imported only as ``consent`` allows (a spec is re-parsed, its hash checked).
+    A file is cut just after its worst moment; a fix is judged on the whole horizon the
+    search ran (``search.steps``), so that a collision it only postpones still counts. The
+    outcome is ``fixed`` when the margin no longer violates the property, else ``still
+    violating``; the verdict is ``identical`` (the stored margin bit for bit: the other
+    controller acts alike here) or ``moved`` (:attr:`ReplayCheck.difference` says by how
+    much), None at another ``dt`` or in another world.
     """
     searched = cx.search.get("steps")
     steps = cx.scenario.steps

@@ -86,7 +86,8 @@ def test_the_coarse_dt_artefact_is_no_longer_real_when_the_spec_asks_for_less():
     assert loose.as_simulated.status is TierStatus.VIOLATED
     assert loose.sampled_data.status is loose.continuous.status is TierStatus.NOT_VIOLATED
     assert not loose.is_real and loose.verdict.startswith("time-step artefact")
-    assert loose.finer_steps[0].violated is False and loose.finer_steps[0].margin > 0
+    first = loose.finer_steps[0]
+    assert first.violated is False and first.margin is not None and first.margin > 0
     # the margins per tier are those of the looser spec shifted by 0.5: the same samples
     for name in ("sampled_data", "continuous"):
         a, b = strict.tiers[name].margin, loose.tiers[name].margin
