@@ -208,18 +208,26 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
         cx = Counterexample.load(out / name)
         verdict = (cx.triage or {}).get("verdict", "not triaged")
         again = record.duplicates
+        where = (
+            f"at t = {cx.worst_time or 0:.4g} s, aircraft {cx.worst_where}"
+            if cx.requirement is None
+            else f"of the whole run ({cx.property_name} {_label(cx.requirement)})"
+        )  # a requirement's margin has no worst moment
         lines += [
             f"## {name}",
             "",
-            f"{cx.kind}, margin {fmt_margin(cx.margin)} at t = {cx.worst_time or 0:.4g} s, "
-            "aircraft "
-            f"{cx.worst_where}; "
+            f"{cx.kind}, margin {fmt_margin(cx.margin)} {where}; "
             f"triage: {verdict}"
             + (f"; found {again} more time{'s' * (again > 1)} (the same encounter)" * bool(again)),
             "",
             f"![{name}]({Path(name).with_suffix('.png').name})",
             "",
-            f"Replay: `{replay_command(out / name, cx.controller)}`",
+            f"Replay: `{replay_command(out / name, cx.controller, cx.requirement)}`",
             "",
         ]
     return "\n".join(lines)
+
+
+def _label(requirement: JSONObject) -> str:
+    """A requirement's record in a few words: the spec's text, or the import path."""
+    return f"`{requirement.get('spec', requirement.get('import'))}`"

@@ -73,7 +73,8 @@ def test_fuzz_spec_triages_on_the_papers_law(cli, tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     (finding,) = summary["findings"]
     assert finding["real"] is True and "sampled_data" in finding["real_in"]
-    assert "triage: real: violated in sampled data" in (out / "summary.md").read_text()
+    md = (out / "summary.md").read_text()
+    assert "triage: real: violated in sampled data" in md and "of the whole run (spec" in md
     cx = json.loads((out / finding["file"]).read_text())
     tiers = cx["triage"]["tiers"]
     assert tiers["sampled_data"]["status"] == "violated" and tiers["sampled_data"]["margin"] < 0
