@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..files import JSONObject
 from ..findings.counterexample import Counterexample, replay_command
+from ..findings.requirement_plots import companion_paths
 from ..findings.triage import fmt_best_margin, fmt_margin, is_real
 from ..search.evaluate import finite
 
@@ -219,6 +220,11 @@ def summary_markdown(summary: CampaignSummary, out: Path) -> str:
             "",
             f"![{name}]({Path(name).with_suffix('.png').name})",
             "",
+            *(
+                f"![{name}: {kind}]({path.name})\n"
+                for kind, path in companion_paths(out / Path(name).with_suffix(".png")).items()
+                if path.exists()
+            ),
             f"Replay: `{replay_command(out / name, cx.controller)}`",
             "",
         ]

@@ -101,7 +101,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plot",
         metavar="PNG",
-        help="draw the run to this PNG file: the replayed one (one file; default: no plot)",
+        help="draw the run to this PNG file: the replayed one (one file; default: no plot); "
+        "beside it STEM.sensing.png (who sees whom) and, for a spec or requirement file, "
+        "STEM.robustness.png",
     )
     add_json_option(parser)
 

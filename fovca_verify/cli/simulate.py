@@ -57,7 +57,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plot",
         metavar="PNG",
-        help="draw the run to this PNG file: top view, side view, separation (default: no plot)",
+        help="draw the run to this PNG file: top view, side view, separation; beside it "
+        "STEM.sensing.png (who sees whom) and, with --spec, STEM.robustness.png (default: no "
+        "plot)",
     )
     parser.add_argument(
         "--spec", metavar="FORMULA", help="an STL formula over the run's signals (rtamt's "
@@ -102,13 +104,14 @@ def run(args: argparse.Namespace) -> int:
     if args.signals:
         atomic_write_text(Path(args.signals), signals_csv(signals_from_trace(trace)))
     summary = trace.summary()
+    figures: list[Path] = []
     if args.plot:
         from ..findings.plots import save_figure, trace_figure
+        from ..findings.requirement_plots import write_run_figures
 
-        save_figure(
-            trace_figure(trace, title=f"{scenario.name or 'scenario'} — {trace.controller}"),
-            args.plot,
-        )
+        title = f"{scenario.name or 'scenario'} — {trace.controller}"
+        save_figure(trace_figure(trace, title=title), args.plot)
+        figures = write_run_figures(trace, args.plot, spec=spec, title=title)
     violated = [h.name for h in params.hypotheses_violated()]
     if args.json:
         print_json(
@@ -163,6 +166,6 @@ def run(args: argparse.Namespace) -> int:
         if args.signals:
             print(f"signals    {args.signals}")
         if args.plot:
-            print(f"plot       {args.plot}")
+            print(f"plot       {args.plot} ({', '.join(str(f) for f in figures)} beside it)")
     bad = summary.min_gap < 0 or summary.status == "nonfinite" or spec_violated
     return 1 if bad else 0

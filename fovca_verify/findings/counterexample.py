@@ -31,6 +31,7 @@ from ..model.loading import Consent, controller_from_spec
 from ..model.scenarios import Scenario, ScenarioError
 from ..model.world import World
 from ..requirements.property import REQUIREMENT_KINDS, RequirementProperty
+from ..requirements.stl import parse_spec
 from ..search.evaluate import finite, scenario_margins
 
 __all__ = [
@@ -122,9 +123,12 @@ class Counterexample:
         return path
 
     def plot(self, png: Path, controller: Controller | None = None) -> None:
-        """Draw the run into ``png`` (by default with the file's controller, if a built-in law)."""
+        """Draw the run into ``png`` (by default with the file's controller, if a built-in law),
+        and beside it its sensing timeline and, for a user's requirement, its robustness
+        (:func:`~fovca_verify.findings.requirement_plots.write_run_figures`)."""
         from ..engines.reference import simulate
         from .plots import save_figure, trace_figure
+        from .requirement_plots import write_run_figures
 
         trace = simulate(self.scenario, controller or controller_from_spec(self.controller))
         mark = (
@@ -134,6 +138,12 @@ class Counterexample:
         )
         title = f"{self.property_name} margin {self.margin:+.4g} — {trace.controller}"
         save_figure(trace_figure(trace, title=title, mark=mark), png)
+        record = self.requirement or {}
+        spec = parse_spec(record["spec"]) if isinstance(record.get("spec"), str) else None
+        named = record.get("import")
+        write_run_figures(trace, png, spec=spec,
+                          requirement=(named, self.margin) if isinstance(named, str) else None,
+                          worst=mark, title=title)  # fmt: skip
 
     @classmethod
     def from_dict(cls, data: Any) -> Counterexample:
