@@ -19,7 +19,9 @@ Fleet-level signals:
 
 Per pair ``i < j`` (aircraft indices from 0): ``gap_i_j``, ``range_rate_i_j``,
 ``blind_i_j``; per aircraft ``i``: ``u_i``, ``l_i``, ``v_i`` (the command itself, signed),
-``z_dev_i`` (signed altitude change).
+``z_dev_i`` (signed altitude change). Directed pair signals ``NAME_i_j`` (``i != j``: i's
+view of j; ``bearing``, ``beta_a``, ``beta_d``, ``weight``, ``sees``, ``climb_away``) are those
+of :mod:`.law_signals`.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ..engines.reference import Trace
 from ..errors import InputError
 from ..model.geometry import Array, angle_between, heading_vectors, velocities
 from ..model.params import Params
+from .law_signals import directed_name_problem, directed_names, directed_signals, is_directed_name
 
 __all__ = [
     "AIRCRAFT_SIGNALS",
@@ -89,12 +92,14 @@ def signal_names(n_aircraft: int) -> list[str]:
         *FLEET_SIGNALS,
         *(f"{name}_{i}_{j}" for name in PAIR_SIGNALS for i, j in pairs),
         *(f"{name}_{i}" for name in AIRCRAFT_SIGNALS for i in range(n_aircraft)),
+        *directed_names(n_aircraft),
     ]
 
 
 def is_signal_name(name: str) -> bool:
     """Whether ``name`` has the form of a signal of some fleet (indices not checked)."""
-    return name in FLEET_SIGNALS or bool(_PAIR.match(name) or _AIRCRAFT.match(name))
+    pattern = bool(_PAIR.match(name) or _AIRCRAFT.match(name)) or is_directed_name(name)
+    return name in FLEET_SIGNALS or pattern
 
 
 def check_signal_names(names: Iterable[str], n_aircraft: int | None = None) -> None:
@@ -107,11 +112,17 @@ def check_signal_names(names: Iterable[str], n_aircraft: int | None = None) -> N
         pair, one = _PAIR.match(name), _AIRCRAFT.match(name)
         if name in FLEET_SIGNALS:
             continue
+        if is_directed_name(name):
+            problem = directed_name_problem(name, n_aircraft)
+            if problem is not None:
+                raise SignalError(problem)
+            continue
         if pair is None and one is None:
             raise SignalError(
                 f"signal {name!r:.60}: unknown; the signals are {', '.join(FLEET_SIGNALS)}, "
                 "per pair gap_i_j, range_rate_i_j, blind_i_j (i < j) and per aircraft "
-                "u_i, l_i, v_i, z_dev_i"
+                "u_i, l_i, v_i, z_dev_i, per ordered pair bearing_i_j, beta_a_i_j, beta_d_i_j, "
+                "weight_i_j, sees_i_j, climb_away_i_j (i != j)"
             )
         if pair is not None:
             i, j = int(pair.group(2)), int(pair.group(3))
@@ -229,6 +240,7 @@ def signals_from_states(
             out[w] = (
                 np.abs(source).max(axis=-1) if match is None else source[..., int(match.group(2))]
             )
+        out |= directed_signals(q, theta, l, params, wanted)
     out = {w: _hold_past(out[w], lengths) for w in wanted}
     return Signals(params.dt, n, lengths, out)
 
