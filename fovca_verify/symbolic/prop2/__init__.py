@@ -8,12 +8,14 @@ near contact (eqs. 25–28).
 
 Parts, in order: :mod:`.turn` (P2-eq20, P2-eq21, P2-integral, P2-gain: the turn over the
 last ``Delta t``), :mod:`.vertical` (P2-eq24, P2-eq24-N, P2-limit: the vertical command),
-:mod:`.turn_away` (P2-turn-away, closed-loop runs) and :mod:`.obligations` (the ledger's rows).
+:mod:`.turn_away` (P2-turn-away, closed-loop runs), :mod:`.searched` (the three informal
+steps about runs as STL specs, and the records of their searches) and :mod:`.obligations`
+(the ledger's rows).
 """
 
 from __future__ import annotations
 
-from . import obligations, turn, turn_away, vertical
+from . import obligations, searched, turn, turn_away, vertical
 from .obligations import ALL_HYPOTHESES, OBLIGATIONS
 from .turn import EQ15_COEFFICIENT, EQ21_COEFFICIENT, eq15_yaw, turn_bound_expr
 from .turn_away import worst_case_encounters
@@ -26,6 +28,7 @@ __all__ = [
     "OBLIGATIONS",
     "eq15_yaw",
     "obligations",
+    "searched",
     "stacked_state",
     "stacked_target_expr",
     "turn",

@@ -20,11 +20,11 @@ from ..tools import (
     cross_check,
     exact,
     exact_sign,
-    informal_step,
     require_identity,
     require_true,
     sympy_step,
 )
+from .searched import load_record, searched_step, statement
 
 __all__ = [
     "EQ15_COEFFICIENT",
@@ -237,8 +237,10 @@ def check_integral() -> Evidence:
     """Prove eqs. (22)–(23): ``|Delta theta| >= int 2 pi v_max / (2R) dt = pi`` exactly.
 
     The integral is machine-checked; that ``beta_a beta_d = 1`` holds on the whole interval
-    is assumed by the paper, not shown (an informal step).
+    is assumed by the paper, not shown (an informal step, searched as a spec:
+    :mod:`.searched`).
     """
+    weight = statement("P2-integral/weight-throughout")
     tau = sp.Symbol("tau", positive=True)  # time to contact, t_c - t
     divergent = sp.integrate(sp.pi / tau, (tau, 0, sym.R / sym.v_max))
     value = sp.simplify(turn_bound_expr(sp.Integer(2)))
@@ -250,11 +252,7 @@ def check_integral() -> Evidence:
             ),
             lambda: require_identity(value, sp.pi, "with k = 2 (eq. 15): pi"),
         ),
-        informal_step(
-            "weight-throughout",
-            "beta_a beta_d = 1 on the whole [t_c - Delta t, t_c] is assumed, not shown: as i "
-            "turns, j can leave its field of view and the bound of eq. 21 then no longer holds",
-        ),
+        searched_step(weight, load_record(weight)),
         sympy_step(
             "not-sharp",
             lambda: require_true(

@@ -14,10 +14,8 @@ from ...engines.kernel import simulate_batch
 from ...model.law import PaperLaw
 from ...model.params import Params
 from ..obligation import Evidence, Status
-from ..tools import (
-    informal_step,
-    numeric_step,
-)
+from ..tools import numeric_step
+from .searched import load_record, searched_step, statement
 
 __all__ = ["check_turn_away", "turn_away_instance", "turn_away_statement", "worst_case_encounters"]
 
@@ -48,12 +46,9 @@ def turn_away_instance(params: Params, steps: int = 1200) -> Evidence:
     collisions = int(np.sum(result.min_gap < 0))
     dist, y, z, psi = labels[worst]
     verdict = "for" if collisions == 0 else "against"
+    half_turn = statement("P2-turn-away/half-turn")
     sub_steps = (
-        informal_step(
-            "half-turn",
-            "'more than half a turn, thus moving away from the collision point': a turn of pi "
-            "does not by itself increase the range",
-        ),
+        searched_step(half_turn, load_record(half_turn), params=params),
         numeric_step(
             "closed-loop",
             f"{len(labels)} worst-case runs, {collisions} collisions, min gap "

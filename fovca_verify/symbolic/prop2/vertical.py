@@ -18,11 +18,11 @@ from ..obligation import Evidence, Status
 from ..tools import (
     clamp_steps,
     cross_check,
-    informal_step,
     require_identity,
     require_true,
     sympy_step,
 )
+from .searched import load_record, searched_step, statement
 
 __all__ = [
     "StackedCommand",
@@ -253,19 +253,19 @@ def check_limit() -> Evidence:
 
     ``R`` (a length: the gap) and ``phi`` (an angle) are independent state quantities; along
     the path where the vertical offset shrinks like ``g^3``, the vertical avoidance term
-    ``K_avoid dz / (g^2 D)`` tends to 0, so eq. (25) is not a consequence.
+    ``K_avoid dz / (g^2 D)`` tends to 0, so eq. (25) is not a consequence. What the
+    substitution is used to conclude, eq. (25) near contact, is a statement about runs:
+    searched as a spec (:mod:`.searched`).
     """
     expr = sym.K_avoid * sym.K_z * sp.sin(sp.pi / 2 - sym.phi) / (sp.pi / 2 - sym.phi) ** 2
     from_left = sp.limit(expr, sym.phi, sp.pi / 2, "-")
     from_right = sp.limit(expr, sym.phi, sp.pi / 2, "+")
     g = sym.gap
     along_cubic = sp.limit(sym.K_avoid * g**3 / (g**2 * (g + 2 * sym.r)), g, 0, "+")
+    substitution = statement("P2-limit/substitution")
     steps = (
         sympy_step("limit", lambda: require_true(from_left == sp.oo, f"eq. 28: {from_left}")),
-        informal_step(
-            "substitution",
-            "R = pi/2 - phi sets a length (the gap) equal to an angle: not a formal step",
-        ),
+        searched_step(substitution, load_record(substitution)),
         sympy_step(
             "counter-path",
             lambda: require_true(
