@@ -101,7 +101,11 @@ plt.show()
 # ## The informal steps of Prop. 2's proof
 # Every step is its own sub-obligation; a statement's status is the weakest link of its steps
 # and of what it rests on, computed by `fovca_verify.symbolic.obligation.weakest_link`. The
-# steps of Prop. 2 that are prose, not formal consequences:
+# steps of Prop. 2 that are prose, not formal consequences. Each is a statement about runs,
+# written as an STL spec and attacked by the falsifier on the paper's law
+# (`fovca_verify/symbolic/prop2/searched.py`); the step stays informal and says what the
+# search found: `refuted by witness W` (a replayable counterexample file) or `not refuted in N
+# simulations (spec S)`.
 
 # %%
 informal = [(e.id, s) for e in ledger() if e.id.startswith("P2")

@@ -33,10 +33,11 @@ import pytest
 
 from fovca_verify.engines.reference import closest_approach, simulate
 from fovca_verify.model.mutants import MUTANTS
+from fovca_verify.model.params import Params
 from fovca_verify.requirements.property import RequirementProperty
 from fovca_verify.requirements.stl import parse_spec
 from fovca_verify.search.evaluate import scenario_margins
-from fovca_verify.search.spaces import mutant_space
+from fovca_verify.search.spaces import make_space, mutant_space
 
 SEPARATION = RequirementProperty(spec=parse_spec("always(gap >= 0)"))
 
@@ -101,3 +102,25 @@ def test_input_bounds_less_the_heading_is_a_spec() -> None:
         assert spec[b] == pytest.approx(built_in, abs=1e-9) or built_in == pytest.approx(heading)
         assert (spec[b] < 0) == (built_in < -1e-9) or heading < 0
     assert np.any(spec < 0), "the batch holds no violation"
+
+
+def test_blind_approach_is_a_spec_up_to_its_premise_offset() -> None:
+    """``always[0:H-dt]((blind_0_1 >= 0.5) implies (range_rate_0_1 >= 0))``: ``blind_0_1`` is 1
+    only in the property's cells that close in, so a violated property has the same margin
+    down to -0.5 (the premise's offset: ``max(-(1 - 0.5), rate)`` clips a deeper one at
+    -0.5), and a property that holds gives a spec margin of at least 0.5. The planted fault:
+    ``no-saturation-blind``'s law with a gentle vertical gain (``K_z = 0.05``), so that the
+    batch holds violations on both sides of -0.5."""
+    law = MUTANTS["no-saturation-blind"].law
+    space = make_space("pair", base=Params(K_z=0.05), min_gap=0.5, max_gap=6.0, steps=200)
+    encounters = space.decode(np.random.default_rng(11).random((96, space.dim)))
+    horizon = (encounters.steps - 1) * encounters.params[0].dt  # the property's steps 0..T-1
+    text = f"always[0:{horizon:.2f}]((blind_0_1 >= 0.5) implies (range_rate_0_1 >= 0))"
+    spec = RequirementProperty(spec=parse_spec(text)).batch_margins(encounters, law)
+    built_in = np.array([scenario_margins(encounters.scenario(b), law)["blind-approach"].value
+                         for b in range(len(encounters))])  # fmt: skip
+    violated = built_in < 0
+    np.testing.assert_allclose(spec[violated], np.maximum(built_in[violated], -0.5), atol=1e-9)
+    assert np.all(spec[~violated] >= 0.5)
+    assert np.all((spec < 0) == violated)  # the same verdicts
+    assert np.any((built_in > -0.5) & violated) and np.any(built_in < -0.5), "both regimes"
