@@ -22,6 +22,8 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..campaigns.runner import LOST_AFTER, ExecutorChoice, Pool
 from ..campaigns.timebudget import Estimate, duration
 from ..engines.compiled import runs_on_kernel
@@ -31,6 +33,10 @@ from ..model.law import Controller
 from ..model.loading import load_controller
 from ..model.params import Params, params_with
 from ..model.world import World, world_with
+from ..requirements.property import RequirementProperty
+from ..requirements.python import load_requirement
+from ..requirements.stl import parse_spec
+from ..search.spaces import SearchSpace
 
 __all__ = [
     "CONTROLLER_HELP",
@@ -49,10 +55,12 @@ __all__ = [
     "add_json_option",
     "add_out_option",
     "add_param_option",
+    "add_requirement_options",
     "add_seed_option",
     "add_time_option",
     "add_world_option",
     "budget_or_time",
+    "chosen_requirement",
     "count",
     "flag",
     "load_controller",
@@ -178,6 +186,51 @@ def add_controller_option(
     then = f"; on --resume, {on_resume}" if on_resume else ""
     parser.add_argument("--controller", default=default, metavar="SPEC",
                         help=f"{CONTROLLER_HELP} (default: paper{then})")  # fmt: skip
+
+
+def add_requirement_options(parser: argparse.ArgumentParser, use: str) -> None:
+    """``--spec FORMULA``, ``--spec-file FILE`` or ``--requirement MOD:NAME`` (one of them): a
+    user's requirement as the command's property; ``use``: what the command does with it."""
+    own = parser.add_mutually_exclusive_group()
+    own.add_argument("--spec", metavar="FORMULA", help="an STL formula over the run's signals: "
+                     f"{use} (docs/requirements.md; default: none)")  # fmt: skip
+    own.add_argument(
+        "--spec-file", metavar="FILE", help="the same, the formula read from FILE (default: none)"
+    )
+    own.add_argument(
+        "--requirement", metavar="MOD:NAME", help="the same, for a Python requirement "
+        "(@fovca_verify.requirement) by import path (default: none)"
+    )  # fmt: skip
+
+
+def chosen_requirement(
+    args: argparse.Namespace, spaces: Iterable[SearchSpace], controller: Controller
+) -> RequirementProperty | None:
+    """The requirement of ``--spec``, ``--spec-file`` or ``--requirement`` (None: none given),
+    checked against every space's fleet and ``dt`` and tried on the first space's centre: a
+    faulty requirement is one line, exit 2, before anything is written."""
+    if args.spec is None and args.spec_file is None and args.requirement is None:
+        return None
+    if args.requirement is not None:
+        prop = RequirementProperty(python=load_requirement(args.requirement))
+    else:
+        text = args.spec
+        if args.spec_file is not None:
+            try:
+                text = Path(args.spec_file).read_text(encoding="utf-8").strip()
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(
+                    f"--spec-file {args.spec_file!r}: cannot be read ({exc})"
+                ) from None
+        prop = RequirementProperty(spec=parse_spec(text))
+    first = None
+    for space in spaces:
+        centre = space.decode(np.full((1, space.dim), 0.5))
+        prop.check(int(centre.q0.shape[1]), centre.params[0].dt)
+        first = centre if first is None else first
+    if first is not None:
+        prop.batch_margins(first, controller)
+    return prop
 
 
 def add_choice_option(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
 from typing import Any
 
 from ..campaigns.checkpoint import CellJournal, DirLock, check_journals
@@ -12,10 +13,10 @@ from ..errors import EnvironmentFault
 from ..model.law import Controller, PaperLaw
 from ..model.params import Params
 from ..search.falsifiers import FALSIFIERS
-from ..search.spaces import SPACES
+from ..search.spaces import SPACES, SearchSpace
 from ..studies.envelope.axes import parse_axis
 from ..studies.envelope.render import write_envelope
-from ..studies.envelope.study import keeping, progress_bar, run_envelope
+from ..studies.envelope.study import keeping, map_cells, progress_bar, run_envelope
 from .common import (
     MAX_BUDGET,
     InputError,
@@ -26,9 +27,11 @@ from .common import (
     add_json_option,
     add_out_option,
     add_param_option,
+    add_requirement_options,
     add_seed_option,
     add_time_option,
     budget_or_time,
+    chosen_requirement,
     count,
     load_controller,
     make_pool,
@@ -98,6 +101,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--space", list(SPACES), help=SPACE_HELP,
                       unset="pair; swarm when an axis is fleet")  # fmt: skip
     add_choice_option(parser, "--property", list(PROPERTIES), "separation", PROPERTY_HELP)
+    add_requirement_options(parser, "each cell's margin is its robustness, instead of --property")
     add_choice_option(parser, "--method", list(FALSIFIERS), "cem", "the falsifier")
     parser.add_argument("--budget-per-cell", type=count(MAX_BUDGET), metavar="N",
                         help=f"{BUDGET_PER_CELL_HELP} (default: 200; or --time)")  # fmt: skip
@@ -134,6 +138,12 @@ def run(args: argparse.Namespace) -> int:
     x = parse_axis(args.x, "x", base)
     y = parse_axis(args.y, "y", base) if args.y else None
     grid = parse_grid(args.grid, two_d=y is not None)
+    options = {"steps": args.steps}
+
+    def cells() -> Iterator[SearchSpace]:  # built only when a requirement is to be checked
+        yield from map_cells(x, y, grid, args.space, base, options, args.control_points).spaces
+
+    prop = chosen_requirement(args, cells(), controller) or args.property  # before --out
     out = writable_dir(output_dir(args))
     if args.resume is not None:
         check_journals(out, ["envelope"], resume=True)
@@ -143,9 +153,9 @@ def run(args: argparse.Namespace) -> int:
     try:
         with pool, DirLock(out):
             result = run_envelope(
-                x, y, grid, space=args.space, property_name=args.property,
+                x, y, grid, space=args.space, property_name=prop,
                 method=args.method, budget_per_cell=budget, seed=args.seed,
-                base=base, controller=controller, space_options={"steps": args.steps},
+                base=base, controller=controller, space_options=options,
                 progress=update, pool=pool, journal=journal,
                 controller_key=args.controller, time_s=args.time,
                 control_points=args.control_points, announce=_announcer(args, controller),
@@ -160,8 +170,10 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json(d)
     else:
+        own = result.requirement
+        label = args.property if own is None else f"{own.name} {own.label!r}"
         print(
-            f"{args.property} on {result.space}: {d['cells']} cells x {result.budget_per_cell} "
+            f"{label} on {result.space}: {d['cells']} cells x {result.budget_per_cell} "
             f"simulations ({args.method}), {d['cells_violated']} cells violated, worst margin "
             f"{d['worst_margin']:.4g} ({result.seconds:.1f} s)"
         )

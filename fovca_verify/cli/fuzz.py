@@ -8,8 +8,6 @@ import sys
 import tempfile
 from pathlib import Path
 
-import numpy as np
-
 from ..campaigns.checkpoint import CHECKPOINT, stored_controller
 from ..campaigns.fuzz import FuzzConfig, expected_bytes, findings_heading, fuzz
 from ..campaigns.runner import Pool
@@ -30,8 +28,6 @@ from ..model.mutants import MUTANTS
 from ..model.params import Params
 from ..model.world import World
 from ..requirements.property import RequirementProperty
-from ..requirements.python import load_requirement
-from ..requirements.stl import parse_spec
 from ..search.falsifiers import DEFAULT_FALSIFIER, FALSIFIERS
 from ..search.spaces import SPACES, ParamRange, SearchSpace, make_space
 from .common import (
@@ -45,10 +41,12 @@ from .common import (
     add_json_option,
     add_out_option,
     add_param_option,
+    add_requirement_options,
     add_seed_option,
     add_time_option,
     add_world_option,
     budget_or_time,
+    chosen_requirement,
     count,
     load_controller,
     make_pool,
@@ -89,18 +87,7 @@ HELP = "search for counterexamples to a property; write them as replayable repor
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_choice_option(parser, "--property", list(PROPERTIES), "separation", PROPERTY_HELP)
-    own = parser.add_mutually_exclusive_group()
-    own.add_argument(
-        "--spec", metavar="FORMULA", help="an STL formula over the run's signals: searched for "
-        "its violations instead of --property (docs/requirements.md; default: none)"
-    )  # fmt: skip
-    own.add_argument(
-        "--spec-file", metavar="FILE", help="the same, the formula read from FILE (default: none)"
-    )
-    own.add_argument(
-        "--requirement", metavar="MOD:NAME", help="the same, for a Python requirement "
-        "(@fovca_verify.requirement) by import path (default: none)"
-    )  # fmt: skip
+    add_requirement_options(parser, "searched for its violations instead of --property")
     add_choice_option(parser, "--space", list(SPACES), "pair", "the search space")
     add_choice_option(parser, "--method", list(FALSIFIERS), DEFAULT_FALSIFIER, "the falsifier")
     parser.add_argument(
@@ -323,24 +310,8 @@ def chosen_property(
     """``--property``, or the requirement of ``--spec``, ``--spec-file`` or ``--requirement``,
     checked against the space's fleet and ``dt`` and tried on the space's centre (a faulty
     requirement is one line, exit 2, before anything is written)."""
-    if args.spec is None and args.spec_file is None and args.requirement is None:
-        return str(args.property)
-    if args.requirement is not None:
-        prop = RequirementProperty(python=load_requirement(args.requirement))
-    else:
-        text = args.spec
-        if args.spec_file is not None:
-            try:
-                text = Path(args.spec_file).read_text(encoding="utf-8").strip()
-            except (OSError, UnicodeDecodeError) as exc:
-                raise InputError(
-                    f"--spec-file {args.spec_file!r}: cannot be read ({exc})"
-                ) from None
-        prop = RequirementProperty(spec=parse_spec(text))
-    centre = space.decode(np.full((1, space.dim), 0.5))
-    prop.check(int(centre.q0.shape[1]), centre.params[0].dt)
-    prop.batch_margins(centre, controller)
-    return prop
+    prop = chosen_requirement(args, [space], controller)
+    return str(args.property) if prop is None else prop
 
 
 def run(args: argparse.Namespace) -> int:

@@ -4,10 +4,15 @@ where it ends beyond the ideal world (one sweep per world knob)."""
 from __future__ import annotations
 
 import argparse
+from collections.abc import Iterator
 from typing import Any
 
 from ..campaigns.checkpoint import check_journals
+from ..model.law import PaperLaw
+from ..model.params import Params
+from ..search.spaces import SearchSpace
 from ..studies.envelope.maps import ENVELOPES, reproduce_envelopes
+from ..studies.envelope.study import cell_space
 from ..studies.fig6 import reproduce_fig6
 from ..studies.fig34 import reproduce_fig3, reproduce_fig4
 from ..studies.robustness.study import ROBUSTNESS, reproduce_robustness
@@ -20,7 +25,9 @@ from .common import (
     add_executor_options,
     add_json_option,
     add_out_option,
+    add_requirement_options,
     add_seed_option,
+    chosen_requirement,
     count,
     make_pool,
     print_json,
@@ -95,6 +102,8 @@ def _add_figure_arguments(parser: argparse.ArgumentParser, figure: str) -> None:
             parser.add_argument(flag, type=count(most), default=default, metavar=metavar,
                                 help=text)  # fmt: skip
         add_control_points_option(parser, 2)
+        add_requirement_options(parser, "each knob's boundary search is on its robustness, "
+                                "instead of the built-in properties' rows")  # fmt: skip
         knobs = sorted({s.knob for s in ROBUSTNESS})
         parser.add_argument("--knob", action="append", choices=knobs, metavar="KNOB",
                             help=f"only this world knob; one of {', '.join(knobs)}; "
@@ -166,15 +175,25 @@ def run(args: argparse.Namespace) -> int:
     return 0 if safe else 1
 
 
+def _knob_spaces() -> Iterator[SearchSpace]:
+    """The pair space at both ends of every knob a requirement's rows search (built only when
+    a requirement is to be checked)."""
+    for row in ROBUSTNESS:
+        if row.property_name == "separation":
+            for value in (row.low, row.high):
+                yield cell_space("pair", Params(), {row.knob: value}, {})
+
+
 def _robustness(args: argparse.Namespace) -> int:
     """``reproduce robustness``: a verdict per knob and property (exit 0: ran)."""
+    own = chosen_requirement(args, _knob_spaces(), PaperLaw())  # before anything is written
     out = writable_dir(output_dir(args))
     with make_pool(args) as pool:
         r = reproduce_robustness(out, budget_per_probe=args.budget_per_probe,
                                  probes=args.probes, seed=args.seed,
                                  control_points=args.control_points, only=args.knob, pool=pool,
                                  resume=args.resume is not None,
-                                 triage_k=args.triage)  # fmt: skip
+                                 triage_k=args.triage, requirement=own)  # fmt: skip
     lines = [f"  {row.knob:15s} {row.property_name:14s} {row.verdict:18s} {row.found}"
              for row in r.rows]  # fmt: skip
     lines.append(f"  in {r.seconds:.1f} s")

@@ -29,7 +29,9 @@ from .common import (
     add_executor_options,
     add_json_option,
     add_param_option,
+    add_requirement_options,
     add_seed_option,
+    chosen_requirement,
     count,
     load_controller,
     make_pool,
@@ -73,11 +75,13 @@ HELP = (
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--event",
-        default="separation<0",
         metavar="NAME<X",
         help=f"the failure event, NAME one of {', '.join(EVENTS)} (e.g. closest-gap<0.5, the "
-        "closest approach's gap below 0.5)",
+        "closest approach's gap below 0.5; default: separation<0, or with --spec, --spec-file "
+        "or --requirement that requirement violated)",
     )
+    add_requirement_options(parser, "the event is its violation (robustness < 0), instead of "
+                            "--event")  # fmt: skip
     add_choice_option(parser, "--estimator", list(ESTIMATORS), "subset", "the estimator")
     add_choice_option(parser, "--space", ["fig5", "pair"], "fig5", SPACE_HELP)
     add_gap_options(parser)
@@ -171,7 +175,7 @@ def run(args: argparse.Namespace) -> int:
         openturns()  # one clear line if the extra is missing, before any work (crude: scipy)
     if args.resume is not None:
         check_resumable(args.estimator, args.resume)
-    event = Event.parse(args.event)
+    event = Event.parse(args.event or "separation<0")
     if event.name in DEPRECATED_EVENTS:  # recorded as typed: a study resumes as it began
         new = DEPRECATED_EVENTS[event.name]
         print(f"fovca: --event {event.name}<X is deprecated; use --event {new}<X",
@@ -191,6 +195,16 @@ def run(args: argparse.Namespace) -> int:
     space = make_space(args.space, base=base, steps=args.steps, min_gap=args.min_gap,
                        max_gap=args.max_gap)  # fmt: skip
     model = load_model(space, args.model) if args.model else default_model(space)
+    own = chosen_requirement(args, [space], controller)  # before anything is written
+    if own is not None:
+        if args.event is not None:
+            given = next(f for f in ("--spec", "--spec-file", "--requirement")
+                         if getattr(args, f[2:].replace("-", "_")) is not None)  # fmt: skip
+            raise InputError(
+                f"--event {args.event} and {given}: the event of a requirement is its "
+                "violation (margin < 0); give one or the other"
+            )
+        event = Event.violated(own)
     where = args.out if args.resume is None else output_dir(args)
     out = writable_dir(where) if where is not None else None  # before the long work
     config = risk.RiskConfig(model, controller, spec, event, args.estimator, args.budget,

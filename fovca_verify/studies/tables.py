@@ -16,6 +16,7 @@ __all__ = [
     "Claim",
     "claims_markdown",
     "csv_text",
+    "requirement_words",
     "write_json",
 ]
 
@@ -46,6 +47,15 @@ def claims_markdown(title: str, claims: Sequence[Claim], notes: Sequence[str]) -
         *[f"- {n}" for n in notes],
     ]
     return "\n".join(lines) + "\n"
+
+
+def requirement_words(record: JSONObject) -> str:
+    """A user's requirement as a report names it, from its record
+    (:meth:`~fovca_verify.requirements.property.RequirementProperty.record`): the spec's text
+    and ``sha256``, or the Python requirement's import path."""
+    if "spec" in record:
+        return f"spec `{record['spec']}` (sha256 `{record['sha256']}`)"
+    return f"Python requirement `{record.get('import')}`"
 
 
 def csv_text(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> str:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ...files import atomic_write_text
-from ..tables import csv_text, write_json
+from ..tables import csv_text, requirement_words, write_json
 from .axes import Axis
 from .study import EnvelopeResult
 
@@ -84,9 +84,10 @@ def envelope_figure(result: EnvelopeResult, title: str = "", overlay: Overlay | 
         ax.set(xlabel=xlabel, ylabel=ylabel, xlim=(xs.min(), xs.max()), ylim=(ys.min(), ys.max()))
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="best", fontsize=8)
+    judged = result.property_name if result.requirement is None else result.requirement.label
     ax.set_title(
         title
-        or f"{result.property_name} on {result.space}: {result.method}, "
+        or f"{judged:.60} on {result.space}: {result.method}, "
         f"{result.budget_per_cell} simulations per cell"
     )
     return fig
@@ -135,6 +136,14 @@ def envelope_markdown(result: EnvelopeResult, title: str = "", notes: Sequence[s
         f"(cell seeds derived from (seed, cell index))",
         f"- {d['cells_violated']} of {d['cells']} cells violated; worst margin "
         f"{d['worst_margin']:.4g}; {d['simulations']} simulations in {result.seconds:.1f} s",
+        *(
+            []
+            if result.requirement is None
+            else [
+                f"- judged by the {requirement_words(result.requirement.record())}: a cell's "
+                "margin is the requirement's robustness over the whole run (negative: violated)"
+            ]
+        ),
         "- a positive cell means the falsifier found nothing there, not that it is proven safe",
         *[f"- {n}" for n in notes],
         "",

@@ -42,6 +42,7 @@ from ...model.law import Controller, PaperLaw
 from ...model.loading import ControllerLoadError, controller_spec
 from ...model.params import ParamError, Params, field_names
 from ...model.world import IDEAL, WorldError
+from ...requirements.property import RequirementProperty
 from ...search.evaluate import Evaluator
 from ...search.outcome import SearchOutcome
 from ...search.protocol import FALSIFIERS, run_falsifier
@@ -54,9 +55,11 @@ __all__ = [
     "CellProgress",
     "EnvelopeError",
     "EnvelopeResult",
+    "MapCells",
     "cell_seed",
     "cell_space",
     "keeping",
+    "map_cells",
     "progress_bar",
     "rerun_cell",
     "run_envelope",
@@ -116,9 +119,19 @@ class EnvelopeResult:
     """How ``--time`` chose ``budget_per_cell`` (None: a count)."""
     control_points: int = 0
     """Control points per adversarial signal (0: no signal axis)."""
+    requirement: RequirementProperty | None = None
+    """The user's requirement the cells were judged by (``property_name`` is then its kind,
+    ``spec`` or ``requirement``); None: the built-in property ``property_name``."""
+
+    @property
+    def judged(self) -> str | RequirementProperty:
+        """What each cell's margin is of: the requirement, else the built-in's name."""
+        return self.property_name if self.requirement is None else self.requirement
 
     @property
     def tolerance(self) -> float:
+        if self.requirement is not None:
+            return self.requirement.tolerance
         return PROPERTIES[self.property_name].tolerance
 
     @property
@@ -186,6 +199,8 @@ class EnvelopeResult:
         }  # fmt: skip
         if self.control_points:
             out["control_points"] = self.control_points
+        if self.requirement is not None:  # what was judged: the spec's text and sha256
+            out["requirement"] = self.requirement.record()
         return out
 
 
@@ -270,7 +285,7 @@ def rerun_cell(
         assignment[result.y.name] = float(result.ys[iy])
     cell = cell_space(result.space, base, assignment, dict(space_options or {}),
                        result.control_points or 2)  # fmt: skip
-    evaluator = Evaluator(cell, controller, result.property_name)
+    evaluator = Evaluator(cell, controller, result.judged)
     seed = int(result.seeds[iy, ix])
     return cell, search_cell(result.method, evaluator, result.budget_per_cell, seed)
 
@@ -290,12 +305,65 @@ def _controller_key(controller: Controller) -> Any:
         return repr(controller)
 
 
+@dataclass(frozen=True)
+class MapCells:
+    """The cells of a map: the space's name, the axes' values and each cell's search space,
+    row by row (cell ``iy * len(xs) + ix``)."""
+
+    space: str
+    xs: np.ndarray
+    ys: np.ndarray
+    spaces: tuple[SearchSpace, ...]
+
+
+def map_cells(
+    x: Axis,
+    y: Axis | None,
+    grid: tuple[int, int],
+    space: str | None = None,
+    base: Params = Params(),
+    space_options: dict[str, Any] | None = None,
+    control_points: int = 2,
+) -> MapCells:
+    """The cells of :func:`run_envelope`'s map, the axes and the space checked (an
+    :class:`EnvelopeError` names the argument); ``space`` None: ``swarm`` when an axis is
+    ``fleet``, else ``pair``."""
+    axes = [a for a in (x, y) if a is not None]
+    if y is not None and y.name == x.name:
+        raise EnvelopeError(y.argument, f"{y.text!r}: names the same quantity as ", Ref(x.argument))
+    if space is None:
+        space = "swarm" if any(a.name == "fleet" for a in axes) else "pair"
+    if space not in SPACES:
+        raise EnvelopeError("space", f"{space!r}: unknown; choose from {', '.join(SPACES)}")
+    for a in axes:
+        if a.name == "fleet" and space != "swarm":
+            raise EnvelopeError(
+                a.argument, f"{a.text!r}: fleet is a knob of ", Ref("space"), f" swarm, not {space}"
+            )
+        if a.name == "min_gap" and space == "fig5":
+            raise EnvelopeError(a.argument, f"{a.text!r}: the fig5 space has no min-gap knob")
+    xs = x.values(grid[0])
+    ys = y.values(grid[1]) if y is not None else np.array([math.nan])
+    spaces = []
+    for yv in ys:
+        for xv in xs:
+            assignment = {x.name: float(xv)}
+            if y is not None:
+                assignment[y.name] = float(yv)
+            try:
+                spaces.append(cell_space(space, base, assignment, dict(space_options or {}),
+                                         control_points))  # fmt: skip
+            except (ParamError, WorldError) as exc:
+                raise EnvelopeError("cell", f"{assignment}: {exc}") from None
+    return MapCells(space, xs, ys, tuple(spaces))
+
+
 def run_envelope(
     x: Axis,
     y: Axis | None = None,
     grid: tuple[int, int] = (20, 20),
     space: str | None = None,
-    property_name: str = "separation",
+    property_name: str | RequirementProperty = "separation",
     method: str = "cem",
     budget_per_cell: int = 200,
     seed: int = 0,
@@ -312,6 +380,12 @@ def run_envelope(
 ) -> EnvelopeResult:
     """Evaluate the envelope: for each cell the lowest margin the falsifier finds.
 
+    ``property_name`` is a built-in property's name or a user's
+    :class:`~fovca_verify.requirements.property.RequirementProperty` (an STL spec or a Python
+    requirement), whose margin a cell records the same way (the map reads margins only, so a
+    requirement's lack of a worst moment changes nothing here); the result records its text
+    and ``sha256``.
+
     ``space`` defaults to ``swarm`` when an axis is ``fleet``, else ``pair``. Cells are
     independent (each a pure function of ``(seed, cell index)``), so on a parallel ``pool``
     they are handed out whole and folded back in cell order: the map is the same on any
@@ -326,20 +400,11 @@ def run_envelope(
     before any cell runs.
     """
     axes = [a for a in (x, y) if a is not None]
-    if y is not None and y.name == x.name:
-        raise EnvelopeError(y.argument, f"{y.text!r}: names the same quantity as ", Ref(x.argument))
-    if space is None:
-        space = "swarm" if any(a.name == "fleet" for a in axes) else "pair"
-    if space not in SPACES:
-        raise EnvelopeError("space", f"{space!r}: unknown; choose from {', '.join(SPACES)}")
-    for a in axes:
-        if a.name == "fleet" and space != "swarm":
-            raise EnvelopeError(
-                a.argument, f"{a.text!r}: fleet is a knob of ", Ref("space"), f" swarm, not {space}"
-            )
-        if a.name == "min_gap" and space == "fig5":
-            raise EnvelopeError(a.argument, f"{a.text!r}: the fig5 space has no min-gap knob")
-    if property_name not in PROPERTIES:
+    options = dict(space_options or {})
+    cells = map_cells(x, y, grid, space, base, options, control_points)
+    requirement = property_name if isinstance(property_name, RequirementProperty) else None
+    kind = property_name.name if isinstance(property_name, RequirementProperty) else property_name
+    if requirement is None and kind not in PROPERTIES:
         raise EnvelopeError(
             "property_name", f"{property_name!r}: choose from {', '.join(PROPERTIES)}"
         )
@@ -347,29 +412,18 @@ def run_envelope(
         raise EnvelopeError("method", f"{method!r}: choose from {', '.join(FALSIFIERS)}")
     if budget_per_cell < 1:
         raise EnvelopeError("budget_per_cell", f"{budget_per_cell}: must be >= 1")
-    xs = x.values(grid[0])
-    ys = y.values(grid[1]) if y is not None else np.array([math.nan])
+    space, xs, ys = cells.space, cells.xs, cells.ys
     shape = (len(ys), len(xs))
     margins = np.full(shape, math.inf)
     sims = np.zeros(shape, dtype=np.int64)
     seeds = np.zeros(shape, dtype=np.int64)
-    options = dict(space_options or {})
     start = time.perf_counter()
     total = margins.size
     jobs = []
-    for iy, yv in enumerate(ys):
-        for ix, xv in enumerate(xs):
-            index = iy * len(xs) + ix
-            assignment = {x.name: float(xv)}
-            if y is not None:
-                assignment[y.name] = float(yv)
-            try:
-                cell = cell_space(space, base, assignment, options, control_points)
-            except (ParamError, WorldError) as exc:
-                raise EnvelopeError("cell", f"{assignment}: {exc}") from None
-            seeds[iy, ix] = cell_seed(seed, index)
-            jobs.append((cell, controller, property_name, method, budget_per_cell,
-                         int(seeds[iy, ix])))  # fmt: skip
+    for index, cell in enumerate(cells.spaces):
+        seeds.flat[index] = cell_seed(seed, index)
+        jobs.append((cell, controller, property_name, method, budget_per_cell,
+                     int(seeds.flat[index])))  # fmt: skip
     timed = None
     nx, ny = len(xs), len(ys)
     corners = sorted({0, nx - 1, (ny - 1) * nx, ny * nx - 1})  # the costs' extremes
@@ -396,12 +450,14 @@ def run_envelope(
     if journal is not None:
         config = {
             "job": "envelope", "axes": [[a.name, a.low, a.high] for a in axes],
-            "grid": list(grid), "space": space, "property": property_name, "method": method,
+            "grid": list(grid), "space": space, "property": kind, "method": method,
             "budget_per_cell": budget_per_cell, "seed": seed, "params": base.to_dict(),
             "controller": controller_key or _controller_key(controller), "space_options": options,
         }  # fmt: skip
         if any(a.is_signal for a in axes):  # old journals (no signal axis) keep their config
             config["control_points"] = control_points
+        if requirement is not None:  # another spec's journal does not resume
+            config["requirement"] = requirement.record()
         try:
             done = journal.start(config, total)
         except EnvironmentFault as exc:  # its first write
@@ -444,10 +500,11 @@ def run_envelope(
                 raise keeping(exc, [journal]) from None
     return EnvelopeResult(
         x=x, y=y, xs=xs, ys=ys, margins=margins, simulations=sims, seeds=seeds, space=space,
-        property_name=property_name, method=method, budget_per_cell=budget_per_cell, seed=seed,
+        property_name=kind, method=method, budget_per_cell=budget_per_cell, seed=seed,
         seconds=time.perf_counter() - start,
         time_budget=None if timed is None else timed.to_dict(),
         control_points=control_points if any(a.is_signal for a in axes) else 0,
+        requirement=requirement,
     )  # fmt: skip
 
 

@@ -3,7 +3,9 @@
 An event is ``g(x) < T`` where ``g`` is a property margin of the encounter ``x``:
 ``separation<0`` (a collision: the minimum surface gap ``||q_i - q_j|| - 2r`` below zero),
 ``closest-gap<X`` (the same margin below ``X``; ``min-gap<X`` is its old spelling),
-``blind-approach<0`` (Prop. 1's property).
+``blind-approach<0`` (Prop. 1's property); and a user's requirement violated
+(:meth:`Event.violated`: its margin, the robustness of an STL spec or a Python requirement's
+value over the whole run, below zero).
 The estimators work in the encounter model's standard-normal space ``z`` (NAIS needs an
 unbounded input, and the design point of FORM is defined there); ``g`` is evaluated on the
 batched kernel through one vectorised call per sample (``func_sample``), never point by point.
@@ -22,6 +24,7 @@ import numpy as np
 from ...errors import InputError, Ref
 from ...model.geometry import Array
 from ...model.law import Controller
+from ...requirements.property import RequirementProperty
 from ...search.encounters import EncounterModel, openturns, to_unit
 from ...search.evaluate import Evaluator, ranked
 
@@ -42,11 +45,26 @@ DEPRECATED_EVENTS = {"min-gap": "closest-gap"}
 
 @dataclass(frozen=True)
 class Event:
-    """``margin(property) < threshold`` per encounter."""
+    """``margin(property) < threshold`` per encounter; ``property`` a built-in property's
+    name or a user's requirement (:meth:`violated`)."""
 
     name: str
-    property: str
+    property: str | RequirementProperty
     threshold: float
+
+    @classmethod
+    def violated(cls, requirement: RequirementProperty) -> Event:
+        """The event that ``requirement`` is violated: its margin below 0 (named ``spec`` or
+        ``requirement``, as a counterexample file names the property)."""
+        return cls(requirement.name, requirement, 0.0)
+
+    def requirement(self) -> RequirementProperty | None:
+        """The user's requirement of the event (None: a built-in property's)."""
+        return self.property if isinstance(self.property, RequirementProperty) else None
+
+    def words(self) -> str:
+        """The event as a report's title names it: ``closest-gap<0.5``, ``spec violated``."""
+        return str(self) if self.requirement() is None else f"{self.name} violated"
 
     @classmethod
     def parse(cls, text: str) -> Event:

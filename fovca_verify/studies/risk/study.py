@@ -25,6 +25,7 @@ from ...model.loading import controller_spec
 from ...search.encounters import EncounterModel, to_unit
 from ...search.evaluate import scenario_margins
 from ...search.tasks import TaskRunner
+from ..tables import requirement_words
 from . import curve as risk_curve
 from .estimators import Estimate, adaptive, crude, form
 from .events import Event, LimitState
@@ -69,6 +70,7 @@ class RiskConfig:
     label: str = "paper"
 
     def describe(self) -> JSONObject:
+        own = self.event.requirement()
         return {
             "model": self.model.describe(),
             "controller": self.controller_spec,
@@ -76,6 +78,7 @@ class RiskConfig:
             "mutant": self.mutant,
             "params": self.model.space.base.to_dict(),
             "event": str(self.event),
+            **({} if own is None else {"requirement": own.record()}),  # its text and sha256
             "estimator": self.estimator,
             "budget": self.budget,
             "seed": self.seed,
@@ -246,11 +249,15 @@ def counterexample(result: RiskResult) -> Counterexample | None:
     cfg = result.config
     x = np.array(result.design_x)
     scenario = cfg.model.space.decode(x[None]).scenario(0)
-    margin = scenario_margins(scenario, cfg.controller)[cfg.event.property]
+    own = cfg.event.requirement()
+    if own is not None:  # no worst moment: the file keeps the whole run
+        margin = own.scenario_margin(scenario, cfg.controller)
+    else:
+        margin = scenario_margins(scenario, cfg.controller)[str(cfg.event.property)]
     if not margin.violated:
         return None
     return Counterexample(
-        property_name=cfg.event.property,
+        property_name=cfg.event.name if own is not None else str(cfg.event.property),
         margin=margin.value,
         scenario=scenario,
         controller=cfg.controller_spec,
@@ -258,6 +265,7 @@ def counterexample(result: RiskResult) -> Counterexample | None:
         worst_where=margin.where,
         mutant=cfg.mutant,
         fingerprint=fingerprint(cfg.controller_spec),
+        requirement=None if own is None else own.record(),
         search={
             **cfg.model.space.describe(),
             "method": f"risk-{cfg.estimator}",
@@ -288,9 +296,18 @@ def fmt_probability(e: Estimate) -> str:
 def markdown(result: RiskResult) -> str:
     """A short report of one study (risk.md)."""
     cfg = result.config
+    own = cfg.event.requirement()
     lines = [
-        f"# Risk: P({cfg.event}) per encounter",
+        f"# Risk: P({cfg.event.words()}) per encounter",
         "",
+        *(
+            []
+            if own is None
+            else [
+                f"- event: the {requirement_words(own.record())} violated "
+                "(its margin over the whole run below 0)"
+            ]
+        ),
         f"- encounter model: `{cfg.model.name}` ({cfg.model.spec.get('source', 'user spec')})",
         f"- controller: `{cfg.label}`" + (f" (mutant `{cfg.mutant}`)" if cfg.mutant else ""),
         f"- {fmt_probability(result.estimate)}",

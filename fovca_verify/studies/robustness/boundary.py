@@ -18,6 +18,12 @@ journal when a job resumes (:mod:`.robustness`).
 At the first violation up to ``triage_k`` of the violating points (the worst first) are
 triaged (:mod:`fovca_verify.findings.triage`); the row's tier is the strongest among them,
 and the worst one is kept as a replayable counterexample.
+
+The property may be a user's requirement (an STL spec or a Python requirement,
+:class:`~fovca_verify.requirements.property.RequirementProperty`): the probes search on its
+margin alike. Triage judges the built-in properties only, so a requirement's violations are
+not triaged (the row has no tier), and its margin has no worst moment, so the witness keeps
+the whole run (not cut after a worst moment) and records the spec's text and ``sha256``.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ from ...findings.triage import triage
 from ...model.law import PaperLaw
 from ...model.loading import controller_spec
 from ...model.params import Params
+from ...requirements.property import RequirementProperty
 from ...search.evaluate import Evaluator, ranked, scenario_margins
 from ..envelope.study import cell_space, search_cell
 
@@ -74,7 +81,8 @@ class BoundarySearch:
 
     stem: str
     knob: str
-    property_name: str
+    property_name: str | RequirementProperty
+    """A built-in property's name or a user's requirement."""
     low: float
     high: float
     worse: str = "up"
@@ -111,9 +119,22 @@ class BoundarySearch:
                             self.control_points)  # fmt: skip
         return Evaluator(space, PaperLaw(), self.property_name)
 
+    @property
+    def requirement(self) -> RequirementProperty | None:
+        """The user's requirement searched (None: a built-in property)."""
+        prop = self.property_name
+        return prop if isinstance(prop, RequirementProperty) else None
+
+    @property
+    def kind(self) -> str:
+        """The property as files name it: a built-in's name, ``spec`` or ``requirement``."""
+        prop = self.property_name
+        return prop.name if isinstance(prop, RequirementProperty) else prop
+
     def config(self) -> JSONObject:
         """What decides the search (a journal's key)."""
-        return {"stem": self.stem, "knob": self.knob, "property": self.property_name,
+        own = {} if self.requirement is None else {"requirement": self.requirement.record()}
+        return {"stem": self.stem, "knob": self.knob, "property": self.kind, **own,
                 "low": self.low, "high": self.high, "worse": self.worse, "budget": self.budget,
                 "probes": self.probes, "seed": self.seed, "method": self.method,
                 "control_points": self.control_points, "params": self.params.to_dict(),
@@ -222,9 +243,28 @@ def run_boundary(search: BoundarySearch) -> BoundaryResult:
             assert clean is not None and bad is not None
             run(0.5 * (clean + bad))
     result = BoundaryResult(search, probes, clean, bad)
-    if bad is not None and at_first:
+    if bad is not None and at_first and search.requirement is not None:
+        result.witness = _requirement_witness(search, search.requirement, bad, at_first[0][0])
+    elif bad is not None and at_first:
         result.triaged, result.witness = _triage(search, bad, at_first)
     return result
+
+
+def _requirement_witness(
+    search: BoundarySearch, own: RequirementProperty, value: float, x: np.ndarray
+) -> Counterexample:
+    """The worst violating point at ``value`` as a counterexample of the requirement ``own``:
+    the whole run (a requirement's margin has no worst moment to cut after), not triaged."""
+    evaluator = search.evaluator(value)
+    full = evaluator.evaluate(x)
+    spec = controller_spec(PaperLaw())
+    return Counterexample(
+        property_name=own.name, margin=full.margins[own.name].value, scenario=full.scenario,
+        controller=spec,
+        fingerprint=finding_fingerprint(spec), requirement=own.record(),
+        search={**evaluator.space.describe(), "method": search.method, "seed": search.seed,
+                "boundary": {"knob": search.knob, "value": value}, "x": x.tolist()},
+    )  # fmt: skip
 
 
 def _triage(
@@ -236,16 +276,16 @@ def _triage(
     records, cut = [], []
     for x, worst in found[: search.triage_k]:
         full = evaluator.evaluate(x)  # cut just after its worst moment: a shorter triage
-        cut.append(truncated(full.scenario, full.margins[search.property_name].time))
-        record = triage(cut[-1], law, search.property_name).to_dict()
+        cut.append(truncated(full.scenario, full.margins[search.kind].time))
+        record = triage(cut[-1], law, search.kind).to_dict()
         records.append({"margin": worst, "tier": tier_words(record["real_in"]),
                         "verdict": record["verdict"], "real_in": record["real_in"],
                         "record": record})  # fmt: skip
     x, scenario = found[0][0], cut[0]
-    margin = scenario_margins(scenario, law)[search.property_name]
+    margin = scenario_margins(scenario, law)[search.kind]
     spec = controller_spec(law)
     witness = Counterexample(
-        property_name=search.property_name, margin=margin.value, scenario=scenario,
+        property_name=search.kind, margin=margin.value, scenario=scenario,
         controller=spec, worst_time=margin.time, worst_where=margin.where,
         triage=records[0]["record"], fingerprint=finding_fingerprint(spec),
         search={**evaluator.space.describe(), "method": search.method, "seed": search.seed,

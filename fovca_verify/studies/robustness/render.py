@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from ...files import JSONObject, writing
+from ..tables import requirement_words
 
 __all__ = [
     "robustness_markdown",
@@ -42,13 +43,29 @@ def robustness_table(rows: Sequence[JSONObject]) -> list[str]:
 def robustness_markdown(data: JSONObject) -> str:
     """``robustness.md``: the setting, the verdicts' meaning and the table."""
     s = data["settings"]
+    own = s.get("requirement")
+    triaged = (
+        "a requirement's violations are not triaged (triage judges the built-in properties) "
+        "and its witness keeps the whole run (its margin has no worst moment)"
+        if own is not None
+        else f"up to {s['triage_k']} violations triaged per row"
+    )
     lines = [
         "# Where the guarantee ends: one verdict per knob and property",
         "",
+        *(
+            []
+            if own is None
+            else [
+                f"Judged by the {requirement_words(own)}, searched on its "
+                "margin (negative: violated) under every knob.",
+                "",
+            ]
+        ),
         f"Pair space, {s['method']}, boundary search: the harshest value, the ideal one, then "
         f"{s['probes']} halvings, each probe {s['budget_per_probe']} simulations after the "
         f"witnesses of harsher values; {s['control_points']} control points per adversarial "
-        f"signal; up to {s['triage_k']} violations triaged per row; {data['seconds']:.1f} s.",
+        f"signal; {triaged}; {data['seconds']:.1f} s.",
         "",
         "Verdicts: `tight` (the ledger derives the boundary: certified below, a witness "
         "beyond), `boundary` (first violation found, last value clean in N simulations), "

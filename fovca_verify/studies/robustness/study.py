@@ -26,6 +26,13 @@ measured"):
   witness file and triage, and a last value clean in N simulations.
 * ``no violation found`` — the search found none, in N simulations at the harshest value.
 
+With a user's requirement (an STL spec or a Python requirement), the rows are
+:func:`requirement_rows`: one per knob, on the range of the knob's ``separation`` row, every
+row searched (nothing is derived for a user's requirement: no ``vacuous``, ``start-set`` or
+``tight`` verdict and no ledger tolerance); its violations are not triaged (triage judges the
+built-in properties) and its witness keeps the whole run (a requirement's margin has no worst
+moment).
+
 Rows are independent (each a pure function of its settings), so on a parallel pool they run
 side by side; every finished row is journalled (``robustness.rows.json``) and ``resume``
 takes the finished ones.
@@ -53,6 +60,7 @@ from ...model.law import PaperLaw
 from ...model.loading import controller_spec
 from ...model.params import Params
 from ...model.world import IDEAL
+from ...requirements.property import RequirementProperty
 from ...symbolic.obligation import Status
 from ...symbolic.prop1 import infimum_per_speed
 from ...symbolic.tolerances import (
@@ -89,6 +97,7 @@ __all__ = [
     "Tolerance",
     "finding_text",
     "reproduce_robustness",
+    "requirement_rows",
     "run_row",
     "start_set",
     "tier_words",
@@ -178,6 +187,15 @@ ROBUSTNESS: tuple[KnobRow, ...] = (
     KnobRow("detection_range", "blind-approach", 0.25, 5.0, "down"),
     KnobRow("detection_range", "sensed-blind-approach", 0.25, 25.0, "down"),
 )  # fmt: skip
+
+
+def requirement_rows(requirement: RequirementProperty) -> tuple[KnobRow, ...]:
+    """The rows of a user's ``requirement``: one per knob of :data:`ROBUSTNESS`, on the range
+    and side of that knob's ``separation`` row, with no ledger tolerance (the ledger's are
+    about the built-in properties)."""
+    return tuple(replace(r, property_name=requirement.name, tolerance=None)
+                 for r in ROBUSTNESS if r.property_name == "separation")  # fmt: skip
+
 
 PERCEIVED_OR_TURN = ("bearing", "u_max", "latency", "p_miss", "detection_range")
 """Knobs that change only what the law perceives, or the turn rate ``u``."""
@@ -277,11 +295,14 @@ class RowJob:
     seed: int
     control_points: int
     triage_k: int
+    requirement: RequirementProperty | None = None
+    """The user's requirement the row searches (its ``property_name`` is then its kind)."""
 
 
 def _search_of(job: RowJob, low: float | None = None) -> BoundarySearch:
     r = job.row
-    return BoundarySearch(r.stem, r.knob, r.property_name, r.low if low is None else low, r.high,
+    prop = r.property_name if job.requirement is None else job.requirement
+    return BoundarySearch(r.stem, r.knob, prop, r.low if low is None else low, r.high,
                           r.worse, job.budget, job.probes, job.seed, "cem", job.control_points,
                           job.params, job.triage_k)  # fmt: skip
 
@@ -416,28 +437,35 @@ def reproduce_robustness(
     only: Sequence[str] | None = None,
     pool: Pool | None = None,
     resume: bool = False,
-    rows: Sequence[KnobRow] = ROBUSTNESS,
+    rows: Sequence[KnobRow] | None = None,
     triage_k: int = 2,
+    requirement: RequirementProperty | None = None,
 ) -> RobustnessResult:
     """Run the rows into ``out``: per row its verdict, witness files and a plot; the table.
 
-    ``only`` picks rows by knob name or stem. Writes ``<stem>.png`` per searched row,
-    ``<stem>.witness.json`` (and ``<stem>.derived-witness.json``) per witness,
+    ``only`` picks rows by knob name or stem from ``rows`` (default :data:`ROBUSTNESS`, or with
+    a user's ``requirement`` :func:`requirement_rows`, every row then searching it); the
+    settings record the requirement's text and ``sha256`` (another's journal does not resume).
+    Writes ``<stem>.png`` per searched row, ``<stem>.witness.json`` (and
+    ``<stem>.derived-witness.json``) per witness,
     ``robustness.md``, ``robustness.json`` and the journal ``robustness.rows.json``.
     """
     start = time.perf_counter()
     out = make_dir(Path(out))
+    if rows is None:
+        rows = ROBUSTNESS if requirement is None else requirement_rows(requirement)
     chosen = [r for r in rows if only is None or r.knob in only or r.stem in only]
+    own = {} if requirement is None else {"requirement": requirement.record()}
     settings = {"budget_per_probe": budget_per_probe, "probes": probes, "seed": seed,
                 "control_points": control_points, "triage_k": triage_k, "method": "cem",
-                "space": "pair", "params": params.to_dict()}  # fmt: skip
+                "space": "pair", "params": params.to_dict(), **own}  # fmt: skip
     config = {**settings, "rows": [r.stem for r in chosen]}
     done = _journal(out, config, resume)
     journal: JSONObject = {"schema": JOURNAL_SCHEMA, "config": config, "complete": False,
                                "rows": dict(done)}  # fmt: skip
     write_json(out / JOURNAL, journal)
-    jobs = [RowJob(r, params, budget_per_probe, probes, seed, control_points, triage_k)
-            for r in chosen if r.stem not in done]  # fmt: skip
+    jobs = [RowJob(r, params, budget_per_probe, probes, seed, control_points, triage_k,
+                   requirement) for r in chosen if r.stem not in done]  # fmt: skip
     results = iter((pool or Pool()).map(_row_job, ((job,) for job in jobs)))
     finished: list[RobustnessRow] = []
     for r in chosen:
@@ -450,7 +478,7 @@ def reproduce_robustness(
             cx.save(path, plot=False)
             row[suffix] = {
                 "file": str(path),
-                "replay": replay_command(path),
+                "replay": replay_command(path, None, cx.requirement),
                 "margin": cx.margin if math.isfinite(cx.margin) else None,
             }
         if row["verdict"] == "tight":  # its first violation is the derived witness's
