@@ -197,3 +197,14 @@ def test_every_cell_is_checked_before_the_map(cli, tmp_path) -> None:
     code, _, err = cli("envelope", "--x", "dt=0.05:0.3", "--grid", "2", "--spec",
                        "always(eventually[0:0.1](gap >= 0))", "--out", tmp_path / "b")  # fmt: skip
     assert code == 2 and "dt = 0.3" in err and not (tmp_path / "b").exists()
+
+
+def test_another_spec_does_not_resume_an_envelope(cli, tmp_path) -> None:
+    assert cli(*ENVELOPE, "--spec", LOOSE, "--out", tmp_path)[0] == 0
+    journal = tmp_path / "envelope.cells.json"
+    data = json.loads(journal.read_text())
+    data["complete"] = False  # as if interrupted
+    journal.write_text(json.dumps(data))
+    code, _, err = cli(*ENVELOPE, "--spec", STRICT, "--resume", tmp_path)
+    assert code == 2 and err.count("\n") == 1 and "the map there has requirement=" in err, err
+    assert json.loads(journal.read_text()) == data  # the journal kept as it was
