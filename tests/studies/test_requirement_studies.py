@@ -109,7 +109,7 @@ def test_a_boundary_search_on_the_spec(tmp_path, spec, verdict) -> None:
                                   rows=_robustness_rows("spec"), requirement=own)  # fmt: skip
     (row,) = result.rows
     assert row.verdict == verdict and row.property_name == "spec"
-    assert row.tier is None and row.triaged == 0  # triage judges built-in properties only
+    assert row.tier is None and row.triaged == 0  # this study does not triage a requirement
     data = json.loads((tmp_path / "robustness.json").read_text())
     assert data["settings"]["requirement"] == {"spec": spec, "sha256": _sha(spec)}
     assert _sha(spec) in (tmp_path / "robustness.md").read_text()

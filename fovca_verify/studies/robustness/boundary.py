@@ -21,8 +21,8 @@ and the worst one is kept as a replayable counterexample.
 
 The property may be a user's requirement (an STL spec or a Python requirement,
 :class:`~fovca_verify.requirements.property.RequirementProperty`): the probes search on its
-margin alike. Triage judges the built-in properties only, so a requirement's violations are
-not triaged (the row has no tier), and its margin has no worst moment, so the witness keeps
+margin alike. This study does not triage a requirement's violations (the row has no tier;
+``fovca fuzz --spec`` does), and its margin has no worst moment, so the witness keeps
 the whole run (not cut after a worst moment) and records the spec's text and ``sha256``.
 """
 

@@ -45,7 +45,7 @@ def robustness_markdown(data: JSONObject) -> str:
     s = data["settings"]
     own = s.get("requirement")
     triaged = (
-        "a requirement's violations are not triaged (triage judges the built-in properties) "
+        "a requirement's violations are not triaged here (fovca fuzz --spec triages them) "
         "and its witness keeps the whole run (its margin has no worst moment)"
         if own is not None
         else f"up to {s['triage_k']} violations triaged per row"

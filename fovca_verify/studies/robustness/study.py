@@ -29,8 +29,8 @@ measured"):
 With a user's requirement (an STL spec or a Python requirement), the rows are
 :func:`requirement_rows`: one per knob, on the range of the knob's ``separation`` row, every
 row searched (nothing is derived for a user's requirement: no ``vacuous``, ``start-set`` or
-``tight`` verdict and no ledger tolerance); its violations are not triaged (triage judges the
-built-in properties) and its witness keeps the whole run (a requirement's margin has no worst
+``tight`` verdict and no ledger tolerance); its violations are not triaged here (``fovca
+fuzz --spec`` triages them) and its witness keeps the whole run (a requirement's margin has no worst
 moment).
 
 Rows are independent (each a pure function of its settings), so on a parallel pool they run
