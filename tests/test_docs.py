@@ -24,7 +24,7 @@ DOCTESTED = ("params", "geometry", "law", "scenarios", "world")
 
 COMMANDS = (
     "python3 -m venv .venv && .venv/bin/pip install . && .venv/bin/fovca verify",
-    "python3 -m venv .venv && .venv/bin/pip install '.[test]' && .venv/bin/pytest",
+    "python3 -m venv .venv && .venv/bin/pip install '.[test]' && .venv/bin/pytest -n auto",
 )
 
 
