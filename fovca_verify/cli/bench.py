@@ -53,7 +53,9 @@ def run(args: argparse.Namespace) -> int:
     print(
         f"  searched   {result['spec_search_sims_per_s']:.0f} and "
         f"{result['nested_spec_search_sims_per_s']:.0f} simulations/s, separation "
-        f"{result['separation_search_sims_per_s']:.0f} ({result['spec_search_workload']})"
+        f"{result['separation_search_sims_per_s']:.0f} "
+        f"({result['spec_vs_separation_ratio']:.2f}x and "
+        f"{result['nested_spec_vs_separation_ratio']:.2f}x; {result['spec_search_workload']})"
     )
     _print_compiled(result)
     print(f"first call   {result['kernel_first_call_s']:.2f} s (compile, or load numba's cache)")

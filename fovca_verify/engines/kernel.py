@@ -36,6 +36,7 @@ from ..model.geometry import Array
 from ..model.law import Commands, PaperLaw, baseline_2d
 from ..model.params import Params
 from ..model.world import IDEAL, World, WorldError
+from .channels import hold_last, sample_channels
 from .kernel_steps import (
     COL_ALPHA,
     COL_DT,
@@ -90,6 +91,7 @@ __all__ = [
     "kernel_commands",
     "law_flags",
     "param_matrix",
+    "record_channels",
     "simulate_batch",
     "world_vector",
 ]
@@ -152,7 +154,7 @@ def param_matrix(params: Params | Sequence[Params], batch: int) -> np.ndarray:
     types.void(
         types.FunctionType(LAW_SIGNATURE), types.boolean, F3D, F2D, F3D, types.int64, F2D, I1D,
         types.boolean, F3D, F2D, F1D, I1D, I1D, F2D, F2D, types.int64[:, :, ::1],
-        types.boolean, F1D, types.int64, I1D, F2D, I1D, F3D, F3D, F3D,
+        types.boolean, F1D, types.int64, I1D, F2D, I1D, F3D, F3D, F3D, types.int64[:, ::1], F3D,
     ),
     cache=True,
     error_model="numpy",
@@ -161,6 +163,7 @@ def _run_batch(
     law, builtin, q0, theta0, dest, steps, params, flags, monitor,
     final_q, final_theta, rms_u, status, steps_done, margins, times, where,
     ideal, world, seed, modes, base_wind, base_flags, wind_points, bearing_points, miss_points,
+    channels, recorded,
 ):  # fmt: skip
     """Step the batch with a built-in law (``builtin``, selected by ``flags``) or ``law``.
 
@@ -171,7 +174,10 @@ def _run_batch(
     ``world``, per-aircraft ``modes`` and ``base_wind``, noise ``seed``, each run's signal
     control points ``wind_points`` (B, K, 3N), ``bearing_points`` and ``miss_points``
     (B, K, N), K = 0 for none), the turn rate is saturated and lagged and the wind is added
-    to eq. (1); ``ideal`` is the original path.
+    to eq. (1); ``ideal`` is the original path. With a non-empty channel table ``channels``
+    (:mod:`~fovca_verify.engines.channels`) each sample's channels go to ``recorded``
+    (C, B, T+1), the last sample's with the last commands held, the samples past a run's end
+    holding it.
     """
     batch, n = theta0.shape
     q = np.empty((n, 3))
@@ -200,6 +206,8 @@ def _run_batch(
     bias = np.zeros(n)
     blind = np.zeros(n)
     u_applied = np.zeros(n)
+    recording = channels.shape[0] > 0
+    held = np.empty((3, n))  # the last finite commands, held at a recorded run's last sample
     run_margins = np.empty(margins.shape[1])  # this run's, folded locally then stored
     run_times = np.empty(margins.shape[1])
     run_where = np.empty((margins.shape[1], 2), dtype=np.int64)
@@ -236,6 +244,7 @@ def _run_batch(
             past_q[s] = q
             past_theta[s] = theta
         u_applied[:] = 0.0
+        held[:, :] = np.nan
         oldest = 0
         k = 0
         while k < steps and code == STATUS_OK:
@@ -281,6 +290,11 @@ def _run_batch(
             if not finite:
                 code = STATUS_NONFINITE
                 break
+            if recording:
+                sample_channels(q, q0[b], cos_th, sin_th, u, l, v, wind, consts[0], two_r,
+                                channels, recorded, b, k)  # fmt: skip
+                for i in range(n):
+                    held[0, i], held[1, i], held[2, i] = u[i], l[i], v[i]
             if monitor:
                 sensed = weights
                 if printed or not builtin or not ideal:  # the properties: the physical sensor
@@ -324,6 +338,13 @@ def _run_batch(
             if touching:
                 code = STATUS_CONTACT
         fold_worse(run_margins, run_times, run_where, PROP_SEPARATION, best, best_t, best_i, best_j)
+        if recording:  # the last sample: its state, the last commands held
+            for i in range(n):
+                cos_th[i] = math.cos(theta[i])
+                sin_th[i] = math.sin(theta[i])
+            sample_channels(q, q0[b], cos_th, sin_th, held[0], held[1], held[2], wind,
+                            consts[0], two_r, channels, recorded, b, k)  # fmt: skip
+            hold_last(recorded, b, k)
         if code == STATUS_NONFINITE:  # no margin is defined past a NaN: never a pass
             run_margins[:] = np.nan
             run_times[:] = k * dt
@@ -398,6 +419,34 @@ def simulate_batch(
     every
     run), over the world's ``signal_horizon`` and interpolation.
     """
+    return _simulate(q0, theta0, dest, steps, params, law, monitor, world, signals)[0]
+
+
+def record_channels(
+    q0: Array, theta0: Array, dest: Array, steps: int, params: Params | Sequence[Params],
+    law: PaperLaw | KernelLaw, channels: np.ndarray,
+) -> tuple[BatchResult, Array]:  # fmt: skip
+    """Run a batch as :func:`simulate_batch` (ideal world, separation only) and record the
+    ``channels`` (a table of :mod:`~fovca_verify.engines.channels`) at every sample.
+
+    Returns the batch's result and the channels ``(C, B, steps + 1)``: sample ``k`` of run
+    ``b`` is its state after ``k`` steps with the commands applied from it; its last sample
+    (``steps_done[b]``) holds the last finite commands (NaN if none) and the samples past it
+    hold the last one.
+    """
+    table = np.require(channels, np.int64, ["C"]).reshape(-1, 2)
+    return _simulate(q0, theta0, dest, steps, params, law, False, IDEAL, (None, None, None),
+                     table)  # fmt: skip
+
+
+def _simulate(
+    q0: Array, theta0: Array, dest: Array, steps: int, params: Params | Sequence[Params],
+    law: PaperLaw | KernelLaw, monitor: bool, world: World, signals: DisturbancePoints,
+    channels: np.ndarray | None = None,
+) -> tuple[BatchResult, Array]:  # fmt: skip
+    """:func:`simulate_batch`, recording ``channels`` (None: none) as it runs."""
+    if channels is None:
+        channels = np.empty((0, 2), dtype=np.int64)
     # C-contiguous and writeable: the types of _run_batch's signature (a copy only if need be)
     q0 = np.require(q0, np.float64, ["C", "W"])
     theta0 = np.require(theta0, np.float64, ["C", "W"])
@@ -423,6 +472,7 @@ def simulate_batch(
         final_q=np.empty((batch, n, 3)),
         final_theta=np.empty((batch, n)),
     )
+    recorded = np.empty((len(channels), batch if len(channels) else 0, int(steps) + 1))
     matrix = param_matrix(params, batch)
     for dt in sorted(set(matrix[:, COL_DT].tolist())):
         world.check(n, dt)
@@ -435,15 +485,16 @@ def simulate_batch(
         function, builtin, flags = no_law, True, law_flags(law)
     else:
         function, builtin, flags = law.kernel_law(), False, law_flags(PaperLaw())
+    wind_points, bearing_points, miss_points = _signal_points(world, signals, batch, n)
     _run_batch(
         function, builtin, q0, theta0, dest, int(steps), matrix, flags, monitor,
         result.final_q, result.final_theta, result.rms_u, result.status, result.steps_done,
         result.margins, result.times, result.where,
         world.is_ideal and not searched, world_vector(world, signals), world.seed,
         world.mode_codes(n), world.wind_matrix(n), law_flags(baseline_2d),
-        *_signal_points(world, signals, batch, n),
+        wind_points, bearing_points, miss_points, channels, recorded,
     )  # fmt: skip
-    return result
+    return result, recorded
 
 
 def kernel_commands(

@@ -4,8 +4,8 @@
 of a batch of encounters (negative: violated; NaN for a run that went non-finite, a numerical
 fault, as for the built-in properties) and the :class:`~fovca_verify.engines.properties.Margin`
 of one scenario. A batch of a kernel law in the ideal world is recorded in one compiled call
-(:func:`~.record.record_batch`) and its signals evaluated for the whole batch at once
-(:func:`~.robustness.robustness`, or the Python requirement); any other controller or world
+(:func:`~.record.batch_signals`: only the signals it reads) and evaluated for the whole batch
+at once (:func:`~.robustness.robustness`, or the Python requirement); any other controller or world
 runs on the generic engine, scenario by scenario.
 """
 
@@ -34,7 +34,7 @@ REQUIREMENT_KINDS = ("spec", "requirement")
 """The property names of a user's requirement in files: an STL spec, a Python requirement."""
 
 _CHUNK_BYTES = 64 * 1024 * 1024
-"""The recorded states of one chunk of a batch, at most (a chunk is recorded, then read)."""
+"""The recorded signals of one chunk of a batch, at most (a chunk is recorded, then read)."""
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,8 @@ class RequirementProperty:
             return np.array([self.scenario_margin(encounters.scenario(b), controller).value
                              for b in range(batch)])  # fmt: skip
         n, steps = encounters.q0.shape[1], int(encounters.steps)
-        chunk = max(1, _CHUNK_BYTES // max(1, (steps + 1) * n * 7 * 8))
+        names = self._names(n)
+        chunk = max(1, _CHUNK_BYTES // max(1, (steps + 1) * len(names) * 8))
         groups: dict[Params, list[int]] = {}
         for b, p in enumerate(encounters.params):  # one sampling and geometry per group
             groups.setdefault(p, []).append(b)
@@ -122,7 +123,7 @@ class RequirementProperty:
                 rows = np.array(members[start : start + chunk])
                 signals, nonfinite = batch_signals(
                     encounters.q0[rows], encounters.theta0[rows], encounters.dest[rows], steps,
-                    params, controller, self._names(n),
+                    params, controller, names,
                 )  # fmt: skip
                 out[rows] = self.of_signals(signals, nonfinite)
         return out

@@ -2,8 +2,9 @@
 
 :func:`robustness_signal` evaluates a formula (:class:`~.stl.Node`) on arrays ``(B, T)``, one
 row per run, every operator over the whole batch at once: numpy for the pointwise and the
-windowed operators (a sliding minimum or maximum by the van Herk / Gil-Werman scheme, three
-passes whatever the window's length) and one compiled loop for ``until`` and ``since``. The
+unbounded operators, compiled loops for the windowed ones (a sliding minimum or maximum by the
+van Herk / Gil-Werman scheme, three passes whatever the window's length) and for ``until``
+and ``since``. The
 value at a sample is exactly what rtamt's discrete-time offline interpreter
 (``rtamt.semantics.stl.discrete_time.offline``) gives — the same minima, maxima and
 differences, so equal to rounding (a differential test holds the two together):
@@ -41,6 +42,9 @@ from .stl import Node, Spec, SpecError, steps_of
 __all__ = ["robustness", "robustness_signal", "trace_robustness"]
 
 _INF = np.inf
+_BLOCK_BYTES = 256 * 1024
+"""The size of one signal of a block of runs evaluated together (its temporaries stay in the
+cache, and a batch's many do not churn the allocator)."""
 
 
 def _shift(x: Array, by: int, fill: float) -> Array:
@@ -55,23 +59,44 @@ def _shift(x: Array, by: int, fill: float) -> Array:
     return out
 
 
-def _sliding(x: Array, offset: int, width: int, ufunc: np.ufunc, identity: float) -> Array:
-    """``y[t] = ufunc.reduce(x[t + offset : t + offset + width])``, ``identity`` off the edges.
+@njit(cache=True, inline="always")
+def _worse(a: float, b: float, minimum: bool) -> float:  # pragma: no cover - compiled
+    """``numpy.minimum(a, b)`` (``minimum``) or ``numpy.maximum``: a NaN wins, as in numpy."""
+    if minimum:
+        return a if a <= b or a != a else b
+    return a if a >= b or a != a else b
 
-    van Herk / Gil-Werman: prefix and suffix reductions inside blocks of ``width`` samples;
-    a window covers the end of one block and the start of the next.
+
+@njit(cache=True)
+def _sliding(
+    x: Array, offset: int, width: int, minimum: bool, identity: float
+) -> Array:  # pragma: no cover - compiled
+    """``y[t] = min`` (``minimum``, else ``max``) ``of x[t + offset : t + offset + width]``,
+    ``identity`` off the edges.
+
+    van Herk / Gil-Werman: prefix and suffix reductions inside blocks of ``width`` samples
+    of the shifted row ``z[s] = x[s + offset]``; a window covers the end of one block and the
+    start of the next, so three passes whatever the window's length.
     """
     batch, length = x.shape
-    n = length + width - 1
-    blocks = -(-n // width)
-    z = np.full((batch, blocks * width), identity)
-    lo, hi = max(0, -offset), min(n, length - offset)  # z[s] = x[s + offset]
-    if hi > lo:
-        z[:, lo:hi] = x[:, lo + offset : hi + offset]
-    cells = z.reshape(batch, blocks, width)
-    prefix = ufunc.accumulate(cells, axis=2).reshape(batch, -1)
-    suffix = ufunc.accumulate(cells[:, :, ::-1], axis=2)[:, :, ::-1].reshape(batch, -1)
-    out: Array = ufunc(suffix[:, :length], prefix[:, width - 1 : width - 1 + length])
+    blocks = -(-(length + width - 1) // width)
+    z = np.empty(blocks * width)
+    prefix, suffix = np.empty_like(z), np.empty_like(z)
+    out = np.empty_like(x)
+    for r in range(batch):
+        for s in range(z.shape[0]):
+            k = s + offset
+            z[s] = x[r, k] if 0 <= k < length else identity
+        for start in range(0, z.shape[0], width):
+            prefix[start] = z[start]
+            for s in range(start + 1, start + width):
+                prefix[s] = _worse(prefix[s - 1], z[s], minimum)
+            last = start + width - 1
+            suffix[last] = z[last]
+            for s in range(last - 1, start - 1, -1):
+                suffix[s] = _worse(suffix[s + 1], z[s], minimum)
+        for t in range(length):
+            out[r, t] = _worse(suffix[t], prefix[t + width - 1], minimum)
     return out
 
 
@@ -111,7 +136,7 @@ _POINTWISE: dict[str, Callable[..., Array]] = {
     "iff": lambda x, y: -np.abs(x - y),
     "xor": lambda x, y: np.abs(x - y),
 }  # fmt: skip
-_PREDICATES: dict[str, Callable[[Array, Array], Array]] = {
+_PREDICATES: dict[str, Callable[[Array | float, Array | float], Array | float]] = {
     ">=": lambda x, c: x - c, ">": lambda x, c: x - c,
     "<=": lambda x, c: c - x, "<": lambda x, c: c - x,
     "==": lambda x, c: -np.abs(x - c), "!==": lambda x, c: np.abs(x - c),
@@ -125,10 +150,34 @@ class _Evaluator:
         width = int(np.max(lengths)) if first is None else int(np.shape(first)[1])
         self.shape = (len(lengths), width)
         self.beyond = np.arange(width)[None, :] >= np.asarray(lengths)[:, None]
+        self.ragged = bool(self.beyond.any())
 
     def past_end(self, x: Array, fill: float) -> Array:
-        """``x`` with every sample past its run's end set to ``fill``."""
-        return np.where(self.beyond, fill, x)
+        """``x`` with every sample past its run's end set to ``fill`` (``x`` itself if every
+        run fills the batch's width)."""
+        return np.where(self.beyond, fill, x) if self.ragged else x
+
+    def operand(self, node: Node) -> Array | float:
+        """A predicate's operand: a constant as a number (numpy broadcasts it), else its
+        signal."""
+        return float(node.value or 0.0) if node.op == "const" else self(node)
+
+    def at_start(self, node: Node) -> Array:
+        """The robustness at time 0 only, ``(B,)``: of an ``always`` or ``eventually`` the
+        minimum or maximum of its operand over its window, one reduction (the same values as
+        the whole signal's first column)."""
+        if node.op not in ("always", "eventually"):
+            return self(node)[:, 0]
+        minimum = node.op == "always"
+        identity = _INF if minimum else -_INF
+        x = self.past_end(self(node.children[0]), identity)
+        span = self.window(node)
+        a, b = (0, x.shape[1] - 1) if span is None else span
+        window = x[:, a : b + 1]
+        if window.shape[1] == 0:  # the window lies past every run's end
+            return np.full(x.shape[0], identity)
+        out: Array = (np.min if minimum else np.max)(window, axis=1)
+        return out
 
     def __call__(self, node: Node) -> Array:
         op, kids = node.op, node.children
@@ -139,7 +188,9 @@ class _Evaluator:
         if op == "const":
             return np.full(self.shape, float(node.value or 0.0))
         if op == "pred":
-            return _PREDICATES[str(node.comparison)](self(kids[0]), self(kids[1]))
+            left, right = kids  # a constant as a number, unless both are (then one array)
+            x = self(left) if right.op == "const" else self.operand(left)
+            return np.asarray(_PREDICATES[str(node.comparison)](x, self.operand(right)))
         if op in _POINTWISE:
             return _POINTWISE[op](*(self(k) for k in kids))
         if op in ("until", "since"):
@@ -170,7 +221,8 @@ class _Evaluator:
                 return ufunc.accumulate(x[:, ::-1], axis=1)[:, ::-1]
             return ufunc.accumulate(x, axis=1)
         a, b = span
-        return _sliding(x, a if future else -b, b - a + 1, ufunc, identity)
+        return _sliding(np.ascontiguousarray(x), a if future else -b, b - a + 1, minimum,
+                        identity)  # fmt: skip
 
     def binary_temporal(self, node: Node) -> Array:
         left, right = self(node.children[0]), self(node.children[1])
@@ -212,8 +264,16 @@ def robustness(spec: Spec, signals: Signals) -> Array:
     spec.check_dt(signals.dt)
     spec.check_fleet(signals.n_aircraft)
     values = {name: signals[name] for name in spec.signals}
-    out = robustness_signal(spec.formula, values, signals.lengths, signals.dt, spec.text)
-    return np.asarray(out[:, 0], dtype=np.float64)
+    lengths = np.asarray(signals.lengths)
+    out = np.empty(len(lengths))
+    rows = max(1, _BLOCK_BYTES // (8 * signals.width))
+    with np.errstate(all="ignore"):
+        for start in range(0, len(lengths), rows):  # rows are independent: a block at a time
+            block = slice(start, start + rows)
+            evaluator = _Evaluator({name: x[block] for name, x in values.items()},
+                                   lengths[block], signals.dt, spec.text)  # fmt: skip
+            out[block] = evaluator.at_start(spec.formula)
+    return out
 
 
 def trace_robustness(spec: Spec, trace: Trace) -> float:

@@ -24,15 +24,17 @@ Per pair ``i < j`` (aircraft indices from 0): ``gap_i_j``, ``range_rate_i_j``,
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..engines.channels import CHANNEL_KINDS, FLEET, channels_of_states
 from ..engines.reference import Trace
 from ..errors import InputError
-from ..model.geometry import Array, angle_between, heading_vectors, velocities
+from ..model.geometry import Array
 from ..model.params import Params
 
 __all__ = [
@@ -41,10 +43,12 @@ __all__ = [
     "PAIR_SIGNALS",
     "SignalError",
     "Signals",
+    "channel_table",
     "check_signal_names",
     "is_signal_name",
     "signal_names",
     "signals_csv",
+    "signals_from_channels",
     "signals_from_states",
     "signals_from_trace",
 ]
@@ -162,11 +166,31 @@ class Signals:
         return {"time": np.arange(n) * self.dt, **{k: v[b, :n] for k, v in self.values.items()}}
 
 
-def _hold_past(values: Array, lengths: np.ndarray) -> Array:
-    """``values`` (B, T, ...) with every row past its length holding its last sample."""
-    width = values.shape[1]
-    index = np.minimum(np.arange(width)[None, :], np.maximum(lengths, 1)[:, None] - 1)
-    return np.take_along_axis(values, index.reshape(index.shape + (1,) * (values.ndim - 2)), 1)
+def channel_table(names: Iterable[str], n_aircraft: int) -> np.ndarray:
+    """The channel table (:mod:`~fovca_verify.engines.channels`) of the signals ``names``,
+    one row ``(kind, index)`` per name, in order (the names are checked first)."""
+    names = list(names)
+    check_signal_names(names, n_aircraft)
+    rows = []
+    for name in names:
+        pair, one = _PAIR.match(name), _AIRCRAFT.match(name)
+        if pair is not None:
+            i, j = int(pair.group(2)), int(pair.group(3))  # its index in triu order
+            rows.append((CHANNEL_KINDS.index(pair.group(1)),
+                         i * (2 * n_aircraft - i - 1) // 2 + j - i - 1))  # fmt: skip
+        elif one is not None:
+            rows.append((CHANNEL_KINDS.index(one.group(1)), int(one.group(2))))
+        else:
+            rows.append((CHANNEL_KINDS.index(name), FLEET))
+    return np.array(rows, dtype=np.int64).reshape(-1, 2)
+
+
+def signals_from_channels(
+    values: Array, names: Iterable[str], lengths: Array, dt: float, n_aircraft: int
+) -> Signals:
+    """:class:`Signals` of recorded channels ``values`` (C, B, T), one per name in order."""
+    lengths = np.asarray(lengths, dtype=np.int64)
+    return Signals(dt, n_aircraft, lengths, dict(zip(names, values, strict=True)))
 
 
 def signals_from_states(
@@ -180,7 +204,8 @@ def signals_from_states(
     wind: Array | None = None,
     names: Iterable[str] | None = None,
 ) -> Signals:
-    """The signals of a batch of recorded runs.
+    """The signals of a batch of recorded runs (computed by
+    :func:`~fovca_verify.engines.channels.channels_of_states`, as the kernel records them).
 
     Parameters
     ----------
@@ -197,83 +222,21 @@ def signals_from_states(
     names : iterable of str, optional
         The signals wanted (default: all of :func:`signal_names`).
     """
-    q = np.asarray(q, dtype=np.float64)
+    q = np.ascontiguousarray(q, dtype=np.float64)
     batch, width, n = q.shape[:3]
     lengths = np.full(batch, width) if lengths is None else np.asarray(lengths, dtype=np.int64)
     wanted = signal_names(n) if names is None else list(dict.fromkeys(names))
-    check_signal_names(wanted, n)
-    theta, u, l, v = (np.asarray(a, dtype=np.float64) for a in (theta, u, l, v))
-    out: dict[str, np.ndarray] = {}
-    fleet_pairs = ("gap", "range_rate", "blind")
-    pair_kinds = set()
-    for w in wanted:
-        match = _PAIR.match(w)
-        if w in fleet_pairs or match is not None:
-            pair_kinds.add(w if match is None else match.group(1))
-    with np.errstate(all="ignore"):  # past a run's end the arrays hold anything: replaced below
-        if pair_kinds and n >= 2:
-            out |= _pair_signals(q, theta, l, v, params, wind, wanted, pair_kinds)
-        elif pair_kinds:  # one aircraft: no pair, the pair signals never apply
-            for w in ("gap", "range_rate"):
-                if w in wanted:
-                    out[w] = np.full((batch, width), np.inf)
-            if "blind" in wanted:
-                out["blind"] = np.zeros((batch, width))
-        commands = {"u": u, "l": l, "v": v}
-        for w in wanted:
-            match = _AIRCRAFT.match(w)
-            kind = w if w in commands or w == "z_dev" else (match.group(1) if match else None)
-            if kind is None:
-                continue
-            source = q[..., 2] - q[:, :1, :, 2] if kind == "z_dev" else commands[kind]
-            out[w] = (
-                np.abs(source).max(axis=-1) if match is None else source[..., int(match.group(2))]
-            )
-    out = {w: _hold_past(out[w], lengths) for w in wanted}
-    return Signals(params.dt, n, lengths, out)
-
-
-def _pair_signals(
-    q: Array, theta: Array, l: Array, v: Array, params: Params, wind: Array | None,
-    wanted: list[str], kinds: set[str],
-) -> dict[str, np.ndarray]:  # fmt: skip
-    """The pair signals of ``wanted`` (of the kinds ``kinds``), computed as far as they need."""
-    n = q.shape[2]
-    i, j = np.triu_indices(n, k=1)
-    rel = q[:, :, i] - q[:, :, j]  # (B, T, P, 3), q_i - q_j
-    dist = np.sqrt(np.einsum("...k,...k->...", rel, rel))
-    per_pair = {"gap": dist - 2.0 * params.r}
-    fleet: dict[str, np.ndarray] = {}
-    if kinds & {"range_rate", "blind"}:
-        vel = velocities(theta, v, l)
-        if wind is not None:
-            vel = vel + np.asarray(wind, dtype=np.float64)
-        rate = np.sum(rel / dist[..., None] * (vel[:, :, i] - vel[:, :, j]), axis=-1)
-        per_pair["range_rate"] = rate
-    if "blind" in kinds:
-        heading = heading_vectors(theta)
-        lam_ij = angle_between(heading[:, :, i], -rel)  # from i towards j
-        lam_ji = angle_between(heading[:, :, j], rel)
-        blind = (
-            (lam_ij > params.alpha_s) & (lam_ji > params.alpha_s) & (per_pair["range_rate"] < 0.0)
-        )
-        per_pair["blind"] = blind * 1.0
-        fleet["blind"] = per_pair["blind"].max(axis=-1)
-    closest = np.argmin(per_pair["gap"], axis=-1)[..., None]
-    fleet["gap"] = np.take_along_axis(per_pair["gap"], closest, -1)[..., 0]
-    if "range_rate" in per_pair:
-        fleet["range_rate"] = np.take_along_axis(per_pair["range_rate"], closest, -1)[..., 0]
-    pair_index = {(int(a), int(b)): p for p, (a, b) in enumerate(zip(i, j, strict=True))}
-    out = {}
-    for w in wanted:
-        match = _PAIR.match(w)
-        if w in fleet:
-            out[w] = fleet[w]
-        elif match is not None:
-            out[w] = per_pair[match.group(1)][
-                :, :, pair_index[int(match.group(2)), int(match.group(3))]
-            ]
-    return out
+    table = channel_table(wanted, n)
+    theta, u, l, v = (
+        np.ascontiguousarray(np.broadcast_to(a, (batch, width, n)), dtype=np.float64)
+        for a in (theta, u, l, v)
+    )
+    winds = np.zeros(q.shape) if wind is None else np.broadcast_to(wind, q.shape)
+    values = np.empty((len(table), batch, width))
+    channels_of_states(q, theta, u, l, v, np.ascontiguousarray(winds, dtype=np.float64),
+                       np.ascontiguousarray(lengths), math.cos(params.alpha_s), 2.0 * params.r,
+                       table, values)  # fmt: skip
+    return signals_from_channels(values, wanted, lengths, params.dt, n)
 
 
 def signals_from_trace(trace: Trace, names: Iterable[str] | None = None) -> Signals:

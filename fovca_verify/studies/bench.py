@@ -371,6 +371,9 @@ def spec_benchmarks(quick: bool, repeats: int) -> JSONObject:
         "spec_search_sims_per_s": len(points) / searched["gap"],
         "nested_spec_search_sims_per_s": len(points) / searched["nested"],
         "separation_search_sims_per_s": len(points) / searched["separation"],
+        # the target is a ratio: both rates from this one run, timed in turn
+        "spec_vs_separation_ratio": searched["separation"] / searched["gap"],
+        "nested_spec_vs_separation_ratio": searched["separation"] / searched["nested"],
         "spec_traces_per_s": traces / t_ours,
         "rtamt_traces_per_s": traces / t_rtamt,
         "spec_speedup_over_rtamt": t_rtamt / t_ours,
