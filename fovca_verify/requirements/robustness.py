@@ -255,18 +255,20 @@ def robustness_signal(
         return _Evaluator(values, np.asarray(lengths), dt, text)(formula)
 
 
-def robustness(spec: Spec, signals: Signals) -> Array:
+def robustness(spec: Spec, signals: Signals, rows: int | None = None) -> Array:
     """The robustness of ``spec`` for every run of ``signals`` (its value at time 0), ``(B,)``.
 
     Negative: the run violates the spec. A bound that is not a whole number of samples, or a
-    signal that names an aircraft outside the fleet, is a :class:`~.stl.SpecError`.
+    signal that names an aircraft outside the fleet, is a :class:`~.stl.SpecError`. The runs
+    are evaluated ``rows`` at a time (default: as many as keep one signal within 256 KiB);
+    the values do not depend on it.
     """
     spec.check_dt(signals.dt)
     spec.check_fleet(signals.n_aircraft)
     values = {name: signals[name] for name in spec.signals}
     lengths = np.asarray(signals.lengths)
     out = np.empty(len(lengths))
-    rows = max(1, _BLOCK_BYTES // (8 * signals.width))
+    rows = max(1, _BLOCK_BYTES // (8 * signals.width)) if rows is None else rows
     with np.errstate(all="ignore"):
         for start in range(0, len(lengths), rows):  # rows are independent: a block at a time
             block = slice(start, start + rows)

@@ -9,13 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fovca_verify.engines.kernel import record_channels, simulate_batch
 from fovca_verify.engines.reference import simulate
 from fovca_verify.model.law import PaperLaw
 from fovca_verify.model.scenarios import example
 from fovca_verify.requirements.property import RequirementProperty
 from fovca_verify.requirements.python import load_requirement
 from fovca_verify.requirements.record import batch_signals
-from fovca_verify.requirements.signals import signals_from_trace
+from fovca_verify.requirements.signals import channel_table, signals_from_trace
 from fovca_verify.requirements.stl import parse_spec
 from fovca_verify.search.evaluate import Evaluator
 from fovca_verify.search.spaces import make_space
@@ -41,6 +42,28 @@ def test_recorded_signals_equal_the_generic_engine(law) -> None:
         assert list(ours) == list(theirs)
         for name in theirs:
             np.testing.assert_allclose(ours[name], theirs[name], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("law", [PaperLaw(), straight, nan_after_ten_seconds])
+def test_recording_leaves_the_kernel_run_as_it_was(law) -> None:
+    space = make_space("pair")
+    e = space.decode(np.random.default_rng(8).random((5, space.dim)))
+    q0, theta0, dest = e.q0.copy(), e.theta0.copy(), e.dest.copy()
+    e.q0[1, 1] = e.q0[1, 0]  # a run in contact at t = 0: one sample, no command
+    plain = simulate_batch(e.q0, e.theta0, e.dest, 300, e.params[0], law, monitor=False)
+    table = channel_table(["gap", "u_1", "z_dev"], 2)
+    recorded, values = record_channels(e.q0, e.theta0, e.dest, 300, e.params[0], law, table)
+    for field in ("margins", "times", "where", "rms_u", "status", "steps_done", "final_q"):
+        np.testing.assert_array_equal(getattr(recorded, field), getattr(plain, field))
+    assert values.shape == (3, 5, 301) and recorded.steps_done[1] == 0
+    assert np.isnan(values[1, 1]).all() and np.all(values[0, 1] == values[0, 1, 0])
+    for b in range(5):  # past its last sample a run holds it
+        last = recorded.steps_done[b]
+        held = np.broadcast_to(values[:, b, last : last + 1], values[:, b, last:].shape)
+        np.testing.assert_array_equal(values[:, b, last:], held)
+    np.testing.assert_array_equal(e.q0[0], q0[0])  # the inputs are not written
+    np.testing.assert_array_equal(e.theta0, theta0)
+    np.testing.assert_array_equal(e.dest, dest)
 
 
 def test_straight_flights_collide_and_stop_at_contact() -> None:
@@ -84,5 +107,9 @@ def test_bench_figures_come_from_the_same_traces() -> None:
 
     figures = spec_benchmarks(quick=True, repeats=1)
     assert figures["spec_traces_per_s"] > 0 and figures["rtamt_traces_per_s"] > 0
+    for prefix in ("spec", "nested_spec"):  # the ratio of the rates of one run
+        assert figures[f"{prefix}_vs_separation_ratio"] == pytest.approx(
+            figures[f"{prefix}_search_sims_per_s"] / figures["separation_search_sims_per_s"]
+        )
     assert figures["spec_max_abs_difference"] <= 1e-9
     assert "16 recorded pair-space traces of 1200 samples" in figures["spec_workload"]

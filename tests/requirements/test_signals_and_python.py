@@ -9,7 +9,9 @@ import pytest
 
 from fovca_verify.engines.properties import trace_margins
 from fovca_verify.engines.reference import simulate
+from fovca_verify.model.geometry import angle_between, heading_vectors, velocities
 from fovca_verify.model.loading import Consent, ConsentError
+from fovca_verify.model.params import Params
 from fovca_verify.model.scenarios import example
 from fovca_verify.requirements.python import (
     RequirementError,
@@ -57,11 +59,63 @@ def test_runs_past_their_end_hold_their_last_sample() -> None:
     rng = np.random.default_rng(1)
     q = rng.normal(size=(2, 5, 3, 3)) * 10
     theta, u, l, v = (rng.normal(size=(2, 5, 3)) for _ in range(4))
-    from fovca_verify.model.params import Params
-
     sig = signals_from_states(q, theta, u, l, v, Params(), lengths=np.array([5, 2]))
     assert np.all(sig["gap"][1, 2:] == sig["gap"][1, 1])
     assert len(sig.run(1)["gap"]) == 2
+
+
+def numpy_signals(q, theta, u, l, v, params) -> dict[str, np.ndarray]:
+    """The vocabulary restated in numpy, pair by pair (an oracle for the compiled channels)."""
+    n = q.shape[2]
+    out: dict[str, np.ndarray] = {}
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
+    vel = velocities(theta, v, l)
+    heading = heading_vectors(theta)
+    for i, j in pairs:
+        rel = q[:, :, i] - q[:, :, j]
+        dist = np.linalg.norm(rel, axis=-1)
+        out[f"gap_{i}_{j}"] = dist - 2 * params.r
+        rate = np.sum(rel * (vel[:, :, i] - vel[:, :, j]), axis=-1) / dist
+        out[f"range_rate_{i}_{j}"] = rate
+        outside = (angle_between(heading[:, :, i], -rel) > params.alpha_s) & (
+            angle_between(heading[:, :, j], rel) > params.alpha_s
+        )
+        out[f"blind_{i}_{j}"] = (outside & (rate < 0)) * 1.0
+    gaps = np.stack([out[f"gap_{i}_{j}"] for i, j in pairs], axis=-1)
+    closest = np.argmin(gaps, axis=-1)[..., None]
+    out["gap"] = gaps.min(axis=-1)
+    rates = np.stack([out[f"range_rate_{i}_{j}"] for i, j in pairs], axis=-1)
+    out["range_rate"] = np.take_along_axis(rates, closest, -1)[..., 0]
+    out["blind"] = np.stack([out[f"blind_{i}_{j}"] for i, j in pairs], axis=-1).max(axis=-1)
+    for name, x in {"u": u, "l": l, "v": v, "z_dev": q[..., 2] - q[:, :1, :, 2]}.items():
+        out[name] = np.abs(x).max(axis=-1)
+        out |= {f"{name}_{i}": x[..., i] for i in range(n)}
+    return out
+
+
+def test_every_signal_of_a_fleet_of_four_matches_numpy() -> None:
+    rng = np.random.default_rng(4)
+    q = rng.normal(size=(3, 6, 4, 3)) * 10
+    theta, u, l, v = (rng.normal(size=(3, 6, 4)) for _ in range(4))
+    params = Params()
+    sig = signals_from_states(q, theta, u, l, v, params)
+    expected = numpy_signals(q, theta, u, l, v, params)
+    assert set(sig.values) == set(expected) == set(signal_names(4))
+    assert expected["blind"].any() and not expected["blind"].all()  # both cases drawn
+    for name, values in expected.items():
+        np.testing.assert_allclose(sig[name], values, rtol=0, atol=1e-12, err_msg=name)
+    only = signals_from_states(q, theta, u, l, v, params, names=["blind_1_3", "u_2", "gap"])
+    assert list(only.values) == ["blind_1_3", "u_2", "gap"]
+    np.testing.assert_array_equal(only["blind_1_3"], sig["blind_1_3"])
+
+
+def test_a_nan_command_is_the_largest_magnitude() -> None:
+    q = np.zeros((1, 2, 3, 3))
+    q[0, :, 1, 0], q[0, :, 2, 0] = 5.0, 10.0
+    u = np.array([[[0.1, np.nan, -0.3], [0.1, 0.2, -0.3]]])
+    zeros = np.zeros((1, 2, 3))
+    sig = signals_from_states(q, zeros, u, zeros, zeros + 0.4, Params(), names=["u", "v"])
+    assert np.isnan(sig["u"][0, 0]) and sig["u"][0, 1] == 0.3 and np.all(sig["v"] == 0.4)
 
 
 def test_names_are_checked_against_the_fleet() -> None:

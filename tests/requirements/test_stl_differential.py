@@ -12,7 +12,8 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from fovca_verify.requirements.robustness import robustness_signal
+from fovca_verify.requirements.robustness import robustness, robustness_signal
+from fovca_verify.requirements.signals import Signals
 from fovca_verify.requirements.stl import parse_spec, rtamt_spec
 
 DT = 0.05
@@ -95,6 +96,26 @@ def test_runs_of_different_lengths_share_a_batch(text: str, seed: int, lengths: 
     for b, length in enumerate(lengths):
         alone = {n: v[b, :length] for n, v in batch.items()}
         np.testing.assert_allclose(ours[b, :length], rtamt_values(text, alone), rtol=0, atol=1e-9)
+
+
+@given(
+    formula, st.integers(0, 2**32 - 1), st.lists(st.integers(2, 30), min_size=1, max_size=5),
+    st.integers(1, 3),
+)  # fmt: skip
+def test_the_search_path_gives_rtamt_at_time_0(
+    text: str, seed: int, lengths: list[int], rows: int
+) -> None:
+    """:func:`robustness` (the root at time 0 only, runs in blocks of ``rows``), as rtamt."""
+    spec = parse_spec(text)
+    width = max(lengths)
+    values = random_values(seed, width * len(lengths))
+    batch = {n: v.reshape(len(lengths), width) for n, v in values.items()}
+    signals = Signals(DT, 2, np.array(lengths), batch)
+    ours = robustness(spec, signals, rows=rows)
+    np.testing.assert_array_equal(ours, robustness(spec, signals))
+    for b, length in enumerate(lengths):
+        alone = {n: v[b, :length] for n, v in batch.items()}
+        np.testing.assert_allclose(ours[b], rtamt_values(text, alone)[0], rtol=0, atol=1e-9)
 
 
 def test_the_issue_formula_on_a_known_trace() -> None:
