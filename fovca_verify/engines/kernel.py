@@ -18,6 +18,10 @@ yaw-rate command, the final state, and a status:
 * ``STATUS_NONFINITE`` — a command or state became NaN or infinite; the run stopped, and
   every margin of the run is NaN (at the time it stopped): a finding of kind
   ``numerical-fault``, never hidden and never a pass.
+
+The same stepping loop records a requirement's signals at every sample when asked
+(:func:`record_channels`, the signals of :mod:`fovca_verify.engines.channels`): a requirement's
+search steps its runs here, with no second copy of the step.
 """
 
 from __future__ import annotations
