@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from triage_runs import HEAD_ON, straight, straight_then_nan
 
 from fovca_verify.campaigns.fuzz import FuzzConfig, make_counterexample
 from fovca_verify.findings.counterexample import Counterexample
@@ -20,7 +21,6 @@ from fovca_verify.requirements.property import RequirementProperty
 from fovca_verify.requirements.python import PythonRequirement, requirement
 from fovca_verify.requirements.stl import parse_spec
 from fovca_verify.search.spaces import PairSpace
-from tests.findings.test_triage import HEAD_ON, straight, straight_then_nan
 
 CORPUS = Path(__file__).parents[2] / "fuzz" / "corpus"
 CLOSE = replace(HEAD_ON, q0=np.array([[-5.0, 0, 0], [5.0, 0, 0]]), steps=200)
