@@ -428,10 +428,12 @@ def simulate_batch(
 
 def record_channels(
     q0: Array, theta0: Array, dest: Array, steps: int, params: Params | Sequence[Params],
-    law: PaperLaw | KernelLaw, channels: np.ndarray,
+    law: PaperLaw | KernelLaw, channels: np.ndarray, world: World = IDEAL,
+    signals: DisturbancePoints = (None, None, None),
 ) -> tuple[BatchResult, Array]:  # fmt: skip
-    """Run a batch as :func:`simulate_batch` (ideal world, separation only) and record the
-    ``channels`` (a table of :mod:`~fovca_verify.engines.channels`) at every sample.
+    """Run a batch as :func:`simulate_batch` (separation only; in ``world``, with the
+    adversarial ``signals``) and record the ``channels`` (a table of
+    :mod:`~fovca_verify.engines.channels`) at every sample.
 
     Returns the batch's result and the channels ``(C, B, steps + 1)``: sample ``k`` of run
     ``b`` is its state after ``k`` steps with the commands applied from it; its last sample
@@ -439,8 +441,7 @@ def record_channels(
     hold the last one.
     """
     table = np.require(channels, np.int64, ["C"]).reshape(-1, 2)
-    return _simulate(q0, theta0, dest, steps, params, law, False, IDEAL, (None, None, None),
-                     table)  # fmt: skip
+    return _simulate(q0, theta0, dest, steps, params, law, False, world, signals, table)
 
 
 def _simulate(

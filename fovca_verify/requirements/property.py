@@ -3,9 +3,9 @@
 :class:`RequirementProperty` gives what the search's evaluator asks of a property: the margin
 of a batch of encounters (negative: violated; NaN for a run that went non-finite, a numerical
 fault, as for the built-in properties) and the :class:`~fovca_verify.engines.properties.Margin`
-of one scenario. A batch of a kernel law in the ideal world is recorded in one compiled call
-(:func:`~.record.batch_signals`: only the signals it reads) and evaluated for the whole batch
-at once (:func:`~.robustness.robustness`, or the Python requirement); any other controller or world
+of one scenario. A batch of a kernel law is recorded in one compiled call, in any world
+(:func:`~.record.batch_signals`: only the signals it reads), and evaluated for the whole batch
+at once (:func:`~.robustness.robustness`, or the Python requirement); any other controller
 runs on the generic engine, scenario by scenario.
 """
 
@@ -107,9 +107,7 @@ class RequirementProperty:
         """The margins of a decoded batch of encounters
         (:class:`~fovca_verify.search.encounters.Encounters`) under ``controller``."""
         batch = len(encounters)
-        if not records_on_kernel(controller, encounters.world) or any(
-            s is not None for s in encounters.signals
-        ):
+        if not records_on_kernel(controller):
             return np.array([self.scenario_margin(encounters.scenario(b), controller).value
                              for b in range(batch)])  # fmt: skip
         n, steps = encounters.q0.shape[1], int(encounters.steps)
@@ -122,17 +120,27 @@ class RequirementProperty:
         for params, members in groups.items():
             for start in range(0, len(members), chunk):
                 rows = np.array(members[start : start + chunk])
+                disturbances = tuple(None if s is None else s[rows] for s in encounters.signals)
                 signals, nonfinite = batch_signals(
                     encounters.q0[rows], encounters.theta0[rows], encounters.dest[rows], steps,
-                    params, controller, names,
+                    params, controller, names, encounters.world, disturbances,
                 )  # fmt: skip
                 out[rows] = self.of_signals(signals, nonfinite)
         return out
 
     def scenario_margin(self, scenario: Scenario, controller: Controller) -> Margin:
-        """The margin of one scenario, on the generic engine (the robustness at time 0 of the
-        whole run: no worst moment or pair, so ``time`` and ``where`` are None)."""
-        return self.trace_margin(simulate(scenario, controller))
+        """The margin of one scenario (the robustness at time 0 of the whole run: no worst
+        moment or pair, so ``time`` and ``where`` are None), on the engine the search uses: the
+        kernel for a kernel law (its world included), else the generic engine."""
+        if not records_on_kernel(controller):
+            return self.trace_margin(simulate(scenario, controller))
+        n = scenario.n_aircraft
+        signals, nonfinite = batch_signals(
+            scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
+            scenario.params, controller, self._names(n), scenario.world,
+        )  # fmt: skip
+        value = float(self.of_signals(signals, nonfinite)[0])
+        return Margin(self.name, value, None, None, self.tolerance)  # no single worst moment
 
     def trace_margin(self, trace: Trace) -> Margin:
         """The margin of one generic-engine :class:`~fovca_verify.engines.reference.Trace`

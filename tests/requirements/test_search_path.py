@@ -8,11 +8,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from fovca_verify.engines.kernel import record_channels, simulate_batch
 from fovca_verify.engines.reference import simulate
 from fovca_verify.model.law import PaperLaw
-from fovca_verify.model.scenarios import example
+from fovca_verify.model.params import Params
+from fovca_verify.model.scenarios import Scenario, example
 from fovca_verify.requirements.property import RequirementProperty
 from fovca_verify.requirements.python import load_requirement
 from fovca_verify.requirements.record import batch_signals
@@ -23,6 +26,7 @@ from fovca_verify.search.spaces import make_space
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "engines"))  # the compiled test laws
 from compiled_laws import nan_after_ten_seconds, straight
+from test_world_kernel import generic_fleet, worlds
 
 SPEC = "always((gap >= 1.25) and (blind >= 0.5 implies eventually[0:2] (blind < 0.5)))"
 
@@ -113,3 +117,25 @@ def test_bench_figures_come_from_the_same_traces() -> None:
         )
     assert figures["spec_max_abs_difference"] <= 1e-9
     assert "16 recorded pair-space traces of 1200 samples" in figures["spec_workload"]
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**32), st.integers(2, 4), st.data())
+def test_recorded_signals_equal_the_generic_engine_in_any_world(seed, n, data) -> None:
+    """The kernel records a requirement's signals in a world as the generic engine traces them
+    (short runs: over long ones the closed loop amplifies rounding, test_world_kernel.py)."""
+    q, theta, dest = generic_fleet(seed, n)
+    world = data.draw(worlds(n))
+    scenario = Scenario(q, theta, dest, data.draw(st.integers(0, 120)), Params(), "w", world)
+    signals, nonfinite = batch_signals(scenario.q0[None], scenario.theta0[None],
+                                       scenario.dest[None], scenario.steps, scenario.params,
+                                       PaperLaw(), None, world)  # fmt: skip
+    trace = simulate(scenario, PaperLaw())
+    assert nonfinite[0] == (trace.status == "nonfinite") and not nonfinite[0]
+    ours, theirs = signals.run(0), signals_from_trace(trace).run(0)
+    assert list(ours) == list(theirs)
+    for name in theirs:
+        np.testing.assert_allclose(ours[name], theirs[name], rtol=0, atol=1e-9, err_msg=name)
+    prop = RequirementProperty(spec=parse_spec("always(gap >= 1) and always(range_rate >= -2)"))
+    kernel_margin = prop.scenario_margin(scenario, PaperLaw()).value
+    np.testing.assert_allclose(kernel_margin, prop.trace_margin(trace).value, rtol=0, atol=1e-9)

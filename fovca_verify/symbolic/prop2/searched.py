@@ -40,7 +40,6 @@ from ...model.loading import controller_spec
 from ...model.params import Params
 from ...model.scenarios import Scenario
 from ...requirements.property import RequirementProperty
-from ...requirements.record import batch_signals, records_on_kernel
 from ...requirements.stl import parse_spec
 from ..obligation import Status, Step
 
@@ -216,15 +215,8 @@ def _recheck(path: Path, spec: str, law: Controller, params: Params) -> tuple[fl
         return math.nan, f"witness {path.name} records another spec"
     if scenario.params != params:
         return math.nan, f"witness {path.name} is not at the statement's parameters"
-    prop = RequirementProperty(spec=parse_spec(spec))
-    if not records_on_kernel(law, scenario.world):
-        return prop.scenario_margin(scenario, law).value, ""
-    # the recorded-run kernel the search evaluates with (fovca replay uses the generic engine)
-    signals, nonfinite = batch_signals(
-        scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps, params,
-        law, prop.spec.signals if prop.spec is not None else None,
-    )  # fmt: skip
-    return float(prop.of_signals(signals, nonfinite)[0]), ""
+    prop = RequirementProperty(spec=parse_spec(spec))  # on the engine the search used
+    return prop.scenario_margin(scenario, law).value, ""
 
 
 def _number(value: float | None) -> str:
