@@ -10,8 +10,8 @@ measures, never fewer than :data:`~fovca_verify.suite.strength.FLOOR` nor more t
 default budget. A failing test names its counterexample file and the command that replays it;
 the terminal summary gives per property the simulations, the method and the best margin.
 A user's requirement (``--fovca-spec``, ``--fovca-spec-file``, ``--fovca-requirement``) is one
-more property, searched as ``fovca fuzz --spec`` searches it (not triaged here, unlike
-``fovca fuzz --spec``); its test's id is ``spec`` or ``requirement``.
+more property, searched, shrunk and triaged as ``fovca fuzz --spec`` does it; its test's id
+is ``spec`` or ``requirement``.
 """
 
 from __future__ import annotations
@@ -93,7 +93,7 @@ def test_property_holds(
         method=DEFAULT_FALSIFIER,
         budget=strength.budget,
         max_reports=1,
-        triage=isinstance(prop, str),
+        triage=True,
     )
     name = prop if isinstance(prop, str) else prop.name
     label = prop if isinstance(prop, str) else f"{prop.name} {prop.label!r}"

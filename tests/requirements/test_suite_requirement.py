@@ -35,7 +35,7 @@ def test_a_violated_spec_fails_with_a_replayable_counterexample(tmp_path: Path) 
     assert run.returncode == 1, run.stdout + run.stderr
     assert "1 failed, 4 deselected" in run.stdout
     line = next(s for s in run.stdout.splitlines() if s.startswith("spec 'always(gap >= 2.5)'"))
-    assert " violated by paper: margin -" in line and "triage: not triaged" in line
+    assert " violated by paper: margin -" in line and "triage: real: " in line, line
     assert "fovca: spec 'always(gap >= 2.5)': 60 simulations by auto on pair" in run.stdout
     path = Path(line.split("shrunk encounter in ", 1)[1].split(";", 1)[0])
     cx = json.loads(path.read_text())
