@@ -47,4 +47,3 @@ def batch_signals(
                                      channel_table(wanted, n), world, disturbances)  # fmt: skip
     signals = signals_from_channels(values, wanted, result.steps_done + 1, params, n)
     return signals, result.status == STATUS_NONFINITE
-
