@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ..engines.compiled import runs_on_kernel
 from ..engines.properties import Margin
 from ..engines.reference import Trace, simulate
 from ..model.geometry import Array
@@ -24,7 +25,7 @@ from ..model.loading import Consent
 from ..model.params import Params
 from ..model.scenarios import Scenario
 from .python import PythonRequirement, requirement_from_record
-from .record import batch_signals, records_on_kernel
+from .record import batch_signals
 from .robustness import robustness
 from .signals import Signals, signal_names, signals_from_trace
 from .stl import Spec, SpecError, parse_spec
@@ -107,7 +108,7 @@ class RequirementProperty:
         """The margins of a decoded batch of encounters
         (:class:`~fovca_verify.search.encounters.Encounters`) under ``controller``."""
         batch = len(encounters)
-        if not records_on_kernel(controller):
+        if not runs_on_kernel(controller):
             return np.array([self.scenario_margin(encounters.scenario(b), controller).value
                              for b in range(batch)])  # fmt: skip
         n, steps = encounters.q0.shape[1], int(encounters.steps)
@@ -132,21 +133,22 @@ class RequirementProperty:
         """The margin of one scenario (the robustness at time 0 of the whole run: no worst
         moment or pair, so ``time`` and ``where`` are None), on the engine the search uses: the
         kernel for a kernel law (its world included), else the generic engine."""
-        if not records_on_kernel(controller):
+        if not runs_on_kernel(controller):
             return self.trace_margin(simulate(scenario, controller))
-        n = scenario.n_aircraft
         signals, nonfinite = batch_signals(
             scenario.q0[None], scenario.theta0[None], scenario.dest[None], scenario.steps,
-            scenario.params, controller, self._names(n), scenario.world,
+            scenario.params, controller, self._names(scenario.n_aircraft), scenario.world,
         )  # fmt: skip
-        value = float(self.of_signals(signals, nonfinite)[0])
-        return Margin(self.name, value, None, None, self.tolerance)  # no single worst moment
+        return self._run_margin(signals, nonfinite)
 
     def trace_margin(self, trace: Trace) -> Margin:
         """The margin of one generic-engine :class:`~fovca_verify.engines.reference.Trace`
         (any sampling: a bound in seconds counts ``trace.params.dt`` samples; NaN for a run
         that went non-finite). Triage's refined runs are read this way."""
         signals = signals_from_trace(trace, self._names(trace.q.shape[1]))
-        nonfinite = np.array([trace.status == "nonfinite"])
+        return self._run_margin(signals, np.array([trace.status == "nonfinite"]))
+
+    def _run_margin(self, signals: Signals, nonfinite: Array) -> Margin:
+        """The :class:`Margin` of a batch of one run's signals."""
         value = float(self.of_signals(signals, nonfinite)[0])
         return Margin(self.name, value, None, None, self.tolerance)  # no single worst moment

@@ -23,12 +23,7 @@ from ..model.params import Params
 from ..model.world import IDEAL, World
 from .signals import Signals, channel_table, signal_names, signals_from_channels
 
-__all__ = ["batch_signals", "records_on_kernel"]
-
-
-def records_on_kernel(controller: Controller) -> bool:
-    """Whether :func:`batch_signals` runs ``controller`` (a kernel law, in any world)."""
-    return runs_on_kernel(controller)
+__all__ = ["batch_signals"]
 
 
 def batch_signals(
