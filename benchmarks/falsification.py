@@ -36,6 +36,7 @@ import contextlib
 import io
 import json
 import shlex
+import subprocess
 import sys
 import tempfile
 import time
@@ -168,20 +169,28 @@ def cli_agrees(target: Target, seed: int, result: dict[str, Any]) -> dict[str, A
             "agrees": bool(same), "found_by": summary.get("found_by")}  # fmt: skip
 
 
-def wall_times(target: Target, seeds: list[int]) -> dict[str, Any]:
+def wall_times(target: Target, seeds: list[int], fresh: bool = False) -> dict[str, Any]:
     """Wall seconds of whole ``fovca fuzz`` campaigns on the default executor
     (``total_seconds``: search, shrinking, reports), ``auto`` and ``cem`` seed by seed, and the
-    median of their ratios."""
+    median of their ratios. ``fresh``: each campaign in a new ``python -m fovca_verify``
+    process, as a user runs it (its imports inside the campaign are its own); otherwise in this
+    process, where a module imported once is imported for all."""
     seconds: dict[str, list[float]] = {"auto": [], "cem": []}
     for seed in seeds:
         for method in seconds:
             with tempfile.TemporaryDirectory() as folder:
-                with contextlib.redirect_stdout(io.StringIO()):
-                    fovca_main(command(target, seed, out=folder, method=method))
+                argv = command(target, seed, out=folder, method=method)
+                if fresh:
+                    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+                    subprocess.run([sys.executable, "-m", "fovca_verify", *argv], check=False,
+                                   **quiet)  # fmt: skip
+                else:
+                    with contextlib.redirect_stdout(io.StringIO()):
+                        fovca_main(argv)
                 summary = json.loads((Path(folder) / "summary.json").read_text())
             seconds[method].append(summary["total_seconds"])
     ratios = np.array(seconds["auto"]) / np.array(seconds["cem"])
-    return {**seconds, "median_ratio": float(np.median(ratios)), "seeds": seeds}
+    return {**seconds, "median_ratio": float(np.median(ratios)), "seeds": seeds, "fresh": fresh}
 
 
 def values(target: Target, runs: list[dict[str, Any]]) -> np.ndarray:
@@ -269,10 +278,11 @@ def table(results: dict[str, Any]) -> str:
         for v in results["cli"].values()
     ]
     checks += [
-        f"- whole campaigns (`fovca fuzz` on its default executor), {k}, seeds "
-        f"{v['seeds'][0]}-{v['seeds'][-1]}: auto / cem median ratio {v['median_ratio']:.2f} in "
-        f"wall time (`total_seconds`; auto {np.median(v['auto']):.2f} s, "
-        f"cem {np.median(v['cem']):.2f} s, medians)"
+        f"- whole campaigns (`fovca fuzz` on its default executor, "
+        f"{'each in a fresh process' if v.get('fresh') else 'in one process'}), "
+        f"{k.split('/')[0]}, seeds {v['seeds'][0]}-{v['seeds'][-1]}: auto / cem median ratio "
+        f"{v['median_ratio']:.2f} in wall time (`total_seconds`; auto "
+        f"{np.median(v['auto']):.2f} s, cem {np.median(v['cem']):.2f} s, medians)"
         for k, v in results.get("wall", {}).items()
     ]
     cpu = {m: np.mean([results["targets"][t]["methods"][m]["cpu_seconds"]
@@ -284,6 +294,24 @@ def table(results: dict[str, Any]) -> str:
         "[95 % bootstrap interval] and interquartile range.", "", *lines, "", *notes, "",
         f"CPU seconds per search of {BUDGET} (mean over targets): {speed}.", "", *checks,
     ])  # fmt: skip
+
+
+def ordered(methods: list[str]) -> dict[str, None]:
+    """``methods`` as the table's columns: the toolkit's, then the peer's, each once."""
+    return dict.fromkeys(m for m in FOVCA_METHODS + PEER_METHODS if m in methods)
+
+
+def combine(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """One results file from ``parts`` run on the same seeds (by target, say, in parallel)."""
+    seeds = {tuple(p["seeds"]) for p in parts}
+    assert len(seeds) == 1, f"--combine needs results on the same seeds, not {sorted(seeds)}"
+    out: dict[str, Any] = {"seeds": parts[0]["seeds"], "budget": BUDGET, "targets": {},
+                           "held_equal": {}, "cli": {}, "runs": {}}  # fmt: skip
+    for part in parts:
+        for key in ("targets", "held_equal", "cli", "runs"):
+            out[key].update(part.get(key, {}))
+    out["methods"] = ordered([m for p in parts for m in p["methods"]])
+    return out
 
 
 def write_docs(path: Path, text: str) -> None:
@@ -307,18 +335,27 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="run --methods only, replacing their runs in the results in --out",
     )
+    parser.add_argument("--combine", type=Path, nargs="+", metavar="RESULTS",
+                        help="no runs: --out becomes the union of these results (the same "
+                        "seeds; each target's runs from the last file that has it)")  # fmt: skip
     parser.add_argument("--table-from", action="store_true",
                         help="no runs: the table of the results already in --out")  # fmt: skip
     parser.add_argument("--wall", type=int, metavar="N",
                         help="no searches: add the wall times of N whole campaigns per target, "
-                        "auto and cem, to the results in --out")  # fmt: skip
+                        "auto and cem, in this process and each in a fresh one, to the results "
+                        "in --out")  # fmt: skip
     args = parser.parse_args(argv)
     if args.wall:
         results = json.loads(args.out.read_text())
         seeds = list(range(args.first_seed, args.first_seed + args.wall))
         chosen = [t for t in TARGETS if t.key in args.targets.split(",")]
-        results["wall"] = {t.key: wall_times(t, seeds) for t in chosen}
+        results["wall"] = {f"{t.key}{'/fresh' * fresh}": wall_times(t, seeds, fresh)
+                           for fresh in (False, True) for t in chosen}  # fmt: skip
         args.out.write_text(json.dumps(results, indent=1, default=str))
+        return 0
+    if args.combine:
+        args.out.write_text(json.dumps(combine([json.loads(f.read_text()) for f in args.combine]),
+                                       indent=1, default=str))  # fmt: skip
         return 0
     if args.table_from:
         text = table(json.loads(args.out.read_text()))
@@ -334,6 +371,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.merge:  # rerun `methods` only, keeping the other methods' runs in --out
         results = json.loads(args.out.read_text())
         assert results["seeds"] == seeds, "--merge needs the seeds of the results in --out"
+        results["methods"] = ordered([*results["methods"], *methods])
     for target in chosen:
         by_method: dict[str, list[dict[str, Any]]] = dict(results["runs"].get(target.key, {}))
         for method in methods:

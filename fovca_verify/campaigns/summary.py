@@ -95,7 +95,7 @@ class CampaignSummary:
     first_counterexample_at: int | None
     found_by: str | None
     """The method whose points held the first counterexample (for ``auto``: its member, or
-    ``sobol`` for its first batch; None: nothing found)."""
+    ``first-batch`` for its first batch; None: nothing found)."""
     counterexamples: tuple[str, ...]
     """The counterexample files written, by name."""
     findings: tuple[FindingRecord, ...]

@@ -2,12 +2,15 @@
 
 ``auto`` spends its budget in rounds, each one fold of simulations ``[k, k + n)``:
 
-1. **A space-filling first batch**: a scrambled Sobol' sequence (``scipy.stats.qmc``, scrambled
-   from ``rng_for(seed, 2**62)``) carried through the cross-entropy method's opening Gaussian
-   (mean 0.5, spread :attr:`Portfolio.spread`), clipped to the cube, so the design is
-   low-discrepancy in that measure and puts some of its points on the cube's faces (the
-   smallest gap, coplanar encounters: where the faults of the pair space live, see
-   docs/fuzzing.md).
+1. **A space-filling first batch**: a Latin hypercube (one point in each of ``n`` equal strata
+   of every coordinate, the strata paired at random and jittered, from ``rng_for(seed, 2**62)``)
+   carried through the cross-entropy method's opening Gaussian (mean 0.5, spread
+   :attr:`Portfolio.spread`) and clipped to the cube, so part of it lies on the cube's faces;
+   every other point then starts at the space's closest start (its gap coordinates at 0, see
+   :attr:`~.spaces.SearchSpace.closest`), where a pair has the least room to turn away.
+   It is drawn with numpy and the standard library, not ``scipy.stats.qmc``: importing
+   ``scipy.stats`` costs more than a whole ``cem`` campaign of 3000 simulations
+   (docs/fuzzing.md has the figures).
 2. **Rounds of one member each**, chosen by a bandit on how fast each member has been improving
    the best margin per simulation (an exponentially smoothed gain, plus an exploration bonus for
    the members tried least): ``cem`` (its Gaussian, refitted as :class:`CrossEntropy` refits
@@ -26,13 +29,14 @@ than the rest of the search.
 Every point is a pure function of ``(seed, index)`` and of the folds before it, folded in
 index order, so the outcome does not depend on the pool; the state (the Gaussian, the archive,
 the bandit's scores) is checkpointed after each fold and a campaign resumes from it. The
-outcome's :attr:`~.outcome.SearchOutcome.found_by` names the member (or ``sobol``) whose round
+outcome's :attr:`~.outcome.SearchOutcome.found_by` names the member (or ``first-batch``) whose round
 held the first counterexample.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from statistics import NormalDist
 
 import numpy as np
 
@@ -44,37 +48,68 @@ from .evaluate import Evaluator, ranked
 from .falsifiers import CrossEntropy, Normal, run_points
 from .outcome import SearchOutcome
 from .protocol import SearchContext, register
-from .tasks import UNIFORM, PointSource, Task, TaskRunner, split
+from .tasks import UNIFORM, PointSource, Task, TaskRunner, margins_of, split
 
 MEMBERS = ("cem", "de", "random")
 """The portfolio's members, in the order of their first rounds (and of ties)."""
 
-FIRST = "sobol"
+FIRST = "first-batch"
 """The name the first batch's findings are credited to."""
 
-SOBOL_STREAM = 2**62
-"""The ``rng_for`` index the Sobol' scrambling is drawn from (beyond any budget: no
+DESIGN_STREAM = 2**62
+"""The ``rng_for`` index the first batch's design is drawn from (beyond any budget: no
 simulation has it)."""
 
 
-def first_batch(dim: int, n: int, seed: int, spread: float) -> Array:
-    """The first ``n`` points: scrambled Sobol' through the Gaussian ``N(0.5, spread^2)``.
+def latin_hypercube(dim: int, n: int, seed: int) -> Array:
+    """``n`` points of a Latin hypercube in ``[0, 1)^dim``, drawn from ``rng_for(seed, 2**62)``.
+
+    Coordinate ``j`` of point ``i`` lies in stratum ``pi_j(i)`` of ``n`` equal strata, the
+    permutations ``pi_j`` independent and uniform, the position in the stratum uniform:
+
+    .. math::
+
+        u_{ij} = \\frac{\\pi_j(i) + v_{ij}}{n}, \\qquad v_{ij} \\sim U[0, 1)
+    """
+    rng = rng_for(seed, DESIGN_STREAM)
+    jitter = rng.random((n, dim))
+    strata = np.argsort(rng.random((n, dim)), axis=0, kind="stable")
+    return (strata + jitter) / n
+
+
+def first_batch(dim: int, n: int, seed: int, spread: float, closest: tuple[int, ...] = ()) -> Array:
+    """The first ``n`` points: a Latin hypercube through the Gaussian ``N(0.5, spread^2)``,
+    every other point at the closest start.
+
+    .. math::
+
+        x_{ij} = \\begin{cases} 0 & i \\text{ odd and } j \\in C \\\\
+        \\operatorname{clip}_{[0, 1]}\\left(0.5 + s\\,\\Phi^{-1}(u_{ij})\\right) & \\text{else}
+        \\end{cases}
+
+    with :math:`u` the :func:`latin_hypercube` of ``(dim, n, seed)``, :math:`s` ``spread`` and
+    :math:`C` ``closest``.
 
     Parameters
     ----------
     dim, n
-        The cube's dimension and the number of points (a power of two keeps the Sobol'
-        design balanced).
+        The cube's dimension and the number of points.
     seed
-        The search's seed: the scrambling is drawn from ``rng_for(seed, 2**62)``.
+        The search's seed: the design is drawn from ``rng_for(seed, 2**62)``.
     spread
         The Gaussian's standard deviation per coordinate (points are clipped to the cube).
+    closest
+        The coordinates of the space's initial gaps (:attr:`~.spaces.SearchSpace.closest`):
+        0 on the odd points.
     """
-    from scipy.stats import norm, qmc
-
-    sobol = qmc.Sobol(dim, scramble=True, seed=rng_for(seed, SOBOL_STREAM))
-    u = sobol.random(n)
-    return np.clip(0.5 + spread * norm.ppf(u), 0.0, 1.0)
+    # bounded away from 0 and 1 so that the inverse is finite (u is 0 with probability 2**-53)
+    u = np.clip(latin_hypercube(dim, n, seed), 2**-60, 1 - 2**-53)
+    # the standard library's inverse normal (Wichura's AS241): no scipy.stats import
+    inverse = NormalDist().inv_cdf
+    z = np.array([inverse(float(v)) for v in u.ravel()]).reshape(u.shape)
+    x = np.clip(0.5 + spread * z, 0.0, 1.0)
+    x[1::2, list(closest)] = 0.0
+    return x
 
 
 def de_points(archive: Array, start: int, n: int, seed: int, cr: float = 0.9) -> Array:
@@ -108,6 +143,18 @@ def de_points(archive: Array, start: int, n: int, seed: int, cr: float = 0.9) ->
     mask[np.arange(n), np.floor(u[:, 4] * dim).astype(int)] = True
     trial = archive[a] + weight * (archive[b] - archive[c])
     return np.clip(np.where(mask, trial, archive[k % pop]), 0.0, 1.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Trials:
+    """Point ``k`` is ``de``'s trial :func:`de_points` of ``(archive, seed, k)``, drawn by
+    whoever evaluates it: the driver sends the archive, and the draws run in the workers."""
+
+    archive: Array
+
+    def evaluate(self, evaluator: Evaluator, task: Task) -> tuple[Array, Array]:
+        x = de_points(self.archive, task.start, len(task), task.seed)
+        return x, margins_of(evaluator, x)
 
 
 @dataclass
@@ -154,7 +201,7 @@ class _State:
 
 @dataclass(frozen=True)
 class Portfolio:
-    """``auto``: a Sobol' first batch, then ``cem``, ``de`` and ``random`` sharing the budget.
+    """``auto``: a Latin hypercube first batch, then ``cem``, ``de`` and ``random`` sharing it.
 
     Attributes
     ----------
@@ -177,7 +224,7 @@ class Portfolio:
 
     name: str = "auto"
     first: int = 64
-    batch: int = 50
+    batch: int = 100
     spread: float = 0.5
     archive: int = 24
     decay: float = 0.5
@@ -214,7 +261,7 @@ class Portfolio:
             state = _State.from_dict(saved, evaluator.dim)
         else:
             out = SearchOutcome(self.name, seed)
-            x = first_batch(evaluator.dim, first, seed, self.spread)
+            x = first_batch(evaluator.dim, first, seed, self.spread, evaluator.space.closest)
             margins = run_points(evaluator, runner, out, x, by=FIRST)
             mean, sigma = np.full(evaluator.dim, 0.5), np.full(evaluator.dim, self.spread)
             mean, sigma = self.cem.refit(mean, sigma, x, margins)
@@ -269,11 +316,12 @@ class Portfolio:
         n: int,
     ) -> tuple[Array, Array]:
         """Evaluate ``n`` points of ``member`` as the next simulations, folded."""
+        source: PointSource = Normal(state.mean, state.sigma)
+        if member == "random":
+            source = UNIFORM
+        elif member == "de" and len(state.archive_x) >= 3:
+            source = Trials(state.archive_x)
         start = out.simulations
-        if member == "de" and len(state.archive_x) >= 3:
-            x = de_points(state.archive_x, start, n, out.seed)
-            return x, run_points(evaluator, runner, out, x, by=member)
-        source: PointSource = UNIFORM if member == "random" else Normal(state.mean, state.sigma)
         parts = split(start, start + n, runner.workers)
         results = list(runner.run([Task(a, b, out.seed, source) for a, b in parts]))
         x = np.concatenate([r.x for r in results])
@@ -311,11 +359,13 @@ class Portfolio:
 register(Portfolio())
 
 __all__ = [
+    "DESIGN_STREAM",
     "FIRST",
     "MEMBERS",
-    "SOBOL_STREAM",
     "Portfolio",
+    "Trials",
     "_State",
     "de_points",
     "first_batch",
+    "latin_hypercube",
 ]

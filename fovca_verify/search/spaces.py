@@ -162,6 +162,16 @@ class SearchSpace(ABC):
         return self.state_labels + tuple(p.name for p in self.search_params) + self.signal_labels
 
     @property
+    def closest(self) -> tuple[int, ...]:
+        """The coordinates that are initial surface gaps, at their smallest at 0 (none here).
+
+        ``(0, ..., 0)`` on them is the space's *closest start*, where a pair has the least room
+        to turn away; the ``auto`` falsifier's first batch starts half its points there
+        (:func:`~fovca_verify.search.portfolio.first_batch`).
+        """
+        return ()
+
+    @property
     def signal_labels(self) -> tuple[str, ...]:
         """The coordinates of the disturbance's control points (empty without one)."""
         if self.disturbance is None or not self.disturbance.active:
@@ -235,6 +245,7 @@ class PairSpace(SearchSpace):
     max_slope: float = 0.5
 
     name = "pair"
+    closest = (0,)  # the gap
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_gap <= self.max_gap < math.inf:
@@ -363,6 +374,7 @@ class SqueezeSpace(SearchSpace):
     max_slope: float = 0.5
 
     name = "squeeze"
+    closest = (0, 1)  # gap_1 and gap_2
 
     def __post_init__(self) -> None:
         if not 0.0 < self.min_gap <= self.max_gap < math.inf:

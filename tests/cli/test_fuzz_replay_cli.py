@@ -65,7 +65,7 @@ def test_the_summary_names_the_method_that_found_the_first(cli, tmp_path, method
     if method:
         assert by == method
     elif first < Portfolio().sizes(400, None)[0]:  # the first batch
-        assert by == "sobol"
+        assert by == "first-batch"
     else:
         assert by in ("cem", "de", "random")
     assert f"(found by `{by}`)" in (tmp_path / "summary.md").read_text()

@@ -1,5 +1,6 @@
-"""The ``auto`` portfolio: its Sobol' first batch, its bandit, its restarts, its shared archive
-and the member it credits with the first counterexample."""
+"""The ``auto`` portfolio: its first batch (a Latin hypercube, half of it at the closest start),
+its bandit, its restarts, its shared archive and the member it credits with the first
+counterexample."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-from scipy.stats import qmc
 
 from fovca_verify.search.falsifiers import DEFAULT_FALSIFIER, run_falsifier
 from fovca_verify.search.outcome import SearchOutcome
@@ -19,36 +19,58 @@ from fovca_verify.search.portfolio import (
     _State,
     de_points,
     first_batch,
+    latin_hypercube,
 )
+from fovca_verify.search.spaces import PairSpace, SqueezeSpace, SwarmSpace
 
 
 def test_auto_is_the_default():
     assert DEFAULT_FALSIFIER == "auto"
 
 
-def test_the_first_batch_is_a_balanced_sobol_design_per_seed():
-    x = first_batch(9, 128, 3, spread=0.4)
-    assert x.shape == (128, 9) and np.all((x >= 0) & (x <= 1))
-    assert np.array_equal(x, first_batch(9, 128, 3, spread=0.4))
-    assert not np.array_equal(x, first_batch(9, 128, 4, spread=0.4))
-    # undone through the Gaussian, the points are a scrambled Sobol' net: lower discrepancy
-    # than the same number of independent uniform points
-    from scipy.stats import norm
+def test_the_latin_hypercube_puts_one_point_in_each_stratum_of_every_coordinate():
+    u = latin_hypercube(9, 64, 3)
+    assert u.shape == (64, 9) and np.all((u >= 0) & (u < 1))
+    strata = np.sort(np.floor(u * 64).astype(int), axis=0)
+    assert np.array_equal(strata, np.repeat(np.arange(64)[:, None], 9, axis=1))
+    assert np.array_equal(u, latin_hypercube(9, 64, 3))
+    assert not np.array_equal(u, latin_hypercube(9, 64, 4))
 
-    inner = x[np.all((x > 0) & (x < 1), axis=1)]
-    u = norm.cdf((inner - 0.5) / 0.4)
-    iid = np.random.default_rng(0).random(u.shape)
-    assert qmc.discrepancy(u) < qmc.discrepancy(iid)
+
+def test_the_first_batch_is_the_design_through_the_gaussian_with_odd_points_closest():
+    from statistics import NormalDist
+
+    u, x = latin_hypercube(9, 64, 3), first_batch(9, 64, 3, spread=0.4, closest=(0,))
+    z = np.array([[NormalDist().inv_cdf(v) for v in row] for row in u])
+    mapped = np.clip(0.5 + 0.4 * z, 0.0, 1.0)
+    assert np.array_equal(x[0::2], mapped[0::2])  # the even points: the design itself
+    assert np.all(x[1::2, 0] == 0.0)  # the odd ones start at the smallest gap,
+    assert np.array_equal(x[1::2, 1:], mapped[1::2, 1:])  # the rest of them the design's
+    assert np.array_equal(first_batch(9, 64, 3, spread=0.4), mapped)  # no closest: no change
+
+
+def test_the_closest_start_is_each_space_s_smallest_gaps():
+    pair = PairSpace(min_gap=2.0, max_gap=20.0)
+    assert pair.closest == (0,) and pair.labels[0] == "gap"
+    x = np.full((1, pair.dim), 0.5)
+    x[0, list(pair.closest)] = 0.0
+    q0 = pair.decode(x).q0[0]
+    assert np.linalg.norm(q0[1] - q0[0]) - 2 * pair.base.r == pytest.approx(2.0)
+    squeeze = SqueezeSpace()
+    assert [squeeze.labels[k] for k in squeeze.closest] == ["gap_1", "gap_2"]
+    assert SwarmSpace().closest == ()
 
 
 def test_the_first_simulations_are_the_first_batch(planted, planted_runner):
-    ev, auto = planted(), Portfolio()
+    ev, auto, runner = planted(), Portfolio(), planted_runner()
     folds: list[dict] = []
-    run_falsifier("auto", ev, 3000, 5, runner=planted_runner(),
+    run_falsifier("auto", ev, 3000, 5, runner=runner,
                   checkpoint=lambda o, s: folds.append(o.to_dict()))  # fmt: skip
     first = folds[0]
     assert first["simulations"] == auto.sizes(3000, None)[0] == 64
-    expected = first_batch(ev.dim, 64, 5, auto.spread)
+    expected = first_batch(ev.dim, 64, 5, auto.spread, ev.space.closest)
+    assert np.array_equal(runner.tasks[0].draw.points, expected)  # the pair space's gap at 0
+    assert np.all(expected[1::2, 0] == 0)
     assert first["best_x"] == expected[first["best_index"]].tolist()
     assert first["found_by"] == (None if first["first_counterexample_at"] is None else FIRST)
 
@@ -66,7 +88,7 @@ def test_a_bad_setting_is_one_line_naming_field_value_and_rule(changes, rule):
 
 def test_sizes_follow_the_budget():
     auto = Portfolio()
-    assert auto.sizes(3000, None) == (64, 50)
+    assert auto.sizes(3000, None) == (64, 100)
     assert auto.sizes(200, None) == (16, 10)
     assert auto.sizes(3000, 30) == (64, 30)
     assert auto.sizes(5, None) == (5, 10)
@@ -159,3 +181,23 @@ def test_found_by_names_the_member_whose_round_held_the_first(half_width, plante
         assert out.found_by in ("cem", "de") and out.first_counterexample_at >= 64
     again = SearchOutcome.from_dict(json.loads(json.dumps(out.to_dict())))
     assert again.found_by == out.found_by
+
+
+def test_a_search_never_imports_scipy_stats():
+    """Importing scipy.stats costs more than a whole cem campaign of 3000 (docs/fuzzing.md)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from fovca_verify.model.law import PaperLaw\n"
+        "from fovca_verify.search.evaluate import Evaluator\n"
+        "from fovca_verify.search.falsifiers import run_falsifier\n"
+        "from fovca_verify.search.spaces import PairSpace\n"
+        "ev = Evaluator(PairSpace(steps=20), PaperLaw(), 'separation')\n"
+        "out = run_falsifier('auto', ev, 300, 0)\n"
+        "assert out.simulations == 300\n"
+        "print('scipy.stats' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "False"
