@@ -302,15 +302,23 @@ def ordered(methods: list[str]) -> dict[str, None]:
 
 
 def combine(parts: list[dict[str, Any]]) -> dict[str, Any]:
-    """One results file from ``parts`` run on the same seeds (by target, say, in parallel)."""
+    """One results file from ``parts`` run on the same seeds (by target or by method, in
+    parallel): each target's runs method by method, the statistics computed again."""
     seeds = {tuple(p["seeds"]) for p in parts}
     assert len(seeds) == 1, f"--combine needs results on the same seeds, not {sorted(seeds)}"
     out: dict[str, Any] = {"seeds": parts[0]["seeds"], "budget": BUDGET, "targets": {},
                            "held_equal": {}, "cli": {}, "runs": {}}  # fmt: skip
     for part in parts:
-        for key in ("targets", "held_equal", "cli", "runs"):
-            out[key].update(part.get(key, {}))
+        out["held_equal"].update(part.get("held_equal", {}))
+        out["cli"].update(part.get("cli", {}))
+        for key, by_method in part.get("runs", {}).items():
+            out["runs"].setdefault(key, {}).update(by_method)
     out["methods"] = ordered([m for p in parts for m in p["methods"]])
+    for target in TARGETS:
+        if target.key in out["runs"]:
+            runs = out["runs"][target.key]
+            out["runs"][target.key] = {m: runs[m] for m in out["methods"] if m in runs}
+            out["targets"][target.key] = statistics(target, out["runs"][target.key])
     return out
 
 

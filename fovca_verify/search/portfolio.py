@@ -29,8 +29,9 @@ than the rest of the search.
 Every point is a pure function of ``(seed, index)`` and of the folds before it, folded in
 index order, so the outcome does not depend on the pool; the state (the Gaussian, the archive,
 the bandit's scores) is checkpointed after each fold and a campaign resumes from it. The
-outcome's :attr:`~.outcome.SearchOutcome.found_by` names the member (or ``first-batch``) whose round
-held the first counterexample.
+driver sends each round's source (the Gaussian, ``de``'s archive) and the workers draw its
+points. The outcome's :attr:`~.outcome.SearchOutcome.found_by` names the member (or
+``first-batch``) whose round held the first counterexample.
 """
 
 from __future__ import annotations
