@@ -6,8 +6,9 @@ Every method searches the decision vector of a ``fovca fuzz`` campaign's space (
 ``SearchSpace.decode``) for a low ``separation`` margin from the toolkit's own ``Evaluator``;
 PSY-TaLiRo sees that margin as its cost (:func:`~fovca_verify.search.evaluate.ranked`: NaN and
 ``inf`` made finite), its static inputs ``x0..x{D-1}`` over ``[0, 1]``. A target is the
-argument list of ``fovca fuzz --space pair --steps 400 --budget 3000 --seed S ... --no-triage``
-(``first_counterexample_at + 1``, or ``best_margin`` for a target with no counterexample).
+argument list of ``fovca fuzz --space SPACE --steps 400 --budget 3000 --seed S ... --no-triage``
+(the ``pair`` space unless the target names another; ``first_counterexample_at + 1``, or
+``best_margin`` for a target with no counterexample).
 
 Checks before the table is trusted:
 
@@ -69,6 +70,7 @@ class Target:
     metric: str  # "first" (simulations to the first counterexample) or "margin" (best margin)
     goal: float | None = None
     """The issue's bar for the default (at most), or None."""
+    space: str = "pair"
 
 
 TARGETS = (
@@ -83,13 +85,15 @@ TARGETS = (
     Target("w", "(w) `--mutant yaw-gain-tenth` in wind 0.3, gaps 1-10",
            ("--mutant", "yaw-gain-tenth", "--disturbance", "wind=0.3", "--control-points", "4",
             "--min-gap", "1", "--max-gap", "10"), "first"),
+    Target("s", "(s) 3-aircraft `squeeze`, `--param k_yaw=0.3`, gaps 0.5-10",
+           ("--param", "k_yaw=0.3"), "first", space="squeeze"),
 )  # fmt: skip
 
 
 def command(target: Target, seed: int, out: str = "DIR", method: str | None = None) -> list[str]:
     """The ``fovca fuzz`` arguments of ``target`` for ``seed``."""
     chosen = ["--method", method] if method else []
-    return ["fuzz", "--space", "pair", "--steps", str(STEPS), "--budget", str(BUDGET),
+    return ["fuzz", "--space", target.space, "--steps", str(STEPS), "--budget", str(BUDGET),
             "--seed", str(seed), *target.args, *chosen, "--no-triage", "--out", out]  # fmt: skip
 
 

@@ -21,7 +21,7 @@ from fovca_verify.studies.selftest import hunt
 
 QUALITY_BUDGET = 5000
 """The default falsifier kills every killable mutant within this many simulations (seeds 0-2).
-Measured medians (``fovca mutants``) are far below it; see the README's mutant table."""
+Measured medians (``fovca mutants``) are far below it; see the mutants table in docs/fuzzing.md."""
 
 KILLABLE = [name for name, m in MUTANTS.items() if m.killable]
 

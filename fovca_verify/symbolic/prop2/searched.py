@@ -86,7 +86,7 @@ class SearchedStatement:
     """Options of the space (``min_gap``, ``max_gap``), as ``fovca fuzz --min-gap`` sets."""
     method: str = "auto"
     seed: int = 0
-    budget: int = 1000
+    budget: int = 3000
 
     @property
     def stem(self) -> str:
