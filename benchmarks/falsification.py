@@ -175,11 +175,13 @@ def cli_agrees(target: Target, seed: int, result: dict[str, Any]) -> dict[str, A
 
 def wall_times(target: Target, seeds: list[int], fresh: bool = False) -> dict[str, Any]:
     """Wall seconds of whole ``fovca fuzz`` campaigns on the default executor
-    (``total_seconds``: search, shrinking, reports), ``auto`` and ``cem`` seed by seed, and the
-    median of their ratios. ``fresh``: each campaign in a new ``python -m fovca_verify``
-    process, as a user runs it (its imports inside the campaign are its own); otherwise in this
-    process, where a module imported once is imported for all."""
+    (``total_seconds``: search, shrinking, reports; and ``search_seconds``, the search alone),
+    ``auto`` and ``cem`` seed by seed, and the medians of their ratios. ``fresh``: each campaign
+    in a new ``python -m fovca_verify`` process, as a user runs it (its imports inside the
+    campaign are its own); otherwise in this process, where a module imported once is imported
+    for all."""
     seconds: dict[str, list[float]] = {"auto": [], "cem": []}
+    search: dict[str, list[float]] = {"auto": [], "cem": []}
     for seed in seeds:
         for method in seconds:
             with tempfile.TemporaryDirectory() as folder:
@@ -193,8 +195,12 @@ def wall_times(target: Target, seeds: list[int], fresh: bool = False) -> dict[st
                         fovca_main(argv)
                 summary = json.loads((Path(folder) / "summary.json").read_text())
             seconds[method].append(summary["total_seconds"])
+            search[method].append(summary["search_seconds"])
     ratios = np.array(seconds["auto"]) / np.array(seconds["cem"])
-    return {**seconds, "median_ratio": float(np.median(ratios)), "seeds": seeds, "fresh": fresh}
+    searching = np.array(search["auto"]) / np.array(search["cem"])
+    return {**seconds, "median_ratio": float(np.median(ratios)), "seeds": seeds, "fresh": fresh,
+            "search_seconds": search,
+            "search_median_ratio": float(np.median(searching))}  # fmt: skip
 
 
 def values(target: Target, runs: list[dict[str, Any]]) -> np.ndarray:
@@ -287,6 +293,11 @@ def table(results: dict[str, Any]) -> str:
         f"{k.split('/')[0]}, seeds {v['seeds'][0]}-{v['seeds'][-1]}: auto / cem median ratio "
         f"{v['median_ratio']:.2f} in wall time (`total_seconds`; auto "
         f"{np.median(v['auto']):.2f} s, cem {np.median(v['cem']):.2f} s, medians)"
+        + (
+            f"; the search alone (`search_seconds`) {v['search_median_ratio']:.2f}"
+            if "search_median_ratio" in v
+            else ""
+        )
         for k, v in results.get("wall", {}).items()
     ]
     cpu = {m: np.mean([results["targets"][t]["methods"][m]["cpu_seconds"]
@@ -361,8 +372,10 @@ def main(argv: list[str] | None = None) -> int:
         results = json.loads(args.out.read_text())
         seeds = list(range(args.first_seed, args.first_seed + args.wall))
         chosen = [t for t in TARGETS if t.key in args.targets.split(",")]
-        results["wall"] = {f"{t.key}{'/fresh' * fresh}": wall_times(t, seeds, fresh)
-                           for fresh in (False, True) for t in chosen}  # fmt: skip
+        results.setdefault("wall", {}).update(  # other targets' wall times are kept
+            {f"{t.key}{'/fresh' * fresh}": wall_times(t, seeds, fresh)
+             for fresh in (False, True) for t in chosen}
+        )  # fmt: skip
         args.out.write_text(json.dumps(results, indent=1, default=str))
         return 0
     if args.combine:

@@ -15,8 +15,9 @@ choice. Two measurements:
   that start there.
 
 Variants: ``former`` is the design before the change (a scrambled Sobol' sequence from
-``scipy.stats.qmc``, rounds of 50); ``lhs`` the Latin hypercube without the closest start;
-``lhs-closest-50`` the closest start with rounds of 50; ``default`` the package's own.
+``scipy.stats.qmc``, rounds of 50); ``lhs`` the package's design without the closest start;
+``lhs-closest-50`` and ``lhs-closest-100`` the package's design with rounds of 50 and 100;
+``default`` the package's own.
 Cells: median [95 % bootstrap interval].
 
 Usage::
@@ -70,8 +71,9 @@ def no_closest(
 
 VARIANTS: dict[str, tuple[Design, int]] = {
     "former": (former_design, 50),
-    "lhs": (no_closest, 100),
+    "lhs": (no_closest, portfolio.Portfolio().batch),
     "lhs-closest-50": (DEFAULT_DESIGN, 50),
+    "lhs-closest-100": (DEFAULT_DESIGN, 100),
     "default": (DEFAULT_DESIGN, portfolio.Portfolio().batch),
 }
 

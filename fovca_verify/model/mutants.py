@@ -38,10 +38,12 @@ class Mutant:
     Not a claim of equivalence (a test shows its commands differ from the law's); ``why``
     says what was tried."""
     why: str = ""
-    real: bool = True
+    real: bool | None = True
     """Whether the default falsifier's kills are confirmed real in sampled data or continuous
     time (measured by ``fovca mutants``). False: its kills are time-step artefacts of forward
-    Euler; other falsifiers may still find a rare, grazing sampled-data collision."""
+    Euler; other falsifiers may still find a rare, grazing sampled-data collision. None: mixed,
+    some of its kills confirmed in sampled data (never in continuous time), the others
+    artefacts."""
 
     def params(self, base: Params = Params()) -> Params:
         return base.replace(**self.param_changes) if self.param_changes else base
@@ -95,7 +97,7 @@ MUTANTS: dict[str, Mutant] = {
             "the avoidance gains cut to 8%: K_avoid (eq. 5) and k (eq. 15); rare collisions under "
             "the Fig. 5 encounter model (the planted fault of fovca risk)",
             param_changes={"K_avoid": 6.4, "k_yaw": 0.16},
-            real=False,
+            real=None,  # the default's kill of seed 0 is confirmed in sampled data, 1 and 2 not
         ),
         Mutant(
             "coarse-dt",

@@ -225,7 +225,7 @@ class Portfolio:
 
     name: str = "auto"
     first: int = 64
-    batch: int = 100
+    batch: int = 150
     spread: float = 0.5
     archive: int = 24
     decay: float = 0.5

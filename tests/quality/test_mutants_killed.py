@@ -2,8 +2,8 @@
 
 A kill counts per tier: *as simulated* (what the search sees), and *confirmed real* in sampled
 data or continuous time (:func:`fovca_verify.findings.triage.confirm`). A mutant whose kills
-are only time-step artefacts (``Mutant.real`` false) is held to that too, so neither count can
-drift.
+are only time-step artefacts (``Mutant.real`` false) is held to that too, and one whose kills
+are mixed (``None``) to confirmations in sampled data only, so neither count can drift.
 """
 
 import numpy as np
@@ -32,10 +32,13 @@ KILLABLE = [name for name, m in MUTANTS.items() if m.killable]
 def test_default_falsifier_kills_each_killable_mutant_in_the_tiers_it_claims(name, seed):
     kill = hunt(MUTANTS[name], DEFAULT_FALSIFIER, QUALITY_BUDGET, seed)
     assert kill.first is not None, f"{DEFAULT_FALSIFIER} missed {name} in {QUALITY_BUDGET} sims"
-    if MUTANTS[name].real:
+    real = MUTANTS[name].real
+    if real:
         assert kill.real_in in ("sampled_data", "continuous"), f"{name}: not confirmed real"
-    else:
+    elif real is False:
         assert kill.real_in is None, f"{name}: now confirmed in {kill.real_in}; update Mutant"
+    else:  # mixed: a confirmation is in sampled data, never in continuous time
+        assert kill.real_in in (None, "sampled_data"), f"{name}: confirmed in {kill.real_in}"
 
 
 @pytest.mark.parametrize("name", ["printed-eq3", "no-saturation-blind", "yaw-gain-pi"])

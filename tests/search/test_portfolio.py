@@ -88,7 +88,7 @@ def test_a_bad_setting_is_one_line_naming_field_value_and_rule(changes, rule):
 
 def test_sizes_follow_the_budget():
     auto = Portfolio()
-    assert auto.sizes(3000, None) == (64, 100)
+    assert auto.sizes(3000, None) == (64, 150)
     assert auto.sizes(200, None) == (16, 10)
     assert auto.sizes(3000, 30) == (64, 30)
     assert auto.sizes(5, None) == (5, 10)
