@@ -25,7 +25,7 @@ from . import (
     simulate,
     verify,
 )
-from .common import HelpFormatter, flag
+from .common import DEPRECATION_NOTES, HelpFormatter, flag
 
 __all__ = [
     "DESCRIPTION",
@@ -101,6 +101,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if args.command is None:
         parser.error("the following arguments are required: COMMAND")
+    code = _run(args, argv)
+    if code != 2:  # an input error is one line: the old spellings' notes are not shown with it
+        for note in getattr(args, DEPRECATION_NOTES, None) or []:
+            sys.stderr.write(note + "\n")
+    return code
+
+
+def _run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
+    """The parsed command, run; its exit code (the errors of :func:`main`'s rule)."""
     # the long commands that resume, and reproduce envelopes (all: its figures run unchecked)
     # and risk with crude Monte Carlo (the adaptive estimators' state is OpenTURNS')
     resumable = (

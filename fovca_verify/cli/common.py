@@ -40,6 +40,7 @@ from ..search.spaces import SearchSpace
 
 __all__ = [
     "CONTROLLER_HELP",
+    "DEPRECATION_NOTES",
     "FLAGS",
     "MAX_BUDGET",
     "MAX_RUNS",
@@ -285,9 +286,14 @@ def add_out_option(
     parser.add_argument("--out", metavar="DIR", help=f"output directory ({where})")
 
 
+DEPRECATION_NOTES = "deprecation_notes"
+"""Where :class:`Deprecated` leaves its lines on the parsed namespace: ``fovca`` prints them
+once the command has run, unless it ended on an input error (then its one line stands alone)."""
+
+
 class Deprecated(argparse.Action):
     """An old spelling of a flag, kept for one release: it sets what the new flag sets and
-    prints one line on stderr naming the new one; hidden from ``--help``."""
+    leaves one line naming the new one (:data:`DEPRECATION_NOTES`); hidden from ``--help``."""
 
     def __init__(self, option_strings: list[str], dest: str, new: str = "",
                  convert: Callable[[Any], Any] | None = None, append: bool = False,
@@ -298,7 +304,9 @@ class Deprecated(argparse.Action):
 
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
                  values: Any, option_string: str | None = None) -> None:  # fmt: skip
-        sys.stderr.write(f"fovca: {option_string} is deprecated; use {self.new}\n")
+        notes = getattr(namespace, DEPRECATION_NOTES, None) or []
+        note = f"fovca: {option_string} is deprecated; use {self.new}"
+        setattr(namespace, DEPRECATION_NOTES, [*notes, note])
         value = self.convert(values) if self.convert else values
         if self.append:
             value = [*(getattr(namespace, self.dest, None) or []), value]

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 
 from fovca_verify.cli import build_parser
+from fovca_verify.cli.common import DEPRECATION_NOTES
 from fovca_verify.cli.vocabulary import commands, meaning, table, words
 
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "cli.rst"
@@ -128,11 +129,16 @@ def test_a_deprecated_alias_sets_the_new_flag_and_says_so_once(
 ):
     parser = _parsers()[command]
     line = NEEDS.get(command, [])
-    assert getattr(parser.parse_args([*line, *old]), dest) == value
+    parsed = parser.parse_args([*line, *old])
+    assert getattr(parsed, dest) == value
     replacement = new[0] if new[0] != "--param" else "--param dt=SECONDS"
-    assert capsys.readouterr().err == f"fovca: {old[0]} is deprecated; use {replacement}\n"
-    assert getattr(parser.parse_args([*line, *new]), dest) == value
-    assert capsys.readouterr().err == ""  # the new spelling says nothing
+    # left for fovca to print once the command has run (never beside an input error's line)
+    note = f"fovca: {old[0]} is deprecated; use {replacement}"
+    assert getattr(parsed, DEPRECATION_NOTES) == [note]
+    assert capsys.readouterr().err == ""
+    parsed = parser.parse_args([*line, *new])
+    assert getattr(parsed, dest) == value
+    assert getattr(parsed, DEPRECATION_NOTES, None) is None  # the new spelling says nothing
 
 
 @pytest.mark.parametrize(("argv", "old"), [
@@ -172,3 +178,9 @@ def test_old_spellings_run_end_to_end(cli, monkeypatch):
                        "--workers", 1)  # fmt: skip
     assert code == 0 and err == ""
     assert seen[0] == seen[1] and seen[0][1:3] == (3, 9)
+
+
+def test_an_old_spelling_beside_an_input_error_leaves_the_error_alone_on_its_line(cli):
+    code, _, err = cli("replay", "--controller", "nan")  # FILE missing: an input error
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "required: FILE" in err and "deprecated" not in err
