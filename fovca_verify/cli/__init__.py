@@ -8,6 +8,7 @@ import shlex
 import sys
 from collections.abc import Sequence
 from contextlib import nullcontext
+from pathlib import Path
 from typing import NoReturn
 
 from ..errors import EnvironmentFault, FovcaError
@@ -131,9 +132,11 @@ def _run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         what = "terminated" if isinstance(exc, Terminated) else "interrupted"
         argv_now = list(sys.argv[1:] if argv is None else argv)
         folder = getattr(args, "resume", None) or getattr(args, "out", None)
-        again = (
-            f"; continue with: {resume_command(argv_now, folder)}" if resumable and folder else ""
-        )
+        again = ""
+        if resumable and folder and Path(folder).is_dir():
+            again = f"; continue with: {resume_command(argv_now, folder)}"
+        elif resumable and folder:  # stopped before the folder was made: there is nothing to resume
+            again = f"; nothing was written to {folder} yet: run it again"
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code
