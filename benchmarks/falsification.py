@@ -187,9 +187,12 @@ def wall_times(target: Target, seeds: list[int], fresh: bool = False) -> dict[st
             with tempfile.TemporaryDirectory() as folder:
                 argv = command(target, seed, out=folder, method=method)
                 if fresh:
-                    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
-                    subprocess.run([sys.executable, "-m", "fovca_verify", *argv], check=False,
-                                   **quiet)  # fmt: skip
+                    subprocess.run(
+                        [sys.executable, "-m", "fovca_verify", *argv],
+                        check=False,
+                        stdout=subprocess.DEVNULL,
+                        stderr=subprocess.DEVNULL,
+                    )
                 else:
                     with contextlib.redirect_stdout(io.StringIO()):
                         fovca_main(argv)

@@ -43,6 +43,7 @@ __all__ = [
     "CellJournal",
     "DirLock",
     "check_journals",
+    "holds_progress",
     "refuse_interrupted",
     "stored_controller",
 ]
@@ -407,3 +408,12 @@ def refuse_interrupted(folder: Path, files: Sequence[Path], schema: str = CHECKP
     keys = ("config", "cells") if schema == CELLS_SCHEMA else ("config", "outcome")
     for file in files:
         _check_start(Path(folder), _read_checkpoint(file, schema, keys), {}, False, file.name, what)
+
+
+def holds_progress(folder: Path) -> bool:
+    """Whether ``folder`` holds something ``--resume`` continues from: a checkpoint or a journal
+    of cells, its own or one of its campaigns' (``fovca verify`` keeps one per campaign)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return False
+    return any(next(folder.rglob(name), None) is not None for name in (CHECKPOINT, "*.cells.json"))

@@ -11,6 +11,7 @@ from contextlib import nullcontext
 from pathlib import Path
 from typing import NoReturn
 
+from ..campaigns.checkpoint import holds_progress
 from ..errors import EnvironmentFault, FovcaError
 from ..interrupts import Terminated, sigterm_unwinds
 from . import (
@@ -133,10 +134,10 @@ def _run(args: argparse.Namespace, argv: Sequence[str] | None) -> int:
         argv_now = list(sys.argv[1:] if argv is None else argv)
         folder = getattr(args, "resume", None) or getattr(args, "out", None)
         again = ""
-        if resumable and folder and Path(folder).is_dir():
+        if resumable and folder and holds_progress(Path(folder)):
             again = f"; continue with: {resume_command(argv_now, folder)}"
-        elif resumable and folder:  # stopped before the folder was made: there is nothing to resume
-            again = f"; nothing was written to {folder} yet: run it again"
+        elif resumable and folder:  # stopped before its first checkpoint: nothing to resume
+            again = f"; nothing to resume in {folder} yet: run it again"
         sys.stderr.write(f"fovca {args.command}: {what}{again}\n")
         return 143 if isinstance(exc, Terminated) else 130
     return code

@@ -197,8 +197,8 @@ def test_suite_fails_on_a_broken_controller_and_passes_on_the_paper(tmp_path):
     shutil.rmtree(tmp_path, ignore_errors=True)
 
 
-@pytest.mark.parametrize("made", [False, True])
-def test_a_stop_offers_to_resume_only_a_folder_that_exists(monkeypatch, capsys, tmp_path, made):
+@pytest.mark.parametrize("made", [None, "folder", "checkpoint"])
+def test_a_stop_offers_to_resume_only_a_checkpoint_that_exists(monkeypatch, capsys, tmp_path, made):
     from fovca_verify.cli import fuzz as fuzz_cli
     from fovca_verify.cli import main
     from fovca_verify.interrupts import Terminated
@@ -207,14 +207,16 @@ def test_a_stop_offers_to_resume_only_a_folder_that_exists(monkeypatch, capsys, 
 
     def stopped(args):
         if made:
-            out.mkdir()
+            out.mkdir()  # a campaign makes its folder before its first checkpoint
+        if made == "checkpoint":
+            (out / "checkpoint.json").write_text("{}")
         raise Terminated
 
     monkeypatch.setattr(fuzz_cli, "run", stopped)
     assert main(["fuzz", "--budget", "10", "--out", str(out)]) == 143
     err = capsys.readouterr().err.strip()
-    if made:
+    if made == "checkpoint":
         assert err.startswith("fovca fuzz: terminated; continue with: fovca fuzz ")
         assert err.endswith(f"--resume {out}")
     else:
-        assert err == f"fovca fuzz: terminated; nothing was written to {out} yet: run it again"
+        assert err == f"fovca fuzz: terminated; nothing to resume in {out} yet: run it again"
